@@ -1,0 +1,80 @@
+cmake_minimum_required(VERSION 3.25)
+project(sightline VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SIGHTLINE_NATIVE "Compile for the host CPU (-march=native) so the sampler uses its widest SIMD" ON)
+option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SIGHTLINE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SIGHTLINE_BUILD_BENCH "Build sightline_bench (Google Benchmark)" ON)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
+find_package(nlohmann_json 3.10 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+if(SIGHTLINE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+# Results must not depend on how the compiler contracts a*b+c: no FMA contraction across
+# statements, so the fast kernel and the scalar reference see the same arithmetic.
+add_compile_options(-ffp-contract=off)
+if(SIGHTLINE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Includes are rooted at the repository root: #include "core/geometry.h".
+function(sightline_library name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cc)
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARGN})
+endfunction()
+
+sightline_library(sightline_core core Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_include_directories(sightline_core PUBLIC ${RANDOM123_INCLUDE_DIR})
+sightline_library(sightline_pic pic sightline_core TBB::tbb)
+sightline_library(sightline_thc thc sightline_core sightline_pic)
+sightline_library(sightline_experiments experiments sightline_thc sightline_pic sightline_core TBB::tbb)
+target_compile_definitions(sightline_core PRIVATE
+  SIGHTLINE_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/experiments/scenarios")
+
+add_executable(sightline experiments/cli/main.cc)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/cli/*.cc)
+target_sources(sightline PRIVATE ${cli_sources})
+target_link_libraries(sightline PRIVATE sightline_experiments CLI11::CLI11)
+
+if(SIGHTLINE_BUILD_BENCH)
+  find_package(benchmark REQUIRED CONFIG)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
+  add_executable(sightline_bench ${bench_sources})
+  target_link_libraries(sightline_bench PRIVATE sightline_experiments benchmark::benchmark_main)
+endif()
+
+if(SIGHTLINE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test executable per module folder: tests/core -> sightline_core_tests, ...
+  foreach(module core pic thc experiments)
+    file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${module}/*_test.cc)
+    if(test_sources)
+      add_executable(sightline_${module}_tests ${test_sources})
+      target_link_libraries(sightline_${module}_tests PRIVATE sightline_experiments GTest::gtest_main)
+      target_compile_definitions(sightline_${module}_tests PRIVATE
+        SIGHTLINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SIGHTLINE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+      gtest_discover_tests(sightline_${module}_tests DISCOVERY_TIMEOUT 60)
+    endif()
+  endforeach()
+endif()

@@ -1,0 +1,54 @@
+// Exact geometry of the camera's field of view (DESIGN.md sections 1 and 2, paper Section IV-B).
+//
+// The FoV of an aux UAV is the finite solid cone with apex at the aux UAV, axis toward the main
+// UAV, half-angle theta/2, cut by the plane through the main UAV perpendicular to the axis.
+#pragma once
+
+#include "core/types.h"
+
+namespace sightline {
+
+struct FovCone {
+  Vec3 apex = Vec3::Zero();            ///< the aux UAV's position
+  Vec3 axis = Vec3::UnitX();           ///< unit vector from apex toward the main UAV
+  double length_m = 1.0;               ///< distance apex -> main UAV (height of the cone)
+  double half_angle_rad = 0.26;        ///< theta / 2
+};
+
+/// The cone looking from `aux` at `main`. Requires aux != main.
+FovCone make_fov_cone(const Vec3& aux, const Vec3& main, double half_angle_rad);
+
+/// The paper's construction for one spherical obstacle (Fig. 2, Theorem 1):
+/// p1 = point of the LoS segment closest to the obstacle center c;
+/// p2 = point of the cone's surface on the ray from p1 toward c (the cone radius at p1);
+/// p3 = point of the sphere's surface on that ray nearest to p1.
+/// los_clearance_m = signed ||p3 - p2||: positive when p2 lies outside the sphere (cases 1-2),
+/// negative when p2 lies inside it (case 3). When c lies on the axis the direction is undefined
+/// and an arbitrary perpendicular is used.
+struct LosPoints {
+  Vec3 p1, p2, p3;
+  Vec3 direction;          ///< unit vector from p1 toward c, perpendicular to the LoS
+  double los_clearance_m;  ///< signed ||p3 - p2||
+};
+LosPoints los_points(const FovCone& cone, const Vec3& center, double radius);
+
+/// True when the solid cone and the solid sphere share a point (exact).
+bool cone_intersects_sphere(const FovCone& cone, const Vec3& center, double radius);
+
+/// Signed distance between the solid cone and the solid sphere: distance from the center to the
+/// cone minus the radius when the center is outside the cone, minus (depth of the center inside
+/// the cone plus the radius) when it is inside. Negative exactly when they intersect with overlap.
+double cone_sphere_clearance(const FovCone& cone, const Vec3& center, double radius);
+
+/// Distance from a point to the solid cone (0 inside).
+double distance_to_cone(const FovCone& cone, const Vec3& point);
+
+/// Volume of (cone /\ sphere) in m^3, by slicing along the axis: each slice is the lens of the
+/// cone's section disk and the sphere's section disk, integrated with Gauss-Legendre on the axial
+/// interval where both exist (split where the integrand is not smooth).
+double intersection_volume(const FovCone& cone, const Vec3& center, double radius);
+
+/// Area of the intersection of two disks with radii r1, r2 whose centers are d apart.
+double lens_area(double r1, double r2, double d);
+
+}  // namespace sightline

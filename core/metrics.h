@@ -1,0 +1,46 @@
+// Metrics of a closed-loop run from its recorded trajectory (DESIGN.md section 2), computed with
+// exact geometry, never by sampling.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/types.h"
+
+namespace sightline {
+
+/// What a run recorded: states for k = 0..steps of every UAV (index 0 is the main UAV, then the
+/// aux UAVs in order) and every obstacle center per step.
+struct Trajectory {
+  double dt = 0.1;
+  std::vector<std::vector<Vec3>> p;                 ///< [uav][k]
+  std::vector<std::vector<Vec3>> v;                 ///< [uav][k]
+  std::vector<std::vector<Vec3>> obstacle_centers;  ///< [obstacle][k]
+  std::vector<double> obstacle_radius;              ///< [obstacle]
+
+  int num_states() const { return p.empty() ? 0 : static_cast<int>(p.front().size()); }
+  int num_aux() const { return p.empty() ? 0 : static_cast<int>(p.size()) - 1; }
+};
+
+struct AuxMetrics {
+  std::vector<bool> occluded;                   ///< [k] this UAV's FoV cone meets an obstacle
+  std::vector<double> intersection_volume_m3;   ///< [k] sum over obstacles of vol(cone /\ sphere)
+  double occluded_percent = 0;
+  double distance_error_max_m = 0;              ///< max_k | ||p_aux - p_main|| - alpha |
+  double distance_error_mean_m = 0;
+};
+
+struct RunMetrics {
+  std::vector<bool> occluded;            ///< [k] some aux UAV is occluded
+  double occluded_percent = 0;           ///< of the steps+1 states
+  std::vector<double> path_length_m;     ///< [uav] sum ||p(k+1) - p(k)||
+  std::vector<double> min_clearance_m;   ///< [uav] min over k and obstacles/other UAVs of ||p - c|| - r
+  std::vector<AuxMetrics> aux;           ///< [aux]
+  int collisions = 0;                    ///< steps with a negative clearance for any UAV
+};
+
+/// Computes every metric. `uav_radius_m` is subtracted in UAV-UAV clearances (0: points).
+RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
+                           double viewpoint_distance_m, double uav_radius_m = 0.0);
+
+}  // namespace sightline

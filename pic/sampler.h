@@ -1,0 +1,34 @@
+// The path integral sampler: the fast multi-core kernel and its scalar reference.
+#pragma once
+
+#include <memory>
+
+#include "pic/config.h"
+
+namespace sightline::pic {
+
+/// Common interface so the closed loop, tests and benchmarks can use either implementation.
+class Sampler {
+ public:
+  virtual ~Sampler() = default;
+  /// One MPPI iteration: sample K noise sequences (Philox keyed by `key`), roll out, cost,
+  /// weights, weighted update of the nominal sequence. Does not shift.
+  virtual IterationStats iterate(const PicProblem& problem, const NoiseKey& key) = 0;
+  /// The first control of the nominal sequence (what the UAV applies now).
+  virtual Vec3 first_control() const = 0;
+  /// Warm start: drop the first control, repeat the last.
+  virtual void shift() = 0;
+  /// Nominal sequence, H controls.
+  virtual const std::vector<Vec3>& nominal() const = 0;
+  virtual void set_nominal(const std::vector<Vec3>& nominal) = 0;
+  virtual const PicConfig& config() const = 0;
+};
+
+/// Fast kernel: SIMD lanes over samples, oneTBB parallel_for over fixed sample blocks inside a
+/// task_arena of `threads` threads. Bitwise identical results for any thread count.
+std::unique_ptr<Sampler> make_fast_sampler(const PicConfig& config, int threads);
+
+/// Scalar reference: plain loops, one thread, the same arithmetic.
+std::unique_ptr<Sampler> make_reference_sampler(const PicConfig& config);
+
+}  // namespace sightline::pic
