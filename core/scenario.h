@@ -1,5 +1,19 @@
 // The scenario model and its loader (`sightline.scenario/1`, DESIGN.md section 4).
-// Every default lives in this header, next to the field it belongs to.
+// Every default lives in this header, next to the field it belongs to. JSON names are given in
+// quotes where they differ from the C++ names. Keys not listed here are rejected.
+//
+// Document layout (required keys marked *):
+//   schema* "sightline.scenario/1", name* (1-64 of [A-Za-z0-9_.-]), description, dt, steps,
+//   world {min, max}, camera {fov_deg}, viewpoint_distance_m, safety_margin_m, los_margin_m,
+//   limits {max_accel_mps2, max_speed_mps} (aux UAVs),
+//   main* {start*, waypoints*, task_schedule [{step*, task*}], max_accel_mps2, max_speed_mps,
+//          operator_noise_mps2, waypoint_tolerance_m},
+//   aux* [{start*}, ...], obstacles [{center*, radius*, velocity}, ...].
+// Validation: every number finite; dt, steps, radius, limits, distances and margins > 0
+// (operator_noise_mps2 >= 0); vectors of exactly 3 numbers; fov_deg in (0, 180); world min < max
+// per axis; task_schedule starts at step 0, strictly increasing, every step < steps; starts and
+// waypoints inside the world (bounds inclusive); no start strictly inside an obstacle at t = 0;
+// UAV starts pairwise distinct; sizes within the caps below.
 #pragma once
 
 #include <string>
@@ -46,6 +60,7 @@ struct Scenario {
   std::vector<AuxUavSpec> aux;         ///< at least one
   std::vector<Obstacle> obstacles;
 
+  /// theta / 2 in radians.
   double fov_half_angle_rad() const;
   /// The main UAV's task at step k (from task_schedule).
   MainTask main_task_at(int step) const;
@@ -53,20 +68,35 @@ struct Scenario {
 
 /// Largest accepted `steps` (guards against absurd sizes).
 inline constexpr int kMaxSteps = 1'000'000;
+/// Caps on list sizes, so a bad file cannot ask for absurd memory or time.
+inline constexpr int kMaxAuxUavs = 64;
+inline constexpr int kMaxObstacles = 1024;
+inline constexpr int kMaxWaypoints = 10'000;
+/// Cap on (steps + 1) * (1 + aux UAVs + obstacles): the states a recorded run holds.
+inline constexpr long long kMaxRecordedStates = 50'000'000;
+/// Largest scenario file read (bytes) and deepest JSON nesting accepted.
+inline constexpr long long kMaxScenarioFileBytes = 16LL << 20;
+inline constexpr int kMaxJsonDepth = 32;
+/// The only schema this loader reads.
+inline constexpr const char* kScenarioSchema = "sightline.scenario/1";
 
 /// Parses and validates a scenario document. `source` names it in error messages.
 /// Throws InputError ("<source>: <json path>: <problem> (got <value>)") on any bad input.
 Scenario parse_scenario(const std::string& text, const std::string& source);
 
 /// Loads a built-in scenario by name (see builtin_scenario_names) or a file by path.
+/// A missing or unreadable file throws InputError "<path>: cannot read file"; when the argument
+/// is not a file either, the message lists the built-in names.
 Scenario load_scenario(const std::string& name_or_path);
 
 /// Names of the built-in scenarios, in the paper's order.
 std::vector<std::string> builtin_scenario_names();
 
-/// The folder holding the built-in scenario files.
+/// The folder holding the built-in scenario files: $SIGHTLINE_SCENARIO_DIR when set and
+/// non-empty, else the source tree's experiments/scenarios (fixed at build time).
 std::string builtin_scenario_dir();
 
+/// "reachability" or "manipulability" (the JSON names).
 const char* to_string(MainTask task);
 
 }  // namespace sightline
