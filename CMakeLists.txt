@@ -50,6 +50,19 @@ sightline_library(sightline_experiments experiments sightline_thc sightline_pic 
 target_compile_definitions(sightline_core PRIVATE
   SIGHTLINE_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/experiments/scenarios")
 
+# Every run record names the build's revision so any result can be replayed exactly.
+execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
+                OUTPUT_VARIABLE SIGHTLINE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET RESULT_VARIABLE git_result)
+if(NOT git_result EQUAL 0 OR NOT SIGHTLINE_GIT_REVISION)
+  set(SIGHTLINE_GIT_REVISION unknown)
+endif()
+if(EXISTS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
+endif()
+set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/run_output.cc PROPERTIES
+  COMPILE_DEFINITIONS SIGHTLINE_GIT_REVISION="${SIGHTLINE_GIT_REVISION}")
+
 add_executable(sightline experiments/cli/main.cc)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/cli/*.cc)
 target_sources(sightline PRIVATE ${cli_sources})
@@ -58,8 +71,10 @@ target_link_libraries(sightline PRIVATE sightline_experiments CLI11::CLI11)
 if(SIGHTLINE_BUILD_BENCH)
   find_package(benchmark REQUIRED CONFIG)
   file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
-  add_executable(sightline_bench ${bench_sources})
-  target_link_libraries(sightline_bench PRIVATE sightline_experiments benchmark::benchmark_main)
+  if(bench_sources)
+    add_executable(sightline_bench ${bench_sources})
+    target_link_libraries(sightline_bench PRIVATE sightline_experiments benchmark::benchmark_main)
+  endif()
 endif()
 
 if(SIGHTLINE_BUILD_TESTS)

@@ -1,0 +1,170 @@
+// report.md: the paper's tables side by side with ours.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "experiments/tables.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+
+std::string fmt(double x, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+std::string pm(const json& row) {
+  if (row.at("ci95_low").is_null()) return fmt(row.at("mean").get<double>());
+  const double half = (row.at("ci95_high").get<double>() - row.at("ci95_low").get<double>()) / 2;
+  return fmt(row.at("mean").get<double>()) + " ± " + fmt(half);
+}
+
+std::string paper(const json& row) {
+  return row.at("paper").is_null() ? "–" : fmt(row.at("paper").get<double>());
+}
+
+// Paired effect (full - ablated) over the seeds both variants ran: mean and 95% CI.
+Summary paired_effect(const std::vector<json>& records, const std::string& scenario,
+                      const std::string& field, const std::string& ablated) {
+  std::map<std::uint64_t, double> full, other;
+  for (const auto& r : records) {
+    if (r.at("scenario") != scenario || !r.contains(field)) continue;
+    const auto seed = r.at("seed").get<std::uint64_t>();
+    if (r.at("variant") == "full") full[seed] = r.at(field).get<double>();
+    if (r.at("variant") == ablated) other[seed] = r.at(field).get<double>();
+  }
+  std::vector<double> d;
+  for (const auto& [seed, x] : full)
+    if (other.count(seed)) d.push_back(x - other.at(seed));
+  return summarize(d);
+}
+
+struct RowPair {
+  const json* ablated = nullptr;
+  const json* full = nullptr;
+};
+
+// Pairs each table's rows (same scenario, uav, metric) into (ablated, full), in table order.
+std::vector<RowPair> pair_rows(const json& table) {
+  std::vector<RowPair> out;
+  std::map<std::string, std::size_t> index;
+  for (const auto& row : table) {
+    const std::string key = row.at("scenario").get<std::string>() + "|" + row.at("uav").dump() +
+                            "|" + row.at("metric").get<std::string>();
+    if (!index.count(key)) {
+      index[key] = out.size();
+      out.emplace_back();
+    }
+    RowPair& p = out[index[key]];
+    (row.at("variant") == "full" ? p.full : p.ablated) = &row;
+  }
+  return out;
+}
+
+int sign(double x, double tol = 1e-9) { return x > tol ? 1 : (x < -tol ? -1 : 0); }
+
+struct Tally {
+  int rows = 0, full_lower = 0, agree = 0, paper_rows = 0, significant = 0;
+};
+
+std::string verdict(const RowPair& p, const std::vector<json>& records, const std::string& ablated,
+                    Tally& tally) {
+  const std::string scenario = p.full->at("scenario");
+  const std::string uav = p.full->at("uav").is_null() ? "" : p.full->at("uav").get<std::string>();
+  const std::string metric = p.full->at("metric");
+  const Summary e =
+      paired_effect(records, scenario, uav.empty() ? metric : uav + "_" + metric, ablated);
+  ++tally.rows;
+  const int ours = sign(e.mean);
+  if (ours < 0) ++tally.full_lower;
+  const bool sig = e.n >= 2 && (e.ci95_high < 0 || e.ci95_low > 0);
+  if (sig) ++tally.significant;
+  std::string effect = (e.mean >= 0 ? "+" : "") + fmt(e.mean);
+  if (e.n >= 2) effect += " [" + fmt(e.ci95_low) + ", " + fmt(e.ci95_high) + "]";
+  std::string agrees = "–";
+  if (!p.full->at("paper").is_null() && !p.ablated->at("paper").is_null()) {
+    ++tally.paper_rows;
+    const int theirs = sign(p.full->at("paper").get<double>() - p.ablated->at("paper").get<double>());
+    const bool same = ours == theirs;
+    if (same) ++tally.agree;
+    agrees = same ? (sig || theirs == 0 ? "yes" : "yes (n.s.)") : (sig ? "**no**" : "no (n.s.)");
+  }
+  return effect + " | " + agrees;
+}
+
+void render_table(std::ostringstream& md, const json& table, const std::vector<json>& records,
+                  const std::string& ablated, const std::string& ablated_label, bool with_uav,
+                  const std::string& what, Tally& tally) {
+  md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated_label
+     << " (ours) | full (ours) | paper " << ablated_label
+     << " | paper full | effect full − " << ablated << " [95% CI] | direction agrees |\n";
+  md << "|---|" << (with_uav ? "---|---|" : "") << "---|---|---|---|---|---|\n";
+  for (const RowPair& p : pair_rows(table)) {
+    if (!p.full || !p.ablated) continue;
+    if (p.full->at("metric") != what && what != "*") continue;
+    md << "| " << p.full->at("scenario").get<std::string>() << " |";
+    if (with_uav)
+      md << " " << (p.full->at("uav").is_null() ? "all" : p.full->at("uav").get<std::string>())
+         << " | " << p.full->at("metric").get<std::string>() << " |";
+    md << " " << pm(*p.ablated) << " | " << pm(*p.full) << " | " << paper(*p.ablated) << " | "
+       << paper(*p.full) << " | " << verdict(p, records, ablated, tally) << " |\n";
+  }
+}
+
+void summary_line(std::ostringstream& md, const std::string& what, const Tally& t) {
+  md << "\n**Summary:** " << what << ": full is lower in " << t.full_lower << "/" << t.rows
+     << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
+     << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows
+     << " rows.\n\n";
+}
+
+}  // namespace
+
+std::string render_report(const Tables& tables, const std::vector<json>& records) {
+  std::ostringstream md;
+  int seeds = 0;
+  for (const auto& row : tables.los) seeds = std::max(seeds, row.at("n").get<int>());
+  int collisions_full = 0, runs_full = 0;
+  for (const auto& r : records)
+    if (r.at("variant") == "full") {
+      ++runs_full;
+      collisions_full += r.at("collisions").get<int>();
+    }
+  md << "# sightline: the paper's ablation tables, reproduced\n\n"
+     << "Ours: mean ± half-width of the 95% Student-t confidence interval over " << seeds
+     << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
+        "full − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
+        "no coordinates, so obstacle and waypoint positions are ours (see "
+        "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
+     << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
+     << " runs.\n\n";
+
+  Tally t2, t3, t4, t4o;
+  md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n";
+  render_table(md, tables.los, records, "no_los", "no_los", false, "*", t2);
+  summary_line(md, "Table II (% occluded)", t2);
+
+  md << "## Table III: distance error to the viewpoint distance (m), Task 2 inactive vs active\n\n";
+  render_table(md, tables.distance, records, "no_distance", "no_distance", true, "*", t3);
+  Tally t3mean;
+  for (const RowPair& p : pair_rows(tables.distance))
+    if (p.full && p.ablated && p.full->at("metric") == "distance_error_mean_m") {
+      verdict(p, records, "no_distance", t3mean);
+    }
+  summary_line(md, "Table III (all rows)", t3);
+  md << "Mean-error rows only: full is lower in " << t3mean.full_lower << "/" << t3mean.rows
+     << ".\n\n";
+
+  md << "## Table IV: path length (m) and % occluded, PID vs PIC for Task 4\n\n";
+  render_table(md, tables.pic, records, "pid", "pid", true, "path_length_m", t4);
+  summary_line(md, "Table IV (path length)", t4);
+  render_table(md, tables.pic, records, "pid", "pid", true, "occluded_percent", t4o);
+  summary_line(md, "Table IV (% occluded)", t4o);
+  return md.str();
+}
+
+}  // namespace sightline

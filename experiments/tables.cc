@@ -1,0 +1,119 @@
+#include "experiments/tables.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "experiments/paper_values.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+
+// Group key (scenario, variant) -> records sorted by seed.
+using Groups = std::map<std::pair<std::string, std::string>, std::vector<const json*>>;
+
+Groups group_records(const std::vector<json>& records) {
+  Groups groups;
+  for (const auto& r : records)
+    groups[{r.at("scenario").get<std::string>(), r.at("variant").get<std::string>()}].push_back(&r);
+  for (auto& [key, rs] : groups)
+    std::sort(rs.begin(), rs.end(), [](const json* a, const json* b) {
+      return a->at("seed").get<std::uint64_t>() < b->at("seed").get<std::uint64_t>();
+    });
+  return groups;
+}
+
+std::vector<std::string> scenario_order(const Groups& groups) {
+  std::vector<std::string> out;
+  for (const auto& [key, rs] : groups)
+    if (std::find(out.begin(), out.end(), key.first) == out.end()) out.push_back(key.first);
+  return out;  // std::map order: s1_..., s2_..., which is the paper's order
+}
+
+std::string field_name(const std::string& uav, const std::string& metric) {
+  return uav.empty() ? metric : uav + "_" + metric;
+}
+
+void add_rows(json& table, const std::string& table_name, const Groups& groups,
+              const std::vector<std::string>& uavs, const std::vector<std::string>& metrics,
+              const std::vector<std::string>& variants) {
+  for (const auto& scenario : scenario_order(groups))
+    for (const auto& uav : uavs)
+      for (const auto& metric : metrics)
+        for (const auto& variant : variants) {
+          const auto it = groups.find({scenario, variant});
+          if (it == groups.end()) continue;
+          std::vector<double> xs;
+          const std::string field = field_name(uav, metric);
+          for (const json* r : it->second)
+            if (r->contains(field)) xs.push_back(r->at(field).get<double>());
+          if (xs.empty()) continue;
+          const Summary s = summarize(xs);
+          json row;
+          row["table"] = table_name;
+          row["scenario"] = scenario;
+          row["uav"] = uav.empty() ? json(nullptr) : json(uav);
+          row["metric"] = metric;
+          row["variant"] = variant;
+          row["mean"] = s.mean;
+          row["ci95_low"] = s.n >= 2 ? json(s.ci95_low) : json(nullptr);
+          row["ci95_high"] = s.n >= 2 ? json(s.ci95_high) : json(nullptr);
+          row["n"] = s.n;
+          const auto paper = paper_value(table_name, scenario, uav, metric, variant);
+          row["paper"] = paper ? json(*paper) : json(nullptr);
+          table.push_back(std::move(row));
+        }
+}
+
+}  // namespace
+
+double student_t_975(int df) {
+  static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262,
+                                 2.228,  2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101,
+                                 2.093,  2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052,
+                                 2.048,  2.045, 2.042};
+  if (df < 1) return NAN;
+  if (df <= 30) return table[df - 1];
+  // Beyond the table: the Cornish-Fisher expansion around the normal quantile, good to 1e-4.
+  const double z = 1.959963984540054, d = df;
+  const double z3 = z * z * z, z5 = z3 * z * z;
+  return z + (z3 + z) / (4 * d) + (5 * z5 + 16 * z3 + 3 * z) / (96 * d * d);
+}
+
+Summary summarize(const std::vector<double>& xs) {
+  Summary s;
+  s.n = static_cast<int>(xs.size());
+  if (s.n == 0) return s;
+  double sum = 0;
+  for (double x : xs) sum += x;
+  s.mean = sum / s.n;
+  s.ci95_low = s.ci95_high = s.mean;
+  if (s.n < 2) return s;
+  double ss = 0;
+  for (double x : xs) ss += (x - s.mean) * (x - s.mean);
+  const double half = student_t_975(s.n - 1) * std::sqrt(ss / (s.n - 1)) / std::sqrt(s.n);
+  s.ci95_low = s.mean - half;
+  s.ci95_high = s.mean + half;
+  return s;
+}
+
+Tables build_tables(const std::vector<json>& records) {
+  const Groups groups = group_records(records);
+  Tables t;
+  t.los = json::array();
+  t.distance = json::array();
+  t.pic = json::array();
+  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {"no_los", "full"});
+  add_rows(t.distance, "distance", groups, {"aux1", "aux2"},
+           {"distance_error_max_m", "distance_error_mean_m"}, {"no_distance", "full"});
+  add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {"pid", "full"});
+  add_rows(t.pic, "pic", groups, {""}, {"occluded_percent"}, {"pid", "full"});
+  return t;
+}
+
+}  // namespace sightline

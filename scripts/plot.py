@@ -1,0 +1,170 @@
+#!/usr/bin/python3
+"""Plots of sightline runs (matplotlib, Agg).
+
+  plot.py figures RESULTS_DIR   fig_volume.png, fig_distance.png, fig_trajectories.png from
+                                RESULTS_DIR/trajectories/<scenario>/<variant>/trajectory.json
+  plot.py tune TUNE_DIR         one heatmap per metric of TUNE_DIR/tune.json
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+SCENARIOS = ["s1_trees", "s2_flying_obstacles", "s3_tall_trees", "s4_task_switch", "s5_figure_eight"]
+TITLES = {"s1_trees": "S1 trees", "s2_flying_obstacles": "S2 flying obstacles",
+          "s3_tall_trees": "S3 tall trees", "s4_task_switch": "S4 task switch",
+          "s5_figure_eight": "S5 figure eight"}
+AUX_COLORS = ["tab:red", "tab:orange", "tab:purple", "tab:brown"]
+
+
+def load(results, scenario, variant):
+    path = os.path.join(results, "trajectories", scenario, variant, "trajectory.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def aux_uavs(traj):
+    return [u for u in traj["uavs"] if u["role"] == "aux"]
+
+
+def fig_volume(results, out):
+    fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(20, 3.6), sharey=False)
+    for ax, sc in zip(axes, SCENARIOS):
+        for variant, color, label in (("no_los", "tab:red", "Task 3 inactive (no_los)"),
+                                      ("full", "tab:blue", "Task 3 active (full)")):
+            tr = load(results, sc, variant)
+            if tr is None:
+                continue
+            vol = np.sum([u["intersection_volume_m3"] for u in aux_uavs(tr)], axis=0)
+            occl = 100.0 * np.mean(np.any([u["occluded"] for u in aux_uavs(tr)], axis=0))
+            ax.plot(tr["t"], vol, color=color, lw=1.2, label=f"{label}: {occl:.1f}% occluded")
+        ax.set_title(TITLES[sc])
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_ylabel("FoV ∩ obstacles volume (m³)")
+    fig.suptitle("Volume of the aux UAVs' FoV cones inside obstacles (seed 1; paper Fig. 4)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_volume.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig_distance(results, out):
+    fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(20, 3.6))
+    for ax, sc in zip(axes, SCENARIOS):
+        alpha = None
+        for variant, style, label in (("no_distance", ":", "Task 2 inactive"), ("full", "-", "Task 2 active")):
+            tr = load(results, sc, variant)
+            if tr is None:
+                continue
+            alpha = tr["viewpoint_distance_m"]
+            main = np.array(tr["uavs"][0]["p"])
+            for i, u in enumerate(aux_uavs(tr)):
+                d = np.linalg.norm(np.array(u["p"]) - main, axis=1)
+                ax.plot(tr["t"], d, style, color=AUX_COLORS[i % 4], lw=1.2, label=f"{u['name']}, {label}")
+        if alpha is not None:
+            ax.axhline(alpha, color="black", ls="--", lw=1, label=f"desired α = {alpha:g} m")
+        ax.set_title(TITLES[sc])
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("aux–main distance (m)")
+    fig.suptitle("Distance between each aux UAV and the main UAV (seed 1; paper Fig. 5)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_distance.png"), dpi=110)
+    plt.close(fig)
+
+
+def fig_trajectories(results, out):
+    fig, axes = plt.subplots(2, len(SCENARIOS), figsize=(20, 8))
+    for col, sc in enumerate(SCENARIOS):
+        tr = load(results, sc, "full")
+        if tr is None:
+            continue
+        for row, (a, b, name) in enumerate(((0, 1, "top view (x, y)"), (0, 2, "side view (x, z)"))):
+            ax = axes[row][col]
+            for o in tr["obstacles"]:
+                c = np.array(o["c"])
+                moving = np.linalg.norm(c[-1] - c[0]) > 1e-9
+                for k, alpha in ((0, 0.35),) + (((len(c) - 1, 0.15),) if moving else ()):
+                    ax.add_patch(plt.Circle((c[k][a], c[k][b]), o["radius"], color="tab:green", alpha=alpha))
+                if moving:
+                    ax.plot(c[:, a], c[:, b], color="tab:green", lw=0.8, ls="--")
+            main = np.array(tr["uavs"][0]["p"])
+            ax.plot(main[:, a], main[:, b], color="tab:cyan", lw=2, label="main")
+            for i, u in enumerate(aux_uavs(tr)):
+                p = np.array(u["p"])
+                ax.plot(p[:, a], p[:, b], color=AUX_COLORS[i % 4], lw=1.2, label=u["name"])
+                ax.plot(p[0, a], p[0, b], "o", color=AUX_COLORS[i % 4], ms=4)
+            ax.plot(main[0, a], main[0, b], "o", color="tab:cyan", ms=5)
+            ax.set_xlim(0, 22)
+            ax.set_ylim(0, 22)
+            ax.set_aspect("equal")
+            ax.grid(alpha=0.3)
+            ax.set_title(f"{TITLES[sc]}: {name}", fontsize=9)
+            if col == 0 and row == 0:
+                ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle("Trajectories, full variant, seed 1 (obstacles green; dots mark the starts; "
+                 "moving obstacles: start solid, end faint, dashed path)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "fig_trajectories.png"), dpi=100)
+    plt.close(fig)
+
+
+def tune_heatmaps(tune_dir):
+    with open(os.path.join(tune_dir, "tune.json")) as f:
+        tune = json.load(f)
+    cells = tune["cells"]
+    samples = sorted({c["samples"] for c in cells})
+    lambdas = sorted({c["lambda"] for c in cells})
+    sigmas = sorted({c["sigma"] for c in cells})
+    metrics = [("path_length_m", "aux path length (m), lower is better"),
+               ("occluded_percent", "% of time occluded, lower is better"),
+               ("mean_ess", "mean effective sample size"),
+               ("control_step_ms", "control step (ms), all UAVs")]
+    for key, label in metrics:
+        fig, axes = plt.subplots(1, len(sigmas), figsize=(4.8 * len(sigmas), 4), squeeze=False)
+        for ax, sigma in zip(axes[0], sigmas):
+            grid = np.full((len(samples), len(lambdas)), np.nan)
+            for c in cells:
+                if c["sigma"] == sigma:
+                    grid[samples.index(c["samples"]), lambdas.index(c["lambda"])] = c[key]["mean"]
+            im = ax.imshow(grid, origin="lower", cmap="viridis", aspect="auto")
+            for i in range(len(samples)):
+                for j in range(len(lambdas)):
+                    if not np.isnan(grid[i, j]):
+                        ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color="white", fontsize=8)
+            ax.set_xticks(range(len(lambdas)), [f"{x:g}" for x in lambdas])
+            ax.set_yticks(range(len(samples)), [str(x) for x in samples])
+            ax.set_xlabel("temperature λ")
+            ax.set_ylabel("samples K")
+            ax.set_title(f"σ = {sigma:g} m/s²", fontsize=9)
+            fig.colorbar(im, ax=ax)
+        fig.suptitle(f"{tune['scenario']}: {label} (mean over {tune['seeds']} seeds)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(tune_dir, f"tune_{key}.png"), dpi=100)
+        plt.close(fig)
+
+
+def main(argv):
+    if len(argv) != 3 or argv[1] not in ("figures", "tune"):
+        sys.stderr.write(__doc__)
+        return 2
+    if argv[1] == "figures":
+        fig_volume(argv[2], argv[2])
+        fig_distance(argv[2], argv[2])
+        fig_trajectories(argv[2], argv[2])
+    else:
+        tune_heatmaps(argv[2])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
