@@ -1,12 +1,19 @@
 #include "experiments/cli/commands.h"
 
+#include <cstdlib>
 #include <functional>
 #include <iostream>
 #include <map>
 #include <string>
+#include <thread>
+#include <filesystem>
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/run_output.h"
+#include "experiments/simulation.h"
+#include "experiments/sweep.h"
+#include "experiments/tune.h"
 
 namespace sightline::cli {
 namespace {
@@ -14,6 +21,20 @@ namespace {
 struct Options {
   std::string scenario;
   bool names_only = false;
+  std::string variant = "full";
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: every core
+  std::string out;
+  std::vector<std::string> scenarios;
+  std::vector<std::string> variants;
+  int seeds = 20;
+  int shard = -1, num_shards = -1;
+  bool quiet = false;
+  std::vector<std::string> merge_dirs;
+  std::vector<int> samples;
+  std::vector<double> lambdas;
+  std::vector<double> sigmas{1.0};
+  int tune_seeds = 5;
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
@@ -39,6 +60,80 @@ int cmd_validate() {
   return 0;
 }
 
+int default_threads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+int cmd_run() {
+  const Scenario s = load_scenario(opts.scenario);
+  const Variant variant = parse_variant(opts.variant);
+  const int threads = opts.threads > 0 ? opts.threads : default_threads();
+  prepare_output_dir(opts.out);
+  const RunResult run = simulate(s, variant, opts.seed, threads);
+  const std::filesystem::path dir(opts.out);
+  write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
+  write_file_atomic(dir / "metrics.json", metrics_json(s, variant, opts.seed, run).dump(2) + "\n");
+  std::cerr << s.name << " " << to_string(variant) << " seed " << opts.seed << ": occluded "
+            << run.metrics.occluded_percent << "%, collisions " << run.metrics.collisions
+            << ", control step " << run.timings.control_step_ms_mean << " ms mean\n";
+  return 0;
+}
+
+// An integer from the environment (Slurm's array and CPU variables), or `fallback`.
+int env_int(const char* name, int fallback) {
+  const char* text = std::getenv(name);
+  if (!text || !*text) return fallback;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (*end != '\0' || v < 0 || v > 1'000'000)
+    throw InputError(concat("environment: ", name, ": not a non-negative integer (got '", text, "')"));
+  return static_cast<int>(v);
+}
+
+int cmd_sweep() {
+  SweepSpec spec;
+  spec.scenarios = opts.scenarios.empty() ? builtin_scenario_names() : opts.scenarios;
+  if (!opts.variants.empty()) {
+    spec.variants.clear();
+    for (const auto& v : opts.variants) spec.variants.push_back(parse_variant(v, "--variants"));
+  }
+  spec.seeds = opts.seeds;
+  spec.threads = opts.threads > 0 ? opts.threads : env_int("SLURM_CPUS_PER_TASK", default_threads());
+  spec.num_shards = opts.num_shards >= 0 ? opts.num_shards : env_int("SLURM_ARRAY_TASK_COUNT", 1);
+  spec.shard = opts.shard >= 0 ? opts.shard : env_int("SLURM_ARRAY_TASK_ID", 0);
+  spec.out = opts.out;
+  spec.progress = !opts.quiet;
+  run_sweep(spec);
+  return 0;
+}
+
+int cmd_merge() {
+  std::vector<std::filesystem::path> dirs(opts.merge_dirs.begin(), opts.merge_dirs.end());
+  const auto records = collect_run_records(dirs);
+  SIGHTLINE_CHECK(!records.empty(), "merge: no run records found in the given directories");
+  prepare_output_dir(opts.out);
+  write_tables(records, opts.out);
+  std::cerr << "merge: " << records.size() << " runs -> " << opts.out << "\n";
+  return 0;
+}
+
+int cmd_tune() {
+  TuneSpec spec;
+  spec.scenario = opts.scenario;
+  spec.samples = opts.samples;
+  spec.lambdas = opts.lambdas;
+  spec.sigmas = opts.sigmas;
+  spec.seeds = opts.tune_seeds;
+  spec.threads = opts.threads > 0 ? opts.threads : default_threads();
+  spec.out = opts.out;
+  spec.progress = !opts.quiet;
+  prepare_output_dir(opts.out);
+  const nlohmann::json tune = run_tune(spec);
+  write_file_atomic(std::filesystem::path(opts.out) / "tune.json", tune.dump(2) + "\n");
+  return 0;
+}
+
 }  // namespace
 
 void register_commands(CLI::App& app) {
@@ -49,6 +144,41 @@ void register_commands(CLI::App& app) {
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
   validate->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
   handlers[validate] = cmd_validate;
+
+  auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");
+  run->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
+  run->add_option("--variant", opts.variant, "full, no_los, no_distance or pid")->capture_default_str();
+  run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str();
+  run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  run->add_option("--out", opts.out, "Output directory")->required();
+  handlers[run] = cmd_run;
+
+  auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
+  sweep->add_option("--scenarios", opts.scenarios, "Comma-separated scenarios (default: the five built-ins)")->delimiter(',');
+  sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: all four)")->delimiter(',');
+  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(CLI::PositiveNumber);
+  sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(CLI::NonNegativeNumber);
+  sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(CLI::NonNegativeNumber);
+  sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(CLI::PositiveNumber);
+  sweep->add_flag("--quiet", opts.quiet, "No progress on stderr");
+  sweep->add_option("--out", opts.out, "Output directory")->required();
+  handlers[sweep] = cmd_sweep;
+
+  auto* merge = app.add_subcommand("merge", "Build the tables from the runs of several sweep shards");
+  merge->add_option("dirs", opts.merge_dirs, "Directories holding runs*.jsonl")->required();
+  merge->add_option("--out", opts.out, "Output directory")->required();
+  handlers[merge] = cmd_merge;
+
+  auto* tune = app.add_subcommand("tune", "Grid over K, lambda (and sigma) for the full variant; write tune.json");
+  tune->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
+  tune->add_option("--samples", opts.samples, "Comma-separated sample counts K")->delimiter(',')->required();
+  tune->add_option("--lambda", opts.lambdas, "Comma-separated temperatures")->delimiter(',')->required();
+  tune->add_option("--sigma", opts.sigmas, "Comma-separated noise std (m/s^2, every axis)")->delimiter(',');
+  tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(CLI::PositiveNumber);
+  tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  tune->add_flag("--quiet", opts.quiet, "No progress on stderr");
+  tune->add_option("--out", opts.out, "Output directory")->required();
+  handlers[tune] = cmd_tune;
 }
 
 int run_selected(CLI::App& app) {

@@ -1,0 +1,38 @@
+// One closed-loop control step for all UAVs (main + two aux): PIC for every UAV, THC, dynamics.
+#include <benchmark/benchmark.h>
+
+#include "core/scenario.h"
+#include "experiments/simulation.h"
+
+namespace {
+
+void BM_ControlStep(benchmark::State& state) {
+  const sightline::Scenario scenario = sightline::load_scenario("s1_trees");
+  sightline::ControllerConfig config;
+  config.pic.samples = static_cast<int>(state.range(0));
+  config.pic.horizon = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  auto loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::Variant::kFull, 1, threads, config);
+  for (auto _ : state) {
+    if (loop->current_step() >= scenario.steps) {  // restart outside the timed region
+      state.PauseTiming();
+      loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::Variant::kFull, 1, threads, config);
+      state.ResumeTiming();
+    }
+    loop->step();
+  }
+  const double uavs = static_cast<double>(scenario.aux.size() + 1);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * uavs * config.pic.samples * config.pic.horizon));
+  state.counters["realtime_factor"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * scenario.dt, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ControlStep)
+    ->ArgNames({"K", "H", "threads"})
+    ->Args({2048, 40, 1})
+    ->Args({2048, 40, 2})
+    ->Args({1024, 30, 1})
+    ->Args({1024, 30, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace

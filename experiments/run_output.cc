@@ -1,0 +1,139 @@
+#include "experiments/run_output.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+#include "core/error.h"
+
+#ifndef SIGHTLINE_GIT_REVISION
+#define SIGHTLINE_GIT_REVISION "unknown"
+#endif
+
+namespace sightline {
+namespace {
+
+nlohmann::json vec(const Vec3& x) { return nlohmann::json::array({x.x(), x.y(), x.z()}); }
+
+nlohmann::json vecs(const std::vector<Vec3>& xs) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& x : xs) out.push_back(vec(x));
+  return out;
+}
+
+}  // namespace
+
+std::string uav_name(int index) { return index == 0 ? "main" : "aux" + std::to_string(index); }
+
+std::string git_revision() { return SIGHTLINE_GIT_REVISION; }
+
+nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+                               const RunResult& run) {
+  const Trajectory& tr = run.trajectory;
+  nlohmann::json j;
+  j["schema"] = "sightline.trajectory/1";
+  j["scenario"] = scenario.name;
+  j["variant"] = to_string(variant);
+  j["seed"] = seed;
+  j["dt"] = tr.dt;
+  j["fov_half_angle_rad"] = scenario.fov_half_angle_rad();
+  j["viewpoint_distance_m"] = scenario.viewpoint_distance_m;
+  nlohmann::json t = nlohmann::json::array();
+  for (int k = 0; k < tr.num_states(); ++k) t.push_back(k * tr.dt);
+  j["t"] = std::move(t);
+  nlohmann::json uavs = nlohmann::json::array();
+  for (std::size_t i = 0; i < tr.p.size(); ++i) {
+    nlohmann::json u;
+    u["name"] = uav_name(static_cast<int>(i));
+    u["role"] = i == 0 ? "main" : "aux";
+    u["p"] = vecs(tr.p[i]);
+    u["v"] = vecs(tr.v[i]);
+    if (i > 0) {
+      const AuxMetrics& a = run.metrics.aux[i - 1];
+      u["occluded"] = a.occluded;
+      u["intersection_volume_m3"] = a.intersection_volume_m3;
+    }
+    uavs.push_back(std::move(u));
+  }
+  j["uavs"] = std::move(uavs);
+  nlohmann::json obstacles = nlohmann::json::array();
+  for (std::size_t o = 0; o < tr.obstacle_radius.size(); ++o)
+    obstacles.push_back({{"radius", tr.obstacle_radius[o]}, {"c", vecs(tr.obstacle_centers[o])}});
+  j["obstacles"] = std::move(obstacles);
+  return j;
+}
+
+nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+                            const RunResult& run) {
+  const RunMetrics& m = run.metrics;
+  nlohmann::json j;
+  j["schema"] = "sightline.metrics/1";
+  j["scenario"] = scenario.name;
+  j["variant"] = to_string(variant);
+  j["seed"] = seed;
+  j["git_revision"] = git_revision();
+  j["steps"] = scenario.steps;
+  j["occluded_percent"] = m.occluded_percent;
+  j["collisions"] = m.collisions;
+  nlohmann::json uavs = nlohmann::json::array();
+  for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
+    nlohmann::json u;
+    u["name"] = uav_name(static_cast<int>(i));
+    u["role"] = i == 0 ? "main" : "aux";
+    u["path_length_m"] = m.path_length_m[i];
+    u["min_clearance_m"] = m.min_clearance_m[i];
+    if (i > 0) {
+      const AuxMetrics& a = m.aux[i - 1];
+      u["occluded_percent"] = a.occluded_percent;
+      u["distance_error_max_m"] = a.distance_error_max_m;
+      u["distance_error_mean_m"] = a.distance_error_mean_m;
+    }
+    uavs.push_back(std::move(u));
+  }
+  j["uavs"] = std::move(uavs);
+  j["mean_effective_sample_size"] = run.mean_effective_sample_size;
+  j["mean_lambda"] = run.mean_lambda;
+  j["control_step_ms"] = {{"mean", run.timings.control_step_ms_mean},
+                          {"max", run.timings.control_step_ms_max}};
+  j["wall_s"] = run.timings.wall_s;
+  return j;
+}
+
+void prepare_output_dir(const std::filesystem::path& dir, const std::string& flag) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(concat(flag, ": cannot create output directory (got '", dir.string(),
+                                  "': ", ec.message(), ")"));
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError(concat(flag, ": output directory is not writable (got '", dir.string(),
+                            "': ", std::strerror(errno), ")"));
+}
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
+  const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw InputError(concat(path.string(), ": cannot write (", std::strerror(errno), ")"));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw InputError(concat(path.string(), ": cannot write (", std::strerror(err), ")"));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw InputError(concat(path.string(), ": cannot write (", std::strerror(err), ")"));
+  }
+}
+
+}  // namespace sightline

@@ -1,0 +1,38 @@
+// The files a run writes (DESIGN.md section 4): trajectory.json and metrics.json.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
+#include "experiments/simulation.h"
+
+namespace sightline {
+
+/// UAV names in files and tables: "main", "aux1", "aux2", ...
+std::string uav_name(int index);
+
+/// `sightline.trajectory/1`: times, every UAV's p and v per step, per-aux occlusion and
+/// intersection volume per step, obstacle centers per step. No timings: the same seed gives
+/// byte-identical files for any thread count.
+nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+                               const RunResult& run);
+
+/// `sightline.metrics/1`: the run's metrics, its timings, seed, variant and git revision.
+nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+                            const RunResult& run);
+
+/// The build's git revision (configure time), or "unknown".
+std::string git_revision();
+
+/// Writes `content` to `path` atomically: a temporary file in the same folder, flushed and
+/// fsynced, then renamed over `path`. Throws InputError naming the path when it cannot.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// Creates `dir` (and parents) if needed and checks it is writable; InputError otherwise.
+void prepare_output_dir(const std::filesystem::path& dir, const std::string& flag = "--out");
+
+}  // namespace sightline

@@ -1,0 +1,75 @@
+// The closed loop of DESIGN.md section 1: every step, the main UAV follows its waypoints
+// (Task 4 + collision avoidance, with seeded operator noise), every aux UAV runs THC toward its
+// best viewpoint, obstacles move, and the state is recorded for the exact metrics.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/metrics.h"
+#include "core/scenario.h"
+#include "experiments/variant.h"
+#include "pic/config.h"
+#include "thc/controller.h"
+#include "thc/pid.h"
+#include "thc/viewpoints.h"
+
+namespace sightline {
+
+/// Everything about the controllers that is not part of the scenario. Defaults are the
+/// configuration every table is produced with; the same for every scenario.
+struct ControllerConfig {
+  pic::PicConfig pic = default_pic_config();
+  thc::ThcParams thc;
+  thc::PidGains pid = default_pid_gains();
+  thc::ViewpointParams viewpoints;
+  double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this
+
+  static pic::PicConfig default_pic_config();
+  static thc::PidGains default_pid_gains();
+};
+
+/// Per control step timings and sampler diagnostics (not part of the trajectory: they vary).
+struct RunTimings {
+  double control_step_ms_mean = 0;
+  double control_step_ms_max = 0;
+  double wall_s = 0;
+};
+
+struct RunResult {
+  Trajectory trajectory;
+  RunMetrics metrics;
+  RunTimings timings;
+  double mean_effective_sample_size = 0;  ///< over aux UAVs and steps (0 for the pid variant)
+  double mean_lambda = 0;                 ///< temperature actually used (adaptive or fixed)
+};
+
+/// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
+/// (scenario, variant, seed, config); `threads` changes only the speed.
+RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+                   const ControllerConfig& config = {});
+
+/// One simulated control step for all UAVs, exposed for the benchmark: a loop object that can
+/// be stepped.
+class ClosedLoop {
+ public:
+  ClosedLoop(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+             const ControllerConfig& config);
+  ~ClosedLoop();
+  ClosedLoop(const ClosedLoop&) = delete;
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
+
+  /// Advances every UAV and obstacle by one step; records the new state.
+  void step();
+  int current_step() const;
+  const Trajectory& trajectory() const;
+  double mean_effective_sample_size() const;
+  double mean_lambda() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sightline

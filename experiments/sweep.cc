@@ -1,0 +1,256 @@
+#include "experiments/sweep.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/scenario.h"
+#include "experiments/run_output.h"
+#include "experiments/tables.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::string key_string(const std::string& scenario, const std::string& variant, std::uint64_t seed) {
+  return scenario + "|" + variant + "|" + std::to_string(seed);
+}
+
+std::string key_string(const json& record) {
+  return key_string(record.at("scenario").get<std::string>(),
+                    record.at("variant").get<std::string>(), record.at("seed").get<std::uint64_t>());
+}
+
+// Appends lines to the runs file; each append is flushed and fsynced before it returns, so a
+// killed sweep loses at most the run in flight.
+class DurableAppender {
+ public:
+  explicit DurableAppender(const std::filesystem::path& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw InputError(concat(path.string(), ": cannot open for appending (", std::strerror(errno), ")"));
+  }
+  ~DurableAppender() { ::close(fd_); }
+  void append(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string data = line + "\n";
+    std::size_t done = 0;
+    while (done < data.size()) {
+      const ssize_t n = ::write(fd_, data.data() + done, data.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw std::runtime_error(concat(path_.string(), ": write failed: ", std::strerror(errno)));
+      done += static_cast<std::size_t>(n);
+    }
+    if (::fsync(fd_) != 0)
+      throw std::runtime_error(concat(path_.string(), ": fsync failed: ", std::strerror(errno)));
+  }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+  std::mutex mutex_;
+};
+
+// Progress on stderr: a bar on a terminal, otherwise a line every few seconds.
+class Progress {
+ public:
+  Progress(std::size_t total, bool enabled)
+      : total_(total), enabled_(enabled && total > 0), tty_(::isatty(STDERR_FILENO)),
+        start_(Clock::now()), last_(start_) {}
+  void done_one() {
+    const std::size_t done = ++done_;
+    if (!enabled_) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = Clock::now();
+    if (!tty_ && done != total_ && now - last_ < std::chrono::seconds(5)) return;
+    last_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = elapsed / done * (total_ - done);
+    char line[160];
+    if (tty_) {
+      const int width = 30, filled = static_cast<int>(width * done / total_);
+      std::snprintf(line, sizeof line, "\r[%-*s] %zu/%zu runs, %.0f s elapsed, ETA %.0f s ", width,
+                    std::string(filled, '#').c_str(), done, total_, elapsed, eta);
+      std::cerr << line << (done == total_ ? "\n" : "") << std::flush;
+    } else {
+      std::snprintf(line, sizeof line, "sweep: %zu/%zu runs, %.0f s elapsed, ETA %.0f s", done,
+                    total_, elapsed, eta);
+      std::cerr << line << "\n";
+    }
+  }
+
+ private:
+  std::size_t total_;
+  bool enabled_, tty_;
+  std::atomic<std::size_t> done_{0};
+  Clock::time_point start_, last_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+std::string runs_file_name(const SweepSpec& spec) {
+  return spec.num_shards > 1 ? "runs-shard-" + std::to_string(spec.shard) + ".jsonl" : "runs.jsonl";
+}
+
+std::vector<RunKey> plan_runs(const SweepSpec& spec) {
+  SIGHTLINE_CHECK(spec.seeds >= 1, "--seeds: must be at least 1 (got ", spec.seeds, ")");
+  SIGHTLINE_CHECK(spec.num_shards >= 1, "--num-shards: must be at least 1 (got ", spec.num_shards, ")");
+  SIGHTLINE_CHECK(spec.shard >= 0 && spec.shard < spec.num_shards,
+                  "--shard: must be in [0, ", spec.num_shards, ") (got ", spec.shard, ")");
+  std::vector<RunKey> all;
+  for (const auto& s : spec.scenarios)
+    for (Variant v : spec.variants)
+      for (int seed = 1; seed <= spec.seeds; ++seed) all.push_back({s, v, static_cast<std::uint64_t>(seed)});
+  std::vector<RunKey> mine;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (static_cast<int>(i % spec.num_shards) == spec.shard) mine.push_back(all[i]);
+  return mine;
+}
+
+json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run) {
+  const RunMetrics& m = run.metrics;
+  json r;
+  r["scenario"] = scenario_name;
+  r["variant"] = to_string(key.variant);
+  r["seed"] = key.seed;
+  r["git_revision"] = git_revision();
+  r["occluded_percent"] = m.occluded_percent;
+  r["collisions"] = m.collisions;
+  for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
+    const std::string u = uav_name(static_cast<int>(i));
+    r[u + "_path_length_m"] = m.path_length_m[i];
+    r[u + "_min_clearance_m"] = m.min_clearance_m[i];
+    if (i > 0) {
+      r[u + "_occluded_percent"] = m.aux[i - 1].occluded_percent;
+      r[u + "_distance_error_max_m"] = m.aux[i - 1].distance_error_max_m;
+      r[u + "_distance_error_mean_m"] = m.aux[i - 1].distance_error_mean_m;
+    }
+  }
+  r["mean_effective_sample_size"] = run.mean_effective_sample_size;
+  r["mean_lambda"] = run.mean_lambda;
+  r["control_step_ms_mean"] = run.timings.control_step_ms_mean;
+  r["control_step_ms_max"] = run.timings.control_step_ms_max;
+  r["wall_s"] = run.timings.wall_s;
+  return r;
+}
+
+std::vector<json> read_run_records(const std::filesystem::path& path, bool repair) {
+  std::vector<json> records;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return records;
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  std::size_t pos = 0, line_no = 0, good_end = 0;
+  while (pos < text.size()) {
+    ++line_no;
+    const std::size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) break;  // torn tail: no newline, the run was cut mid-write
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (line.empty()) continue;
+    json r;
+    try {
+      r = json::parse(line);
+      (void)key_string(r);  // the fields every record must have
+    } catch (const std::exception& e) {
+      throw InputError(concat(path.string(), ":", line_no, ": corrupt run record (", e.what(), ")"));
+    }
+    records.push_back(std::move(r));
+    good_end = pos;
+  }
+  if (repair && good_end < text.size()) {
+    if (::truncate(path.c_str(), static_cast<off_t>(good_end)) != 0)
+      throw InputError(concat(path.string(), ": cannot cut a torn last line (", std::strerror(errno), ")"));
+  }
+  return records;
+}
+
+std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs) {
+  std::map<std::string, json> unique;  // deduplicated by (scenario, variant, seed)
+  for (const auto& dir : dirs) {
+    SIGHTLINE_CHECK(std::filesystem::is_directory(dir), dir.string(), ": not a directory");
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("runs", 0) == 0 && entry.path().extension() == ".jsonl")
+        files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files)
+      for (auto& r : read_run_records(f, false)) unique.emplace(key_string(r), std::move(r));
+  }
+  std::vector<json> records;
+  for (auto& [k, r] : unique) records.push_back(std::move(r));
+  return records;
+}
+
+void write_tables(const std::vector<json>& records, const std::filesystem::path& out) {
+  const Tables t = build_tables(records);
+  write_file_atomic(out / "table_los.json", t.los.dump(2) + "\n");
+  write_file_atomic(out / "table_distance.json", t.distance.dump(2) + "\n");
+  write_file_atomic(out / "table_pic.json", t.pic.dump(2) + "\n");
+  write_file_atomic(out / "report.md", render_report(t, records));
+}
+
+void run_sweep(const SweepSpec& spec) {
+  SIGHTLINE_CHECK(spec.threads >= 1, "--threads: must be at least 1 (got ", spec.threads, ")");
+  SIGHTLINE_CHECK(!spec.scenarios.empty(), "--scenarios: empty list");
+  SIGHTLINE_CHECK(!spec.variants.empty(), "--variants: empty list");
+  // Load every scenario first: a bad one fails before anything is written.
+  std::map<std::string, Scenario> scenarios;
+  for (const auto& s : spec.scenarios) scenarios.emplace(s, load_scenario(s));
+  spec.config.pic.validate();
+  const std::vector<RunKey> plan = plan_runs(spec);
+  prepare_output_dir(spec.out);
+
+  const std::filesystem::path runs_path = spec.out / runs_file_name(spec);
+  std::set<std::string> done;
+  for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
+  std::vector<RunKey> todo;
+  for (const auto& k : plan)
+    if (!done.count(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed)))
+      todo.push_back(k);
+
+  DurableAppender appender(runs_path);
+  Progress progress(todo.size(), spec.progress);
+  // Runs in parallel; each run's sampler is single-threaded so runs, not samples, fill the cores.
+  // Results do not depend on this: every run is a pure function of its key.
+  tbb::task_arena arena(spec.threads);
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t i) {
+      const RunKey& k = todo[i];
+      const Scenario& s = scenarios.at(k.scenario);
+      const RunResult run = simulate(s, k.variant, k.seed, 1, spec.config);
+      appender.append(run_record(k, s.name, run).dump());
+      progress.done_one();
+    });
+  });
+  if (spec.num_shards > 1) return;  // a shard's tables would be partial: `sightline merge` writes them
+  // The tables cover exactly this sweep's runs, whatever else the runs file holds.
+  std::set<std::string> planned;
+  for (const auto& k : plan) planned.insert(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed));
+  std::vector<json> records;
+  for (auto& r : read_run_records(runs_path, false))
+    if (planned.count(key_string(r))) records.push_back(std::move(r));
+  write_tables(records, spec.out);
+}
+
+}  // namespace sightline

@@ -1,0 +1,62 @@
+// The ablation sweep: every (scenario, variant, seed) run, in parallel, recorded durably in
+// runs.jsonl, then the tables and the report.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/simulation.h"
+#include "experiments/variant.h"
+
+namespace sightline {
+
+struct RunKey {
+  std::string scenario;
+  Variant variant = Variant::kFull;
+  std::uint64_t seed = 1;
+};
+
+struct SweepSpec {
+  std::vector<std::string> scenarios;   ///< built-in names or paths
+  std::vector<Variant> variants = all_variants();
+  int seeds = 20;                       ///< seeds 1..seeds
+  int threads = 1;                      ///< runs in flight at once
+  int shard = 0;                        ///< this shard's index in [0, num_shards)
+  int num_shards = 1;
+  std::filesystem::path out;
+  ControllerConfig config;
+  bool progress = true;                 ///< progress on stderr
+};
+
+/// Every run of the spec in a fixed order (scenario, variant, seed), then this shard's part:
+/// the runs whose index is congruent to `shard` modulo `num_shards`.
+std::vector<RunKey> plan_runs(const SweepSpec& spec);
+
+/// The flat record of one run (DESIGN.md section 4 metrics, prefixed by UAV name).
+nlohmann::json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run);
+
+/// Reads a runs file. A last line without its newline (a run torn by a kill) is dropped and,
+/// when `repair` is set, cut from the file so it is redone; any other bad line is an
+/// InputError naming the file and line. A missing file reads as empty.
+std::vector<nlohmann::json> read_run_records(const std::filesystem::path& path, bool repair);
+
+/// The runs file name: runs.jsonl, or runs-shard-I.jsonl when sharded.
+std::string runs_file_name(const SweepSpec& spec);
+
+/// Runs what is not yet recorded in the runs file, appending each finished run (flushed and
+/// fsynced), then writes table_*.json and report.md atomically from every record in `out`.
+void run_sweep(const SweepSpec& spec);
+
+/// Every record of the runs*.jsonl files in `dirs`, deduplicated by (scenario, variant, seed)
+/// and ordered by that key (`sightline merge`).
+std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesystem::path>& dirs);
+
+/// Writes table_los.json, table_distance.json, table_pic.json and report.md into `out`,
+/// each atomically. They hold no timings: the same runs give byte-identical files.
+void write_tables(const std::vector<nlohmann::json>& records, const std::filesystem::path& out);
+
+}  // namespace sightline

@@ -1,0 +1,64 @@
+#include "experiments/tune.h"
+
+#include <cmath>
+#include <iostream>
+
+#include "core/error.h"
+#include "core/scenario.h"
+#include "experiments/tables.h"
+
+namespace sightline {
+namespace {
+
+nlohmann::json summary_json(const std::vector<double>& xs) {
+  const Summary s = summarize(xs);
+  return {{"mean", s.mean}, {"ci95_low", s.ci95_low}, {"ci95_high", s.ci95_high}, {"n", s.n}};
+}
+
+}  // namespace
+
+nlohmann::json run_tune(const TuneSpec& spec) {
+  SIGHTLINE_CHECK(!spec.samples.empty(), "--samples: empty list");
+  SIGHTLINE_CHECK(!spec.lambdas.empty(), "--lambda: empty list");
+  SIGHTLINE_CHECK(!spec.sigmas.empty(), "--sigma: empty list");
+  SIGHTLINE_CHECK(spec.seeds >= 1, "--seeds: must be at least 1 (got ", spec.seeds, ")");
+  const Scenario scenario = load_scenario(spec.scenario);
+  // Validate every cell before running any, so a bad value fails fast with its flag's name.
+  for (int k : spec.samples) SIGHTLINE_CHECK(k >= 1 && k <= 1'000'000, "--samples: must be in [1, 1e6] (got ", k, ")");
+  for (double l : spec.lambdas) SIGHTLINE_CHECK(std::isfinite(l) && l > 0, "--lambda: must be positive and finite (got ", l, ")");
+  for (double s : spec.sigmas) SIGHTLINE_CHECK(std::isfinite(s) && s > 0, "--sigma: must be positive and finite (got ", s, ")");
+
+  nlohmann::json cells = nlohmann::json::array();
+  const std::size_t total = spec.samples.size() * spec.lambdas.size() * spec.sigmas.size();
+  std::size_t done = 0;
+  for (double sigma : spec.sigmas)
+    for (int k : spec.samples)
+      for (double lambda : spec.lambdas) {
+        ControllerConfig config = spec.config;
+        config.pic.samples = k;
+        config.pic.lambda = lambda;
+        config.pic.sigma = Vec3::Constant(sigma);
+        std::vector<double> path, occluded, ess, step_ms;
+        for (int seed = 1; seed <= spec.seeds; ++seed) {
+          const RunResult r = simulate(scenario, Variant::kFull, seed, spec.threads, config);
+          double aux_path = 0;
+          for (std::size_t i = 1; i < r.metrics.path_length_m.size(); ++i) aux_path += r.metrics.path_length_m[i];
+          path.push_back(aux_path / (r.metrics.path_length_m.size() - 1));
+          occluded.push_back(r.metrics.occluded_percent);
+          ess.push_back(r.mean_effective_sample_size);
+          step_ms.push_back(r.timings.control_step_ms_mean);
+        }
+        cells.push_back({{"samples", k}, {"lambda", lambda}, {"sigma", sigma},
+                         {"path_length_m", summary_json(path)},
+                         {"occluded_percent", summary_json(occluded)},
+                         {"mean_ess", summary_json(ess)},
+                         {"control_step_ms", summary_json(step_ms)}});
+        if (spec.progress)
+          std::cerr << "tune: " << ++done << "/" << total << " cells (K " << k << ", lambda "
+                    << lambda << ", sigma " << sigma << ")\n";
+      }
+  return {{"schema", "sightline.tune/1"}, {"scenario", scenario.name}, {"seeds", spec.seeds},
+          {"horizon", spec.config.pic.horizon}, {"threads", spec.threads}, {"cells", cells}};
+}
+
+}  // namespace sightline

@@ -1,0 +1,96 @@
+// The closed loop: reproducible for any thread count, more than two aux UAVs, sane runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
+#include "experiments/run_output.h"
+#include "experiments/simulation.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+
+Scenario shortened(const std::string& name, int steps) {
+  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / (name + ".json"));
+  std::stringstream s;
+  s << in.rdbuf();
+  json doc = json::parse(s.str());
+  doc["steps"] = steps;
+  for (auto& sw : doc["main"]["task_schedule"])
+    if (sw["step"].get<int>() > steps) sw["step"] = steps;
+  return parse_scenario(doc.dump(), name + " (shortened)");
+}
+
+ControllerConfig small_config() {
+  ControllerConfig c;
+  c.pic.samples = 256;
+  c.pic.horizon = 20;
+  return c;
+}
+
+TEST(ClosedLoop, SameSeedGivesByteIdenticalTrajectoryForOneAndTwoThreads) {
+  const Scenario s = shortened("s2_flying_obstacles", 60);
+  for (Variant v : {Variant::kFull, Variant::kPid}) {
+    const RunResult a = simulate(s, v, 7, 1, small_config());
+    const RunResult b = simulate(s, v, 7, 2, small_config());
+    EXPECT_EQ(trajectory_json(s, v, 7, a).dump(), trajectory_json(s, v, 7, b).dump()) << to_string(v);
+  }
+}
+
+TEST(ClosedLoop, DifferentSeedsDiffer) {
+  const Scenario s = shortened("s1_trees", 40);
+  const RunResult a = simulate(s, Variant::kFull, 1, 2, small_config());
+  const RunResult b = simulate(s, Variant::kFull, 2, 2, small_config());
+  EXPECT_NE(trajectory_json(s, Variant::kFull, 1, a)["uavs"].dump(),
+            trajectory_json(s, Variant::kFull, 1, b)["uavs"].dump());
+}
+
+TEST(ClosedLoop, ThreeAuxUavsRunAndTakeDistinctViews) {
+  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  json doc = json::parse(text.str());
+  doc["steps"] = 150;
+  json third = doc["aux"][0];
+  third["start"] = {doc["main"]["start"][0].get<double>() - 4.0, doc["main"]["start"][1].get<double>(),
+                    doc["main"]["start"][2].get<double>() + 1.0};
+  doc["aux"].push_back(third);
+  const Scenario s = parse_scenario(doc.dump(), "three_aux");
+  ASSERT_EQ(s.aux.size(), 3u);
+  const RunResult r = simulate(s, Variant::kFull, 3, 2, small_config());
+  ASSERT_EQ(r.trajectory.p.size(), 4u);
+  ASSERT_EQ(r.metrics.aux.size(), 3u);
+  const auto& last = r.trajectory.p;
+  const int k = s.steps;
+  for (int i = 1; i <= 3; ++i) {
+    for (int j = i + 1; j <= 3; ++j) EXPECT_GT((last[i][k] - last[j][k]).norm(), 1.0);
+    for (double x : r.metrics.aux[i - 1].intersection_volume_m3) EXPECT_TRUE(std::isfinite(x));
+  }
+}
+
+TEST(ClosedLoop, TrajectoryFileFollowsTheContract) {
+  const Scenario s = shortened("s1_trees", 30);
+  const RunResult r = simulate(s, Variant::kNoLos, 1, 1, small_config());
+  const json t = trajectory_json(s, Variant::kNoLos, 1, r);
+  EXPECT_EQ(t["schema"], "sightline.trajectory/1");
+  EXPECT_EQ(t["t"].size(), 31u);
+  EXPECT_EQ(t["uavs"][0]["role"], "main");
+  EXPECT_EQ(t["uavs"][1]["name"], "aux1");
+  EXPECT_EQ(t["uavs"][1]["occluded"].size(), 31u);
+  EXPECT_EQ(t["uavs"][2]["intersection_volume_m3"].size(), 31u);
+  EXPECT_EQ(t["obstacles"][0]["c"].size(), 31u);
+  const json m = metrics_json(s, Variant::kNoLos, 1, r);
+  EXPECT_EQ(m["schema"], "sightline.metrics/1");
+  EXPECT_EQ(m["variant"], "no_los");
+  EXPECT_TRUE(m["control_step_ms"].contains("mean"));
+}
+
+}  // namespace
+}  // namespace sightline

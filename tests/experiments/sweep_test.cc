@@ -1,0 +1,186 @@
+// The sweep: tables agree with the runs they summarize, resuming gives identical tables, a
+// corrupt runs file is named by line, bad flags exit 2.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/scenario.h"
+#include "experiments/run_output.h"
+#include "experiments/sweep.h"
+#include "experiments/tables.h"
+
+namespace sightline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A built-in scenario cut to a few steps, written to `dir`, so a sweep takes seconds.
+fs::path short_scenario(const fs::path& dir, const std::string& name, int steps) {
+  json doc = json::parse(read_file(fs::path(builtin_scenario_dir()) / (name + ".json")));
+  doc["steps"] = steps;
+  if (doc.contains("main") && doc["main"].contains("task_schedule"))
+    for (auto& sw : doc["main"]["task_schedule"])
+      if (sw["step"].get<int>() > steps) sw["step"] = steps;
+  const fs::path path = dir / (name + ".json");
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("sightline_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+SweepSpec tiny_spec(const fs::path& dir) {
+  SweepSpec spec;
+  spec.scenarios = {short_scenario(dir, "s1_trees", 25).string(),
+                    short_scenario(dir, "s2_flying_obstacles", 20).string()};
+  spec.seeds = 2;
+  spec.threads = 2;
+  spec.out = dir / "out";
+  spec.progress = false;
+  spec.config.pic.samples = 64;
+  spec.config.pic.horizon = 10;
+  return spec;
+}
+
+TEST(Sweep, TablesAgreeWithTheRuns) {
+  const fs::path dir = fresh_dir("tables");
+  const SweepSpec spec = tiny_spec(dir);
+  run_sweep(spec);
+  const auto records = read_run_records(spec.out / "runs.jsonl", false);
+  ASSERT_EQ(records.size(), 2u * 4u * 2u);
+  const json los = json::parse(read_file(spec.out / "table_los.json"));
+  const json pic = json::parse(read_file(spec.out / "table_pic.json"));
+  int checked = 0;
+  for (const json* table : {&los, &pic})
+    for (const auto& row : *table) {
+      const std::string field = row["uav"].is_null()
+                                    ? row["metric"].get<std::string>()
+                                    : row["uav"].get<std::string>() + "_" + row["metric"].get<std::string>();
+      std::vector<double> xs;
+      for (const auto& r : records)
+        if (r["scenario"] == row["scenario"] && r["variant"] == row["variant"]) xs.push_back(r[field]);
+      ASSERT_EQ(xs.size(), 2u);
+      const double mean = (xs[0] + xs[1]) / 2;
+      const double half = 12.706 * std::abs(xs[0] - xs[1]) / std::sqrt(2.0) / std::sqrt(2.0);
+      EXPECT_DOUBLE_EQ(row["mean"].get<double>(), mean) << row.dump();
+      EXPECT_NEAR(row["ci95_high"].get<double>() - mean, half, 1e-9 * (1 + half)) << row.dump();
+      EXPECT_EQ(row["n"], 2);
+      ++checked;
+    }
+  EXPECT_EQ(checked, 2 * 2 + 2 * (3 * 2 + 2));  // los: 2 scenarios x 2 variants; pic: 8 rows each
+  const std::string report = read_file(spec.out / "report.md");
+  EXPECT_NE(report.find("reconstructions"), std::string::npos);
+  EXPECT_NE(report.find("Table II"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ResumedSweepGivesIdenticalTables) {
+  const fs::path dir = fresh_dir("resume");
+  SweepSpec spec = tiny_spec(dir);
+  run_sweep(spec);
+  const std::string tables = read_file(spec.out / "table_los.json") + read_file(spec.out / "table_distance.json") +
+                             read_file(spec.out / "table_pic.json") + read_file(spec.out / "report.md");
+  // Cut the runs file as a kill would: drop the last five records, leave half a line.
+  const fs::path runs = spec.out / "runs.jsonl";
+  std::string text = read_file(runs);
+  std::size_t cut = text.size();
+  for (int i = 0; i < 5; ++i) cut = text.rfind('\n', cut - 2) + 1;
+  const std::string torn = text.substr(cut, 40);
+  std::ofstream(runs, std::ios::trunc) << text.substr(0, cut) << torn;
+  for (const char* t : {"table_los.json", "table_distance.json", "table_pic.json", "report.md"})
+    fs::remove(spec.out / t);
+  spec.threads = 1;  // a different schedule must not matter either
+  run_sweep(spec);
+  const auto records = read_run_records(runs, false);
+  EXPECT_EQ(records.size(), 16u);  // nothing lost, nothing twice
+  const std::string again = read_file(spec.out / "table_los.json") + read_file(spec.out / "table_distance.json") +
+                            read_file(spec.out / "table_pic.json") + read_file(spec.out / "report.md");
+  EXPECT_EQ(tables, again);
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, CorruptRecordIsNamedByFileAndLine) {
+  const fs::path dir = fresh_dir("corrupt");
+  const fs::path runs = dir / "runs.jsonl";
+  std::ofstream(runs) << R"({"scenario":"a","variant":"full","seed":1})" << "\n"
+                      << "{not json\n"
+                      << R"({"scenario":"a","variant":"full","seed":2})" << "\n";
+  try {
+    read_run_records(runs, false);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(runs.string() + ":2:"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Sweep, ShardsPartitionThePlan) {
+  SweepSpec spec;
+  spec.scenarios = {"a", "b", "c"};
+  spec.seeds = 7;
+  spec.num_shards = 1;
+  const auto all = plan_runs(spec);
+  std::vector<std::string> seen;
+  spec.num_shards = 4;
+  for (int i = 0; i < 4; ++i) {
+    spec.shard = i;
+    for (const auto& k : plan_runs(spec)) seen.push_back(k.scenario + to_string(k.variant) + std::to_string(k.seed));
+  }
+  ASSERT_EQ(seen.size(), all.size());
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(std::adjacent_find(seen.begin(), seen.end()), seen.end());
+  spec.shard = 4;
+  EXPECT_THROW(plan_runs(spec), InputError);
+}
+
+TEST(Statistics, StudentIntervalMatchesClosedForm) {
+  EXPECT_DOUBLE_EQ(student_t_975(1), 12.706);
+  EXPECT_NEAR(student_t_975(1000), 1.9623, 1e-3);
+  EXPECT_NEAR(student_t_975(60), 2.0003, 1e-3);
+  const Summary s = summarize({1.0, 2.0, 3.0, 4.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_NEAR(s.ci95_high - s.mean, 3.182 * std::sqrt(5.0 / 3.0) / 2.0, 1e-12);
+}
+
+int run_cli(const std::string& args) {
+  const std::string cmd = std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(SweepCli, BadFlagsExitTwo) {
+  const fs::path dir = fresh_dir("flags");
+  const std::string out = " --out " + (dir / "o").string();
+  EXPECT_EQ(run_cli("sweep --seeds 0" + out), 2);
+  EXPECT_EQ(run_cli("sweep --variants full,bogus" + out), 2);
+  EXPECT_EQ(run_cli("sweep --scenarios no_such_scenario" + out), 2);
+  EXPECT_EQ(run_cli("sweep --shard 3 --num-shards 2" + out), 2);
+  EXPECT_EQ(run_cli("sweep --seeds two" + out), 2);
+  EXPECT_EQ(run_cli("sweep"), 2);  // --out is required
+  EXPECT_EQ(run_cli("run --scenario s1_trees --variant full --threads -1" + out), 2);
+  EXPECT_EQ(run_cli("tune --scenario s1_trees --samples 0 --lambda 1" + out), 2);
+  EXPECT_EQ(run_cli("tune --scenario s1_trees --samples 64 --lambda -1" + out), 2);
+  EXPECT_EQ(run_cli("nonsense"), 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sightline
