@@ -25,6 +25,19 @@ FovCone make_fov_cone(const Vec3& aux, const Vec3& main, double half_angle_rad);
 /// los_clearance_m = signed ||p3 - p2||: positive when p2 lies outside the sphere (cases 1-2),
 /// negative when p2 lies inside it (case 3). When c lies on the axis the direction is undefined
 /// and an arbitrary perpendicular is used.
+///
+/// Precisely: with h = ||c - p1|| and rho = t1 tan(half_angle) the cone radius at p1's axial
+/// coordinate t1, p2 = p1 + rho * direction, p3 = c - radius * direction and
+/// los_clearance_m = h - radius - rho (= the paper's ||q3 - q1|| - ||q2 - q1||, whose magnitude
+/// is ||p3 - p2||). It is also negative when the sphere's section lies wholly inside the cone
+/// (rho >= h + radius, p2 beyond the sphere): the paper's case 3 condition.
+/// When the projection of c falls beyond an end of the LoS, p1 is that end and `direction` runs
+/// from it straight to c (no longer perpendicular to the LoS); at the apex this makes the
+/// clearance the apex's distance to the sphere. The clearance is continuous in c.
+/// What holds for the finite cone (tested): clearance > radius (1/cos(half_angle) - 1) implies
+/// no intersection; clearance <= 0 with p1 inside the segment or at the apex implies an
+/// intersection. A positive clearance alone (case 1) does NOT imply that the cone misses the
+/// sphere, since the cone widens past p1: use cone_intersects_sphere for occlusion.
 struct LosPoints {
   Vec3 p1, p2, p3;
   Vec3 direction;          ///< unit vector from p1 toward c, perpendicular to the LoS
@@ -43,9 +56,15 @@ double cone_sphere_clearance(const FovCone& cone, const Vec3& center, double rad
 /// Distance from a point to the solid cone (0 inside).
 double distance_to_cone(const FovCone& cone, const Vec3& point);
 
+/// True when the point lies in the solid cone (boundary included).
+bool cone_contains(const FovCone& cone, const Vec3& point);
+
 /// Volume of (cone /\ sphere) in m^3, by slicing along the axis: each slice is the lens of the
 /// cone's section disk and the sphere's section disk, integrated with Gauss-Legendre on the axial
 /// interval where both exist (split where the integrand is not smooth).
+/// Pieces where one section disk contains the other are integrated in closed form; lens pieces
+/// by adaptive Gauss-Kronrod after a substitution that removes the tangency singularities.
+/// Absolute accuracy about 1e-11 times the smaller of the two bodies' volumes.
 double intersection_volume(const FovCone& cone, const Vec3& center, double radius);
 
 /// Area of the intersection of two disks with radii r1, r2 whose centers are d apart.
