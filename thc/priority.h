@@ -32,9 +32,11 @@ struct DampingParams {
   double damping = 1e-6;
   /// Variable damping (Nakamura / Chiaverini): when the smallest relevant singular value s of
   /// the projected rows falls below singular_threshold, lambda^2 grows continuously to
-  /// damping + max_damping (1 - (s / singular_threshold)^2), bounding |a| near singularities.
-  double singular_threshold = 0.05;
-  double max_damping = 1e-2;
+  /// damping + max_damping (1 - (s / singular_threshold)^2), bounding the gain of a nearly
+  /// singular row to about 1 / (2 sqrt(max_damping)) = 1.6 (e.g. Task 3 when the obstacle sits
+  /// near the main UAV, where only moving along the Task 2 direction would help).
+  double singular_threshold = 0.2;
+  double max_damping = 0.1;
   /// Regularisation mu^2 of the null-space projector: a projected row whose residual r (after
   /// the rows already taken) is tiny enters with weight |r|^2 / (|r|^2 + mu^2), so the projector
   /// is continuous through rank changes and exact (to ~mu^2 / |r|^2) elsewhere.
