@@ -40,6 +40,13 @@ struct RunMetrics {
 };
 
 /// Computes every metric. `uav_radius_m` is subtracted in UAV-UAV clearances (0: points).
+/// UAV-obstacle clearance is ||p - c|| - r (obstacle radii are expected to include any margin);
+/// UAV-UAV clearance is ||p_i - p_j|| - 2 uav_radius_m. min_clearance_m is +infinity for a UAV
+/// with nothing to clear (no obstacles, no other UAV). Occlusion uses the exact cone-sphere test;
+/// a zero-length cone (aux on the main UAV) is occluded iff that point lies in an obstacle.
+/// Throws InputError on inconsistent input: state counts that differ between UAVs, velocities
+/// or obstacles, obstacle radii that do not match the centers, non-finite positions, a
+/// non-positive radius, a half-angle outside (0, pi/2), a negative distance or UAV radius.
 RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
                            double viewpoint_distance_m, double uav_radius_m = 0.0);
 
