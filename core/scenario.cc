@@ -269,8 +269,8 @@ void read_main(const Reader& r, const json& m, const std::string& path, Scenario
   read_if(r, m, path, "waypoint_tolerance_m", spec.waypoint_tolerance_m, &Reader::positive);
   if (const json* sched = r.find(m, "task_schedule")) {
     const std::string sp = path + "/task_schedule";
-    // Steps are strictly increasing and below `steps`, so `steps` bounds the length too.
-    r.array(*sched, sp, static_cast<std::size_t>(s.steps));
+    // Steps are strictly increasing and at most `steps`, so `steps` + 1 bounds the length too.
+    r.array(*sched, sp, static_cast<std::size_t>(s.steps) + 1);
     spec.task_schedule.clear();
     for (std::size_t i = 0; i < sched->size(); ++i) {
       const json& e = (*sched)[i];
@@ -284,7 +284,9 @@ void read_main(const Reader& r, const json& m, const std::string& path, Scenario
         r.fail(ep + "/step", concat("must be greater than the previous switch's step ",
                                     spec.task_schedule.back().step), step);
       }
-      if (sw.step >= s.steps) r.fail(ep + "/step", concat("must be < steps = ", s.steps), step);
+      // A switch at step == steps never takes effect but is harmless (cut-down copies of a
+      // scenario clamp their switches to the new length); beyond that it is a mistake.
+      if (sw.step > s.steps) r.fail(ep + "/step", concat("must be <= steps = ", s.steps), step);
       sw.task = parse_task(r, r.require(e, ep, "task"), ep + "/task");
       spec.task_schedule.push_back(sw);
     }

@@ -11,7 +11,7 @@
 //   aux* [{start*}, ...], obstacles [{center*, radius*, velocity}, ...].
 // Validation: every number finite; dt, steps, radius, limits, distances and margins > 0
 // (operator_noise_mps2 >= 0); vectors of exactly 3 numbers; fov_deg in (0, 180); world min < max
-// per axis; task_schedule starts at step 0, strictly increasing, every step < steps; starts and
+// per axis; task_schedule starts at step 0, strictly increasing, every step <= steps; starts and
 // waypoints inside the world (bounds inclusive); no start strictly inside an obstacle at t = 0;
 // UAV starts pairwise distinct; sizes within the caps below.
 #pragma once
