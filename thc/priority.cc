@@ -83,7 +83,10 @@ PriorityResult solve_priority(const std::vector<PriorityLevel>& levels, const Ve
     }
     result.level_accel.push_back(delta);
   }
-  const Vec3 lowest = null_space * (lowest_accel - a);
+  // N lowest, not N (lowest - a): the same when N is a projector (a then lies in the row space of
+  // the active rows, N a = 0), and with partial activation it makes a single row end exactly at
+  // h b + (1 - h) J lowest.
+  const Vec3 lowest = null_space * lowest_accel;
   a += lowest;
   result.level_accel.push_back(lowest);
   result.accel = a;

@@ -63,12 +63,13 @@ struct PriorityResult {
 
 /// Strict priority, highest level first:
 ///   a = 0, N = I;  for each level:  A = J N,  a += pinv_damped(A) H (b - J a),  N = N (I - P(A, H));
-///   finally a += N (lowest - a).
+///   finally a += N lowest.
 /// H = diag(activation). With every row of levels 1..i fully active, N after level i equals the
 /// augmented projector I - J_aug^+ J_aug of all their rows (the recursive form of Siciliano and
-/// Slotine), so no lower level changes J a of those rows. For a single row with activation h the
-/// row ends at J a = h b + (1 - h) (what it would be without the row), i.e. the "intermediate
-/// desired value" of Mansard et al. 2009: continuous in h, with no jump when a row appears.
+/// Slotine), a lies in their row space, so N lowest = N (lowest - a) and no lower level changes
+/// J a of those rows. For a single row with activation h the row ends at
+/// J a = h b + (1 - h) J lowest: the "intermediate desired value" of Mansard et al. 2009,
+/// continuous in h, equal to the row being absent at h = 0.
 PriorityResult solve_priority(const std::vector<PriorityLevel>& levels, const Vec3& lowest_accel,
                               const DampingParams& damping);
 
