@@ -18,7 +18,13 @@ struct CostWeights {
   double occlusion = 0.0;     ///< per step the segment rollout -> target passes an obstacle (Task 4 of THC)
 };
 
+/// MPPI settings. The per-axis acceleration box [-max_accel, max_accel] is applied to every
+/// sampled control u = u_nom + eps; the noise used everywhere after that (rollout and the
+/// importance-sampling term) is the clamped one, eps = clamp(u_nom + eps) - u_nom.
 struct PicConfig {
+  static constexpr int kMaxSamples = 1 << 24;          ///< the sample index is a 32-bit counter word
+  static constexpr int kMaxHorizon = 100000;
+  static constexpr double kMaxSampleSteps = 1e8;       ///< K*H; scratch is about 40 bytes per sample-step
   int samples = 1024;                       ///< K
   int horizon = 40;                         ///< H steps
   double dt = 0.1;                          ///< s
@@ -27,9 +33,13 @@ struct PicConfig {
   double max_accel = 3.0;                   ///< |u| per axis, m/s^2
   double obstacle_margin_m = 0.5;           ///< inflation of every obstacle
   CostWeights weights;
-  double adaptive_ess_fraction = 0.0;       ///< > 0: adapt lambda to hold ESS near this fraction of K
+  /// > 0: choose the softmax temperature each iteration so that ESS ~ this fraction of K
+  /// (reported in IterationStats::lambda); the importance-sampling term keeps `lambda`.
+  double adaptive_ess_fraction = 0.0;
   double smoothing = 0.0;                   ///< in [0,1): exponential smoothing of the nominal update
-  /// Throws InputError naming the field when a value is out of range or not finite.
+  /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
+  /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0, negative margin or
+  /// cost weight, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
   void validate() const;
 };
 
@@ -41,6 +51,10 @@ struct PicProblem {
   bool has_view_target = false;             ///< occlusion term active
   UavState view_target;                     ///< main UAV, predicted at constant velocity
 };
+
+/// Throws InputError naming the field when a position, velocity or obstacle is not finite or an
+/// obstacle radius is negative.
+void validate_problem(const PicProblem& problem);
 
 /// Per-iteration diagnostics.
 struct IterationStats {

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <memory>
+#include <span>
+#include <vector>
 
 #include "pic/config.h"
 
@@ -22,6 +24,11 @@ class Sampler {
   virtual const std::vector<Vec3>& nominal() const = 0;
   virtual void set_nominal(const std::vector<Vec3>& nominal) = 0;
   virtual const PicConfig& config() const = 0;
+  /// Softmax weights of the K samples in the last iterate() (sum 1), sample order; empty before.
+  virtual std::span<const double> weights() const { return {}; }
+  /// Total costs S_k of the K samples in the last iterate(), including the importance-sampling
+  /// term at the temperature used.
+  virtual std::span<const double> costs() const { return {}; }
 };
 
 /// Fast kernel: SIMD lanes over samples, oneTBB parallel_for over fixed sample blocks inside a

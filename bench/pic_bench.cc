@@ -1,0 +1,56 @@
+// Microbenchmarks of one MPPI iteration (sample, roll out, cost, weights, update, shift) on the
+// fixed benchmark problem of pic/benchmark_problem.h. items_per_second = sample-steps per second.
+//
+//   sightline_bench --benchmark_filter='BM_PicIteration(Scalar)?/4096/50' \
+//       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <memory>
+
+#include "pic/benchmark_problem.h"
+#include "pic/sampler.h"
+
+namespace sightline::pic {
+namespace {
+
+void run_iterations(benchmark::State& state, Sampler& sampler, int samples, int horizon) {
+  const PicProblem problem = benchmark_problem();
+  std::uint64_t control_step = 0;
+  for (auto _ : state) {
+    const IterationStats stats = sampler.iterate(problem, NoiseKey{1, 0, control_step++});
+    benchmark::DoNotOptimize(stats);
+    sampler.shift();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * samples * horizon);
+}
+
+void BM_PicIteration(benchmark::State& state) {
+  const int samples = static_cast<int>(state.range(0));
+  const int horizon = static_cast<int>(state.range(1));
+  const int threads = static_cast<int>(state.range(2));
+  auto sampler = make_fast_sampler(benchmark_config(samples, horizon), threads);
+  run_iterations(state, *sampler, samples, horizon);
+}
+
+void BM_PicIterationScalar(benchmark::State& state) {
+  const int samples = static_cast<int>(state.range(0));
+  const int horizon = static_cast<int>(state.range(1));
+  auto sampler = make_reference_sampler(benchmark_config(samples, horizon));
+  run_iterations(state, *sampler, samples, horizon);
+}
+
+BENCHMARK(BM_PicIteration)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{256, 1024, 4096, 16384}, {20, 50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_PicIterationScalar)
+    ->ArgNames({"K", "H"})
+    ->ArgsProduct({{256, 1024, 4096, 16384}, {20, 50}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace sightline::pic

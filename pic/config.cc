@@ -1,0 +1,85 @@
+#include "pic/config.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace sightline::pic {
+namespace {
+
+constexpr const char* kSource = "pic config";
+
+void check_finite(double value, const char* field) {
+  SIGHTLINE_CHECK(std::isfinite(value), kSource, ": ", field, ": must be finite (got ", value, ")");
+}
+
+void check_positive(double value, const char* field) {
+  check_finite(value, field);
+  SIGHTLINE_CHECK(value > 0.0, kSource, ": ", field, ": must be > 0 (got ", value, ")");
+}
+
+void check_nonnegative(double value, const char* field) {
+  check_finite(value, field);
+  SIGHTLINE_CHECK(value >= 0.0, kSource, ": ", field, ": must be >= 0 (got ", value, ")");
+}
+
+void check_finite(const Vec3& v, const char* field) {
+  for (int i = 0; i < 3; ++i) {
+    SIGHTLINE_CHECK(std::isfinite(v[i]), "pic problem: ", field, "[", i, "]: must be finite (got ",
+                    v[i], ")");
+  }
+}
+
+}  // namespace
+
+void PicConfig::validate() const {
+  SIGHTLINE_CHECK(samples >= 1, kSource, ": samples: must be >= 1 (got ", samples, ")");
+  SIGHTLINE_CHECK(samples <= kMaxSamples, kSource, ": samples: must be <= ", kMaxSamples, " (got ",
+                  samples, ")");
+  SIGHTLINE_CHECK(horizon >= 1, kSource, ": horizon: must be >= 1 (got ", horizon, ")");
+  SIGHTLINE_CHECK(horizon <= kMaxHorizon, kSource, ": horizon: must be <= ", kMaxHorizon, " (got ",
+                  horizon, ")");
+  const double sample_steps = static_cast<double>(samples) * horizon;
+  SIGHTLINE_CHECK(sample_steps <= kMaxSampleSteps, kSource,
+                  ": samples * horizon: must be <= ", kMaxSampleSteps, " (got ", sample_steps, ")");
+  check_positive(dt, "dt");
+  check_positive(lambda, "lambda");
+  const char* sigma_fields[3] = {"sigma[0]", "sigma[1]", "sigma[2]"};
+  for (int i = 0; i < 3; ++i) check_positive(sigma[i], sigma_fields[i]);
+  check_positive(max_accel, "max_accel");
+  check_nonnegative(obstacle_margin_m, "obstacle_margin_m");
+  check_nonnegative(weights.goal, "weights.goal");
+  check_nonnegative(weights.velocity, "weights.velocity");
+  check_nonnegative(weights.control, "weights.control");
+  check_nonnegative(weights.terminal, "weights.terminal");
+  check_nonnegative(weights.obstacle, "weights.obstacle");
+  check_nonnegative(weights.occlusion, "weights.occlusion");
+  check_finite(adaptive_ess_fraction, "adaptive_ess_fraction");
+  SIGHTLINE_CHECK(adaptive_ess_fraction >= 0.0 && adaptive_ess_fraction <= 1.0, kSource,
+                  ": adaptive_ess_fraction: must be in [0, 1] (got ", adaptive_ess_fraction, ")");
+  check_finite(smoothing, "smoothing");
+  SIGHTLINE_CHECK(smoothing >= 0.0 && smoothing < 1.0, kSource,
+                  ": smoothing: must be in [0, 1) (got ", smoothing, ")");
+}
+
+void validate_problem(const PicProblem& problem) {
+  check_finite(problem.start.p, "start.p");
+  check_finite(problem.start.v, "start.v");
+  check_finite(problem.goal, "goal");
+  for (std::size_t j = 0; j < problem.obstacles.size(); ++j) {
+    const Obstacle& o = problem.obstacles[j];
+    for (int i = 0; i < 3; ++i) {
+      SIGHTLINE_CHECK(std::isfinite(o.center[i]) && std::isfinite(o.velocity[i]),
+                      "pic problem: obstacles[", j, "]: center and velocity must be finite (got ",
+                      o.center.transpose(), " / ", o.velocity.transpose(), ")");
+    }
+    SIGHTLINE_CHECK(std::isfinite(o.radius) && o.radius >= 0.0, "pic problem: obstacles[", j,
+                    "].radius: must be finite and >= 0 (got ", o.radius, ")");
+  }
+  if (problem.has_view_target) {
+    check_finite(problem.view_target.p, "view_target.p");
+    check_finite(problem.view_target.v, "view_target.v");
+  }
+}
+
+}  // namespace sightline::pic

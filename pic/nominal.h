@@ -1,0 +1,34 @@
+// Operations on the nominal control sequence shared by both samplers.
+#pragma once
+
+#include <vector>
+
+#include "pic/config.h"
+
+namespace sightline::pic {
+
+/// nominal_t += delta~_t, with delta~ the exponentially smoothed update
+/// (delta~_0 = delta_0, delta~_t = s * delta~_{t-1} + (1 - s) * delta_t; s = 0 is the plain MPPI
+/// update), then clamped to the acceleration box. `delta` is axis-major: delta[i * H + t].
+inline void apply_update(const PicConfig& config, const double* delta, std::vector<Vec3>& nominal) {
+  const int horizon = config.horizon;
+  const double s = config.smoothing;
+  const double a = config.max_accel;
+  for (int i = 0; i < 3; ++i) {
+    double smoothed = delta[i * horizon];
+    for (int t = 0; t < horizon; ++t) {
+      if (t > 0) smoothed = s * smoothed + (1.0 - s) * delta[i * horizon + t];
+      double u = nominal[t][i] + smoothed;
+      u = u < -a ? -a : u;
+      u = u > a ? a : u;
+      nominal[t][i] = u;
+    }
+  }
+}
+
+/// Warm start: drop the first control, repeat the last.
+inline void shift_nominal(std::vector<Vec3>& nominal) {
+  for (std::size_t t = 1; t < nominal.size(); ++t) nominal[t - 1] = nominal[t];
+}
+
+}  // namespace sightline::pic

@@ -1,0 +1,201 @@
+// The sampler's noise: Philox4x32-10 (Random123) keyed by (seed, UAV, control step), turned into
+// normals by Box-Muller with our own log, sin and cos (fdlibm/musl kernels, < 1 ulp).
+//
+// Every function is a template over the lane type: `double`/`uint64_t` for one sample, or
+// simd::PackD/PackU for kLanes samples. Both spell the same IEEE operations in the same order, so
+// the scalar reference sampler and the SIMD kernel draw bitwise identical noise (tested). The
+// noise of sample k at time step t is a pure function of (key, k, t): thread count, block size
+// and lane width never change it.
+#pragma once
+
+#include <cstdint>
+
+#include "pic/config.h"
+#include "pic/simd.h"
+
+// Packs are passed by value between inline functions of this library only, so the note about
+// the AVX-512 argument ABI does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace sightline::pic::noise {
+
+/// Philox key and the counter words that do not vary within one control step.
+/// Counter = (sample index, time step, control_step low 32 bits, control_step high 32 bits), so
+/// distinct control steps never share a counter; key = 64-bit hash of (seed, uav).
+struct Stream {
+  std::uint32_t key0 = 0, key1 = 0;
+  std::uint32_t ctr2 = 0, ctr3 = 0;
+};
+
+/// SplitMix64 finalizer: a bijection on 64 bits with good avalanche.
+inline std::uint64_t mix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+inline Stream make_stream(const NoiseKey& key) {
+  const std::uint64_t k = mix64(mix64(key.seed) + key.uav);
+  Stream s;
+  s.key0 = static_cast<std::uint32_t>(k);
+  s.key1 = static_cast<std::uint32_t>(k >> 32);
+  s.ctr2 = static_cast<std::uint32_t>(key.control_step);
+  s.ctr3 = static_cast<std::uint32_t>(key.control_step >> 32);
+  return s;
+}
+
+/// Philox4x32 with 10 rounds (Random123's philox4x32, bitwise). Each lane of c holds one 32-bit
+/// word in the low half of a 64-bit integer; the outputs are reduced to 32 bits.
+template <class U>
+inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
+  constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
+  constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
+  for (int round = 0; round < 10; ++round) {
+    // Upper halves of the lanes may hold garbage between rounds: mul32 only reads the low 32
+    // bits, and the outputs are masked at the end.
+    const U p0 = simd::mul32(c[0], kM0);
+    const U p1 = simd::mul32(c[2], kM1);
+    const U n0 = (p1 >> 32) ^ c[1] ^ key0;
+    const U n2 = (p0 >> 32) ^ c[3] ^ key1;
+    c[0] = n0;
+    c[1] = p1;
+    c[2] = n2;
+    c[3] = p0;
+    key0 += kW0;
+    key1 += kW1;
+  }
+  for (int i = 0; i < 4; ++i) c[i] &= 0xFFFFFFFFu;
+}
+
+/// Exact conversion of an integer below 2^52 to double (no int64 -> double instruction needed).
+template <class D>
+inline D u52_to_double(simd::Bits<D> w) {
+  return simd::bitcast<D>(w | 0x4330000000000000ull) - 0x1p52;
+}
+
+/// Natural log for positive normal x (musl's log, < 1 ulp).
+template <class D>
+inline D log_positive(D x) {
+  using U = simd::Bits<D>;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kLg1 = 6.666666666666735130e-01, kLg2 = 3.999999999940941908e-01,
+                   kLg3 = 2.857142874366239149e-01, kLg4 = 2.222219843214978396e-01,
+                   kLg5 = 1.818357216161805012e-01, kLg6 = 1.531383769920937332e-01,
+                   kLg7 = 1.479819860511658591e-01;
+  // Split x = 2^k * m with m in [sqrt(2)/2, sqrt(2)).
+  U ix = simd::bitcast<U>(x) + ((0x3FF00000ull - 0x3FE6A09Eull) << 32);
+  const U biased_k = ix >> 52;  // k + 1023, in [1, 2046]
+  const D k = u52_to_double<D>(biased_k) - 1023.0;
+  ix = (ix & 0x000FFFFFFFFFFFFFull) + (0x3FE6A09Eull << 32);
+  const D f = simd::bitcast<D>(ix) - 1.0;
+  const D hfsq = 0.5 * f * f;
+  const D s = f / (2.0 + f);
+  const D z = s * s;
+  const D w = z * z;
+  const D t1 = w * (kLg2 + w * (kLg4 + w * kLg6));
+  const D t2 = z * (kLg1 + w * (kLg3 + w * (kLg5 + w * kLg7)));
+  const D r = t2 + t1;
+  return s * (hfsq + r) + k * kLn2Lo - hfsq + f + k * kLn2Hi;
+}
+
+/// exp(x) for x <= 0; 0 below -708 (where the result would be subnormal). Degree-13 Taylor
+/// polynomial after reduction by multiples of ln 2, < 2 ulp.
+template <class D>
+inline D exp_nonpositive(D x) {
+  using U = simd::Bits<D>;
+  constexpr double kInvLn2 = 1.44269504088896338700e+00;
+  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+  constexpr double kShifter = 0x1.8p52;  // adding it rounds to an integer held in the low bits
+  const D shifted = x * kInvLn2 + kShifter;
+  const U kbits = simd::bitcast<U>(shifted);
+  const D k = shifted - kShifter;
+  const D r = (x - k * kLn2Hi) - k * kLn2Lo;  // |r| <= ln2 / 2
+  D p = simd::splat<D>(1.0 / 6227020800.0);  // 1/13!
+  constexpr double kInvFact[13] = {1.0 / 479001600.0, 1.0 / 39916800.0, 1.0 / 3628800.0,
+                                   1.0 / 362880.0,    1.0 / 40320.0,    1.0 / 5040.0,
+                                   1.0 / 720.0,       1.0 / 120.0,      1.0 / 24.0,
+                                   1.0 / 6.0,         0.5,              1.0,
+                                   1.0};
+  for (double c : kInvFact) p = p * r + c;
+  // 2^k from the low 12 bits of kbits (k in [-1022, 0] wherever the result is used).
+  const D scale = simd::bitcast<D>((kbits + 1023u) << 52);
+  const D result = p * scale;
+  return (x < -708.0) ? simd::splat<D>(0.0) : result;
+}
+
+/// cos and sin of the angle 2*pi*w/2^32 for a 32-bit word w (fdlibm kernels on [-pi/4, pi/4]
+/// after an exact quadrant reduction in integer arithmetic).
+template <class D>
+inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
+  using U = simd::Bits<D>;
+  constexpr double kS1 = -1.66666666666666324348e-01, kS2 = 8.33333333332248946124e-03,
+                   kS3 = -1.98412698298579493134e-04, kS4 = 2.75573137070700676789e-06,
+                   kS5 = -2.50507602534068634195e-08, kS6 = 1.58969099521155010221e-10;
+  constexpr double kC1 = 4.16666666666666019037e-02, kC2 = -1.38888888888741095749e-03,
+                   kC3 = 2.48015872894767294178e-05, kC4 = -2.75573143513906633035e-07,
+                   kC5 = 2.08757232129817482790e-09, kC6 = -1.13596475577881948265e-11;
+  constexpr double kTwoPiOver2p32 = 6.283185307179586476925286766559 / 4294967296.0;
+  const U n = w + 0x20000000u;           // + 1/8 turn: nearest quarter turn below
+  const U q = (n >> 30) & 3u;            // quadrant
+  const D r = u52_to_double<D>(n & 0x3FFFFFFFu) - 0x1p29;  // [-2^29, 2^29), exact
+  const D x = r * kTwoPiOver2p32;                          // [-pi/4, pi/4)
+  const D z = x * x;
+  const D v = z * x;
+  const D rs = kS2 + z * (kS3 + z * (kS4 + z * (kS5 + z * kS6)));
+  const D s = x + v * (kS1 + z * rs);
+  const D zz = z * z;
+  const D rc = z * (kC1 + z * (kC2 + z * kC3)) + zz * zz * (kC4 + z * (kC5 + z * kC6));
+  const D hz = 0.5 * z;
+  const D one_minus_hz = 1.0 - hz;
+  const D c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * rc);
+  // theta = q*pi/2 + x.
+  const auto odd = (q & 1u) != 0u;
+  const D sin_base = odd ? c : s;
+  const D cos_base = odd ? s : c;
+  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
+  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+}
+
+/// Box-Muller radius sqrt(-2 log u) for u = (w + 1/2) / 2^32, w a 32-bit word; u is never 0,
+/// so normals are bounded by about 6.7.
+template <class D>
+inline D box_muller_radius(simd::Bits<D> w) {
+  const D u = (u52_to_double<D>(w) + 0.5) * 0x1p-32;
+  return simd::sqrt(-2.0 * log_positive<D>(u));
+}
+
+/// Three standard normals (one per axis) of sample k at time step t: one Philox4x32-10 block
+/// with counter (k, t, ctr2, ctr3), two Box-Muller pairs, the fourth normal unused.
+template <class D>
+inline void normals3(const Stream& stream, simd::Bits<D> k, std::uint32_t t, D z[3]) {
+  using U = simd::Bits<D>;
+  U c[4] = {k, simd::splat<U>(t), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
+  philox4x32_10<U>(c, stream.key0, stream.key1);
+  const D r0 = box_muller_radius<D>(c[0]);
+  const D r1 = box_muller_radius<D>(c[2]);
+  D cos0, sin0, cos1, sin1;
+  cos_sin_turn32<D>(c[1], cos0, sin0);
+  cos_sin_turn32<D>(c[3], cos1, sin1);
+  z[0] = r0 * cos0;
+  z[1] = r0 * sin0;
+  z[2] = r1 * cos1;
+}
+
+/// Scalar convenience: the three normals of sample k at step t.
+inline void normals3(const Stream& stream, std::uint32_t k, std::uint32_t t, double z[3]) {
+  normals3<double>(stream, std::uint64_t{k}, t, z);
+}
+
+/// Packed: normals of samples k0 .. k0 + kLanes - 1 at step t.
+inline void normals3_pack(const Stream& stream, std::uint32_t k0, std::uint32_t t,
+                          simd::PackD z[3]) {
+  simd::PackU k;
+  for (int i = 0; i < simd::kLanes; ++i) k[i] = k0 + static_cast<std::uint64_t>(i);
+  normals3<simd::PackD>(stream, k, t, z);
+}
+
+}  // namespace sightline::pic::noise
+
+#pragma GCC diagnostic pop

@@ -1,0 +1,140 @@
+// SIMD packs for the sampler: GCC vector extensions over kLanes doubles, with the few operations
+// that need intrinsics (sqrt, 32x32->64 multiply) written per instruction set.
+//
+// The packs and plain double/uint64_t share one spelling for +, -, *, /, comparisons, shifts and
+// `cond ? a : b`, so the math in pic/normal.h is written once as a template and gives the same
+// IEEE operations, hence bitwise the same results, lane by lane and in scalar code.
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+
+#if defined(__AVX512F__) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+// Packs are passed by value between inline functions of this library only, so the note about
+// the AVX-512 argument ABI does not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace sightline::pic::simd {
+
+/// Samples per pack. 8 doubles fill one AVX-512 register (two AVX2 registers); the kernel works
+/// on two packs at a time for instruction-level parallelism.
+inline constexpr int kLanes = 8;
+static_assert(kLanes == 8, "sqrt, mul32 and reduce_add are written for 8 lanes");
+
+using PackD = double __attribute__((vector_size(8 * kLanes)));
+using PackU = std::uint64_t __attribute__((vector_size(8 * kLanes)));
+using PackI = std::int64_t __attribute__((vector_size(8 * kLanes)));
+
+/// The unsigned integer type of the same shape as D (uint64_t for double, PackU for PackD).
+template <class D>
+struct BitsOf;
+template <>
+struct BitsOf<double> {
+  using type = std::uint64_t;
+};
+template <>
+struct BitsOf<PackD> {
+  using type = PackU;
+};
+template <class D>
+using Bits = typename BitsOf<D>::type;
+
+/// All lanes equal to s (the scalar itself for scalar T).
+template <class T, class S>
+inline T splat(S s) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return static_cast<T>(s);
+  } else {
+    T r;
+    for (int i = 0; i < kLanes; ++i) r[i] = s;
+    return r;
+  }
+}
+
+template <class To, class From>
+inline To bitcast(From x) {
+  static_assert(sizeof(To) == sizeof(From));
+  return std::bit_cast<To>(x);
+}
+
+/// Correctly rounded square root (IEEE), so scalar and packed results agree.
+inline double sqrt(double x) { return std::sqrt(x); }
+inline PackD sqrt(PackD x) {
+#if defined(__AVX512F__)
+  // The masked forms with an all-ones mask avoid GCC 12's false -Wuninitialized on the
+  // unmasked intrinsics; they compile to the same instruction.
+  return _mm512_mask_sqrt_pd(x, 0xFF, x);
+#elif defined(__AVX2__)
+  __m256d lo, hi;
+  std::memcpy(&lo, &x, 32);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&x) + 32, 32);
+  lo = _mm256_sqrt_pd(lo);
+  hi = _mm256_sqrt_pd(hi);
+  PackD r;
+  std::memcpy(&r, &lo, 32);
+  std::memcpy(reinterpret_cast<char*>(&r) + 32, &hi, 32);
+  return r;
+#else
+  for (int i = 0; i < kLanes; ++i) x[i] = std::sqrt(x[i]);
+  return x;
+#endif
+}
+
+/// (a mod 2^32) * m as a 64-bit product, lane by lane (the Philox multiply).
+inline std::uint64_t mul32(std::uint64_t a, std::uint32_t m) {
+  return (a & 0xFFFFFFFFu) * std::uint64_t{m};
+}
+inline PackU mul32(PackU a, std::uint32_t m) {
+#if defined(__AVX512F__)
+  const __m512i va = reinterpret_cast<__m512i>(a);
+  return reinterpret_cast<PackU>(
+      _mm512_mask_mul_epu32(va, 0xFF, va, _mm512_set1_epi64(static_cast<long long>(m))));
+#elif defined(__AVX2__)
+  __m256i lo, hi;
+  std::memcpy(&lo, &a, 32);
+  std::memcpy(&hi, reinterpret_cast<const char*>(&a) + 32, 32);
+  const __m256i mm = _mm256_set1_epi64x(static_cast<long long>(m));
+  lo = _mm256_mul_epu32(lo, mm);
+  hi = _mm256_mul_epu32(hi, mm);
+  PackU r;
+  std::memcpy(&r, &lo, 32);
+  std::memcpy(reinterpret_cast<char*>(&r) + 32, &hi, 32);
+  return r;
+#else
+  return (a & 0xFFFFFFFFu) * std::uint64_t{m};
+#endif
+}
+
+/// Loads/stores kLanes doubles; p need not be aligned.
+inline PackD load(const double* p) {
+  PackD r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+inline void store(double* p, PackD x) { std::memcpy(p, &x, sizeof x); }
+
+/// Sum of the lanes in a fixed order (pairwise halves), the same on every run and thread.
+inline double reduce_add(PackD x) {
+  double a[kLanes];
+  std::memcpy(a, &x, sizeof a);
+  double s0 = a[0] + a[4], s1 = a[1] + a[5], s2 = a[2] + a[6], s3 = a[3] + a[7];
+  return (s0 + s2) + (s1 + s3);
+}
+
+/// Minimum of the lanes.
+inline double reduce_min(PackD x) {
+  double m = x[0];
+  for (int i = 1; i < kLanes; ++i) m = x[i] < m ? x[i] : m;
+  return m;
+}
+
+}  // namespace sightline::pic::simd
+
+#pragma GCC diagnostic pop

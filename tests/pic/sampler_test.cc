@@ -1,0 +1,285 @@
+// The MPPI samplers: fast kernel against the scalar reference, bitwise reproducibility across
+// thread counts, weights and temperature, and closed-loop behaviour on the double integrator.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+#include "pic/benchmark_problem.h"
+#include "pic/sampler.h"
+
+namespace sightline::pic {
+namespace {
+
+// |a - b| <= tol * max(|a|, |b|, 1): relative for quantities of size >= 1 (costs, ESS), and
+// 1e-12 m/s^2 absolute for controls, whose scale is max_accel.
+void expect_close(double a, double b, double tol, const char* what) {
+  const double scale = std::max({std::abs(a), std::abs(b), 1.0});
+  EXPECT_LE(std::abs(a - b), tol * scale) << what << ": " << a << " vs " << b;
+}
+
+void expect_stats_close(const IterationStats& a, const IterationStats& b, double tol) {
+  expect_close(a.min_cost, b.min_cost, tol, "min_cost");
+  expect_close(a.mean_cost, b.mean_cost, tol, "mean_cost");
+  expect_close(a.effective_sample_size, b.effective_sample_size, tol, "ess");
+  expect_close(a.weight_entropy, b.weight_entropy, tol, "entropy");
+  expect_close(a.lambda, b.lambda, tol, "lambda");
+}
+
+void expect_stats_equal(const IterationStats& a, const IterationStats& b) {
+  EXPECT_EQ(a.min_cost, b.min_cost);
+  EXPECT_EQ(a.mean_cost, b.mean_cost);
+  EXPECT_EQ(a.effective_sample_size, b.effective_sample_size);
+  EXPECT_EQ(a.weight_entropy, b.weight_entropy);
+  EXPECT_EQ(a.lambda, b.lambda);
+}
+
+// A problem that switches every cost term on: moving obstacles, an occlusion target.
+PicProblem rich_problem() {
+  PicProblem p = benchmark_problem();
+  p.start.v = Vec3(0.5, -0.2, 0.1);
+  p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
+  p.has_view_target = true;
+  p.view_target.p = Vec3(9, 9, 7);
+  p.view_target.v = Vec3(0.4, 0.3, 0.0);
+  return p;
+}
+
+PicConfig rich_config(int samples, int horizon) {
+  PicConfig c = benchmark_config(samples, horizon);
+  c.sigma = Vec3(1.0, 0.7, 0.4);
+  c.weights.terminal = 5.0;
+  c.weights.occlusion = 50.0;
+  c.lambda = 20.0;
+  c.smoothing = 0.3;
+  return c;
+}
+
+// Iterates both samplers side by side (with a shift in between) and compares everything.
+void compare_fast_to_reference(const PicConfig& config, const PicProblem& problem, int threads) {
+  auto fast = make_fast_sampler(config, threads);
+  auto ref = make_reference_sampler(config);
+  for (int it = 0; it < 6; ++it) {
+    const NoiseKey key{123, 1, static_cast<std::uint64_t>(it)};
+    const IterationStats fs = fast->iterate(problem, key);
+    const IterationStats rs = ref->iterate(problem, key);
+    expect_stats_close(fs, rs, 1e-12);
+    ASSERT_EQ(fast->costs().size(), ref->costs().size());
+    for (std::size_t k = 0; k < ref->costs().size(); ++k) {
+      if (it == 0) {
+        // Same nominal, same per-sample arithmetic: bitwise equal rollout costs.
+        ASSERT_EQ(fast->costs()[k], ref->costs()[k]) << "k=" << k;
+      }
+      expect_close(fast->costs()[k], ref->costs()[k], 1e-12, "cost");
+      expect_close(fast->weights()[k], ref->weights()[k], 1e-12, "weight");
+    }
+    for (int t = 0; t < config.horizon; ++t) {
+      for (int i = 0; i < 3; ++i) expect_close(fast->nominal()[t][i], ref->nominal()[t][i], 1e-12, "nominal");
+    }
+    fast->shift();
+    ref->shift();
+  }
+  // The iterations did move the nominal (the comparison is not between two zero sequences).
+  double moved = 0;
+  for (const Vec3& u : ref->nominal()) moved += u.norm();
+  EXPECT_GT(moved, 0.1);
+}
+
+TEST(FastSampler, EqualsReferenceOnTheBenchmarkProblem) {
+  compare_fast_to_reference(benchmark_config(1000, 20), benchmark_problem(), 2);
+}
+
+TEST(FastSampler, EqualsReferenceWithEveryCostTerm) {
+  compare_fast_to_reference(rich_config(203, 17), rich_problem(), 2);
+}
+
+TEST(FastSampler, EqualsReferenceWithFewSamplesAndAdaptiveTemperature) {
+  PicConfig c = rich_config(5, 9);
+  compare_fast_to_reference(c, rich_problem(), 1);
+  c = rich_config(700, 12);
+  c.adaptive_ess_fraction = 0.1;
+  compare_fast_to_reference(c, rich_problem(), 2);
+}
+
+TEST(FastSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
+  for (const PicConfig& config : {benchmark_config(4096, 20), rich_config(1111, 13)}) {
+    const PicProblem problem = config.weights.occlusion > 0 ? rich_problem() : benchmark_problem();
+    std::vector<std::unique_ptr<Sampler>> samplers;
+    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(config, threads));
+    for (int it = 0; it < 4; ++it) {
+      const NoiseKey key{77, 0, static_cast<std::uint64_t>(it)};
+      const IterationStats s1 = samplers[0]->iterate(problem, key);
+      for (std::size_t j = 1; j < samplers.size(); ++j) {
+        expect_stats_equal(s1, samplers[j]->iterate(problem, key));
+        for (int t = 0; t < config.horizon; ++t) {
+          for (int i = 0; i < 3; ++i) {
+            EXPECT_EQ(samplers[0]->nominal()[t][i], samplers[j]->nominal()[t][i]) << "t=" << t;
+          }
+        }
+      }
+      for (auto& s : samplers) s->shift();
+    }
+  }
+}
+
+TEST(Sampler, SameKeySameResultOtherKeyOtherResult) {
+  const PicConfig config = benchmark_config(256, 20);
+  auto a = make_fast_sampler(config, 2);
+  auto b = make_fast_sampler(config, 2);
+  auto c = make_fast_sampler(config, 2);
+  a->iterate(benchmark_problem(), NoiseKey{1, 0, 0});
+  b->iterate(benchmark_problem(), NoiseKey{1, 0, 0});
+  c->iterate(benchmark_problem(), NoiseKey{1, 1, 0});
+  EXPECT_EQ(a->nominal()[3][0], b->nominal()[3][0]);
+  EXPECT_NE(a->nominal()[3][0], c->nominal()[3][0]);
+}
+
+TEST(Sampler, WeightsAreTheSoftmaxOfTheCosts) {
+  PicConfig config = rich_config(500, 15);
+  for (int impl = 0; impl < 2; ++impl) {
+    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    const IterationStats st = s->iterate(rich_problem(), NoiseKey{3, 0, 0});
+    const auto costs = s->costs();
+    const auto w = s->weights();
+    ASSERT_EQ(w.size(), 500u);
+    const double min_cost = *std::min_element(costs.begin(), costs.end());
+    EXPECT_EQ(st.min_cost, min_cost);
+    double z = 0, mean = 0;
+    for (double c : costs) {
+      z += std::exp(-(c - min_cost) / config.lambda);
+      mean += c / 500.0;
+    }
+    double sum_w = 0, sum_w2 = 0, entropy = 0;
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      const double expected = std::exp(-(costs[k] - min_cost) / config.lambda) / z;
+      EXPECT_NEAR(w[k], expected, 1e-13 * std::max(expected, 1e-300) + 1e-300);
+      sum_w += w[k];
+      sum_w2 += w[k] * w[k];
+      if (w[k] > 0) entropy -= w[k] * std::log(w[k]);
+    }
+    EXPECT_NEAR(sum_w, 1.0, 1e-13);
+    expect_close(st.effective_sample_size, 1.0 / sum_w2, 1e-12, "ess");
+    expect_close(st.weight_entropy, entropy, 1e-12, "entropy");
+    expect_close(st.mean_cost, mean, 1e-12, "mean");
+    EXPECT_GT(st.effective_sample_size, 1.0);
+    EXPECT_LT(st.effective_sample_size, 500.0);
+  }
+}
+
+TEST(Sampler, EqualCostsGiveUniformWeightsAndFullEss) {
+  PicConfig config = benchmark_config(300, 10);
+  config.weights = CostWeights{0, 0, 0, 0, 0, 0};  // every rollout costs 0 (zero nominal: no IS term)
+  for (int impl = 0; impl < 2; ++impl) {
+    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{});
+    EXPECT_EQ(st.effective_sample_size, 300.0);
+    EXPECT_NEAR(st.weight_entropy, std::log(300.0), 1e-13);
+    EXPECT_EQ(st.min_cost, 0.0);
+    for (double w : s->weights()) EXPECT_EQ(w, 1.0 / 300.0);
+  }
+}
+
+TEST(Sampler, HugeCostsKeepWeightsFinite) {
+  PicConfig config = benchmark_config(300, 10);
+  config.weights.goal = 1e290;
+  config.weights.obstacle = 1e300;
+  for (int impl = 0; impl < 2; ++impl) {
+    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{5, 0, 0});
+    EXPECT_TRUE(std::isfinite(st.min_cost));
+    EXPECT_EQ(st.effective_sample_size, 1.0);  // the gaps are astronomically larger than lambda
+    EXPECT_EQ(st.weight_entropy, 0.0);
+    double sum = 0;
+    for (double w : s->weights()) {
+      EXPECT_TRUE(std::isfinite(w));
+      sum += w;
+    }
+    EXPECT_EQ(sum, 1.0);
+    for (const Vec3& u : s->nominal()) EXPECT_TRUE(u.allFinite());
+  }
+}
+
+TEST(Sampler, AdaptiveTemperatureReachesTheEssTarget) {
+  for (double fraction : {0.05, 0.2, 0.5}) {
+    PicConfig config = benchmark_config(2000, 30);
+    config.adaptive_ess_fraction = fraction;
+    auto s = make_fast_sampler(config, 2);
+    for (int it = 0; it < 3; ++it) {
+      const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{11, 0, static_cast<std::uint64_t>(it)});
+      EXPECT_NEAR(st.effective_sample_size / (fraction * 2000), 1.0, 0.01) << "fraction " << fraction;
+      EXPECT_NE(st.lambda, config.lambda);
+    }
+  }
+}
+
+// The double integrator the sampler plans for, stepped with the applied control.
+UavState step(const UavState& s, const Vec3& u, double dt, double max_accel) {
+  UavState n;
+  const Vec3 uc = u.cwiseMax(-max_accel).cwiseMin(max_accel);
+  n.v = s.v + uc * dt;
+  n.p = s.p + n.v * dt;
+  return n;
+}
+
+struct ClosedLoopResult {
+  double final_distance_m = 0;
+  double final_speed = 0;
+  double min_clearance_m = 1e9;  // to the obstacle surfaces, not inflated
+  double min_distance_to_probe_m = 1e9;
+};
+
+ClosedLoopResult closed_loop(PicProblem problem, const PicConfig& config, int steps,
+                             const Vec3& probe = Vec3::Zero()) {
+  auto sampler = make_fast_sampler(config, 2);
+  ClosedLoopResult r;
+  for (int k = 0; k < steps; ++k) {
+    sampler->iterate(problem, NoiseKey{2024, 0, static_cast<std::uint64_t>(k)});
+    problem.start = step(problem.start, sampler->first_control(), config.dt, config.max_accel);
+    sampler->shift();
+    for (const Obstacle& o : problem.obstacles) {
+      r.min_clearance_m = std::min(r.min_clearance_m, (problem.start.p - o.center).norm() - o.radius);
+    }
+    r.min_distance_to_probe_m = std::min(r.min_distance_to_probe_m, (problem.start.p - probe).norm());
+  }
+  r.final_distance_m = (problem.start.p - problem.goal).norm();
+  r.final_speed = problem.start.v.norm();
+  return r;
+}
+
+// The benchmark's lambda = 1 leaves ESS ~ 1 (the best sample wins), which dithers ~0.3 m around
+// the goal; the closed loop uses the adaptive temperature at 10% of K.
+PicConfig closed_loop_config() {
+  PicConfig config = benchmark_config(1024, 30);
+  config.adaptive_ess_fraction = 0.1;
+  return config;
+}
+
+TEST(ClosedLoop, ReachesTheGoalFromTheBenchmarkStart) {
+  const PicConfig config = closed_loop_config();
+  const ClosedLoopResult r = closed_loop(benchmark_problem(), config, 300);
+  EXPECT_LT(r.final_distance_m, 0.15);
+  EXPECT_LT(r.final_speed, 0.2);
+  EXPECT_GT(r.min_clearance_m, config.obstacle_margin_m);  // never inside an inflated obstacle
+}
+
+TEST(ClosedLoop, GoesAroundAnObstacleOnTheStraightLine) {
+  PicProblem problem = benchmark_problem();
+  const Vec3 middle = 0.5 * (problem.start.p + problem.goal);
+  const double radius = 2.0;
+  const PicConfig config = closed_loop_config();
+  // Without obstacles the UAV flies (nearly) straight, right through where the obstacle will be.
+  problem.obstacles.clear();
+  const ClosedLoopResult free = closed_loop(problem, config, 300, middle);
+  EXPECT_LT(free.min_distance_to_probe_m, 0.5 * radius);
+  problem.obstacles = {Obstacle{middle, radius, Vec3::Zero()}};
+  const ClosedLoopResult r = closed_loop(problem, config, 300, middle);
+  EXPECT_GT(r.min_clearance_m, 0.0);  // never inside the obstacle
+  EXPECT_GT(r.min_distance_to_probe_m, radius + 0.5 * config.obstacle_margin_m);
+  EXPECT_LT(r.final_distance_m, 0.15);
+}
+
+}  // namespace
+}  // namespace sightline::pic
