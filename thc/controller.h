@@ -25,6 +25,15 @@
 // cone_sphere_clearance >= gamma cos b > 0, so keeping x >= 0 keeps the whole solid cone clear,
 // not only p2. Without the shift, los_clearance in [0, r (1/cos b - 1)) can still overlap the
 // slant surface.
+//
+// Limits (tests/thc/controller_test.cc, Theorem1): with 3 m/s^2 and 3 m/s bounds an obstacle of
+// radius 1 m crossing a 5 m LoS at 0.3-1 m/s at 35-50 % of its length never enters the cone.
+// Closer to the main UAV (>= 60 %) Task 3 loses: rotating about the main UAV barely moves the
+// cone there, and the one helpful direction (shortening the cone) belongs to Task 2. The row
+// then becomes nearly singular and the variable damping fades it instead of demanding huge
+// accelerations. Beyond the main UAV (p1 clamped at it) the paper's clearance counts the base
+// rim in every direction, so an obstacle within r + L tan b + gamma of the main UAV keeps the
+// row active even when it is behind the main UAV.
 #pragma once
 
 #include <array>
