@@ -1,10 +1,9 @@
 // Cost of the exact FoV geometry per (aux UAV, obstacle, step): the metrics call these for every
 // recorded state.
+#include <Random123/philox.h>
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
-#include <Random123/philox.h>
-
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -35,11 +34,13 @@ std::vector<Case> make_cases(bool intersecting) {
     const double length = 2.0 + 8.0 * uniform(i, 0);
     const double half_angle = (5.0 + 40.0 * uniform(i, 1)) * std::numbers::pi / 180.0;
     const double z = 2.0 * uniform(i, 2) - 1.0, phi = 2.0 * std::numbers::pi * uniform(i, 3);
-    const Vec3 axis(std::sqrt(1.0 - z * z) * std::cos(phi), std::sqrt(1.0 - z * z) * std::sin(phi), z);
+    const Vec3 axis(std::sqrt(1.0 - z * z) * std::cos(phi), std::sqrt(1.0 - z * z) * std::sin(phi),
+                    z);
     const FovCone cone = make_fov_cone(Vec3::Zero(), length * axis, half_angle);
     const double t = (1.4 * uniform(i, 4) - 0.2) * length;
     const double radius = 0.3 + 2.0 * uniform(i, 5);
-    const double offset = intersecting ? uniform(i, 6) * (t * std::tan(half_angle) + radius) : 10.0 * uniform(i, 6);
+    const double offset =
+        intersecting ? uniform(i, 6) * (t * std::tan(half_angle) + radius) : 10.0 * uniform(i, 6);
     const Case c{cone, t * axis + offset * axis.unitOrthogonal(), radius};
     if (intersecting && !cone_intersects_sphere(c.cone, c.center, c.radius)) continue;
     cases.push_back(c);

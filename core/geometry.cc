@@ -1,11 +1,10 @@
 #include "core/geometry.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Geometry>
 
 #include "core/error.h"
 
@@ -37,7 +36,8 @@ double distance_to_section(double t, double y, double length_m, double tan_a) {
   const double rim_y = length_m * tan_a;
   if (t >= 0 && t <= length_m && y <= t * tan_a) return 0.0;
   // Slant edge from the apex to the rim.
-  const double s = std::clamp((t * length_m + y * rim_y) / (length_m * length_m + rim_y * rim_y), 0.0, 1.0);
+  const double s =
+      std::clamp((t * length_m + y * rim_y) / (length_m * length_m + rim_y * rim_y), 0.0, 1.0);
   const double slant = std::hypot(t - s * length_m, y - s * rim_y);
   // Cap edge: the disk at t = L, radius rim_y.
   const double cap = std::hypot(t - length_m, std::max(0.0, y - rim_y));
@@ -64,7 +64,8 @@ double segment_area(double r, double half_angle) {
   double x_minus_sin;
   if (x < 0.1) {
     const double x2 = x * x;
-    x_minus_sin = x * x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0))));
+    x_minus_sin = x * x2 / 6.0 *
+                  (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0))));
   } else {
     x_minus_sin = x - std::sin(x);
   }
@@ -73,12 +74,17 @@ double segment_area(double r, double half_angle) {
 
 // Gauss-Kronrod 10/21-point rule on [-1, 1] (QUADPACK qk21): abscissae, Kronrod weights, and
 // the 10-point Gauss weights of the odd-indexed abscissae.
-constexpr std::array<double, 11> kXgk = {
-    0.995657163025808080735527280689003, 0.973906528517171720077964012084452,
-    0.930157491355708226001207180059508, 0.865063366688984510732096688423493,
-    0.780817726586416897063717578345042, 0.679409568299024406234327365114874,
-    0.562757134668604683339000099272694, 0.433395394129247190799265943165784,
-    0.294392862701460198131126603103866, 0.148874338981631210884826001129720, 0.0};
+constexpr std::array<double, 11> kXgk = {0.995657163025808080735527280689003,
+                                         0.973906528517171720077964012084452,
+                                         0.930157491355708226001207180059508,
+                                         0.865063366688984510732096688423493,
+                                         0.780817726586416897063717578345042,
+                                         0.679409568299024406234327365114874,
+                                         0.562757134668604683339000099272694,
+                                         0.433395394129247190799265943165784,
+                                         0.294392862701460198131126603103866,
+                                         0.148874338981631210884826001129720,
+                                         0.0};
 constexpr std::array<double, 11> kWgk = {
     0.011694638867371874278064396062192, 0.032558162307964727478818972459390,
     0.054755896574351996031381300244580, 0.075039674810919952767043140916190,
@@ -122,7 +128,8 @@ RuleResult gauss_kronrod21(const F& f, double a, double b) {
   }
   resasc *= std::abs(half);
   double error = std::abs((kronrod - gauss) * half);
-  if (resasc != 0.0 && error != 0.0) error = resasc * std::min(1.0, std::pow(200.0 * error / resasc, 1.5));
+  if (resasc != 0.0 && error != 0.0)
+    error = resasc * std::min(1.0, std::pow(200.0 * error / resasc, 1.5));
   return {kronrod * half, error};
 }
 
@@ -143,8 +150,8 @@ struct Slicing {
 // end the lens area behaves like (phi - phi*)^(3/2); the substitution phi - phi* ~ u^2 makes
 // the integrand analytic there. Near-tangencies inside the piece (complex tangency points close
 // to the real axis) are handled by adaptive bisection of the Gauss-Kronrod rule.
-double integrate_partial(const Slicing& slicing, double phi_a, double phi_b, bool singular_a, bool singular_b,
-                         double abs_tol) {
+double integrate_partial(const Slicing& slicing, double phi_a, double phi_b, bool singular_a,
+                         bool singular_b, double abs_tol) {
   const double span = phi_b - phi_a;
   const auto f = [&](double u) {
     double g, dg;
@@ -175,7 +182,8 @@ double integrate_partial(const Slicing& slicing, double phi_a, double phi_b, boo
   while (top > 0) {
     const Interval iv = stack[--top];
     const RuleResult res = gauss_kronrod21(f, iv.a, iv.b);
-    if (res.error <= abs_tol * (iv.b - iv.a) || iv.depth >= 40 || top + 2 > static_cast<int>(stack.size())) {
+    if (res.error <= abs_tol * (iv.b - iv.a) || iv.depth >= 40 ||
+        top + 2 > static_cast<int>(stack.size())) {
       sum += res.kronrod;
       continue;
     }
@@ -199,7 +207,8 @@ FovCone make_fov_cone(const Vec3& aux, const Vec3& main, double half_angle_rad) 
   const Vec3 los = main - aux;
   const double length_m = los.norm();
   SIGHTLINE_CHECK(std::isfinite(length_m) && length_m > 0.0,
-                  "make_fov_cone: main: must differ from aux and be finite (got |main - aux| = ", length_m, ")");
+                  "make_fov_cone: main: must differ from aux and be finite (got |main - aux| = ",
+                  length_m, ")");
   SIGHTLINE_CHECK(half_angle_rad > 0.0 && half_angle_rad < kPi / 2,
                   "make_fov_cone: half_angle_rad: must be in (0, pi/2) (got ", half_angle_rad, ")");
   FovCone cone;
@@ -220,7 +229,8 @@ LosPoints los_points(const FovCone& cone, const Vec3& center, double radius) {
   // the apex end equal to the apex's distance to the sphere.
   const Vec3 to_center = center - out.p1;
   const double h = to_center.norm();
-  out.direction = h > 1e-12 * std::max(1.0, cone.length_m) ? Vec3(to_center / h) : any_perpendicular(cone.axis);
+  out.direction =
+      h > 1e-12 * std::max(1.0, cone.length_m) ? Vec3(to_center / h) : any_perpendicular(cone.axis);
   const double cone_radius = t1 * std::tan(cone.half_angle_rad);
   out.p2 = out.p1 + cone_radius * out.direction;
   out.p3 = center - radius * out.direction;
@@ -265,7 +275,8 @@ double lens_area(double r1, double r2, double d) {
   const double half_chord = std::sqrt(std::max(prod, 0.0)) / (2.0 * d);
   const double x1 = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);  // center 1 to the chord, signed
   const double x2 = d - x1;
-  return segment_area(r1, std::atan2(half_chord, x1)) + segment_area(r2, std::atan2(half_chord, x2));
+  return segment_area(r1, std::atan2(half_chord, x1)) +
+         segment_area(r2, std::atan2(half_chord, x2));
 }
 
 double intersection_volume(const FovCone& cone, const Vec3& center, double radius) {
@@ -331,7 +342,8 @@ double intersection_volume(const FovCone& cone, const Vec3& center, double radiu
   const Slicing slicing{c.t, c.d, r, k};
   // Absolute tolerance per unit of the (0, 1) parameter: relative to the smaller of the two
   // bodies, which bounds the volume.
-  const double abs_tol = kVolumeRelTol * std::min(4.0 / 3.0 * kPi * r * r * r, kPi / 3.0 * k * k * len * len * len);
+  const double abs_tol =
+      kVolumeRelTol * std::min(4.0 / 3.0 * kPi * r * r * r, kPi / 3.0 * k * k * len * len * len);
   double volume = 0.0;
   for (int i = 0; i + 1 < n_cuts; ++i) {
     const Cut& a = cuts[i];

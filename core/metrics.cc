@@ -14,41 +14,48 @@ bool all_finite(const std::vector<Vec3>& points) {
   return std::all_of(points.begin(), points.end(), [](const Vec3& p) { return p.allFinite(); });
 }
 
-void check_trajectory(const Trajectory& traj, double fov_half_angle_rad, double viewpoint_distance_m,
-                      double uav_radius_m) {
+void check_trajectory(const Trajectory& traj, double fov_half_angle_rad,
+                      double viewpoint_distance_m, double uav_radius_m) {
   SIGHTLINE_CHECK(!traj.p.empty(), "trajectory: p: needs at least the main UAV (got 0 UAVs)");
   const size_t n = traj.p.front().size();
   SIGHTLINE_CHECK(n > 0, "trajectory: p[0]: needs at least one state (got 0)");
   for (size_t u = 0; u < traj.p.size(); ++u) {
-    SIGHTLINE_CHECK(traj.p[u].size() == n, "trajectory: p[", u, "]: number of states differs from p[0] (", n,
-                    ") (got ", traj.p[u].size(), ")");
-    SIGHTLINE_CHECK(all_finite(traj.p[u]), "trajectory: p[", u, "]: positions must be finite (got a NaN or inf)");
+    SIGHTLINE_CHECK(traj.p[u].size() == n, "trajectory: p[", u,
+                    "]: number of states differs from p[0] (", n, ") (got ", traj.p[u].size(), ")");
+    SIGHTLINE_CHECK(all_finite(traj.p[u]), "trajectory: p[", u,
+                    "]: positions must be finite (got a NaN or inf)");
   }
   // Velocities are optional for the metrics; when present they must match the positions.
   if (!traj.v.empty()) {
-    SIGHTLINE_CHECK(traj.v.size() == traj.p.size(), "trajectory: v: number of UAVs differs from p (",
-                    traj.p.size(), ") (got ", traj.v.size(), ")");
+    SIGHTLINE_CHECK(traj.v.size() == traj.p.size(),
+                    "trajectory: v: number of UAVs differs from p (", traj.p.size(), ") (got ",
+                    traj.v.size(), ")");
     for (size_t u = 0; u < traj.v.size(); ++u) {
-      SIGHTLINE_CHECK(traj.v[u].size() == n, "trajectory: v[", u, "]: number of states differs from p[0] (", n,
-                      ") (got ", traj.v[u].size(), ")");
+      SIGHTLINE_CHECK(traj.v[u].size() == n, "trajectory: v[", u,
+                      "]: number of states differs from p[0] (", n, ") (got ", traj.v[u].size(),
+                      ")");
     }
   }
-  SIGHTLINE_CHECK(traj.obstacle_centers.size() == traj.obstacle_radius.size(),
-                  "trajectory: obstacle_centers: number of obstacles differs from obstacle_radius (",
-                  traj.obstacle_radius.size(), ") (got ", traj.obstacle_centers.size(), ")");
+  SIGHTLINE_CHECK(
+      traj.obstacle_centers.size() == traj.obstacle_radius.size(),
+      "trajectory: obstacle_centers: number of obstacles differs from obstacle_radius (",
+      traj.obstacle_radius.size(), ") (got ", traj.obstacle_centers.size(), ")");
   for (size_t o = 0; o < traj.obstacle_centers.size(); ++o) {
     SIGHTLINE_CHECK(traj.obstacle_centers[o].size() == n, "trajectory: obstacle_centers[", o,
-                    "]: number of states differs from p[0] (", n, ") (got ", traj.obstacle_centers[o].size(), ")");
-    SIGHTLINE_CHECK(all_finite(traj.obstacle_centers[o]),
-                    "trajectory: obstacle_centers[", o, "]: centers must be finite (got a NaN or inf)");
+                    "]: number of states differs from p[0] (", n, ") (got ",
+                    traj.obstacle_centers[o].size(), ")");
+    SIGHTLINE_CHECK(all_finite(traj.obstacle_centers[o]), "trajectory: obstacle_centers[", o,
+                    "]: centers must be finite (got a NaN or inf)");
     const double r = traj.obstacle_radius[o];
-    SIGHTLINE_CHECK(std::isfinite(r) && r > 0.0, "trajectory: obstacle_radius[", o, "]: must be positive (got ", r,
-                    ")");
+    SIGHTLINE_CHECK(std::isfinite(r) && r > 0.0, "trajectory: obstacle_radius[", o,
+                    "]: must be positive (got ", r, ")");
   }
   SIGHTLINE_CHECK(fov_half_angle_rad > 0.0 && fov_half_angle_rad < std::acos(-1.0) / 2,
-                  "metrics: fov_half_angle_rad: must be in (0, pi/2) (got ", fov_half_angle_rad, ")");
+                  "metrics: fov_half_angle_rad: must be in (0, pi/2) (got ", fov_half_angle_rad,
+                  ")");
   SIGHTLINE_CHECK(std::isfinite(viewpoint_distance_m) && viewpoint_distance_m >= 0.0,
-                  "metrics: viewpoint_distance_m: must be finite and >= 0 (got ", viewpoint_distance_m, ")");
+                  "metrics: viewpoint_distance_m: must be finite and >= 0 (got ",
+                  viewpoint_distance_m, ")");
   SIGHTLINE_CHECK(std::isfinite(uav_radius_m) && uav_radius_m >= 0.0,
                   "metrics: uav_radius_m: must be finite and >= 0 (got ", uav_radius_m, ")");
 }
@@ -61,8 +68,8 @@ double percent(const std::vector<bool>& flags) {
 
 }  // namespace
 
-RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad, double viewpoint_distance_m,
-                           double uav_radius_m) {
+RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
+                           double viewpoint_distance_m, double uav_radius_m) {
   check_trajectory(traj, fov_half_angle_rad, viewpoint_distance_m, uav_radius_m);
   const int n_states = traj.num_states();
   const int n_uavs = static_cast<int>(traj.p.size());
@@ -87,7 +94,8 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad, do
         // Degenerate cone (aux on the main UAV): the view is hidden only if that point is
         // inside an obstacle; it has no volume.
         for (int o = 0; o < n_obstacles; ++o) {
-          if ((traj.obstacle_centers[o][k] - pos[k]).norm() <= traj.obstacle_radius[o]) m.occluded[k] = true;
+          if ((traj.obstacle_centers[o][k] - pos[k]).norm() <= traj.obstacle_radius[o])
+            m.occluded[k] = true;
         }
         continue;
       }
@@ -108,7 +116,8 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad, do
 
   out.path_length_m.assign(n_uavs, 0.0);
   for (int u = 0; u < n_uavs; ++u) {
-    for (int k = 0; k + 1 < n_states; ++k) out.path_length_m[u] += (traj.p[u][k + 1] - traj.p[u][k]).norm();
+    for (int k = 0; k + 1 < n_states; ++k)
+      out.path_length_m[u] += (traj.p[u][k + 1] - traj.p[u][k]).norm();
   }
 
   // Clearances: UAV to obstacle surface, and UAV to UAV minus both UAVs' radii.
@@ -119,7 +128,8 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad, do
       const Vec3& p = traj.p[u][k];
       double clearance = std::numeric_limits<double>::infinity();
       for (int o = 0; o < n_obstacles; ++o) {
-        clearance = std::min(clearance, (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o]);
+        clearance =
+            std::min(clearance, (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o]);
       }
       for (int w = 0; w < n_uavs; ++w) {
         if (w != u) clearance = std::min(clearance, (p - traj.p[w][k]).norm() - 2.0 * uav_radius_m);

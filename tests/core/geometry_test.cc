@@ -1,11 +1,10 @@
 // Exact FoV geometry against closed forms, brute force and Monte Carlo (DESIGN.md section 2).
 #include "core/geometry.h"
 
+#include <Random123/philox.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <Random123/philox.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -115,8 +114,8 @@ double reference_volume(const FovCone& cone, const Vec3& center, double r) {
     t_prev = t;
   }
   cuts.push_back(b);
-  static constexpr double kX[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
-                                   0.9061798459386640};
+  static constexpr double kX[5] = {-0.9061798459386640, -0.5384693101056831, 0.0,
+                                   0.5384693101056831, 0.9061798459386640};
   static constexpr double kW[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                                    0.4786286704993665, 0.2369268850561891};
   constexpr int kPanels = 10000;
@@ -148,7 +147,8 @@ double brute_distance_to_surface(const FovCone& cone, const Vec3& p, int n) {
       const Vec3 radial = std::cos(phi) * e1 + std::sin(phi) * e2;
       best = std::min(best, (cone.apex + t * cone.axis + t * k * radial - p).norm());  // slant
       const double rho = cone.length_m * k * i / n;
-      best = std::min(best, (cone.apex + cone.length_m * cone.axis + rho * radial - p).norm());  // cap
+      best =
+          std::min(best, (cone.apex + cone.length_m * cone.axis + rho * radial - p).norm());  // cap
     }
   }
   return best;
@@ -166,9 +166,9 @@ TEST(FovCone, MakeFovConeAndRejectsBadInput) {
 
 TEST(LensArea, ClosedForms) {
   EXPECT_EQ(lens_area(1.0, 2.0, 3.5), 0.0);
-  EXPECT_EQ(lens_area(1.0, 2.0, 3.0), 0.0);                  // external tangency
-  EXPECT_DOUBLE_EQ(lens_area(1.0, 2.0, 0.5), kPi);           // small disk inside
-  EXPECT_DOUBLE_EQ(lens_area(3.0, 1.5, 1.5), kPi * 2.25);    // internal tangency
+  EXPECT_EQ(lens_area(1.0, 2.0, 3.0), 0.0);                // external tangency
+  EXPECT_DOUBLE_EQ(lens_area(1.0, 2.0, 0.5), kPi);         // small disk inside
+  EXPECT_DOUBLE_EQ(lens_area(3.0, 1.5, 1.5), kPi * 2.25);  // internal tangency
   EXPECT_EQ(lens_area(0.0, 2.0, 0.1), 0.0);
   // Two unit disks one radius apart: 2 pi / 3 - sqrt(3) / 2.
   EXPECT_NEAR(lens_area(1.0, 1.0, 1.0), 2.0 * kPi / 3.0 - std::sqrt(3.0) / 2.0, 1e-15);
@@ -199,11 +199,13 @@ TEST(LensArea, MatchesNumericIntegral) {
 TEST(DistanceToCone, KnownPoints) {
   const double a = 0.4, k = std::tan(a);
   const FovCone cone = make_fov_cone(Vec3(0, 0, 0), Vec3(5, 0, 0), a);
-  EXPECT_EQ(distance_to_cone(cone, Vec3(2, 0.5, 0)), 0.0);                          // inside
-  EXPECT_NEAR(distance_to_cone(cone, Vec3(-3, 0, 0)), 3.0, 1e-15);                  // behind the apex
-  EXPECT_NEAR(distance_to_cone(cone, Vec3(7, 1, 0)), 2.0, 1e-15);                   // beyond the cap
-  EXPECT_NEAR(distance_to_cone(cone, Vec3(7, 0, 5 * k + 1)), std::sqrt(5.0), 1e-14);  // beyond the rim
-  EXPECT_NEAR(distance_to_cone(cone, Vec3(2, 0, 2 * k + 1)), std::cos(a), 1e-14);   // beside the slant
+  EXPECT_EQ(distance_to_cone(cone, Vec3(2, 0.5, 0)), 0.0);          // inside
+  EXPECT_NEAR(distance_to_cone(cone, Vec3(-3, 0, 0)), 3.0, 1e-15);  // behind the apex
+  EXPECT_NEAR(distance_to_cone(cone, Vec3(7, 1, 0)), 2.0, 1e-15);   // beyond the cap
+  EXPECT_NEAR(distance_to_cone(cone, Vec3(7, 0, 5 * k + 1)), std::sqrt(5.0),
+              1e-14);  // beyond the rim
+  EXPECT_NEAR(distance_to_cone(cone, Vec3(2, 0, 2 * k + 1)), std::cos(a),
+              1e-14);  // beside the slant
   EXPECT_TRUE(cone_contains(cone, Vec3(2, 0.5, 0)));
   EXPECT_FALSE(cone_contains(cone, Vec3(5.01, 0, 0)));
   EXPECT_FALSE(cone_contains(cone, Vec3(-0.01, 0, 0)));
@@ -217,7 +219,8 @@ TEST(DistanceToCone, MatchesBruteForce) {
     const double exact = distance_to_cone(c.cone, p);
     const double surface = brute_distance_to_surface(c.cone, p, 200);
     // Sampling resolution: neighbouring samples are at most this far apart.
-    const double spacing = c.cone.length_m / std::cos(c.cone.half_angle_rad) * (1.0 / 200 + kPi / 400);
+    const double spacing =
+        c.cone.length_m / std::cos(c.cone.half_angle_rad) * (1.0 / 200 + kPi / 400);
     if (cone_contains(c.cone, p)) {
       EXPECT_EQ(exact, 0.0);
       // Depth below the surface = (-clearance) of a zero-radius sphere.
@@ -273,7 +276,8 @@ TEST(IntersectionVolume, ClosedForms) {
     const double tc = 4.0, r = 0.45 * std::min(tc * std::sin(a), length - tc);
     check(cone, apex + tc * axis + 0.5 * (tc * k - r / std::cos(a)) * perp, r, sphere_volume(r));
     // Cone wholly inside the sphere.
-    check(cone, apex + 3.0 * axis + 0.2 * perp, 1.2 * std::hypot(3.0, length * k) + 0.2, cone_volume(cone));
+    check(cone, apex + 3.0 * axis + 0.2 * perp, 1.2 * std::hypot(3.0, length * k) + 0.2,
+          cone_volume(cone));
     // Spherical sector: center at the apex, r < L.
     check(cone, apex, 2.5, 2.0 / 3.0 * kPi * std::pow(2.5, 3) * (1.0 - std::cos(a)));
     // Half ball: center at the main UAV, r <= L sin(a) so the half with t <= L is inside.
@@ -347,7 +351,8 @@ TEST(IntersectionVolume, MatchesMonteCarlo) {
     Uniform points(17, static_cast<uint32_t>(n));
     int64_t inside = 0;
     for (int i = 0; i < kPoints; ++i) {
-      const Vec3 p = c.center + c.radius * Vec3(points.in(-1, 1), points.in(-1, 1), points.in(-1, 1));
+      const Vec3 p =
+          c.center + c.radius * Vec3(points.in(-1, 1), points.in(-1, 1), points.in(-1, 1));
       if ((p - c.center).squaredNorm() <= c.radius * c.radius && cone_contains(c.cone, p)) ++inside;
     }
     const double frac = static_cast<double>(inside) / kPoints;
@@ -358,7 +363,8 @@ TEST(IntersectionVolume, MatchesMonteCarlo) {
     EXPECT_LE(std::abs(z), 4.0) << "case " << n << " exact " << exact << " mc " << estimate;
     ++n;
   }
-  std::cout << "[ monte carlo ] max |z| " << max_z << " over " << n << " cases of " << kPoints << " points\n";
+  std::cout << "[ monte carlo ] max |z| " << max_z << " over " << n << " cases of " << kPoints
+            << " points\n";
 }
 
 TEST(LosPoints, PaperConstruction) {

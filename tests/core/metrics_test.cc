@@ -79,7 +79,8 @@ TEST(Metrics, HandMadeTrajectory) {
   // Aux 2 at k = 1 looks along -y from inside obstacle 1 (center 0.5 m behind the apex).
   const FovCone cone = make_fov_cone(Vec3(2, 5, 0), Vec3(2, 0, 0), kHalfAngle);
   EXPECT_GT(m.aux[1].intersection_volume_m3[1], 0.0);
-  EXPECT_DOUBLE_EQ(m.aux[1].intersection_volume_m3[1], intersection_volume(cone, Vec3(2, 5.5, 0), 1.0));
+  EXPECT_DOUBLE_EQ(m.aux[1].intersection_volume_m3[1],
+                   intersection_volume(cone, Vec3(2, 5.5, 0), 1.0));
 
   // Clearances: aux 2 is 0.5 m inside obstacle 1 at k = 1; main and aux 2 are 0.1 m apart at
   // k = 4 (0.1 - 2 * 0.2). Aux 1 is nearest to obstacle 0 at k = 3 (2.8 - 0.5).
