@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -41,6 +42,7 @@ std::string one_line(const std::string& text) {
 std::string show_number(double x) {
   if (std::isnan(x)) return "nan";
   if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (x == std::floor(x) && std::fabs(x) < 1e15) return std::to_string(static_cast<long long>(x));
   return json(x).dump();  // shortest round-trip form
 }
 
@@ -170,7 +172,8 @@ class Reader {
       if (found) continue;
       const std::string where = path + "/" + pointer_token(key);
       const std::string shown = one_line(key);
-      if (best != nullptr && best_d <= std::max<std::size_t>(2, key.size() / 3)) {
+      // Close enough to be a typo: up to half the longer name (at least 2) edits away.
+      if (best != nullptr && best_d <= std::max<std::size_t>(2, std::max(key.size(), std::strlen(best)) / 2)) {
         fail(where, concat("unknown key '", shown, "' (did you mean '", best, "'?)"));
       }
       std::string list;
