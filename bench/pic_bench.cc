@@ -1,7 +1,7 @@
 // Microbenchmarks of one MPPI iteration (sample, roll out, cost, weights, update, shift) on the
 // fixed benchmark problem of pic/benchmark_problem.h. items_per_second = sample-steps per second.
 //
-//   sightline_bench --benchmark_filter='BM_PicIteration(Scalar)?/4096/50' \
+//   sightline_bench --benchmark_filter='BM_PicIteration(Scalar)?/K:4096/H:50'
 //       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

@@ -1,11 +1,13 @@
 // The sampler's noise: Philox4x32-10 (Random123) keyed by (seed, UAV, control step), turned into
-// normals by Box-Muller with our own log, sin and cos (fdlibm/musl kernels, < 1 ulp).
+// normals by Box-Muller with our own log, sin and cos (fdlibm/musl kernels with fused
+// multiply-adds, < 1 ulp).
 //
 // Every function is a template over the lane type: `double`/`uint64_t` for one sample, or
 // simd::PackD/PackU for kLanes samples. Both spell the same IEEE operations in the same order, so
 // the scalar reference sampler and the SIMD kernel draw bitwise identical noise (tested). The
 // noise of sample k at time step t is a pure function of (key, k, t): thread count, block size
-// and lane width never change it.
+// and lane width never change it. Steps come in pairs so that three Box-Muller pairs give exactly
+// the six normals of two steps.
 #pragma once
 
 #include <cstdint>
@@ -49,9 +51,10 @@ inline Stream make_stream(const NoiseKey& key) {
 /// Philox4x32 with 10 rounds (Random123's philox4x32, bitwise). Each lane of c holds one 32-bit
 /// word in the low half of a 64-bit integer; the outputs are reduced to 32 bits.
 template <class U>
-inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
+[[gnu::always_inline]] inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
   constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
   constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
+#pragma GCC unroll 10
   for (int round = 0; round < 10; ++round) {
     // Upper halves of the lanes may hold garbage between rounds: mul32 only reads the low 32
     // bits, and the outputs are masked at the end.
@@ -75,9 +78,9 @@ inline D u52_to_double(simd::Bits<D> w) {
   return simd::bitcast<D>(w | 0x4330000000000000ull) - 0x1p52;
 }
 
-/// Natural log for positive normal x (musl's log, < 1 ulp).
+/// Natural log for positive normal x (musl's log with fused multiply-adds, < 1 ulp).
 template <class D>
-inline D log_positive(D x) {
+[[gnu::always_inline]] inline D log_positive(D x) {
   using U = simd::Bits<D>;
   constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kLg1 = 6.666666666666735130e-01, kLg2 = 3.999999999940941908e-01,
@@ -94,16 +97,16 @@ inline D log_positive(D x) {
   const D s = f / (2.0 + f);
   const D z = s * s;
   const D w = z * z;
-  const D t1 = w * (kLg2 + w * (kLg4 + w * kLg6));
-  const D t2 = z * (kLg1 + w * (kLg3 + w * (kLg5 + w * kLg7)));
+  const D t1 = w * simd::fma(w, simd::fma(w, kLg6, kLg4), kLg2);
+  const D t2 = z * simd::fma(w, simd::fma(w, simd::fma(w, kLg7, kLg5), kLg3), kLg1);
   const D r = t2 + t1;
-  return s * (hfsq + r) + k * kLn2Lo - hfsq + f + k * kLn2Hi;
+  return simd::fma(k, kLn2Hi, (simd::fma(s, hfsq + r, k * kLn2Lo) - hfsq) + f);
 }
 
 /// exp(x) for x <= 0; 0 below -708 (where the result would be subnormal). Degree-13 Taylor
 /// polynomial after reduction by multiples of ln 2, < 2 ulp.
 template <class D>
-inline D exp_nonpositive(D x) {
+[[gnu::always_inline]] inline D exp_nonpositive(D x) {
   using U = simd::Bits<D>;
   constexpr double kInvLn2 = 1.44269504088896338700e+00;
   constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
@@ -118,7 +121,7 @@ inline D exp_nonpositive(D x) {
                                    1.0 / 720.0,       1.0 / 120.0,      1.0 / 24.0,
                                    1.0 / 6.0,         0.5,              1.0,
                                    1.0};
-  for (double c : kInvFact) p = p * r + c;
+  for (double c : kInvFact) p = simd::fma(p, r, c);
   // 2^k from the low 12 bits of kbits (k in [-1022, 0] wherever the result is used).
   const D scale = simd::bitcast<D>((kbits + 1023u) << 52);
   const D result = p * scale;
@@ -128,7 +131,7 @@ inline D exp_nonpositive(D x) {
 /// cos and sin of the angle 2*pi*w/2^32 for a 32-bit word w (fdlibm kernels on [-pi/4, pi/4]
 /// after an exact quadrant reduction in integer arithmetic).
 template <class D>
-inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
+[[gnu::always_inline]] inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
   using U = simd::Bits<D>;
   constexpr double kS1 = -1.66666666666666324348e-01, kS2 = 8.33333333332248946124e-03,
                    kS3 = -1.98412698298579493134e-04, kS4 = 2.75573137070700676789e-06,
@@ -143,13 +146,14 @@ inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
   const D x = r * kTwoPiOver2p32;                          // [-pi/4, pi/4)
   const D z = x * x;
   const D v = z * x;
-  const D rs = kS2 + z * (kS3 + z * (kS4 + z * (kS5 + z * kS6)));
-  const D s = x + v * (kS1 + z * rs);
+  const D rs = simd::fma(z, simd::fma(z, simd::fma(z, simd::fma(z, kS6, kS5), kS4), kS3), kS2);
+  const D s = simd::fma(v, simd::fma(z, rs, kS1), x);
   const D zz = z * z;
-  const D rc = z * (kC1 + z * (kC2 + z * kC3)) + zz * zz * (kC4 + z * (kC5 + z * kC6));
+  const D rc = simd::fma(zz * zz, simd::fma(z, simd::fma(z, kC6, kC5), kC4),
+                         z * simd::fma(z, simd::fma(z, kC3, kC2), kC1));
   const D hz = 0.5 * z;
   const D one_minus_hz = 1.0 - hz;
-  const D c = one_minus_hz + (((1.0 - one_minus_hz) - hz) + z * rc);
+  const D c = one_minus_hz + simd::fma(z, rc, (1.0 - one_minus_hz) - hz);
   // theta = q*pi/2 + x.
   const auto odd = (q & 1u) != 0u;
   const D sin_base = odd ? c : s;
@@ -161,39 +165,44 @@ inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
 /// Box-Muller radius sqrt(-2 log u) for u = (w + 1/2) / 2^32, w a 32-bit word; u is never 0,
 /// so normals are bounded by about 6.7.
 template <class D>
-inline D box_muller_radius(simd::Bits<D> w) {
+[[gnu::always_inline]] inline D box_muller_radius(simd::Bits<D> w) {
   const D u = (u52_to_double<D>(w) + 0.5) * 0x1p-32;
   return simd::sqrt(-2.0 * log_positive<D>(u));
 }
 
-/// Three standard normals (one per axis) of sample k at time step t: one Philox4x32-10 block
-/// with counter (k, t, ctr2, ctr3), two Box-Muller pairs, the fourth normal unused.
+/// The six standard normals (three axes, two steps) of sample k at time steps 2g and 2g + 1:
+/// two Philox4x32-10 blocks with counters (k, 2g, ctr2, ctr3) and (k, 2g + 1, ctr2, ctr3), three
+/// Box-Muller pairs from their first six words. z[3 * s + axis] belongs to step 2g + s.
 template <class D>
-inline void normals3(const Stream& stream, simd::Bits<D> k, std::uint32_t t, D z[3]) {
+[[gnu::always_inline]] inline void normals_step_pair(const Stream& stream, simd::Bits<D> k,
+                                                     std::uint32_t g, D z[6]) {
   using U = simd::Bits<D>;
-  U c[4] = {k, simd::splat<U>(t), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
-  philox4x32_10<U>(c, stream.key0, stream.key1);
-  const D r0 = box_muller_radius<D>(c[0]);
-  const D r1 = box_muller_radius<D>(c[2]);
-  D cos0, sin0, cos1, sin1;
-  cos_sin_turn32<D>(c[1], cos0, sin0);
-  cos_sin_turn32<D>(c[3], cos1, sin1);
-  z[0] = r0 * cos0;
-  z[1] = r0 * sin0;
-  z[2] = r1 * cos1;
+  U a[4] = {k, simd::splat<U>(2 * g), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
+  U b[4] = {k, simd::splat<U>(2 * g + 1), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
+  philox4x32_10<U>(a, stream.key0, stream.key1);
+  philox4x32_10<U>(b, stream.key0, stream.key1);
+  const U radius_words[3] = {a[0], a[2], b[0]};
+  const U angle_words[3] = {a[1], a[3], b[1]};
+  for (int j = 0; j < 3; ++j) {
+    const D r = box_muller_radius<D>(radius_words[j]);
+    D c, s;
+    cos_sin_turn32<D>(angle_words[j], c, s);
+    z[2 * j] = r * c;
+    z[2 * j + 1] = r * s;
+  }
 }
 
-/// Scalar convenience: the three normals of sample k at step t.
-inline void normals3(const Stream& stream, std::uint32_t k, std::uint32_t t, double z[3]) {
-  normals3<double>(stream, std::uint64_t{k}, t, z);
+/// Scalar: the normals of sample k at steps 2g and 2g + 1.
+inline void normals_step_pair(const Stream& stream, std::uint32_t k, std::uint32_t g, double z[6]) {
+  normals_step_pair<double>(stream, std::uint64_t{k}, g, z);
 }
 
-/// Packed: normals of samples k0 .. k0 + kLanes - 1 at step t.
-inline void normals3_pack(const Stream& stream, std::uint32_t k0, std::uint32_t t,
-                          simd::PackD z[3]) {
+/// Packed: the normals of samples k0 .. k0 + kLanes - 1 at steps 2g and 2g + 1.
+inline void normals_step_pair_pack(const Stream& stream, std::uint32_t k0, std::uint32_t g,
+                                   simd::PackD z[6]) {
   simd::PackU k;
   for (int i = 0; i < simd::kLanes; ++i) k[i] = k0 + static_cast<std::uint64_t>(i);
-  normals3<simd::PackD>(stream, k, t, z);
+  normals_step_pair<simd::PackD>(stream, k, g, z);
 }
 
 }  // namespace sightline::pic::noise

@@ -97,9 +97,13 @@ class ReferenceSampler final : public Sampler {
       }
       double cost = 0.0;
       double is_sum = 0.0;
+      double z_pair[6];
       for (int t = 0; t < h; ++t) {
-        double z[3];
-        noise::normals3(stream, static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(t), z);
+        if (t % 2 == 0) {
+          noise::normals_step_pair(stream, static_cast<std::uint32_t>(k),
+                                   static_cast<std::uint32_t>(t / 2), z_pair);
+        }
+        const double* z = z_pair + 3 * (t % 2);
         double u[3], e[3];
         for (int i = 0; i < 3; ++i) {
           const double nom = nominal_[t][i];

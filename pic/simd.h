@@ -87,6 +87,35 @@ inline PackD sqrt(PackD x) {
 #endif
 }
 
+/// a * b + c with a single rounding (IEEE fused multiply-add), the same in scalar and packed code.
+inline double fma(double a, double b, double c) { return std::fma(a, b, c); }
+inline PackD fma(PackD a, PackD b, PackD c) {
+#if defined(__AVX512F__)
+  return _mm512_fmadd_pd(a, b, c);
+#elif defined(__AVX2__) && defined(__FMA__)
+  __m256d alo, ahi, blo, bhi, clo, chi;
+  std::memcpy(&alo, &a, 32);
+  std::memcpy(&ahi, reinterpret_cast<const char*>(&a) + 32, 32);
+  std::memcpy(&blo, &b, 32);
+  std::memcpy(&bhi, reinterpret_cast<const char*>(&b) + 32, 32);
+  std::memcpy(&clo, &c, 32);
+  std::memcpy(&chi, reinterpret_cast<const char*>(&c) + 32, 32);
+  clo = _mm256_fmadd_pd(alo, blo, clo);
+  chi = _mm256_fmadd_pd(ahi, bhi, chi);
+  PackD r;
+  std::memcpy(&r, &clo, 32);
+  std::memcpy(reinterpret_cast<char*>(&r) + 32, &chi, 32);
+  return r;
+#else
+  for (int i = 0; i < kLanes; ++i) c[i] = std::fma(a[i], b[i], c[i]);
+  return c;
+#endif
+}
+/// Overloads with broadcast scalars.
+inline PackD fma(PackD a, double b, double c) { return fma(a, splat<PackD>(b), splat<PackD>(c)); }
+inline PackD fma(PackD a, PackD b, double c) { return fma(a, b, splat<PackD>(c)); }
+inline PackD fma(PackD a, double b, PackD c) { return fma(a, splat<PackD>(b), c); }
+
 /// (a mod 2^32) * m as a 64-bit product, lane by lane (the Philox multiply).
 inline std::uint64_t mul32(std::uint64_t a, std::uint32_t m) {
   return (a & 0xFFFFFFFFu) * std::uint64_t{m};

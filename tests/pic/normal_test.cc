@@ -51,12 +51,12 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
   const noise::Stream stream = noise::make_stream({42, 3, 17});
   for (std::uint32_t t = 0; t < 64; ++t) {
     for (std::uint32_t k0 = 0; k0 < 4096; k0 += simd::kLanes) {
-      simd::PackD zp[3];
-      noise::normals3_pack(stream, k0, t, zp);
+      simd::PackD zp[6];
+      noise::normals_step_pair_pack(stream, k0, t, zp);
       for (int lane = 0; lane < simd::kLanes; ++lane) {
-        double z[3];
-        noise::normals3(stream, k0 + lane, t, z);
-        for (int i = 0; i < 3; ++i) {
+        double z[6];
+        noise::normals_step_pair(stream, k0 + lane, t, z);
+        for (int i = 0; i < 6; ++i) {
           ASSERT_EQ(z[i], zp[i][lane]) << "k=" << k0 + lane << " t=" << t << " axis " << i;
         }
       }
@@ -66,23 +66,29 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
 
 TEST(Normals, DependOnlyOnSampleAndStep) {
   const noise::Stream stream = noise::make_stream({9, 0, 0});
-  double a[3], b[3], c[3];
-  noise::normals3(stream, 10, 3, a);
-  noise::normals3(stream, 10, 3, b);
-  noise::normals3(stream, 11, 3, c);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(a[i], b[i]);
-  EXPECT_NE(a[0], c[0]);
+  double a[6], b[6], c[6], d[6];
+  noise::normals_step_pair(stream, 10, 3, a);
+  noise::normals_step_pair(stream, 10, 3, b);
+  noise::normals_step_pair(stream, 11, 3, c);
+  noise::normals_step_pair(stream, 10, 4, d);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(a[i], b[i]);
+    EXPECT_NE(a[i], c[i]);
+    EXPECT_NE(a[i], d[i]);
+  }
 }
 
 TEST(Normals, HaveZeroMeanUnitVarianceAndNoCorrelation) {
+  // Axes 0/1 share a Box-Muller pair, axis 2 comes from another; odd steps mix pairs again.
   const noise::Stream stream = noise::make_stream({7, 1, 99});
   const int n = 400000;
   double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0}, sum4[3] = {0, 0, 0};
   double cross01 = 0, cross02 = 0, max_abs = 0;
   for (int k = 0; k < n / 8; ++k) {
     for (std::uint32_t t = 0; t < 8; ++t) {
-      double z[3];
-      noise::normals3(stream, static_cast<std::uint32_t>(k), t, z);
+      double pair[6];
+      noise::normals_step_pair(stream, static_cast<std::uint32_t>(k), t / 2, pair);
+      const double* z = pair + 3 * (t % 2);
       for (int i = 0; i < 3; ++i) {
         sum[i] += z[i];
         sum_sq[i] += z[i] * z[i];
