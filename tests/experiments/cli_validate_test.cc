@@ -1,0 +1,158 @@
+// `sightline validate` and `sightline scenarios` through the real binary: exit codes and the
+// one-line error on stderr (DESIGN.md section 4).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/scenario.h"
+
+namespace sightline {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Single-quotes an argument for /bin/sh.
+std::string quoted(const std::string& arg) {
+  std::string out = "'";
+  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+class CliValidate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sightline_cli_validate_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome run(const std::vector<std::string>& args) const {
+    std::string cmd = quoted(std::string(SIGHTLINE_BIN_DIR) + "/sightline");
+    for (const auto& a : args) cmd += " " + quoted(a);
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    cmd += " >" + quoted(out.string()) + " 2>" + quoted(err.string());
+    const int status = std::system(cmd.c_str());
+    Outcome o;
+    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    o.out = read_all(out);
+    o.err = read_all(err);
+    return o;
+  }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+// The built-in s1_trees with one snippet replaced.
+std::string s1_with(const std::string& find, const std::string& replace) {
+  std::string text = read_all(fs::path(SIGHTLINE_SOURCE_DIR) / "experiments/scenarios/s1_trees.json");
+  const auto pos = text.find(find);
+  EXPECT_NE(pos, std::string::npos) << find;
+  if (pos != std::string::npos) text.replace(pos, find.size(), replace);
+  return text;
+}
+
+TEST_F(CliValidate, BuiltinsAreAccepted) {
+  for (const auto& name : builtin_scenario_names()) {
+    const Outcome o = run({"validate", "--scenario", name});
+    EXPECT_EQ(o.exit_code, 0) << name << ": " << o.err;
+    EXPECT_EQ(o.err, "");
+    EXPECT_EQ(o.out.rfind(name + ": ok (", 0), 0u) << o.out;
+    EXPECT_NE(o.out.find("2 aux UAVs, 3 obstacles"), std::string::npos) << o.out;
+  }
+  // By path too.
+  const std::string path = std::string(SIGHTLINE_SOURCE_DIR) + "/experiments/scenarios/s5_figure_eight.json";
+  const Outcome o = run({"validate", "--scenario", path});
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("900 steps"), std::string::npos) << o.out;
+}
+
+TEST_F(CliValidate, ScenariosListsTheBuiltins) {
+  const Outcome names = run({"scenarios", "--names"});
+  EXPECT_EQ(names.exit_code, 0) << names.err;
+  EXPECT_EQ(names.out, "s1_trees\ns2_flying_obstacles\ns3_tall_trees\ns4_task_switch\ns5_figure_eight\n");
+  const Outcome full = run({"scenarios"});
+  EXPECT_EQ(full.exit_code, 0) << full.err;
+  EXPECT_NE(full.out.find("s4_task_switch: Paper Section V, scenario 4"), std::string::npos) << full.out;
+}
+
+TEST_F(CliValidate, BadFilesExitTwoWithOneLineNamingFileAndField) {
+  struct Case {
+    const char* file;
+    std::string text;
+    std::vector<std::string> expected;  // besides the file path
+  };
+  const std::vector<Case> cases = {
+      // The comma is missing at the end of line 5; the parser trips on the next key, line 6.
+      {"malformed.json", s1_with("\"dt\": 0.1,", "\"dt\": 0.1"), {"invalid JSON", "expected '}'", "(line 6)"}},
+      {"unknown_key.json", s1_with("\"radius\": 1.7", "\"raduis\": 1.7"),
+       {"/obstacles/0/raduis", "did you mean 'radius'?"}},
+      {"overflow.json", s1_with("\"dt\": 0.1", "\"dt\": 1e999"), {"/dt", "(got 1e999)"}},
+      {"negative_radius.json", s1_with("\"radius\": 1.8", "\"radius\": -1.8"),
+       {"/obstacles/1/radius", "must be > 0", "(got -1.8)"}},
+      {"zero_steps.json", s1_with("\"steps\": 400", "\"steps\": 0"), {"/steps", "(got 0)"}},
+      {"start_in_obstacle.json", s1_with("\"start\": [4.5, 5.5, 5.0]", "\"start\": [5.5, 9.1, 4.0]"),
+       {"/main/start", "inside obstacle /obstacles/0", "(got [5.5, 9.1, 4])"}},
+      {"short_vector.json", s1_with("\"velocity\": [0.0, 0.0, 0.0]", "\"velocity\": [0.0, 0.0]"),
+       {"/obstacles/0/velocity", "expected 3 numbers", "(got [0.0,0.0])"}},
+      {"unknown_schema.json", s1_with("sightline.scenario/1", "sightline.scenario/9"),
+       {"/schema", "(got \"sightline.scenario/9\")"}},
+      {"empty.json", "", {"invalid JSON", "(line 1)"}},
+  };
+  for (const Case& c : cases) {
+    const fs::path path = write(c.file, c.text);
+    const Outcome o = run({"validate", "--scenario", path.string()});
+    EXPECT_EQ(o.exit_code, 2) << c.file << ": " << o.out << o.err;
+    EXPECT_EQ(o.out, "") << c.file;
+    ASSERT_FALSE(o.err.empty()) << c.file;
+    EXPECT_EQ(o.err.find('\n'), o.err.size() - 1) << c.file << ": not exactly one line: " << o.err;
+    EXPECT_EQ(o.err.rfind(path.string() + ": ", 0), 0u) << c.file << ": " << o.err;
+    for (const auto& part : c.expected) {
+      EXPECT_NE(o.err.find(part), std::string::npos) << c.file << ": '" << part << "' not in: " << o.err;
+    }
+  }
+}
+
+TEST_F(CliValidate, MissingFileAndUnknownName) {
+  const std::string missing = (dir_ / "nope.json").string();
+  const Outcome a = run({"validate", "--scenario", missing});
+  EXPECT_EQ(a.exit_code, 2);
+  EXPECT_EQ(a.err.rfind(missing + ": cannot read file", 0), 0u) << a.err;
+  EXPECT_EQ(a.err.find('\n'), a.err.size() - 1) << a.err;
+  const Outcome b = run({"validate", "--scenario", "s6_moon"});
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_EQ(b.err.rfind("s6_moon: cannot read file", 0), 0u) << b.err;
+  EXPECT_NE(b.err.find("s5_figure_eight"), std::string::npos) << b.err;
+  const Outcome c = run({"validate", "--scenario", dir_.string()});
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_EQ(c.err, dir_.string() + ": cannot read file\n");
+}
+
+}  // namespace
+}  // namespace sightline
