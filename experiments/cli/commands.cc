@@ -4,6 +4,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <filesystem>
@@ -35,6 +36,9 @@ struct Options {
   std::vector<double> lambdas;
   std::vector<double> sigmas{1.0};
   int tune_seeds = 5;
+  // PIC overrides for run and sweep (unset: ControllerConfig defaults).
+  std::optional<int> pic_samples, pic_horizon;
+  std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
@@ -60,6 +64,29 @@ int cmd_validate() {
   return 0;
 }
 
+// The sampler flags shared by run and sweep.
+void add_pic_options(CLI::App* app) {
+  app->add_option("--samples", opts.pic_samples, "PIC samples K");
+  app->add_option("--horizon", opts.pic_horizon, "PIC horizon H (steps)");
+  app->add_option("--lambda", opts.pic_lambda, "PIC temperature");
+  app->add_option("--sigma", opts.pic_sigma, "PIC noise std, m/s^2 on every axis");
+  app->add_option("--ess-target", opts.pic_ess_target,
+                  "Adapt the temperature to hold ESS near this fraction of K (0: off)");
+  app->add_option("--smoothing", opts.pic_smoothing, "Exponential smoothing of the nominal update, [0, 1)");
+}
+
+ControllerConfig controller_config() {
+  ControllerConfig c;
+  if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
+  if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;
+  if (opts.pic_lambda) c.pic.lambda = *opts.pic_lambda;
+  if (opts.pic_sigma) c.pic.sigma = Vec3::Constant(*opts.pic_sigma);
+  if (opts.pic_ess_target) c.pic.adaptive_ess_fraction = *opts.pic_ess_target;
+  if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
+  c.pic.validate();
+  return c;
+}
+
 int default_threads() {
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(n);
@@ -70,7 +97,7 @@ int cmd_run() {
   const Variant variant = parse_variant(opts.variant);
   const int threads = opts.threads > 0 ? opts.threads : default_threads();
   prepare_output_dir(opts.out);
-  const RunResult run = simulate(s, variant, opts.seed, threads);
+  const RunResult run = simulate(s, variant, opts.seed, threads, controller_config());
   const std::filesystem::path dir(opts.out);
   write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
   write_file_atomic(dir / "metrics.json", metrics_json(s, variant, opts.seed, run).dump(2) + "\n");
@@ -104,6 +131,7 @@ int cmd_sweep() {
   spec.shard = opts.shard >= 0 ? opts.shard : env_int("SLURM_ARRAY_TASK_ID", 0);
   spec.out = opts.out;
   spec.progress = !opts.quiet;
+  spec.config = controller_config();
   run_sweep(spec);
   return 0;
 }
@@ -151,6 +179,7 @@ void register_commands(CLI::App& app) {
   run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str();
   run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
   run->add_option("--out", opts.out, "Output directory")->required();
+  add_pic_options(run);
   handlers[run] = cmd_run;
 
   auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
@@ -162,6 +191,7 @@ void register_commands(CLI::App& app) {
   sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(CLI::PositiveNumber);
   sweep->add_flag("--quiet", opts.quiet, "No progress on stderr");
   sweep->add_option("--out", opts.out, "Output directory")->required();
+  add_pic_options(sweep);
   handlers[sweep] = cmd_sweep;
 
   auto* merge = app.add_subcommand("merge", "Build the tables from the runs of several sweep shards");
