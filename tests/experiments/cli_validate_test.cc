@@ -33,9 +33,16 @@ std::string read_all(const fs::path& p) {
 
 // Single-quotes an argument for /bin/sh.
 std::string quoted(const std::string& arg) {
-  std::string out = "'";
-  for (char c : arg) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
+  std::string out(1, '\'');
+  for (char c : arg) {
+    if (c == '\'') {
+      out.append("'\\''");
+    } else {
+      out.push_back(c);
+    }
+  }
+  out.push_back('\'');
+  return out;
 }
 
 class CliValidate : public ::testing::Test {
@@ -48,10 +55,10 @@ class CliValidate : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   Outcome run(const std::vector<std::string>& args) const {
-    std::string cmd = quoted(std::string(SIGHTLINE_BIN_DIR) + "/sightline");
-    for (const auto& a : args) cmd += " " + quoted(a);
+    std::string cmd = quoted((fs::path(SIGHTLINE_BIN_DIR) / "sightline").string());
+    for (const auto& a : args) cmd.append(" ").append(quoted(a));
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    cmd += " >" + quoted(out.string()) + " 2>" + quoted(err.string());
+    cmd.append(" >").append(quoted(out.string())).append(" 2>").append(quoted(err.string()));
     const int status = std::system(cmd.c_str());
     Outcome o;
     o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
