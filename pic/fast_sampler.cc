@@ -6,6 +6,18 @@
 // a fixed order (weights: one thread, pack lanes then tail; update: one task per time step, packs
 // in sample order). So the results are bitwise identical for any thread count.
 // Per sample the arithmetic is the reference's (pic/reference_sampler.cc), operation by operation.
+//
+// Choices, measured on the 2-core AVX-512 machine (K = 4096, H = 50, one thread, CPU time):
+// - The clamped noise is stored (3 * H * K doubles) for the weighted update rather than drawn
+//   again: generating it costs ~34 ns per pack of 8 sample-steps, the update pass over the
+//   stored noise ~5 ns.
+// - Normals are generated for all steps of a pack group first, then the rollout consumes them:
+//   the generation loop has independent iterations. With the inlined generator, fused
+//   multiply-adds and step pairs (three Box-Muller pairs per two steps, none wasted) this took
+//   one thread from 79 to 140 M sample-steps/s over a step-by-step loop calling the generator.
+// - Two packs per group beat one (~9% CPU time).
+// - The math is our own (pic/normal.h) rather than SLEEF or Highway's: the reference must draw
+//   bitwise the same noise, and one template for scalar and packs guarantees it.
 #include <tbb/cache_aligned_allocator.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
