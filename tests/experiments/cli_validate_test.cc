@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/scenario.h"
 
 namespace sightline {
@@ -76,9 +78,11 @@ class CliValidate : public ::testing::Test {
   fs::path dir_;
 };
 
-// The built-in s1_trees with one snippet replaced.
+std::string s1_text() { return read_all(fs::path(SIGHTLINE_SOURCE_DIR) / "experiments/scenarios/s1_trees.json"); }
+
+// The built-in s1_trees with the first occurrence of a snippet replaced.
 std::string s1_with(const std::string& find, const std::string& replace) {
-  std::string text = read_all(fs::path(SIGHTLINE_SOURCE_DIR) / "experiments/scenarios/s1_trees.json");
+  std::string text = s1_text();
   const auto pos = text.find(find);
   EXPECT_NE(pos, std::string::npos) << find;
   if (pos != std::string::npos) text.replace(pos, find.size(), replace);
@@ -115,17 +119,17 @@ TEST_F(CliValidate, BadFilesExitTwoWithOneLineNamingFileAndField) {
     std::string text;
     std::vector<std::string> expected;  // besides the file path
   };
+  // The main UAV starting at the center of obstacle 0 (re-serialised, so line numbers change).
+  nlohmann::json in_obstacle = nlohmann::json::parse(s1_text());
+  in_obstacle["main"]["start"] = in_obstacle["obstacles"][0]["center"];
   const std::vector<Case> cases = {
       // The comma is missing at the end of line 5; the parser trips on the next key, line 6.
       {"malformed.json", s1_with("\"dt\": 0.1,", "\"dt\": 0.1"), {"invalid JSON", "expected '}'", "(line 6)"}},
-      {"unknown_key.json", s1_with("\"radius\": 1.7", "\"raduis\": 1.7"),
-       {"/obstacles/0/raduis", "did you mean 'radius'?"}},
+      {"unknown_key.json", s1_with("\"radius\": ", "\"raduis\": "), {"/obstacles/0/raduis", "did you mean 'radius'?"}},
       {"overflow.json", s1_with("\"dt\": 0.1", "\"dt\": 1e999"), {"/dt", "(got 1e999)"}},
-      {"negative_radius.json", s1_with("\"radius\": 1.8", "\"radius\": -1.8"),
-       {"/obstacles/1/radius", "must be > 0", "(got -1.8)"}},
+      {"negative_radius.json", s1_with("\"radius\": ", "\"radius\": -"), {"/obstacles/0/radius", "must be > 0", "(got -"}},
       {"zero_steps.json", s1_with("\"steps\": 400", "\"steps\": 0"), {"/steps", "(got 0)"}},
-      {"start_in_obstacle.json", s1_with("\"start\": [4.5, 5.5, 5.0]", "\"start\": [5.5, 9.1, 4.0]"),
-       {"/main/start", "inside obstacle /obstacles/0", "(got [5.5, 9.1, 4])"}},
+      {"start_in_obstacle.json", in_obstacle.dump(2), {"/main/start", "inside obstacle /obstacles/0", "at t = 0 (got ["}},
       {"short_vector.json", s1_with("\"velocity\": [0.0, 0.0, 0.0]", "\"velocity\": [0.0, 0.0]"),
        {"/obstacles/0/velocity", "expected 3 numbers", "(got [0.0,0.0])"}},
       {"unknown_schema.json", s1_with("sightline.scenario/1", "sightline.scenario/9"),
