@@ -1,6 +1,7 @@
 #include "experiments/sweep.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -41,10 +42,26 @@ std::string key_string(const json& record) {
 // killed sweep loses at most the run in flight.
 class DurableAppender {
  public:
+  // Takes an exclusive lock on the file: a second sweep on the same runs file (run twice, or a
+  // requeued Slurm task whose first instance still runs) would record every run twice.
   explicit DurableAppender(const std::filesystem::path& path) : path_(path) {
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd_ < 0)
       throw InputError(concat(path.string(), ": cannot open for appending (", std::strerror(errno), ")"));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      if (err == EWOULDBLOCK)
+        throw InputError(concat(path.string(), ": another sweep is writing this file (wait for it, or use another --out)"));
+      throw InputError(concat(path.string(), ": cannot lock (", std::strerror(err), ")"));
+    }
+    // The new file's directory entry must survive a crash too, not only its data.
+    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+    const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir_fd >= 0) {
+      ::fsync(dir_fd);
+      ::close(dir_fd);
+    }
   }
   ~DurableAppender() { ::close(fd_); }
   void append(const std::string& line) {
@@ -222,6 +239,7 @@ void run_sweep(const SweepSpec& spec) {
   prepare_output_dir(spec.out);
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);
+  DurableAppender appender(runs_path);  // locked before reading, so no one else appends meanwhile
   std::set<std::string> done;
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;
@@ -229,7 +247,6 @@ void run_sweep(const SweepSpec& spec) {
     if (!done.count(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed)))
       todo.push_back(k);
 
-  DurableAppender appender(runs_path);
   Progress progress(todo.size(), spec.progress);
   // Runs in parallel; each run's sampler is single-threaded so runs, not samples, fill the cores.
   // Results do not depend on this: every run is a pure function of its key.
@@ -247,9 +264,13 @@ void run_sweep(const SweepSpec& spec) {
   // The tables cover exactly this sweep's runs, whatever else the runs file holds.
   std::set<std::string> planned;
   for (const auto& k : plan) planned.insert(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed));
+  // Each run once, as `sightline merge` does, even if the file was assembled by hand.
   std::vector<json> records;
-  for (auto& r : read_run_records(runs_path, false))
-    if (planned.count(key_string(r))) records.push_back(std::move(r));
+  std::set<std::string> taken;
+  for (auto& r : read_run_records(runs_path, false)) {
+    const std::string key = key_string(r);
+    if (planned.count(key) && taken.insert(key).second) records.push_back(std::move(r));
+  }
   write_tables(records, spec.out);
 }
 
