@@ -13,6 +13,7 @@ option(SIGHTLINE_NATIVE "Compile for the host CPU (-march=native) so the sampler
 option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SIGHTLINE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SIGHTLINE_BUILD_BENCH "Build sightline_bench (Google Benchmark)" ON)
+option(SIGHTLINE_FUZZ "Build the libFuzzer targets (clang; every library with ASan+UBSan and coverage)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -31,6 +32,14 @@ endif()
 add_compile_options(-ffp-contract=off)
 if(SIGHTLINE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SIGHTLINE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SIGHTLINE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -62,6 +71,17 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
 endif()
 set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/run_output.cc PROPERTIES
   COMPILE_DEFINITIONS SIGHTLINE_GIT_REVISION="${SIGHTLINE_GIT_REVISION}")
+
+if(SIGHTLINE_FUZZ)
+  # tests/fuzz/<name>_fuzz.cc -> sightline_<name>_fuzz (libFuzzer supplies main).
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*_fuzz.cc)
+  foreach(fuzz_source ${fuzz_sources})
+    get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+    add_executable(sightline_${fuzz_name} ${fuzz_source})
+    target_link_libraries(sightline_${fuzz_name} PRIVATE sightline_core)
+    target_link_options(sightline_${fuzz_name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 add_executable(sightline experiments/cli/main.cc)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/cli/*.cc)
