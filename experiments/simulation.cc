@@ -40,6 +40,12 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.sigma = Vec3::Constant(1.0);
   c.max_accel = 3.0;
   c.obstacle_margin_m = 0.5;
+  // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
+  // and a smooth plan is what keeps their paths short (README, "Controller defaults").
+  c.weights.goal = 1.0;
+  c.weights.velocity = 5.0;
+  c.weights.control = 0.1;
+  c.adaptive_ess_fraction = 0.1;
   return c;
 }
 
@@ -83,6 +89,7 @@ struct ClosedLoop::Impl {
         pic::PicConfig pc = config.pic;
         pc.dt = s.dt;
         pc.max_accel = (i == 0 ? s.main.bounds : s.aux_bounds).max_accel;
+        if (i == 0) pc.weights = config.main_weights;
         pic.push_back(pic::make_fast_sampler(pc, threads));
       }
     }
@@ -115,11 +122,14 @@ struct ClosedLoop::Impl {
   }
 
   // Task 4's desired acceleration toward `goal` for UAV i: PIC (warm-started) or PID.
-  Vec3 reach(int i, const Vec3& goal, const std::vector<Obstacle>& obstacles) {
-    if (variant == Variant::kPid) return pid[i].accel(uavs[i], goal, scenario.dt);
+  // Both laws get the same information: the goal and how fast it moves (an aux UAV's viewpoint
+  // moves with the main UAV; a waypoint is still).
+  Vec3 reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
+    if (variant == Variant::kPid) return pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity);
     pic::PicProblem problem;
     problem.start = uavs[i];
     problem.goal = goal;
+    problem.goal_velocity = goal_velocity;
     problem.obstacles = obstacles;
     if (i > 0) {
       problem.has_view_target = true;
@@ -165,7 +175,7 @@ struct ClosedLoop::Impl {
       ++waypoint;
     heading = thc::horizontal_heading(wps[waypoint] - uavs[0].p, heading);
     {
-      const Vec3 u4 = reach(0, wps[waypoint], obstacles);
+      const Vec3 u4 = reach(0, wps[waypoint], Vec3::Zero(), obstacles);
       accel[0] = thc[0].step(thc_input(0, obstacles), u4, scenario.dt).accel +
                  scenario.main.operator_noise_mps2 * operator_noise(seed, k);
     }
@@ -175,7 +185,7 @@ struct ClosedLoop::Impl {
         thc::viewpoints_for(scenario.main_task_at(k), n - 1, uavs[0].p, heading,
                             scenario.viewpoint_distance_m, config.viewpoints);
     for (int i = 1; i < n; ++i) {
-      const Vec3 u4 = reach(i, goals[i - 1], obstacles);
+      const Vec3 u4 = reach(i, goals[i - 1], uavs[0].v, obstacles);
       accel[i] = thc[i].step(thc_input(i, obstacles), u4, scenario.dt).accel;
     }
 

@@ -20,7 +20,10 @@ namespace sightline {
 /// Everything about the controllers that is not part of the scenario. Defaults are the
 /// configuration every table is produced with; the same for every scenario.
 struct ControllerConfig {
-  pic::PicConfig pic = default_pic_config();
+  pic::PicConfig pic = default_pic_config();  ///< every UAV's sampler (weights: the aux UAVs')
+  /// The main UAV's cost weights: it follows still waypoints at the operator's pace, so its
+  /// speed is not penalized beyond the benchmark's 0.1 |v|^2.
+  pic::CostWeights main_weights{};
   thc::ThcParams thc;
   thc::PidGains pid = default_pid_gains();
   thc::ViewpointParams viewpoints;

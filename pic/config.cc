@@ -66,6 +66,7 @@ void validate_problem(const PicProblem& problem) {
   check_finite(problem.start.p, "start.p");
   check_finite(problem.start.v, "start.v");
   check_finite(problem.goal, "goal");
+  check_finite(problem.goal_velocity, "goal_velocity");
   for (std::size_t j = 0; j < problem.obstacles.size(); ++j) {
     const Obstacle& o = problem.obstacles[j];
     for (int i = 0; i < 3; ++i) {

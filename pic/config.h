@@ -47,6 +47,9 @@ struct PicConfig {
 struct PicProblem {
   UavState start;
   Vec3 goal = Vec3::Zero();
+  /// The goal moves at this velocity over the horizon (goal + goal_velocity * t) and the
+  /// velocity cost penalizes v - goal_velocity: a moving viewpoint is tracked, not chased.
+  Vec3 goal_velocity = Vec3::Zero();
   std::vector<Obstacle> obstacles;          ///< centers at the current time; moving ones predicted along velocity
   bool has_view_target = false;             ///< occlusion term active
   UavState view_target;                     ///< main UAV, predicted at constant velocity

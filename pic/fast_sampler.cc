@@ -182,6 +182,7 @@ class FastSampler final : public Sampler {
     const CostWeights& w = config_.weights;
     const double sigma[3] = {config_.sigma[0], config_.sigma[1], config_.sigma[2]};
     const double goal[3] = {problem.goal[0], problem.goal[1], problem.goal[2]};
+    const double gv[3] = {problem.goal_velocity[0], problem.goal_velocity[1], problem.goal_velocity[2]};
     PackD p[N][3], v[N][3], cost[N], is_sum[N];
     PackU index[N];
     for (int n = 0; n < N; ++n) {
@@ -210,6 +211,9 @@ class FastSampler final : public Sampler {
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
       double* eps_t = eps_.data() + static_cast<std::size_t>(3 * t) * padded_;
+      const double time_s = static_cast<double>(t + 1) * dt;
+      const double goal_t[3] = {goal[0] + gv[0] * time_s, goal[1] + gv[1] * time_s,
+                                goal[2] + gv[2] * time_s};
       for (int n = 0; n < N; ++n) {
         PackD u[3], e[3];
         for (int i = 0; i < 3; ++i) {
@@ -221,10 +225,11 @@ class FastSampler final : public Sampler {
           v[n][i] = v[n][i] + u[i] * dt;
           p[n][i] = p[n][i] + v[n][i] * dt;
         }
-        const PackD gx = p[n][0] - goal[0], gy = p[n][1] - goal[1], gz = p[n][2] - goal[2];
+        const PackD gx = p[n][0] - goal_t[0], gy = p[n][1] - goal_t[1], gz = p[n][2] - goal_t[2];
         PackD c = cost[n];
         c = c + w.goal * (gx * gx + gy * gy + gz * gz);
-        c = c + w.velocity * (v[n][0] * v[n][0] + v[n][1] * v[n][1] + v[n][2] * v[n][2]);
+        const PackD ex = v[n][0] - gv[0], ey = v[n][1] - gv[1], ez = v[n][2] - gv[2];
+        c = c + w.velocity * (ex * ex + ey * ey + ez * ez);
         c = c + w.control * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
         const double* centers_t = centers_.data() + 3 * t * obstacles_;
         PackI inside = splat<PackI>(0);
@@ -253,8 +258,11 @@ class FastSampler final : public Sampler {
         is_sum[n] = is_sum[n] + (is_coef_[t] * e[0] + is_coef_[h + t] * e[1] + is_coef_[2 * h + t] * e[2]);
       }
     }
+    const double end_s = static_cast<double>(h) * dt;
+    const double goal_end[3] = {goal[0] + gv[0] * end_s, goal[1] + gv[1] * end_s,
+                                goal[2] + gv[2] * end_s};
     for (int n = 0; n < N; ++n) {
-      const PackD gx = p[n][0] - goal[0], gy = p[n][1] - goal[1], gz = p[n][2] - goal[2];
+      const PackD gx = p[n][0] - goal_end[0], gy = p[n][1] - goal_end[1], gz = p[n][2] - goal_end[2];
       const PackD c = cost[n] + w.terminal * (gx * gx + gy * gy + gz * gz);
       simd::store(state_cost_.data() + (first_pack + n) * kLanes, c);
       simd::store(is_sum_.data() + (first_pack + n) * kLanes, is_sum[n]);

@@ -117,10 +117,13 @@ class ReferenceSampler final : public Sampler {
           p[i] = p[i] + v[i] * dt;
         }
         const double time_s = static_cast<double>(t + 1) * dt;
-        const double gx = p[0] - problem.goal[0], gy = p[1] - problem.goal[1],
-                     gz = p[2] - problem.goal[2];
+        const Vec3& gv = problem.goal_velocity;
+        const double gx = p[0] - (problem.goal[0] + gv[0] * time_s),
+                     gy = p[1] - (problem.goal[1] + gv[1] * time_s),
+                     gz = p[2] - (problem.goal[2] + gv[2] * time_s);
         cost = cost + w.goal * (gx * gx + gy * gy + gz * gz);
-        cost = cost + w.velocity * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        const double ex = v[0] - gv[0], ey = v[1] - gv[1], ez = v[2] - gv[2];
+        cost = cost + w.velocity * (ex * ex + ey * ey + ez * ez);
         cost = cost + w.control * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
         bool inside = false;
         for (const Obstacle& o : problem.obstacles) {
@@ -161,8 +164,11 @@ class ReferenceSampler final : public Sampler {
         is_sum = is_sum + ((nominal_[t][0] / sig2[0]) * e[0] + (nominal_[t][1] / sig2[1]) * e[1] +
                            (nominal_[t][2] / sig2[2]) * e[2]);
       }
-      const double gx = p[0] - problem.goal[0], gy = p[1] - problem.goal[1],
-                   gz = p[2] - problem.goal[2];
+      const double end_s = static_cast<double>(h) * dt;
+      const Vec3& gv = problem.goal_velocity;
+      const double gx = p[0] - (problem.goal[0] + gv[0] * end_s),
+                   gy = p[1] - (problem.goal[1] + gv[1] * end_s),
+                   gz = p[2] - (problem.goal[2] + gv[2] * end_s);
       cost = cost + w.terminal * (gx * gx + gy * gy + gz * gz);
       state_cost_[k] = cost;
       is_sum_[k] = is_sum;

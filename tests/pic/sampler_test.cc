@@ -37,10 +37,12 @@ void expect_stats_equal(const IterationStats& a, const IterationStats& b) {
   EXPECT_EQ(a.lambda, b.lambda);
 }
 
-// A problem that switches every cost term on: moving obstacles, an occlusion target.
+// A problem that switches every cost term on: moving obstacles, an occlusion target, a
+// moving goal.
 PicProblem rich_problem() {
   PicProblem p = benchmark_problem();
   p.start.v = Vec3(0.5, -0.2, 0.1);
+  p.goal_velocity = Vec3(0.3, -0.1, 0.05);
   p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
   p.has_view_target = true;
   p.view_target.p = Vec3(9, 9, 7);
@@ -279,6 +281,42 @@ TEST(ClosedLoop, GoesAroundAnObstacleOnTheStraightLine) {
   EXPECT_GT(r.min_clearance_m, 0.0);  // never inside the obstacle
   EXPECT_GT(r.min_distance_to_probe_m, radius + 0.5 * config.obstacle_margin_m);
   EXPECT_LT(r.final_distance_m, 0.15);
+}
+
+}  // namespace
+}  // namespace sightline::pic
+
+namespace sightline::pic {
+namespace {
+
+// Galilean invariance: the double integrator looks the same from a frame moving with the goal,
+// so a goal moving at gv with the UAV starting at v0 costs exactly what a still goal costs with
+// the UAV starting at v0 - gv (the velocity term is |v - gv|^2, the goal term follows g + gv t).
+TEST(Samplers, MovingGoalEqualsStillGoalInTheGoalFrame) {
+  PicConfig config = benchmark_config(40, 12);
+  config.weights.terminal = 3.0;
+  PicProblem moving = benchmark_problem();
+  moving.obstacles.clear();  // obstacles would move relative to the goal frame
+  moving.start.v = Vec3(0.2, -0.4, 0.1);
+  moving.goal_velocity = Vec3(0.7, 0.3, -0.2);
+  PicProblem still = moving;
+  still.goal_velocity = Vec3::Zero();
+  still.start.v = moving.start.v - moving.goal_velocity;
+  for (int threads : {0, 2}) {  // 0: the reference
+    auto a = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
+    auto b = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
+    a->iterate(moving, NoiseKey{5, 1, 9});
+    b->iterate(still, NoiseKey{5, 1, 9});
+    ASSERT_EQ(a->costs().size(), 40u);
+    for (std::size_t k = 0; k < 40; ++k)
+      EXPECT_NEAR(a->costs()[k], b->costs()[k], 1e-9 * std::abs(b->costs()[k])) << "sample " << k;
+    // And the moving goal matters: without the shift of frame the costs differ.
+    auto c = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
+    PicProblem ignored = moving;
+    ignored.goal_velocity = Vec3::Zero();
+    c->iterate(ignored, NoiseKey{5, 1, 9});
+    EXPECT_GT(std::abs(c->costs()[0] - a->costs()[0]), 1.0);
+  }
 }
 
 }  // namespace
