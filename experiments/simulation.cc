@@ -45,7 +45,7 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.weights.goal = 1.0;
   c.weights.velocity = 5.0;
   c.weights.control = 0.1;
-  c.adaptive_ess_fraction = 0.1;
+  c.adaptive_ess_fraction = 0.3;
   return c;
 }
 
