@@ -37,6 +37,7 @@ nlohmann::json run_tune(const TuneSpec& spec) {
         ControllerConfig config = spec.config;
         config.pic.samples = k;
         config.pic.lambda = lambda;
+        config.pic.adaptive_ess_fraction = 0.0;  // the grid's temperature, not an adapted one
         config.pic.sigma = Vec3::Constant(sigma);
         std::vector<double> path, occluded, ess, step_ms;
         for (int seed = 1; seed <= spec.seeds; ++seed) {

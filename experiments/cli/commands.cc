@@ -68,10 +68,10 @@ int cmd_validate() {
 void add_pic_options(CLI::App* app) {
   app->add_option("--samples", opts.pic_samples, "PIC samples K");
   app->add_option("--horizon", opts.pic_horizon, "PIC horizon H (steps)");
-  app->add_option("--lambda", opts.pic_lambda, "PIC temperature");
+  app->add_option("--lambda", opts.pic_lambda, "PIC temperature (fixed; default: adapted to --ess-target)");
   app->add_option("--sigma", opts.pic_sigma, "PIC noise std, m/s^2 on every axis");
   app->add_option("--ess-target", opts.pic_ess_target,
-                  "Adapt the temperature to hold ESS near this fraction of K (0: off)");
+                  "Adapt the temperature to hold ESS near this fraction of K (default 0.3; 0: off)");
   app->add_option("--smoothing", opts.pic_smoothing, "Exponential smoothing of the nominal update, [0, 1)");
 }
 
@@ -79,7 +79,12 @@ ControllerConfig controller_config() {
   ControllerConfig c;
   if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
   if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;
-  if (opts.pic_lambda) c.pic.lambda = *opts.pic_lambda;
+  // A temperature given by hand is used as given: it switches the adaptive temperature off
+  // unless --ess-target is given too.
+  if (opts.pic_lambda) {
+    c.pic.lambda = *opts.pic_lambda;
+    c.pic.adaptive_ess_fraction = 0.0;
+  }
   if (opts.pic_sigma) c.pic.sigma = Vec3::Constant(*opts.pic_sigma);
   if (opts.pic_ess_target) c.pic.adaptive_ess_fraction = *opts.pic_ess_target;
   if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
