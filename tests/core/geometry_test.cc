@@ -1,8 +1,9 @@
 // Exact FoV geometry against closed forms, brute force and Monte Carlo (DESIGN.md section 2).
 #include "core/geometry.h"
 
-#include <Random123/philox.h>
 #include <gtest/gtest.h>
+
+#include "tests/uniform.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -20,28 +21,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Uniform doubles in [0, 1) from Philox4x32 with an explicit key; the counter is the draw index.
-class Uniform {
- public:
-  Uniform(uint32_t seed, uint32_t stream) : key_{{seed, stream}} {}
-  double next() {
-    const r123::Philox4x32::ctr_type ctr{{count_++, 0u, 0u, 0u}};
-    const r123::Philox4x32::ctr_type out = rng_(ctr, key_);
-    const uint64_t bits = (static_cast<uint64_t>(out[0]) << 32) | out[1];
-    return static_cast<double>(bits >> 11) * 0x1.0p-53;
-  }
-  double in(double lo, double hi) { return lo + (hi - lo) * next(); }
-  Vec3 unit() {
-    // Uniform on the sphere: z uniform, azimuth uniform.
-    const double z = in(-1.0, 1.0), phi = in(0.0, 2.0 * kPi), s = std::sqrt(1.0 - z * z);
-    return {s * std::cos(phi), s * std::sin(phi), z};
-  }
-
- private:
-  r123::Philox4x32 rng_;
-  r123::Philox4x32::key_type key_;
-  uint32_t count_ = 0;
-};
+using sightline::testing::Uniform;
 
 struct Case {
   FovCone cone;

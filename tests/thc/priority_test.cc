@@ -1,29 +1,14 @@
 #include "thc/priority.h"
 
 #include <Eigen/Eigenvalues>
-#include <Random123/philox.h>
 #include <gtest/gtest.h>
+
+#include "tests/uniform.h"
 
 namespace sightline::thc {
 namespace {
 
-class Uniform {
- public:
-  explicit Uniform(uint32_t seed) : key_{{seed, 0x9a1u}} {}
-  double operator()(double lo, double hi) {
-    const r123::Philox4x32::ctr_type ctr{{counter_++, 0, 0, 0}};
-    const auto r = r123::Philox4x32()(ctr, key_);
-    return lo + (hi - lo) * (r[0] * (1.0 / 4294967296.0));
-  }
-  Vec3 vec(double lo, double hi) {
-    const double x = (*this)(lo, hi), y = (*this)(lo, hi);
-    return Vec3(x, y, (*this)(lo, hi));
-  }
-
- private:
-  r123::Philox4x32::key_type key_;
-  uint32_t counter_ = 0;
-};
+using sightline::testing::Uniform;
 
 // Orthogonal projector onto span(rows) by an eigen-decomposition (independent of Gram-Schmidt).
 Mat3 span_projector(const std::vector<Vec3>& rows) {
@@ -46,7 +31,7 @@ PriorityLevel random_level(Uniform& u, int rows, double activation = 1.0) {
 }
 
 TEST(ActivationProjector, FullyActiveRowsGiveTheOrthogonalProjector) {
-  Uniform u(11);
+  Uniform u(11, 0x9a1u);
   for (int trial = 0; trial < 100; ++trial) {
     const int m = 1 + trial % 4;  // 4 rows in 3-D: rank 3
     const PriorityLevel level = random_level(u, m);
@@ -59,7 +44,7 @@ TEST(ActivationProjector, FullyActiveRowsGiveTheOrthogonalProjector) {
 // With every row of the higher levels fully active, N = I - J_aug^+ J_aug (augmented, not a
 // product of single projectors), and no lower task moves J_high a.
 TEST(SolvePriority, AugmentedNullSpaceAndStrictPriority) {
-  Uniform u(12);
+  Uniform u(12, 0x9a1u);
   DampingParams damping;
   for (int trial = 0; trial < 200; ++trial) {
     std::vector<PriorityLevel> levels = {random_level(u, 1), random_level(u, 1)};
@@ -91,7 +76,7 @@ TEST(SolvePriority, AugmentedNullSpaceAndStrictPriority) {
 
 // A partially active row ends at the intermediate value h b + (1 - h) (value without it).
 TEST(SolvePriority, PartialActivationBlendsContinuously) {
-  Uniform u(13);
+  Uniform u(13, 0x9a1u);
   DampingParams damping;
   for (int trial = 0; trial < 50; ++trial) {
     const Vec3 lowest = u.vec(-3, 3);
@@ -110,7 +95,7 @@ TEST(SolvePriority, PartialActivationBlendsContinuously) {
 }
 
 TEST(DampedPinv, MatchesLeastSquaresAndStaysBoundedNearSingularity) {
-  Uniform u(14);
+  Uniform u(14, 0x9a1u);
   DampingParams damping;
   const std::vector<Vec3> rows = {Vec3(1, 0, 0), Vec3(0, 2, 0)};
   const Vec3 a = damped_pinv_times(rows, {3.0, 4.0}, damping);

@@ -3,32 +3,16 @@
 #include <cmath>
 
 #include <Eigen/Geometry>
-#include <Random123/philox.h>
 #include <gtest/gtest.h>
+
+#include "tests/uniform.h"
 
 #include "core/geometry.h"
 
 namespace sightline::thc {
 namespace {
 
-// Uniform numbers from Philox, keyed by the test's seed, counter = draw index.
-class Uniform {
- public:
-  explicit Uniform(uint32_t seed) : key_{{seed, 0x7443u}} {}
-  double operator()(double lo, double hi) {
-    const r123::Philox4x32::ctr_type ctr{{counter_++, 0, 0, 0}};
-    const auto r = r123::Philox4x32()(ctr, key_);
-    return lo + (hi - lo) * (r[0] * (1.0 / 4294967296.0));
-  }
-  Vec3 vec(double lo, double hi) {
-    const double x = (*this)(lo, hi), y = (*this)(lo, hi);
-    return Vec3(x, y, (*this)(lo, hi));
-  }
-
- private:
-  r123::Philox4x32::key_type key_;
-  uint32_t counter_ = 0;
-};
+using sightline::testing::Uniform;
 
 constexpr double kHalfAngle = 15.0 * M_PI / 180.0;
 
@@ -48,7 +32,7 @@ Vec3 central_gradient(F f, const Vec3& x, double h = 1e-6) {
 }
 
 TEST(RadialDistanceTask, JacobianRateAndDriftMatchFiniteDifferences) {
-  Uniform u(1);
+  Uniform u(1, 0x7443u);
   for (int trial = 0; trial < 50; ++trial) {
     UavState self{u.vec(-5, 5), u.vec(-2, 2)};
     const Vec3 c = u.vec(-5, 5), vc = u.vec(-1, 1), ac = u.vec(-1, 1), a = u.vec(-2, 2);
@@ -72,7 +56,7 @@ TEST(RadialDistanceTask, JacobianRateAndDriftMatchFiniteDifferences) {
 // inside the segment, clamped at the aux UAV (obstacle behind the camera) and clamped at the
 // main UAV (obstacle beyond it).
 TEST(LosClearanceGradient, MatchesFiniteDifferencesInEveryRegime) {
-  Uniform u(2);
+  Uniform u(2, 0x7443u);
   int counted[3] = {0, 0, 0};
   for (int trial = 0; trial < 600; ++trial) {
     const Vec3 self = u.vec(-5, 5);
@@ -103,7 +87,7 @@ TEST(LosClearanceGradient, MatchesFiniteDifferencesInEveryRegime) {
 }
 
 TEST(LosClearanceTask, RateIncludesMovingTargetAndObstacle) {
-  Uniform u(3);
+  Uniform u(3, 0x7443u);
   for (int trial = 0; trial < 50; ++trial) {
     const UavState self{u.vec(-3, 3), u.vec(-1, 1)};
     const UavState target{self.p + Vec3(5, 0, 1) + u.vec(-1, 1), u.vec(-1, 1)};
@@ -123,7 +107,7 @@ TEST(LosClearanceTask, RateIncludesMovingTargetAndObstacle) {
 // cone_sphere_clearance >= cos(b) (los_clearance + r) - r for every configuration, so the
 // shifted threshold of Task 3 keeps the whole cone clear.
 TEST(ConeClearanceLowerBound, HoldsForRandomConfigurations) {
-  Uniform u(4);
+  Uniform u(4, 0x7443u);
   int near_tight = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const Vec3 self = u.vec(-5, 5);
