@@ -57,17 +57,15 @@ inline PackD clamp(PackD x, double lo, double hi) {
   return x > hi ? splat<PackD>(hi) : x;
 }
 
-class FastSampler final : public Sampler {
+class FastSampler final : public NominalSampler {
  public:
-  FastSampler(const PicConfig& config, int threads) : config_(config) {
-    config_.validate();
+  FastSampler(const PicConfig& config, int threads) : NominalSampler(config) {
     SIGHTLINE_CHECK(threads >= 1, "pic sampler: threads: must be >= 1 (got ", threads, ")");
     arena_.initialize(threads);
     const int h = config_.horizon;
     packs_ = (config_.samples + kLanes - 1) / kLanes;
     padded_ = packs_ * kLanes;
     blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
-    nominal_.assign(h, Vec3::Zero());
     eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0.0);
     state_cost_.assign(padded_, 0.0);
     is_sum_.assign(padded_, 0.0);
@@ -111,15 +109,6 @@ class FastSampler final : public Sampler {
     return stats;
   }
 
-  Vec3 first_control() const override { return nominal_.front(); }
-  void shift() override { shift_nominal(nominal_); }
-  const std::vector<Vec3>& nominal() const override { return nominal_; }
-  void set_nominal(const std::vector<Vec3>& nominal) override {
-    SIGHTLINE_CHECK(nominal.size() == nominal_.size(), "pic sampler: nominal: must have horizon = ",
-                    nominal_.size(), " controls (got ", nominal.size(), ")");
-    nominal_ = nominal;
-  }
-  const PicConfig& config() const override { return config_; }
   std::span<const double> weights() const override {
     return {weights_.data(), static_cast<std::size_t>(config_.samples)};
   }
@@ -348,13 +337,11 @@ class FastSampler final : public Sampler {
     }
   }
 
-  PicConfig config_;
   tbb::task_arena arena_;
   int packs_ = 0;   // ceil(K / kLanes)
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int obstacles_ = 0;
-  std::vector<Vec3> nominal_;
   AlignedVector<double> eps_;         // [t][axis][padded sample], clamped noise
   AlignedVector<double> state_cost_;  // C_k
   AlignedVector<double> is_sum_;      // G_k

@@ -3,7 +3,9 @@
 
 #include <vector>
 
+#include "core/error.h"
 #include "pic/config.h"
+#include "pic/sampler.h"
 
 namespace sightline::pic {
 
@@ -30,5 +32,28 @@ inline void apply_update(const PicConfig& config, const double* delta, std::vect
 inline void shift_nominal(std::vector<Vec3>& nominal) {
   for (std::size_t t = 1; t < nominal.size(); ++t) nominal[t - 1] = nominal[t];
 }
+
+/// What both samplers share: the validated configuration and the nominal sequence, with the
+/// Sampler accessors over them. Starts from a zero nominal.
+class NominalSampler : public Sampler {
+ public:
+  explicit NominalSampler(const PicConfig& config) : config_(config) {
+    config_.validate();
+    nominal_.assign(static_cast<std::size_t>(config_.horizon), Vec3::Zero());
+  }
+  Vec3 first_control() const override { return nominal_.front(); }
+  void shift() override { shift_nominal(nominal_); }
+  const std::vector<Vec3>& nominal() const override { return nominal_; }
+  void set_nominal(const std::vector<Vec3>& nominal) override {
+    SIGHTLINE_CHECK(nominal.size() == nominal_.size(), "pic sampler: nominal: must have horizon = ",
+                    nominal_.size(), " controls (got ", nominal.size(), ")");
+    nominal_ = nominal;
+  }
+  const PicConfig& config() const override { return config_; }
+
+ protected:
+  PicConfig config_;
+  std::vector<Vec3> nominal_;
+};
 
 }  // namespace sightline::pic

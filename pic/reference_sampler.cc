@@ -14,13 +14,11 @@
 namespace sightline::pic {
 namespace {
 
-class ReferenceSampler final : public Sampler {
+class ReferenceSampler final : public NominalSampler {
  public:
-  explicit ReferenceSampler(const PicConfig& config) : config_(config) {
-    config_.validate();
+  explicit ReferenceSampler(const PicConfig& config) : NominalSampler(config) {
     const std::size_t k = static_cast<std::size_t>(config_.samples);
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
-    nominal_.assign(h, Vec3::Zero());
     eps_.assign(k * h * 3, 0.0);
     state_cost_.assign(k, 0.0);
     is_sum_.assign(k, 0.0);
@@ -64,15 +62,6 @@ class ReferenceSampler final : public Sampler {
     return stats_from_sums(s, temperature, k_count);
   }
 
-  Vec3 first_control() const override { return nominal_.front(); }
-  void shift() override { shift_nominal(nominal_); }
-  const std::vector<Vec3>& nominal() const override { return nominal_; }
-  void set_nominal(const std::vector<Vec3>& nominal) override {
-    SIGHTLINE_CHECK(nominal.size() == nominal_.size(), "pic sampler: nominal: must have horizon = ",
-                    nominal_.size(), " controls (got ", nominal.size(), ")");
-    nominal_ = nominal;
-  }
-  const PicConfig& config() const override { return config_; }
   std::span<const double> weights() const override { return weights_; }
   std::span<const double> costs() const override { return cost_; }
 
@@ -190,8 +179,6 @@ class ReferenceSampler final : public Sampler {
     return s;
   }
 
-  PicConfig config_;
-  std::vector<Vec3> nominal_;
   std::vector<double> eps_;         // [k][t][axis], clamped noise
   std::vector<double> state_cost_;  // C_k
   std::vector<double> is_sum_;      // G_k = sum_t u_nom_t^T Sigma^-1 eps_t
