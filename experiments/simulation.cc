@@ -12,6 +12,8 @@
 namespace sightline {
 namespace {
 
+constexpr double kWorldMargin_m = 0.5;
+
 // Seeded operator noise on the main UAV: three standard normals per step from Philox keyed by
 // (seed, stream) with the step in the counter, so runs differ by seed and replay exactly.
 Vec3 operator_noise(std::uint64_t seed, std::uint64_t step) {
@@ -185,7 +187,12 @@ struct ClosedLoop::Impl {
         thc::viewpoints_for(scenario.main_task_at(k), n - 1, uavs[0].p, heading,
                             scenario.viewpoint_distance_m, config.viewpoints);
     for (int i = 1; i < n; ++i) {
-      const Vec3 u4 = reach(i, goals[i - 1], uavs[0].v, obstacles);
+      // A viewpoint beyond the world's walls (the main UAV near a wall) is not flown to: the
+      // goal is the nearest point inside, kWorldMargin_m from the walls.
+      const Vec3 lo = scenario.world_min + Vec3::Constant(kWorldMargin_m);
+      const Vec3 hi = scenario.world_max - Vec3::Constant(kWorldMargin_m);
+      const Vec3 goal = goals[i - 1].cwiseMax(lo).cwiseMin(hi);
+      const Vec3 u4 = reach(i, goal, uavs[0].v, obstacles);
       accel[i] = thc[i].step(thc_input(i, obstacles), u4, scenario.dt).accel;
     }
 

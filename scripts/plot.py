@@ -130,7 +130,7 @@ def tune_heatmaps(tune_dir):
                ("mean_ess", "mean effective sample size"),
                ("control_step_ms", "control step (ms), all UAVs")]
     for key, label in metrics:
-        fig, axes = plt.subplots(1, len(sigmas), figsize=(4.8 * len(sigmas), 4), squeeze=False)
+        fig, axes = plt.subplots(1, len(sigmas), figsize=(max(7.5, 5.5 * len(sigmas)), 4.5), squeeze=False)
         for ax, sigma in zip(axes[0], sigmas):
             grid = np.full((len(samples), len(lambdas)), np.nan)
             for c in cells:
@@ -147,7 +147,8 @@ def tune_heatmaps(tune_dir):
             ax.set_ylabel("samples K")
             ax.set_title(f"σ = {sigma:g} m/s²", fontsize=9)
             fig.colorbar(im, ax=ax)
-        fig.suptitle(f"{tune['scenario']}: {label} (mean over {tune['seeds']} seeds)")
+        fig.suptitle(f"{tune['scenario']}: {label}\n(full variant, mean over {tune['seeds']} seeds, H = {tune['horizon']})",
+                     fontsize=10)
         fig.tight_layout()
         fig.savefig(os.path.join(tune_dir, f"tune_{key}.png"), dpi=100)
         plt.close(fig)
