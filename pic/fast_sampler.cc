@@ -3,14 +3,18 @@
 //
 // Reproducibility: the noise of (sample, step) is a pure function of the key (pic/normal.h); a
 // sample's rollout and cost do not depend on which thread runs it; the sums over samples run in
-// a fixed order (weights: one thread, pack lanes then tail; update: one task per time step, packs
-// in sample order). So the results are bitwise identical for any thread count.
+// a fixed order: each block of 64 samples reduces its weights and weighted noise relative to its
+// own minimum cost (pack lanes, then pack order), and the block records are rescaled to the
+// global minimum and added in block order on one thread. So the results are bitwise identical
+// for any thread count.
 // Per sample the arithmetic is the reference's (pic/reference_sampler.cc), operation by operation.
 //
 // Choices, measured on the 2-core AVX-512 machine (K = 4096, H = 50, one thread, CPU time):
-// - The clamped noise is stored (3 * H * K doubles) for the weighted update rather than drawn
-//   again: generating it costs ~34 ns per pack of 8 sample-steps, the update pass over the
-//   stored noise ~5 ns.
+// - The clamped noise is kept for the weighted update rather than drawn again: generating it
+//   costs ~34 ns per pack of 8 sample-steps, the update pass over the kept noise ~5 ns. With a
+//   fixed temperature the block's own partial sums need only the block's costs, so the noise
+//   lives in a per-thread block scratch (3 * H * 64 doubles) and the iteration is one parallel
+//   pass; the adaptive temperature needs every cost first and keeps all 3 * H * K doubles.
 // - Normals are generated for all steps of a pack group first, then the rollout consumes them:
 //   the generation loop has independent iterations. With the inlined generator, fused
 //   multiply-adds and step pairs (three Box-Muller pairs per two steps, none wasted) this took
@@ -49,6 +53,10 @@ using AlignedVector = std::vector<T, tbb::cache_aligned_allocator<T>>;
 
 /// Samples per parallel task: 8 packs, a few tens of microseconds of work.
 constexpr int kPacksPerBlock = 8;
+constexpr int kBlockSamples = kPacksPerBlock * kLanes;
+/// Doubles before the per-row sums in a block record (see reduce_block).
+constexpr int kRecordHeader = 5;
+constexpr PackD kLaneOffsets = {0, 1, 2, 3, 4, 5, 6, 7};
 /// Packs rolled out together: two independent dependency chains keep the FP units busy.
 constexpr int kPacksPerGroup = 2;
 
@@ -66,9 +74,16 @@ class FastSampler final : public NominalSampler {
     packs_ = (config_.samples + kLanes - 1) / kLanes;
     padded_ = packs_ * kLanes;
     blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
-    eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0.0);
-    state_cost_.assign(padded_, 0.0);
-    is_sum_.assign(padded_, 0.0);
+    adaptive_ = config_.adaptive_ess_fraction > 0.0;
+    if (adaptive_) {
+      // The temperature needs every cost first, so the noise of all samples is kept.
+      eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0.0);
+    } else {
+      scratch_size_ = static_cast<std::size_t>(3) * h * kBlockSamples;
+      scratch_.assign(static_cast<std::size_t>(threads) * scratch_size_, 0.0);
+    }
+    record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
+    partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
     cost_.assign(padded_, 0.0);
     weights_.assign(padded_, 0.0);
     nominal_soa_.assign(3 * h, 0.0);
@@ -82,31 +97,35 @@ class FastSampler final : public NominalSampler {
     prepare(problem);
     const noise::Stream stream = noise::make_stream(key);
     const bool occlusion = problem.has_view_target && config_.weights.occlusion > 0.0;
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, blocks_, 1),
-          [&](const tbb::blocked_range<int>& r) {
-            for (int b = r.begin(); b != r.end(); ++b) {
-              if (occlusion) {
-                rollout_block<true>(problem, stream, b);
-              } else {
-                rollout_block<false>(problem, stream, b);
-              }
-            }
-          },
-          tbb::simple_partitioner());
+    if (!adaptive_) {
+      // One parallel pass: a block rolls out into its thread's scratch (L2-resident) and reduces
+      // it at once, so the noise never goes to memory and the threads meet once per iteration.
+      const double temperature = config_.lambda;
+      for_blocks([&](int b) {
+        const int slot = tbb::this_task_arena::current_thread_index();
+        double* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
+        rollout_block(problem, stream, occlusion, b, eps, kBlockSamples);
+        reduce_block(b, eps, kBlockSamples, temperature);
+      });
+      return finish(temperature);
+    }
+    for_blocks([&](int b) {
+      rollout_block(problem, stream, occlusion, b, eps_.data() + b * kBlockSamples, padded_);
     });
-    const IterationStats stats = compute_weights();
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, config_.horizon, 1),
-          [&](const tbb::blocked_range<int>& r) {
-            for (int t = r.begin(); t != r.end(); ++t) weighted_noise(t);
-          },
-          tbb::simple_partitioner());
+    double min_cost = cost_[0], max_cost = cost_[0];
+    for (int k = 1; k < config_.samples; ++k) {
+      min_cost = std::min(min_cost, cost_[k]);
+      max_cost = std::max(max_cost, cost_[k]);
+    }
+    const double temperature =
+        adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda, [&](double lam) {
+          const WeightSums s = sums(lam, min_cost);
+          return s.z * s.z / s.sum_sq;
+        });
+    for_blocks([&](int b) {
+      reduce_block(b, eps_.data() + b * kBlockSamples, padded_, temperature);
     });
-    apply_update(config_, delta_.data(), nominal_);
-    return stats;
+    return finish(temperature);
   }
 
   std::span<const double> weights() const override {
@@ -117,6 +136,20 @@ class FastSampler final : public NominalSampler {
   }
 
  private:
+  // Runs f(block) for every block in the arena; blocks are independent, so any schedule gives
+  // the same results.
+  template <class F>
+  void for_blocks(F&& f) {
+    arena_.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, blocks_, 1),
+          [&](const tbb::blocked_range<int>& r) {
+            for (int b = r.begin(); b != r.end(); ++b) f(b);
+          },
+          tbb::simple_partitioner());
+    });
+  }
+
   // Per-iteration tables shared read-only by all tasks: the nominal and importance-sampling
   // coefficients axis-major, obstacle centers and inflated radii per step, the view target.
   void prepare(const PicProblem& problem) {
@@ -151,20 +184,36 @@ class FastSampler final : public NominalSampler {
     }
   }
 
+  // Rolls out one block; its clamped noise goes to eps[(3 t + axis) * stride + j], j the sample's
+  // place in the block, and its total costs S_k to cost_.
+  void rollout_block(const PicProblem& problem, const noise::Stream& stream, bool occlusion, int block,
+                     double* eps, int stride) {
+    if (occlusion) {
+      rollout_block<true>(problem, stream, block, eps, stride);
+    } else {
+      rollout_block<false>(problem, stream, block, eps, stride);
+    }
+  }
+
   template <bool kOcclusion>
-  void rollout_block(const PicProblem& problem, const noise::Stream& stream, int block) {
+  void rollout_block(const PicProblem& problem, const noise::Stream& stream, int block, double* eps,
+                     int stride) {
     const int first = block * kPacksPerBlock;
     const int last = std::min(first + kPacksPerBlock, packs_);
     int pack = first;
     for (; pack + kPacksPerGroup <= last; pack += kPacksPerGroup) {
-      rollout_packs<kOcclusion, kPacksPerGroup>(problem, stream, pack);
+      rollout_packs<kOcclusion, kPacksPerGroup>(problem, stream, pack, eps + (pack - first) * kLanes, stride);
     }
-    for (; pack < last; ++pack) rollout_packs<kOcclusion, 1>(problem, stream, pack);
+    for (; pack < last; ++pack) {
+      rollout_packs<kOcclusion, 1>(problem, stream, pack, eps + (pack - first) * kLanes, stride);
+    }
   }
 
   // Rolls out N packs of samples starting at pack `first_pack`, fused with their noise and cost.
+  // eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are `stride` apart.
   template <bool kOcclusion, int N>
-  void rollout_packs(const PicProblem& problem, const noise::Stream& stream, int first_pack) {
+  void rollout_packs(const PicProblem& problem, const noise::Stream& stream, int first_pack, double* eps,
+                     int stride) {
     const int h = config_.horizon;
     const double dt = config_.dt;
     const double a = config_.max_accel;
@@ -191,22 +240,21 @@ class FastSampler final : public NominalSampler {
         noise::normals_step_pair<PackD>(stream, index[n], static_cast<std::uint32_t>(g), z);
         const int steps = std::min(2, h - 2 * g);
         for (int s = 0; s < steps; ++s) {
-          double* eps_t = eps_.data() + static_cast<std::size_t>(3 * (2 * g + s)) * padded_ +
-                          (first_pack + n) * kLanes;
-          for (int i = 0; i < 3; ++i) simd::store(eps_t + i * padded_, z[3 * s + i]);
+          double* eps_t = eps + static_cast<std::size_t>(3 * (2 * g + s)) * stride + n * kLanes;
+          for (int i = 0; i < 3; ++i) simd::store(eps_t + i * stride, z[3 * s + i]);
         }
       }
     }
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
-      double* eps_t = eps_.data() + static_cast<std::size_t>(3 * t) * padded_;
+      double* eps_t = eps + static_cast<std::size_t>(3 * t) * stride;
       const double time_s = static_cast<double>(t + 1) * dt;
       const double goal_t[3] = {goal[0] + gv[0] * time_s, goal[1] + gv[1] * time_s,
                                 goal[2] + gv[2] * time_s};
       for (int n = 0; n < N; ++n) {
         PackD u[3], e[3];
         for (int i = 0; i < 3; ++i) {
-          double* slot = eps_t + i * padded_ + (first_pack + n) * kLanes;
+          double* slot = eps_t + i * stride + n * kLanes;
           const double nom = nominal_soa_[i * h + t];
           u[i] = clamp(nom + sigma[i] * simd::load(slot), -a, a);
           e[i] = u[i] - nom;
@@ -253,8 +301,7 @@ class FastSampler final : public NominalSampler {
     for (int n = 0; n < N; ++n) {
       const PackD gx = p[n][0] - goal_end[0], gy = p[n][1] - goal_end[1], gz = p[n][2] - goal_end[2];
       const PackD c = cost[n] + w.terminal * (gx * gx + gy * gy + gz * gz);
-      simd::store(state_cost_.data() + (first_pack + n) * kLanes, c);
-      simd::store(is_sum_.data() + (first_pack + n) * kLanes, is_sum[n]);
+      simd::store(cost_.data() + (first_pack + n) * kLanes, c + config_.lambda * is_sum[n]);
     }
   }
 
@@ -288,63 +335,91 @@ class FastSampler final : public NominalSampler {
     return s;
   }
 
-  // Total costs, temperature, weights (zero in padding lanes) and the iteration's statistics.
-  IterationStats compute_weights() {
-    const int k_count = config_.samples;
-    for (int pk = 0; pk < packs_; ++pk) {
-      const PackD c = simd::load(state_cost_.data() + pk * kLanes) +
-                      config_.lambda * simd::load(is_sum_.data() + pk * kLanes);
-      simd::store(cost_.data() + pk * kLanes, c);
+  // The block's partial sums relative to its own minimum cost m_b: with e'_k = exp(-(S_k - m_b) / T)
+  // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
+  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps.
+  void reduce_block(int block, const double* eps, int stride, double temperature) {
+    const int h = config_.horizon;
+    const int first = block * kPacksPerBlock;
+    const int packs = std::min(kPacksPerBlock, packs_ - first);
+    const int k_begin = first * kLanes;
+    const int k_end = std::min(config_.samples, (first + packs) * kLanes);
+    double m = cost_[k_begin];
+    for (int k = k_begin + 1; k < k_end; ++k) m = std::min(m, cost_[k]);
+    const PackD zero = splat<PackD>(0.0);
+    PackD e[kPacksPerBlock];
+    PackD sum_cost = zero, z = zero, sum_sq = zero, sum_e_delta = zero;
+    for (int j = 0; j < packs; ++j) {
+      const int k0 = (first + j) * kLanes;
+      const PackD c = simd::load(cost_.data() + k0);
+      const auto real = kLaneOffsets + static_cast<double>(k0) < static_cast<double>(config_.samples);
+      const PackD d = real ? c - m : zero;
+      const PackD ej = real ? noise::exp_nonpositive<PackD>(-(d / temperature)) : zero;
+      sum_cost += real ? c : zero;
+      z += ej;
+      sum_sq += ej * ej;
+      sum_e_delta += ej * d;
+      e[j] = ej;
     }
-    double min_cost = cost_[0], max_cost = cost_[0];
-    for (int k = 1; k < k_count; ++k) {
-      min_cost = std::min(min_cost, cost_[k]);
-      max_cost = std::max(max_cost, cost_[k]);
+    double* record = partials_.data() + static_cast<std::size_t>(block) * record_;
+    record[0] = m;
+    record[1] = simd::reduce_add(sum_cost);
+    record[2] = simd::reduce_add(z);
+    record[3] = simd::reduce_add(sum_sq);
+    record[4] = simd::reduce_add(sum_e_delta);
+    for (int r = 0; r < 3 * h; ++r) {
+      const double* row = eps + static_cast<std::size_t>(r) * stride;
+      PackD acc = e[0] * simd::load(row);
+      for (int j = 1; j < packs; ++j) acc += e[j] * simd::load(row + j * kLanes);
+      record[kRecordHeader + r] = simd::reduce_add(acc);
     }
-    double temperature = config_.lambda;
-    if (config_.adaptive_ess_fraction > 0.0) {
-      temperature = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda,
-                                 [&](double lam) {
-                                   const WeightSums s = sums(lam, min_cost);
-                                   return s.z * s.z / s.sum_sq;
-                                 });
+  }
+
+  // Combines the block records in block order relative to the global minimum m (a block's sums
+  // scale by f_b = exp(-(m_b - m) / T)), then the weights (zero in padding lanes), the update and
+  // the iteration's statistics.
+  IterationStats finish(double temperature) {
+    const int h = config_.horizon;
+    double min_cost = partials_[0];
+    for (int b = 1; b < blocks_; ++b) min_cost = std::min(min_cost, partials_[b * record_]);
+    WeightSums s;
+    s.min_cost = min_cost;
+    std::fill(delta_.begin(), delta_.end(), 0.0);
+    for (int b = 0; b < blocks_; ++b) {
+      const double* record = partials_.data() + static_cast<std::size_t>(b) * record_;
+      s.sum_cost += record[1];
+      const double gap = record[0] - min_cost;
+      const double f = noise::exp_nonpositive<double>(-(gap / temperature));
+      if (f == 0.0) continue;  // every weight of the block underflows; keeps 0 * inf out
+      s.z += f * record[2];
+      s.sum_sq += (f * f) * record[3];
+      s.sum_e_delta += f * (record[4] + gap * record[2]);
+      for (int t = 0; t < h; ++t) {
+        for (int i = 0; i < 3; ++i) delta_[i * h + t] += f * record[kRecordHeader + 3 * t + i];
+      }
     }
-    const WeightSums s = sums(temperature, min_cost);
+    for (double& d : delta_) d /= s.z;
     for (int pk = 0; pk < packs_; ++pk) {
       const PackD c = simd::load(cost_.data() + pk * kLanes);
       const PackD e = noise::exp_nonpositive<PackD>(-((c - min_cost) / temperature));
       simd::store(weights_.data() + pk * kLanes, e / s.z);
     }
-    for (int k = k_count; k < padded_; ++k) weights_[k] = 0.0;
-    return stats_from_sums(s, temperature, k_count);
-  }
-
-  // delta[i][t] = sum_k w_k eps_k,t,i over the padded samples (padding weights are 0), in
-  // sample order with four interleaved pack accumulators.
-  void weighted_noise(int t) {
-    const int h = config_.horizon;
-    for (int i = 0; i < 3; ++i) {
-      const double* e = eps_.data() + static_cast<std::size_t>(3 * t + i) * padded_;
-      PackD acc[4] = {splat<PackD>(0.0), splat<PackD>(0.0), splat<PackD>(0.0), splat<PackD>(0.0)};
-      int pk = 0;
-      for (; pk + 4 <= packs_; pk += 4) {
-        for (int m = 0; m < 4; ++m) {
-          acc[m] += simd::load(weights_.data() + (pk + m) * kLanes) * simd::load(e + (pk + m) * kLanes);
-        }
-      }
-      for (; pk < packs_; ++pk) acc[0] += simd::load(weights_.data() + pk * kLanes) * simd::load(e + pk * kLanes);
-      delta_[i * h + t] = simd::reduce_add((acc[0] + acc[1]) + (acc[2] + acc[3]));
-    }
+    for (int k = config_.samples; k < padded_; ++k) weights_[k] = 0.0;
+    apply_update(config_, delta_.data(), nominal_);
+    return stats_from_sums(s, temperature, config_.samples);
   }
 
   tbb::task_arena arena_;
+  bool adaptive_ = false;
   int packs_ = 0;   // ceil(K / kLanes)
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
+  int record_ = 0;  // doubles per block record in partials_
   int obstacles_ = 0;
-  AlignedVector<double> eps_;         // [t][axis][padded sample], clamped noise
-  AlignedVector<double> state_cost_;  // C_k
-  AlignedVector<double> is_sum_;      // G_k
+  std::size_t scratch_size_ = 0;      // doubles per thread in scratch_
+  AlignedVector<double> eps_;         // adaptive only: [t][axis][padded sample], clamped noise
+  AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
+  AlignedVector<double> partials_;    // per block: see reduce_block
   AlignedVector<double> cost_;        // S_k = C_k + lambda * G_k
   AlignedVector<double> weights_;
   std::vector<double> nominal_soa_;   // [axis][t]
