@@ -112,4 +112,10 @@ if(SIGHTLINE_BUILD_TESTS)
       gtest_discover_tests(sightline_${module}_tests DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
+  # End-to-end shell tests of the binary: fault injection, and a real single-node Slurm
+  # (root and slurm-wlm needed; exit 77 = skipped unless SIGHTLINE_REQUIRE_SLURM=1).
+  add_test(NAME faults COMMAND bash ${CMAKE_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)
+  set_tests_properties(faults PROPERTIES TIMEOUT 900 LABELS shell)
+  add_test(NAME slurm COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:sightline>)
+  set_tests_properties(slurm PROPERTIES TIMEOUT 900 LABELS shell SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
 endif()
