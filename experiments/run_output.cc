@@ -133,6 +133,12 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
     const int err = errno;
     ::unlink(tmp.c_str());
     throw InputError(concat(path.string(), ": cannot write (", std::strerror(err), ")"));
+  }  // The rename is durable only once the directory entry is on disk too.
+  const std::string dir = path.has_parent_path() ? path.parent_path().string() : ".";
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
   }
 }
 
