@@ -1,7 +1,6 @@
 // Property test: random valid scenarios (Philox, fixed key) through the parser and a few steps of
 // the closed loop with a small PIC configuration. Every generated document must be accepted,
 // every run must finish, and every state and metric must be finite and within its bounds.
-#include <Random123/philox.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,6 +16,7 @@
 #include "core/scenario.h"
 #include "experiments/simulation.h"
 #include "experiments/variant.h"
+#include "tests/uniform.h"
 
 namespace sightline {
 namespace {
@@ -26,24 +26,12 @@ using nlohmann::json;
 constexpr int kScenarios = 1000;
 constexpr int kSteps = 10;
 
-// Uniform doubles from Philox4x32 keyed by (fixed key, scenario index); the counter is the draw.
-class Draw {
+// Uniform draws keyed by (fixed key, scenario index); the counter is the draw.
+class Draw : public testing::Uniform {
  public:
-  explicit Draw(std::uint32_t scenario) : key_{{0x51617431u, scenario}} {}
-  double next() {
-    const r123::Philox4x32::ctr_type ctr{{count_++, 0u, 0u, 0u}};
-    const r123::Philox4x32::ctr_type out = rng_(ctr, key_);
-    const std::uint64_t bits = (static_cast<std::uint64_t>(out[0]) << 32) | out[1];
-    return static_cast<double>(bits >> 11) * 0x1.0p-53;
-  }
-  double in(double lo, double hi) { return lo + (hi - lo) * next(); }
+  explicit Draw(std::uint32_t scenario) : Uniform(0x51617431u, scenario) {}
   int integer(int lo, int hi) { return std::min(hi, lo + static_cast<int>(next() * (hi - lo + 1))); }
   Vec3 in_box(const Vec3& lo, const Vec3& hi) { return {in(lo.x(), hi.x()), in(lo.y(), hi.y()), in(lo.z(), hi.z())}; }
-
- private:
-  r123::Philox4x32 rng_;
-  r123::Philox4x32::key_type key_;
-  std::uint32_t count_ = 0;
 };
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
