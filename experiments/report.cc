@@ -164,6 +164,32 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
   summary_line(md, "Table IV (path length)", t4);
   render_table(md, tables.pic, records, "pid", "pid", true, "occluded_percent", t4o);
   summary_line(md, "Table IV (% occluded)", t4o);
+
+  // Why rows disagree: the mechanisms behind them, said once per table that has such rows.
+  const bool any_disagreement = t2.agree < t2.paper_rows || t3.agree < t3.paper_rows ||
+                                t4.agree < t4.paper_rows || t4o.agree < t4o.paper_rows;
+  if (any_disagreement) md << "## Where the direction disagrees with the paper, and why\n\n";
+  if (t2.agree < t2.paper_rows)
+    md << "- Table II: a scenario where Task 3 does not lower occlusion means an obstacle crossed "
+          "the line of sight close to the main UAV, where rotating about it barely moves the "
+          "cone (see README, THC).\n";
+  if (t3.agree < t3.paper_rows)
+    md << "- Table III: the paper has rows where Task 2 made the error larger (one run each). "
+       << (t3.full_lower == t3.rows ? "Here Task 2 lowers every error: " : "Here Task 2 lowers most errors: ")
+       << "without it, Task 3 keeps the cone clear by flying the "
+          "aux UAV toward the main UAV (a shorter cone), which only collision avoidance stops, "
+          "about 2 m away; so the errors without Task 2 are about 3 m, not the paper's 0.4-2.4 m.\n";
+  if (t4.agree < t4.paper_rows)
+    md << "- Table IV, path length: the PID baseline gets the same information as PIC (the "
+          "viewpoint and its velocity) with critically damped gains, and most of an aux UAV's "
+          "path is flown by Tasks 1-3, which both variants share, so the two laws' path "
+          "lengths differ modestly, in both directions. Where PIC is longer, its plans ignore what THC will remove "
+          "from them (the distance and line-of-sight directions); the difference has not been "
+          "traced further. The paper's rows where PIC was longer are single runs.\n";
+  if (t4o.agree < t4o.paper_rows)
+    md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0%, "
+          "so Task 4's law barely matters for occlusion here; the paper's PID rows were "
+          "occluded 4.7-34.5% of the time.\n";
   return md.str();
 }
 
