@@ -24,6 +24,13 @@ nlohmann::json vecs(const std::vector<Vec3>& xs) {
   return out;
 }
 
+// What every run file starts with: its schema and the run it belongs to.
+nlohmann::json run_header(const char* schema, const Scenario& scenario, Variant variant,
+                          std::uint64_t seed) {
+  return {{"schema", schema}, {"scenario", scenario.name}, {"variant", to_string(variant)},
+          {"seed", seed}};
+}
+
 }  // namespace
 
 std::string uav_name(int index) { return index == 0 ? "main" : "aux" + std::to_string(index); }
@@ -33,11 +40,7 @@ std::string git_revision() { return SIGHTLINE_GIT_REVISION; }
 nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
                                const RunResult& run) {
   const Trajectory& tr = run.trajectory;
-  nlohmann::json j;
-  j["schema"] = "sightline.trajectory/1";
-  j["scenario"] = scenario.name;
-  j["variant"] = to_string(variant);
-  j["seed"] = seed;
+  nlohmann::json j = run_header("sightline.trajectory/1", scenario, variant, seed);
   j["dt"] = tr.dt;
   j["fov_half_angle_rad"] = scenario.fov_half_angle_rad();
   j["viewpoint_distance_m"] = scenario.viewpoint_distance_m;
@@ -69,11 +72,7 @@ nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::u
 nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
                             const RunResult& run) {
   const RunMetrics& m = run.metrics;
-  nlohmann::json j;
-  j["schema"] = "sightline.metrics/1";
-  j["scenario"] = scenario.name;
-  j["variant"] = to_string(variant);
-  j["seed"] = seed;
+  nlohmann::json j = run_header("sightline.metrics/1", scenario, variant, seed);
   j["git_revision"] = git_revision();
   j["steps"] = scenario.steps;
   j["occluded_percent"] = m.occluded_percent;
