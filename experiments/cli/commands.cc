@@ -1,5 +1,6 @@
 #include "experiments/cli/commands.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <iostream>
@@ -76,6 +77,23 @@ void add_pic_options(CLI::App* app) {
 }
 
 ControllerConfig controller_config() {
+  // Checked here too so that the message names the flag, not the configuration field.
+  if (opts.pic_samples)
+    SIGHTLINE_CHECK(*opts.pic_samples >= 1, "--samples: must be at least 1 (got ", *opts.pic_samples, ")");
+  if (opts.pic_horizon)
+    SIGHTLINE_CHECK(*opts.pic_horizon >= 1, "--horizon: must be at least 1 (got ", *opts.pic_horizon, ")");
+  if (opts.pic_lambda)
+    SIGHTLINE_CHECK(std::isfinite(*opts.pic_lambda) && *opts.pic_lambda > 0,
+                    "--lambda: must be positive and finite (got ", *opts.pic_lambda, ")");
+  if (opts.pic_sigma)
+    SIGHTLINE_CHECK(std::isfinite(*opts.pic_sigma) && *opts.pic_sigma > 0,
+                    "--sigma: must be positive and finite (got ", *opts.pic_sigma, ")");
+  if (opts.pic_ess_target)
+    SIGHTLINE_CHECK(*opts.pic_ess_target >= 0 && *opts.pic_ess_target <= 1,
+                    "--ess-target: must be in [0, 1] (got ", *opts.pic_ess_target, ")");
+  if (opts.pic_smoothing)
+    SIGHTLINE_CHECK(*opts.pic_smoothing >= 0 && *opts.pic_smoothing < 1,
+                    "--smoothing: must be in [0, 1) (got ", *opts.pic_smoothing, ")");
   ControllerConfig c;
   if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
   if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;

@@ -178,6 +178,10 @@ TEST(SweepCli, BadFlagsExitTwo) {
   EXPECT_EQ(run_cli("run --scenario s1_trees --variant full --threads -1" + out), 2);
   EXPECT_EQ(run_cli("tune --scenario s1_trees --samples 0 --lambda 1" + out), 2);
   EXPECT_EQ(run_cli("tune --scenario s1_trees --samples 64 --lambda -1" + out), 2);
+  EXPECT_EQ(run_cli("run --scenario s1_trees --samples 0" + out), 2);
+  EXPECT_EQ(run_cli("run --scenario s1_trees --lambda nan" + out), 2);
+  EXPECT_EQ(run_cli("sweep --sigma -1" + out), 2);
+  EXPECT_EQ(run_cli("sweep --ess-target 2" + out), 2);
   EXPECT_EQ(run_cli("nonsense"), 2);
   fs::remove_all(dir);
 }
