@@ -2,6 +2,7 @@
 // performs the same IEEE operations per sample in the same order, so rollout costs agree
 // bitwise and only the order of the sums over samples differs.
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -114,12 +115,16 @@ class ReferenceSampler final : public NominalSampler {
         const double ex = v[0] - gv[0], ey = v[1] - gv[1], ez = v[2] - gv[2];
         cost = cost + w.velocity * (ex * ex + ey * ey + ez * ez);
         cost = cost + w.control * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+        // Obstacle centers predicted along their velocity, radii inflated by the margin.
+        auto predicted = [&](const Obstacle& o) {
+          return std::array<double, 4>{o.center[0] + o.velocity[0] * time_s,
+                                       o.center[1] + o.velocity[1] * time_s,
+                                       o.center[2] + o.velocity[2] * time_s,
+                                       o.radius + config_.obstacle_margin_m};
+        };
         bool inside = false;
         for (const Obstacle& o : problem.obstacles) {
-          const double cx = o.center[0] + o.velocity[0] * time_s;
-          const double cy = o.center[1] + o.velocity[1] * time_s;
-          const double cz = o.center[2] + o.velocity[2] * time_s;
-          const double r = o.radius + config_.obstacle_margin_m;
+          const auto [cx, cy, cz, r] = predicted(o);
           const double dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
           if (dx * dx + dy * dy + dz * dz < r * r) inside = true;
         }
@@ -133,10 +138,7 @@ class ReferenceSampler final : public NominalSampler {
           const double ss = sx * sx + sy * sy + sz * sz;
           bool blocked = false;
           for (const Obstacle& o : problem.obstacles) {
-            const double cx = o.center[0] + o.velocity[0] * time_s;
-            const double cy = o.center[1] + o.velocity[1] * time_s;
-            const double cz = o.center[2] + o.velocity[2] * time_s;
-            const double r = o.radius + config_.obstacle_margin_m;
+            const auto [cx, cy, cz, r] = predicted(o);
             const double wx = cx - p[0], wy = cy - p[1], wz = cz - p[2];
             // Closest point of the segment p -> q to the center.
             double f = ss > 0.0 ? (wx * sx + wy * sy + wz * sz) / ss : 0.0;

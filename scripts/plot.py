@@ -34,6 +34,13 @@ def aux_uavs(traj):
     return [u for u in traj["uavs"] if u["role"] == "aux"]
 
 
+def finish(fig, title, path, dpi):
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def fig_volume(results, out):
     fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(20, 3.6), sharey=False)
     for ax, sc in zip(axes, SCENARIOS):
@@ -50,10 +57,8 @@ def fig_volume(results, out):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper right")
     axes[0].set_ylabel("FoV ∩ obstacles volume (m³)")
-    fig.suptitle("Volume of the aux UAVs' FoV cones inside obstacles (seed 1; paper Fig. 4)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig_volume.png"), dpi=110)
-    plt.close(fig)
+    finish(fig, "Volume of the aux UAVs' FoV cones inside obstacles (seed 1; paper Fig. 4)",
+           os.path.join(out, "fig_volume.png"), 110)
 
 
 def fig_distance(results, out):
@@ -76,10 +81,8 @@ def fig_distance(results, out):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("aux–main distance (m)")
-    fig.suptitle("Distance between each aux UAV and the main UAV (seed 1; paper Fig. 5)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig_distance.png"), dpi=110)
-    plt.close(fig)
+    finish(fig, "Distance between each aux UAV and the main UAV (seed 1; paper Fig. 5)",
+           os.path.join(out, "fig_distance.png"), 110)
 
 
 def fig_trajectories(results, out):
