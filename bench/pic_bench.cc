@@ -40,9 +40,28 @@ void BM_PicIterationScalar(benchmark::State& state) {
   run_iterations(state, *sampler, samples, horizon);
 }
 
+// The machine's ceiling for BM_PicIteration/threads:2: one independent 1-thread sampler per
+// benchmark thread, nothing shared, items summed over threads. The 2-thread sampler's
+// items_per_second over this one is its parallel efficiency; this one over the 1-thread figure is
+// the best 2-thread/1-thread ratio the cores allow (on a host whose vCPUs differ in speed it is
+// below 2).
+void BM_PicIterationIndependent(benchmark::State& state) {
+  const int samples = static_cast<int>(state.range(0));
+  const int horizon = static_cast<int>(state.range(1));
+  auto sampler = make_fast_sampler(benchmark_config(samples, horizon), 1);
+  run_iterations(state, *sampler, samples, horizon);
+}
+
 BENCHMARK(BM_PicIteration)
     ->ArgNames({"K", "H", "threads"})
     ->ArgsProduct({{256, 1024, 4096, 16384}, {20, 50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_PicIterationIndependent)
+    ->ArgNames({"K", "H"})
+    ->ArgsProduct({{4096}, {50}})
+    ->Threads(2)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 

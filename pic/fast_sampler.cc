@@ -360,6 +360,7 @@ class FastSampler final : public NominalSampler {
       sum_sq += ej * ej;
       sum_e_delta += ej * d;
       e[j] = ej;
+      simd::store(weights_.data() + k0, ej);  // rescaled to w_k in finish
     }
     double* record = partials_.data() + static_cast<std::size_t>(block) * record_;
     record[0] = m;
@@ -399,12 +400,13 @@ class FastSampler final : public NominalSampler {
       }
     }
     for (double& d : delta_) d /= s.z;
-    for (int pk = 0; pk < packs_; ++pk) {
-      const PackD c = simd::load(cost_.data() + pk * kLanes);
-      const PackD e = noise::exp_nonpositive<PackD>(-((c - min_cost) / temperature));
-      simd::store(weights_.data() + pk * kLanes, e / s.z);
+    // w_k = e'_k f_b / Z: a multiply per sample instead of an exp on the one thread.
+    for (int b = 0; b < blocks_; ++b) {
+      const double gap = partials_[static_cast<std::size_t>(b) * record_] - min_cost;
+      const double scale = noise::exp_nonpositive<double>(-(gap / temperature)) / s.z;
+      const int end = std::min(padded_, (b + 1) * kBlockSamples);
+      for (int k = b * kBlockSamples; k < end; ++k) weights_[k] *= scale;
     }
-    for (int k = config_.samples; k < padded_; ++k) weights_[k] = 0.0;
     apply_update(config_, delta_.data(), nominal_);
     return stats_from_sums(s, temperature, config_.samples);
   }

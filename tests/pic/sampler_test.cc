@@ -121,6 +121,9 @@ TEST(FastSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
             EXPECT_EQ(samplers[0]->nominal()[t][i], samplers[j]->nominal()[t][i]) << "t=" << t;
           }
         }
+        const auto w0 = samplers[0]->weights(), wj = samplers[j]->weights();
+        ASSERT_EQ(w0.size(), wj.size());
+        for (std::size_t k = 0; k < w0.size(); ++k) EXPECT_EQ(w0[k], wj[k]) << "k=" << k;
       }
       for (auto& s : samplers) s->shift();
     }
