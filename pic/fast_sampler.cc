@@ -5,7 +5,8 @@
 // sample's rollout and cost do not depend on which thread runs it; the sums over samples run in
 // a fixed order: each block of 64 samples reduces its weights and weighted noise relative to its
 // own minimum cost (pack lanes, then pack order), and the block records are rescaled to the
-// global minimum and added in block order on one thread. So the results are bitwise identical
+// global minimum and added in block order on one thread (the weights too: each block keeps its
+// own exponentials, finish scales them). So the results are bitwise identical
 // for any thread count.
 // Per sample the arithmetic is the reference's (pic/reference_sampler.cc), operation by operation.
 //
@@ -84,6 +85,7 @@ class FastSampler final : public NominalSampler {
     }
     record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
     partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
+    block_scale_.assign(blocks_, 0.0);
     cost_.assign(padded_, 0.0);
     weights_.assign(padded_, 0.0);
     nominal_soa_.assign(3 * h, 0.0);
@@ -391,6 +393,7 @@ class FastSampler final : public NominalSampler {
       s.sum_cost += record[1];
       const double gap = record[0] - min_cost;
       const double f = noise::exp_nonpositive<double>(-(gap / temperature));
+      block_scale_[b] = f;
       if (f == 0.0) continue;  // every weight of the block underflows; keeps 0 * inf out
       s.z += f * record[2];
       s.sum_sq += (f * f) * record[3];
@@ -402,8 +405,7 @@ class FastSampler final : public NominalSampler {
     for (double& d : delta_) d /= s.z;
     // w_k = e'_k f_b / Z: a multiply per sample instead of an exp on the one thread.
     for (int b = 0; b < blocks_; ++b) {
-      const double gap = partials_[static_cast<std::size_t>(b) * record_] - min_cost;
-      const double scale = noise::exp_nonpositive<double>(-(gap / temperature)) / s.z;
+      const double scale = block_scale_[b] / s.z;
       const int end = std::min(padded_, (b + 1) * kBlockSamples);
       for (int k = b * kBlockSamples; k < end; ++k) weights_[k] *= scale;
     }
@@ -422,6 +424,7 @@ class FastSampler final : public NominalSampler {
   AlignedVector<double> eps_;         // adaptive only: [t][axis][padded sample], clamped noise
   AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
   AlignedVector<double> partials_;    // per block: see reduce_block
+  std::vector<double> block_scale_;   // per block: f_b of finish
   AlignedVector<double> cost_;        // S_k = C_k + lambda * G_k
   AlignedVector<double> weights_;
   std::vector<double> nominal_soa_;   // [axis][t]
