@@ -88,6 +88,7 @@ class FastSampler final : public NominalSampler {
     block_scale_.assign(blocks_, 0.0);
     cost_.assign(padded_, 0.0);
     weights_.assign(padded_, 0.0);
+    block_weights_.assign(padded_, 0.0);
     nominal_soa_.assign(3 * h, 0.0);
     is_coef_.assign(3 * h, 0.0);
     target_.assign(3 * h, 0.0);
@@ -130,7 +131,17 @@ class FastSampler final : public NominalSampler {
     return finish(temperature);
   }
 
+  // The weights are scaled here, on demand, not in finish: finish writing every sample's weight
+  // would pull each block's lines into the calling thread's cache, and the next iteration's
+  // worker thread would have to fetch them back (a cross-core transfer per cache line).
   std::span<const double> weights() const override {
+    if (weights_stale_) {
+      for (int b = 0; b < blocks_; ++b) {
+        const int end = std::min(padded_, (b + 1) * kBlockSamples);
+        for (int k = b * kBlockSamples; k < end; ++k) weights_[k] = block_weights_[k] * block_scale_[b];
+      }
+      weights_stale_ = false;
+    }
     return {weights_.data(), static_cast<std::size_t>(config_.samples)};
   }
   std::span<const double> costs() const override {
@@ -148,7 +159,7 @@ class FastSampler final : public NominalSampler {
           [&](const tbb::blocked_range<int>& r) {
             for (int b = r.begin(); b != r.end(); ++b) f(b);
           },
-          tbb::simple_partitioner());
+          affinity_);
     });
   }
 
@@ -362,7 +373,7 @@ class FastSampler final : public NominalSampler {
       sum_sq += ej * ej;
       sum_e_delta += ej * d;
       e[j] = ej;
-      simd::store(weights_.data() + k0, ej);  // rescaled to w_k in finish
+      simd::store(block_weights_.data() + k0, ej);  // rescaled to w_k in weights()
     }
     double* record = partials_.data() + static_cast<std::size_t>(block) * record_;
     record[0] = m;
@@ -393,7 +404,7 @@ class FastSampler final : public NominalSampler {
       s.sum_cost += record[1];
       const double gap = record[0] - min_cost;
       const double f = noise::exp_nonpositive<double>(-(gap / temperature));
-      block_scale_[b] = f;
+      block_scale_[b] = f;  // divided by Z below
       if (f == 0.0) continue;  // every weight of the block underflows; keeps 0 * inf out
       s.z += f * record[2];
       s.sum_sq += (f * f) * record[3];
@@ -403,12 +414,9 @@ class FastSampler final : public NominalSampler {
       }
     }
     for (double& d : delta_) d /= s.z;
-    // w_k = e'_k f_b / Z: a multiply per sample instead of an exp on the one thread.
-    for (int b = 0; b < blocks_; ++b) {
-      const double scale = block_scale_[b] / s.z;
-      const int end = std::min(padded_, (b + 1) * kBlockSamples);
-      for (int k = b * kBlockSamples; k < end; ++k) weights_[k] *= scale;
-    }
+    // w_k = e'_k f_b / Z, formed in weights().
+    for (double& f : block_scale_) f /= s.z;
+    weights_stale_ = true;
     apply_update(config_, delta_.data(), nominal_);
     return stats_from_sums(s, temperature, config_.samples);
   }
@@ -424,9 +432,12 @@ class FastSampler final : public NominalSampler {
   AlignedVector<double> eps_;         // adaptive only: [t][axis][padded sample], clamped noise
   AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
   AlignedVector<double> partials_;    // per block: see reduce_block
-  std::vector<double> block_scale_;   // per block: f_b of finish
+  std::vector<double> block_scale_;   // per block: f_b / Z of finish
   AlignedVector<double> cost_;        // S_k = C_k + lambda * G_k
-  AlignedVector<double> weights_;
+  AlignedVector<double> block_weights_;  // e'_k, relative to the block's minimum
+  mutable AlignedVector<double> weights_;  // w_k, formed by weights() when stale
+  mutable bool weights_stale_ = false;
+  tbb::affinity_partitioner affinity_;  // a block goes back to the thread whose cache holds its costs
   std::vector<double> nominal_soa_;   // [axis][t]
   std::vector<double> is_coef_;       // [axis][t]: u_nom / sigma^2
   std::vector<double> centers_;       // [t][obstacle][axis], predicted
