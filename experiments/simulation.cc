@@ -175,7 +175,12 @@ struct ClosedLoop::Impl {
     while (waypoint + 1 < wps.size() &&
            (wps[waypoint] - uavs[0].p).norm() < scenario.main.waypoint_tolerance_m)
       ++waypoint;
-    heading = thc::horizontal_heading(wps[waypoint] - uavs[0].p, heading);
+    // Within the waypoint tolerance (hovering at the last waypoint, or climbing straight up) the
+    // direction to the waypoint is operator noise and would spin the viewpoints around the main
+    // UAV: the heading is held instead.
+    const Vec3 to_wp = wps[waypoint] - uavs[0].p;
+    if (Vec3(to_wp.x(), to_wp.y(), 0.0).norm() > scenario.main.waypoint_tolerance_m)
+      heading = thc::horizontal_heading(to_wp, heading);
     {
       const Vec3 u4 = reach(0, wps[waypoint], Vec3::Zero(), obstacles);
       accel[0] = thc[0].step(thc_input(0, obstacles), u4, scenario.dt).accel +

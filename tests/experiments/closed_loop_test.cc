@@ -92,5 +92,26 @@ TEST(ClosedLoop, TrajectoryFileFollowsTheContract) {
   EXPECT_TRUE(m["control_step_ms"].contains("mean"));
 }
 
+// A main UAV holding its last waypoint has no direction of travel: the direction to the waypoint
+// is operator noise, and the viewpoints must not spin around it with that noise.
+TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
+  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  json doc = json::parse(text.str());
+  doc["steps"] = 300;
+  doc["main"]["waypoints"] = json::array({doc["main"]["start"]});
+  for (auto& o : doc["obstacles"]) o["center"][2] = 20.0;  // out of every cone and path
+  const Scenario s = parse_scenario(doc.dump(), "hover");
+  for (Variant v : {Variant::kFull, Variant::kPid}) {
+    const RunResult r = simulate(s, v, 1, 1, small_config());
+    for (std::size_t i = 1; i < r.trajectory.p.size(); ++i) {
+      double last_100_steps_m = 0.0;
+      for (int k = 200; k < s.steps; ++k) last_100_steps_m += (r.trajectory.p[i][k + 1] - r.trajectory.p[i][k]).norm();
+      EXPECT_LT(last_100_steps_m, 1.0) << to_string(v) << " aux" << i;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sightline
