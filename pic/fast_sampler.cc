@@ -6,7 +6,7 @@
 // a fixed order: each block of 64 samples reduces its weights and weighted noise relative to its
 // own minimum cost (pack lanes, then pack order), and the block records are rescaled to the
 // global minimum and added in block order on one thread (the weights too: each block keeps its
-// own exponentials, finish scales them). So the results are bitwise identical
+// own exponentials, weights() scales them). So the results are bitwise identical
 // for any thread count.
 // Per sample the arithmetic is the reference's (pic/reference_sampler.cc), operation by operation.
 //
@@ -21,6 +21,10 @@
 //   multiply-adds and step pairs (three Box-Muller pairs per two steps, none wasted) this took
 //   one thread from 79 to 140 M sample-steps/s over a step-by-step loop calling the generator.
 // - Two packs per group beat one (~9% CPU time).
+// - A cache line written on one core and next touched on the other costs a transfer of about
+//   250 ns here (a 500 ns ping-pong round trip), so the calling thread does not touch the
+//   blocks' per-sample arrays between passes and affinity_partitioner sends each block back to
+//   the thread that ran it last (the gain was within this host's noise).
 // - The math is our own (pic/normal.h) rather than SLEEF or Highway's: the reference must draw
 //   bitwise the same noise, and one template for scalar and packs guarantees it.
 #include <tbb/cache_aligned_allocator.h>
