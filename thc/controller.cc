@@ -58,7 +58,14 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
     out.distance_activation = 1.0;
   }
 
-  // Task 3: one row per obstacle near the cone.
+  // Task 3: one row per obstacle near the cone. The damping of the UAV's own velocity is applied
+  // in Cartesian space along the rows' projected directions (after the solve), not through the
+  // damped pseudo-inverse: where a row is nearly dependent on Task 2 (the best it can do on the
+  // distance sphere is a clearance maximum, still inside the threshold), the pseudo-inverse
+  // passes the spring term scaled by |J N| but the damping term by |J N|^2, and the UAV swung
+  // undamped about that maximum. With a well-conditioned row the two forms are the same.
+  std::vector<Vec3> los_jacobian;
+  std::vector<double> los_weight;
   if (tasks.los && target_apart) {
     PriorityLevel& level = levels[2];
     out.los_clearance_m.resize(in.obstacles.size());
@@ -71,9 +78,13 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
       const double h = activation_weight(x, params.los_buffer_m);
       out.los_row_activation[j] = h;
       if (!(h > 0.0)) continue;
-      double desired = inequality_desired(x, row.rate, params.los_buffer_m, params.los_kp, params.los_kd) - row.drift;
+      const double other_bodies_rate = row.rate - row.jacobian.dot(in.self.v);
+      double desired =
+          inequality_desired(x, other_bodies_rate, params.los_buffer_m, params.los_kp, params.los_kd) - row.drift;
       if (los_integral != nullptr && j < los_integral->size()) desired += params.los_ki * (*los_integral)[j];
       level.add(row.jacobian, desired, h);
+      los_jacobian.push_back(row.jacobian);
+      los_weight.push_back(h);
       out.los_activation = std::max(out.los_activation, h);
     }
     out.los_rows = level.rows();
@@ -82,6 +93,15 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
   const PriorityResult result = solve_priority(levels, task4_accel, params.damping);
   out.accel = result.accel;
   for (int i = 0; i < 4; ++i) out.task_accel[i] = result.level_accel[i];
+  if (!los_jacobian.empty()) {
+    const Mat3 n = result.level_null_space[2].transpose();
+    for (Vec3& j : los_jacobian) j = n * j;  // as solve_priority projects the rows
+    const Vec3 damping =
+        -params.los_kd * activation_projector(los_jacobian, los_weight, params.damping.projector_regularization) *
+        in.self.v;
+    out.accel += damping;
+    out.task_accel[2] += damping;
+  }
   return out;
 }
 

@@ -53,7 +53,10 @@ Mat3 activation_projector(const std::vector<Vec3>& rows, const std::vector<doubl
     const Vec3 q = r / std::sqrt(norm_sq);
     const double weight = std::min(h, 1.0) * norm_sq / (norm_sq + regularization);
     projector += weight * (q * q.transpose());
-    basis[taken++] = q;
+    // A residual at the regularization scale is the rounding noise of a row dependent on those
+    // taken: its direction is arbitrary, and later rows must not lose their component along it.
+    // (Rows are O(1) geometric Jacobians, so 1e-24 is noise even without regularization.)
+    if (norm_sq > std::max(regularization, 1e-24)) basis[taken++] = q;
   }
   return projector;
 }
@@ -64,9 +67,11 @@ PriorityResult solve_priority(const std::vector<PriorityLevel>& levels, const Ve
   Vec3 a = Vec3::Zero();
   Mat3 null_space = Mat3::Identity();
   result.level_accel.reserve(levels.size() + 1);
+  result.level_null_space.reserve(levels.size());
   std::vector<Vec3> projected;
   std::vector<double> error;
   for (const PriorityLevel& level : levels) {
+    result.level_null_space.push_back(null_space);
     Vec3 delta = Vec3::Zero();
     const int m = level.rows();
     if (m > 0) {

@@ -59,6 +59,7 @@ struct PriorityResult {
   Vec3 accel = Vec3::Zero();
   std::vector<Vec3> level_accel;  ///< contribution of each level, the lowest task last
   Mat3 null_space = Mat3::Identity();  ///< N left for the lowest task
+  std::vector<Mat3> level_null_space;  ///< N each level was projected with (identity for the first)
 };
 
 /// Strict priority, highest level first:

@@ -113,5 +113,23 @@ TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
   }
 }
 
+// In s1 the main UAV hovers at its last waypoint from about step 340, with aux1's front viewpoint
+// in the shadow of the third tree. Task 3 cannot clear the cone on the 5 m distance sphere, so
+// the best the aux UAV can do is the edge of the shadow: it must settle there, not swing about it
+// (it used to fly 6-7 m every 5 s there, with either Task 4 law), and keep its cone clear.
+TEST(ClosedLoop, AuxUavSettlesAtTheEdgeOfAViewpointsShadow) {
+  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const Scenario s = parse_scenario(text.str(), "s1_trees");
+  for (Variant v : {Variant::kFull, Variant::kPid}) {
+    const RunResult r = simulate(s, v, 1, 1, small_config());
+    double last_50_steps_m = 0.0;
+    for (int k = s.steps - 50; k < s.steps; ++k) last_50_steps_m += (r.trajectory.p[1][k + 1] - r.trajectory.p[1][k]).norm();
+    EXPECT_LT(last_50_steps_m, 1.5) << to_string(v);
+    EXPECT_EQ(r.metrics.occluded_percent, 0.0) << to_string(v);
+  }
+}
+
 }  // namespace
 }  // namespace sightline

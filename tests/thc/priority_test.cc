@@ -41,6 +41,17 @@ TEST(ActivationProjector, FullyActiveRowsGiveTheOrthogonalProjector) {
   }
 }
 
+// A row dependent on the rows before it (a residual of rounding noise, as when a projected LoS
+// row lies in the span of Tasks 1 and 2) adds nothing, and the rows after it keep their own
+// directions: the projector is still the one onto the span.
+TEST(ActivationProjector, DependentRowWithRoundingNoiseDoesNotTiltLaterRows) {
+  const std::vector<Vec3> rows = {Vec3(1, 0, 0), Vec3(1, 3e-16, -2e-16), Vec3(0.3, 1, 0)};
+  const std::vector<double> active(3, 1.0);
+  const Mat3 p = activation_projector(rows, active, 1e-14);
+  EXPECT_LT((p - span_projector({rows[0], rows[2]})).norm(), 1e-12);
+  EXPECT_LT((p * Vec3(0, 0, 1)).norm(), 1e-12);
+}
+
 // With every row of the higher levels fully active, N = I - J_aug^+ J_aug (augmented, not a
 // product of single projectors), and no lower task moves J_high a.
 TEST(SolvePriority, AugmentedNullSpaceAndStrictPriority) {
