@@ -183,19 +183,16 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
     md << "- Table IV, path length: the PID baseline gets the same information as PIC (the "
           "viewpoint and its velocity) with critically damped gains, and most of an aux UAV's "
           "path is flown by Tasks 1-3, which both variants share, so the two laws' path "
-          "lengths differ modestly, in both directions. Where PIC is longer, its plans ignore what THC will remove "
-          "from them (the distance and line-of-sight directions). In s5 the PID main UAV does not "
-          "finish the loop in the 90 s (it ends about 1 m short of the last waypoint in seeds 1-4, "
-          "PIC within 0.05 m), so its shorter path is a shorter flight. Aux paths are up to twice "
-          "the paper's because of motion both laws share: where the best viewpoint lies in an "
-          "obstacle's shadow, Task 3 stays fully active and the aux UAV swings along the shadow's "
-          "edge (s1 aux1, seed 1, steps 340-400: about 1.5 m either way, 6-7 m flown every 5 s "
-          "while the main UAV hovers, with either law). The paper's rows where PIC was longer are "
-          "single runs.\n";
+          "lengths differ modestly, in both directions. In s5 the PID main UAV does not finish the "
+          "loop in the 90 s (it ends about 1 m short of the last waypoint in seeds 1-4, PIC within "
+          "0.05 m), so its shorter path is a shorter flight. In s1, PIC's aux1, held by Task 1 at the "
+          "edge of the second tree's buffer, drops about 5 m below it and climbs back (seed 1, "
+          "steps 160-200) where PID's stays level and passes above; both keep the cone clear. The "
+          "paper's rows where PIC was longer are single runs.\n";
   if (t4o.agree < t4o.paper_rows)
-    md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0%, "
-          "so Task 4's law barely matters for occlusion here; the paper's PID rows were "
-          "occluded 4.7-34.5% of the time.\n";
+    md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0% in "
+          "most scenarios, so Task 4's law barely matters for occlusion here; the paper's PID rows "
+          "were occluded 4.7-34.5% of the time.\n";
   return md.str();
 }
 
