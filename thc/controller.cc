@@ -96,11 +96,11 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
   if (!los_jacobian.empty()) {
     const Mat3 n = result.level_null_space[2].transpose();
     for (Vec3& j : los_jacobian) j = n * j;  // as solve_priority projects the rows
-    const Vec3 damping =
+    const Vec3 own_velocity_damping =
         -params.los_kd * activation_projector(los_jacobian, los_weight, params.damping.projector_regularization) *
         in.self.v;
-    out.accel += damping;
-    out.task_accel[2] += damping;
+    out.accel += own_velocity_damping;
+    out.task_accel[2] += own_velocity_damping;
   }
   return out;
 }

@@ -17,11 +17,16 @@ namespace {
 
 using nlohmann::json;
 
-Scenario shortened(const std::string& name, int steps) {
+// A built-in scenario's JSON document, to be edited by a test.
+json builtin_doc(const std::string& name) {
   std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / (name + ".json"));
   std::stringstream s;
   s << in.rdbuf();
-  json doc = json::parse(s.str());
+  return json::parse(s.str());
+}
+
+Scenario shortened(const std::string& name, int steps) {
+  json doc = builtin_doc(name);
   doc["steps"] = steps;
   for (auto& sw : doc["main"]["task_schedule"])
     if (sw["step"].get<int>() > steps) sw["step"] = steps;
@@ -53,10 +58,7 @@ TEST(ClosedLoop, DifferentSeedsDiffer) {
 }
 
 TEST(ClosedLoop, ThreeAuxUavsRunAndTakeDistinctViews) {
-  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  json doc = json::parse(text.str());
+  json doc = builtin_doc("s1_trees");
   doc["steps"] = 150;
   json third = doc["aux"][0];
   third["start"] = {doc["main"]["start"][0].get<double>() - 4.0, doc["main"]["start"][1].get<double>(),
@@ -95,10 +97,7 @@ TEST(ClosedLoop, TrajectoryFileFollowsTheContract) {
 // A main UAV holding its last waypoint has no direction of travel: the direction to the waypoint
 // is operator noise, and the viewpoints must not spin around it with that noise.
 TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
-  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  json doc = json::parse(text.str());
+  json doc = builtin_doc("s1_trees");
   doc["steps"] = 300;
   doc["main"]["waypoints"] = json::array({doc["main"]["start"]});
   for (auto& o : doc["obstacles"]) o["center"][2] = 20.0;  // out of every cone and path
@@ -118,10 +117,7 @@ TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
 // the best the aux UAV can do is the edge of the shadow: it must settle there, not swing about it
 // (it used to fly 6-7 m every 5 s there, with either Task 4 law), and keep its cone clear.
 TEST(ClosedLoop, AuxUavSettlesAtTheEdgeOfAViewpointsShadow) {
-  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / "s1_trees.json");
-  std::stringstream text;
-  text << in.rdbuf();
-  const Scenario s = parse_scenario(text.str(), "s1_trees");
+  const Scenario s = parse_scenario(builtin_doc("s1_trees").dump(), "s1_trees");
   for (Variant v : {Variant::kFull, Variant::kPid}) {
     const RunResult r = simulate(s, v, 1, 1, small_config());
     double last_50_steps_m = 0.0;
