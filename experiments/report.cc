@@ -185,9 +185,9 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
           "path is flown by Tasks 1-3, which both variants share, so the two laws' path "
           "lengths differ modestly, in both directions. In s5 the PID main UAV does not finish the "
           "loop in the 90 s (it ends about 1 m short of the last waypoint in seeds 1-4, PIC within "
-          "0.05 m), so its shorter path is a shorter flight. In s1, PIC's aux1, held by Task 1 at the "
-          "edge of the second tree's buffer, drops about 5 m below it and climbs back (seed 1, "
-          "steps 160-200) where PID's stays level and passes above; both keep the cone clear. The "
+          "0.05 m), so its shorter path is a shorter flight. In s1, PIC's aux1, about 1.5 m from the "
+          "second tree's surface (inside Task 1's buffer), drops about 5 m below it and climbs back "
+          "(seed 1, steps 160-200) where PID's stays level and passes above; both keep the cone clear. The "
           "paper's rows where PIC was longer are single runs.\n";
   if (t4o.agree < t4o.paper_rows)
     md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0% in "
