@@ -1,5 +1,9 @@
-// Errors for bad input and configuration. Thrown where the bad value is found, caught once at
-// the command-line boundary, which prints the one-line message and exits 2.
+// The three kinds of failure, each caught once at the command-line boundary, which prints the
+// one-line message:
+//   InputError     bad user input (a scenario, a flag, a configuration, an output path the user
+//                  named that cannot be written): exit 2, before anything is written;
+//   IoError        reading or writing fails mid-run (disk full, a file vanished): exit 1;
+//   InvariantError a broken internal invariant, a bug: exit 1, with the condition, file and line.
 #pragma once
 
 #include <sstream>
@@ -15,6 +19,18 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Reading or writing failed after the run started. what() names the file.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// An internal invariant does not hold. what() is "<file>:<line>: invariant '<cond>' failed: ...".
+class InvariantError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
 /// Streams all arguments into one string: concat("K = ", 3) == "K = 3".
 template <typename... Args>
 std::string concat(const Args&... args) {
@@ -26,8 +42,17 @@ std::string concat(const Args&... args) {
 
 }  // namespace sightline
 
-/// Throws sightline::InputError with the streamed message when cond is false.
-#define SIGHTLINE_CHECK(cond, ...)                                 \
-  do {                                                             \
+/// Throws sightline::InputError with the streamed message when cond (about user input) is false.
+#define SIGHTLINE_CHECK(cond, ...)                                                 \
+  do {                                                                             \
     if (!(cond)) throw ::sightline::InputError(::sightline::concat(__VA_ARGS__)); \
+  } while (0)
+
+/// Throws sightline::InvariantError naming the condition, file and line when cond (an internal
+/// invariant, not user input) is false; the streamed arguments add the values involved.
+#define SIGHTLINE_ASSERT(cond, ...)                                                                 \
+  do {                                                                                              \
+    if (!(cond))                                                                                    \
+      throw ::sightline::InvariantError(                                                           \
+          ::sightline::concat(__FILE__, ":", __LINE__, ": invariant '", #cond, "' failed: " __VA_OPT__(, ) __VA_ARGS__)); \
   } while (0)

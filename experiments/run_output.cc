@@ -37,6 +37,15 @@ std::string uav_name(int index) { return index == 0 ? "main" : "aux" + std::to_s
 
 std::string git_revision() { return SIGHTLINE_GIT_REVISION; }
 
+nlohmann::json sampler_summary_json(const SamplerSummary& s) {
+  nlohmann::json j = {{"iterations", s.iterations}, {"adaptive_temperature", s.adaptive_temperature}};
+  if (s.iterations == 0) return j;
+  j["temperature"] = {{"mean", s.temperature_mean}, {"p05", s.temperature_p05}, {"p95", s.temperature_p95}};
+  // An adapted temperature holds the ESS at its target: its mean would say nothing.
+  if (!s.adaptive_temperature) j["ess_mean"] = s.ess_mean;
+  return j;
+}
+
 nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
                                const RunResult& run) {
   const Trajectory& tr = run.trajectory;
@@ -93,8 +102,7 @@ nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint
     uavs.push_back(std::move(u));
   }
   j["uavs"] = std::move(uavs);
-  j["mean_effective_sample_size"] = run.mean_effective_sample_size;
-  j["mean_lambda"] = run.mean_lambda;
+  j["sampler"] = sampler_summary_json(run.sampler);
   j["control_step_ms"] = {{"mean", run.timings.control_step_ms_mean},
                           {"max", run.timings.control_step_ms_max}};
   j["wall_s"] = run.timings.wall_s;
@@ -124,14 +132,14 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
       const int err = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw InputError(concat(path.string(), ": cannot write (", std::strerror(err), ")"));
+      throw IoError(concat(path.string(), ": write failed (", std::strerror(err), ")"));
     }
     done += static_cast<std::size_t>(n);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    throw InputError(concat(path.string(), ": cannot write (", std::strerror(err), ")"));
+    throw IoError(concat(path.string(), ": write failed (", std::strerror(err), ")"));
   }  // The rename is durable only once the directory entry is on disk too.
   const std::string dir = path.has_parent_path() ? path.parent_path().string() : ".";
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

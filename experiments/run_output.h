@@ -25,6 +25,10 @@ nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::u
 nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
                             const RunResult& run);
 
+/// What the aux UAVs' samplers did: iterations, whether the temperature adapted, its mean and
+/// 5th/95th percentiles, and (fixed temperature only) the mean ESS. In metrics.json and run records.
+nlohmann::json sampler_summary_json(const SamplerSummary& summary);
+
 /// The build's git revision (configure time), or "unknown".
 std::string git_revision();
 

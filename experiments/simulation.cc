@@ -2,6 +2,7 @@
 
 #include <Random123/philox.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -11,8 +12,6 @@
 
 namespace sightline {
 namespace {
-
-constexpr double kWorldMargin_m = 0.5;
 
 // Seeded operator noise on the main UAV: three standard normals per step from Philox keyed by
 // (seed, stream) with the step in the counter, so runs differ by seed and replay exactly.
@@ -29,6 +28,14 @@ Vec3 operator_noise(std::uint64_t seed, std::uint64_t step) {
   const double two_pi = 6.283185307179586;
   return {r0 * std::cos(two_pi * uniform(r[1])), r0 * std::sin(two_pi * uniform(r[1])),
           r1 * std::cos(two_pi * uniform(r[3]))};
+}
+
+// The q-quantile of sorted values, interpolating linearly between order statistics.
+double quantile_sorted(const std::vector<double>& sorted, double q) {
+  const double pos = q * static_cast<double>(sorted.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(pos);
+  const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
 }  // namespace
@@ -55,22 +62,22 @@ thc::PidGains ControllerConfig::default_pid_gains() { return thc::PidGains{}; }
 
 struct ClosedLoop::Impl {
   const Scenario scenario;
-  const Variant variant;
+  const VariantSpec& spec;
   const std::uint64_t seed;
   const ControllerConfig config;
   int k = 0;
   std::vector<UavState> uavs;                     // [0] main, then aux
-  std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (empty for pid)
+  std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (empty for PID)
   std::vector<thc::PidReach> pid;                  // per UAV
   std::vector<thc::ThcController> thc;             // per UAV
   std::size_t waypoint = 0;
   Vec3 heading = Vec3::UnitX();
   Trajectory traj;
-  double ess_sum = 0, lambda_sum = 0;
-  long ess_count = 0;
+  std::vector<double> aux_temperature;  // every aux iteration's temperature, in step order
+  double aux_ess_sum = 0;
 
   Impl(const Scenario& s, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
-      : scenario(s), variant(v), seed(sd), config(c) {
+      : scenario(s), spec(variant_spec(v)), seed(sd), config(c) {
     SIGHTLINE_CHECK(threads >= 1, "--threads: must be at least 1 (got ", threads, ")");
     config.pic.validate();
     const int n = 1 + static_cast<int>(s.aux.size());
@@ -78,23 +85,24 @@ struct ClosedLoop::Impl {
     uavs[0].p = s.main.start;
     for (int i = 1; i < n; ++i) uavs[i].p = s.aux[i - 1].start;
 
-    thc::ThcTasks aux_tasks;
-    aux_tasks.los = variant != Variant::kNoLos;
-    aux_tasks.distance = variant != Variant::kNoDistance;
-    thc::ThcTasks main_tasks;  // the main UAV has no target: collision avoidance + reach only
-    main_tasks.los = false;
-    main_tasks.distance = false;
+    thc::ThcParams thc_params = config.thc;
+    thc_params.los_margin = spec.los_margin;
+    // The main UAV has no target: Task 1 (obstacles and walls) and Task 4 only.
+    const thc::ThcTasks main_tasks{true, false, false};
     for (int i = 0; i < n; ++i) {
-      thc.emplace_back(config.thc, i == 0 ? main_tasks : aux_tasks);
+      thc.emplace_back(thc_params, i == 0 ? main_tasks : spec.aux_tasks);
       pid.emplace_back(config.pid);
-      if (variant != Variant::kPid) {
+      if (spec.reach == ReachLaw::kPic) {
+        const MotionBounds& b = bounds(i);
         pic::PicConfig pc = config.pic;
         pc.dt = s.dt;
-        pc.max_accel = (i == 0 ? s.main.bounds : s.aux_bounds).max_accel;
+        pc.max_accel = b.max_accel;
+        pc.max_speed = b.max_speed;  // the plant's model (core/dynamics.h)
         if (i == 0) pc.weights = config.main_weights;
         pic.push_back(pic::make_fast_sampler(pc, threads));
       }
     }
+    aux_temperature.reserve(static_cast<std::size_t>(s.steps) * (n - 1));
     const Vec3 to_wp = s.main.waypoints.front() - s.main.start;
     heading = thc::horizontal_heading(to_wp, Vec3::UnitX());
 
@@ -107,6 +115,8 @@ struct ClosedLoop::Impl {
     for (const auto& o : s.obstacles) traj.obstacle_radius.push_back(o.radius);
     record();
   }
+
+  const MotionBounds& bounds(int i) const { return i == 0 ? scenario.main.bounds : scenario.aux_bounds; }
 
   std::vector<Obstacle> obstacles_now() const {
     std::vector<Obstacle> now = scenario.obstacles;
@@ -127,7 +137,7 @@ struct ClosedLoop::Impl {
   // Both laws get the same information: the goal and how fast it moves (an aux UAV's viewpoint
   // moves with the main UAV; a waypoint is still).
   Vec3 reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
-    if (variant == Variant::kPid) return pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity);
+    if (spec.reach == ReachLaw::kPid) return pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity);
     pic::PicProblem problem;
     problem.start = uavs[i];
     problem.goal = goal;
@@ -141,9 +151,8 @@ struct ClosedLoop::Impl {
         pic[i]->iterate(problem, pic::NoiseKey{seed, static_cast<std::uint32_t>(i),
                                                static_cast<std::uint64_t>(k)});
     if (i > 0) {
-      ess_sum += stats.effective_sample_size;
-      lambda_sum += stats.lambda;
-      ++ess_count;
+      aux_temperature.push_back(stats.lambda);
+      aux_ess_sum += stats.effective_sample_size;
     }
     const Vec3 u = pic[i]->first_control();
     pic[i]->shift();
@@ -154,14 +163,23 @@ struct ClosedLoop::Impl {
     thc::ThcInput in;
     in.self = uavs[i];
     in.has_target = i > 0;
-    if (i > 0) in.target = uavs[0];
-    for (std::size_t j = 0; j < uavs.size(); ++j)
-      if (static_cast<int>(j) != i) in.other_uavs.push_back(uavs[j]);
+    if (i > 0) {
+      in.target = uavs[0];
+      // The aux UAVs keep apart from the main UAV and from each other; the main UAV, flown by its
+      // operator, does not yield to them.
+      for (std::size_t j = 0; j < uavs.size(); ++j)
+        if (static_cast<int>(j) != i) in.other_uavs.push_back(uavs[j]);
+    }
     in.obstacles = obstacles;
     in.alpha_m = scenario.viewpoint_distance_m;
     in.safety_margin_m = scenario.safety_margin_m;
     in.los_margin_m = scenario.los_margin_m;
     in.fov_half_angle_rad = scenario.fov_half_angle_rad();
+    in.world_min = scenario.world_min;
+    in.world_max = scenario.world_max;
+    in.uav_radius_m = config.uav_radius_m;
+    in.bounds = bounds(i);
+    in.dt_s = scenario.dt;
     return in;
   }
 
@@ -170,7 +188,7 @@ struct ClosedLoop::Impl {
     const int n = static_cast<int>(uavs.size());
     std::vector<Vec3> accel(n);
 
-    // Main UAV: next waypoint, Task 4 + collision avoidance, operator noise.
+    // Main UAV: next waypoint, Task 1 + Task 4, operator noise.
     const auto& wps = scenario.main.waypoints;
     while (waypoint + 1 < wps.size() &&
            (wps[waypoint] - uavs[0].p).norm() < scenario.main.waypoint_tolerance_m)
@@ -191,22 +209,36 @@ struct ClosedLoop::Impl {
     const std::vector<Vec3> goals =
         thc::viewpoints_for(scenario.main_task_at(k), n - 1, uavs[0].p, heading,
                             scenario.viewpoint_distance_m, config.viewpoints);
+    // A viewpoint near or beyond the world's walls (the main UAV near a wall) is not flown to:
+    // the goal is the nearest point outside the walls' Task 1 zone.
+    const double wall_zone_m = config.uav_radius_m + config.thc.collision_buffer_m;
+    const Vec3 lo = scenario.world_min + Vec3::Constant(wall_zone_m);
+    const Vec3 hi = scenario.world_max - Vec3::Constant(wall_zone_m);
     for (int i = 1; i < n; ++i) {
-      // A viewpoint beyond the world's walls (the main UAV near a wall) is not flown to: the
-      // goal is the nearest point inside, kWorldMargin_m from the walls.
-      const Vec3 lo = scenario.world_min + Vec3::Constant(kWorldMargin_m);
-      const Vec3 hi = scenario.world_max - Vec3::Constant(kWorldMargin_m);
       const Vec3 goal = goals[i - 1].cwiseMax(lo).cwiseMin(hi);
       const Vec3 u4 = reach(i, goal, uavs[0].v, obstacles);
       accel[i] = thc[i].step(thc_input(i, obstacles), u4, scenario.dt).accel;
     }
 
-    for (int i = 0; i < n; ++i) {
-      const MotionBounds& b = i == 0 ? scenario.main.bounds : scenario.aux_bounds;
-      uavs[i] = step_double_integrator(uavs[i], accel[i], scenario.dt, b);
-    }
+    for (int i = 0; i < n; ++i) uavs[i] = step_double_integrator(uavs[i], accel[i], scenario.dt, bounds(i));
     ++k;
     record();
+  }
+
+  SamplerSummary summary() const {
+    SamplerSummary out;
+    out.iterations = static_cast<int>(aux_temperature.size());
+    out.adaptive_temperature = config.pic.adaptive_ess_fraction > 0.0;
+    if (aux_temperature.empty()) return out;
+    std::vector<double> sorted = aux_temperature;
+    std::sort(sorted.begin(), sorted.end());
+    double sum = 0;
+    for (double t : aux_temperature) sum += t;
+    out.temperature_mean = sum / out.iterations;
+    out.temperature_p05 = quantile_sorted(sorted, 0.05);
+    out.temperature_p95 = quantile_sorted(sorted, 0.95);
+    out.ess_mean = aux_ess_sum / out.iterations;
+    return out;
   }
 };
 
@@ -217,12 +249,7 @@ ClosedLoop::~ClosedLoop() = default;
 void ClosedLoop::step() { impl_->step(); }
 int ClosedLoop::current_step() const { return impl_->k; }
 const Trajectory& ClosedLoop::trajectory() const { return impl_->traj; }
-double ClosedLoop::mean_effective_sample_size() const {
-  return impl_->ess_count ? impl_->ess_sum / impl_->ess_count : 0.0;
-}
-double ClosedLoop::mean_lambda() const {
-  return impl_->ess_count ? impl_->lambda_sum / impl_->ess_count : 0.0;
-}
+SamplerSummary ClosedLoop::sampler_summary() const { return impl_->summary(); }
 
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config) {
@@ -242,8 +269,7 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
   result.trajectory = loop.trajectory();
   result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(),
                                    scenario.viewpoint_distance_m, config.uav_radius_m);
-  result.mean_effective_sample_size = loop.mean_effective_sample_size();
-  result.mean_lambda = loop.mean_lambda();
+  result.sampler = loop.sampler_summary();
   result.timings.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }

@@ -1,6 +1,7 @@
-// The closed loop of DESIGN.md section 1: every step, the main UAV follows its waypoints
-// (Task 4 + collision avoidance, with seeded operator noise), every aux UAV runs THC toward its
-// best viewpoint, obstacles move, and the state is recorded for the exact metrics.
+// The closed loop (docs/model.md, "Closed loop"): every step, the main UAV follows its waypoints
+// (Task 1 against obstacles and walls, Task 4 toward the waypoint, seeded operator noise; it does
+// not yield to the aux UAVs), every aux UAV runs THC toward its best viewpoint, obstacles move,
+// and the state is recorded for the exact metrics. What runs is the variant's VariantSpec.
 #pragma once
 
 #include <cstdint>
@@ -27,7 +28,7 @@ struct ControllerConfig {
   thc::ThcParams thc;
   thc::PidGains pid = default_pid_gains();
   thc::ViewpointParams viewpoints;
-  double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this
+  double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this; walls are this far out
 
   static pic::PicConfig default_pic_config();
   static thc::PidGains default_pid_gains();
@@ -40,12 +41,23 @@ struct RunTimings {
   double wall_s = 0;
 };
 
+/// What the aux UAVs' samplers did, over every step and aux UAV (empty for the pid variant).
+/// With the adaptive temperature the ESS is what the adaptation holds, so the temperature's
+/// distribution is what tells; with a fixed one the ESS does.
+struct SamplerSummary {
+  int iterations = 0;
+  bool adaptive_temperature = false;
+  double temperature_mean = 0;
+  double temperature_p05 = 0;  ///< 5th percentile (linear interpolation between order statistics)
+  double temperature_p95 = 0;
+  double ess_mean = 0;         ///< mean effective sample size
+};
+
 struct RunResult {
   Trajectory trajectory;
   RunMetrics metrics;
   RunTimings timings;
-  double mean_effective_sample_size = 0;  ///< over aux UAVs and steps (0 for the pid variant)
-  double mean_lambda = 0;                 ///< temperature actually used (adaptive or fixed)
+  SamplerSummary sampler;
 };
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
@@ -67,8 +79,7 @@ class ClosedLoop {
   void step();
   int current_step() const;
   const Trajectory& trajectory() const;
-  double mean_effective_sample_size() const;
-  double mean_lambda() const;
+  SamplerSummary sampler_summary() const;
 
  private:
   struct Impl;

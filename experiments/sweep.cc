@@ -71,11 +71,11 @@ class DurableAppender {
     while (done < data.size()) {
       const ssize_t n = ::write(fd_, data.data() + done, data.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw std::runtime_error(concat(path_.string(), ": write failed: ", std::strerror(errno)));
+      if (n < 0) throw IoError(concat(path_.string(), ": write failed: ", std::strerror(errno)));
       done += static_cast<std::size_t>(n);
     }
     if (::fsync(fd_) != 0)
-      throw std::runtime_error(concat(path_.string(), ": fsync failed: ", std::strerror(errno)));
+      throw IoError(concat(path_.string(), ": fsync failed: ", std::strerror(errno)));
   }
 
  private:
@@ -160,8 +160,7 @@ json run_record(const RunKey& key, const std::string& scenario_name, const RunRe
       r[u + "_distance_error_mean_m"] = m.aux[i - 1].distance_error_mean_m;
     }
   }
-  r["mean_effective_sample_size"] = run.mean_effective_sample_size;
-  r["mean_lambda"] = run.mean_lambda;
+  r["sampler"] = sampler_summary_json(run.sampler);
   r["control_step_ms_mean"] = run.timings.control_step_ms_mean;
   r["control_step_ms_max"] = run.timings.control_step_ms_max;
   r["wall_s"] = run.timings.wall_s;

@@ -46,7 +46,7 @@ nlohmann::json run_tune(const TuneSpec& spec) {
           for (std::size_t i = 1; i < r.metrics.path_length_m.size(); ++i) aux_path += r.metrics.path_length_m[i];
           path.push_back(aux_path / (r.metrics.path_length_m.size() - 1));
           occluded.push_back(r.metrics.occluded_percent);
-          ess.push_back(r.mean_effective_sample_size);
+          ess.push_back(r.sampler.ess_mean);
           step_ms.push_back(r.timings.control_step_ms_mean);
         }
         cells.push_back({{"samples", k}, {"lambda", lambda}, {"sigma", sigma},

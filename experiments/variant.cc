@@ -1,28 +1,57 @@
 #include "experiments/variant.h"
 
+#include <array>
+
 #include "core/error.h"
 
 namespace sightline {
+namespace {
 
-const char* to_string(Variant v) {
-  switch (v) {
-    case Variant::kFull: return "full";
-    case Variant::kNoLos: return "no_los";
-    case Variant::kNoDistance: return "no_distance";
-    case Variant::kPid: return "pid";
-  }
-  return "?";
+constexpr thc::ThcTasks kAllTasks{true, true, true};
+constexpr thc::ThcTasks kNoLosTasks{true, true, false};
+constexpr thc::ThcTasks kNoDistanceTasks{true, false, true};
+using thc::LosMargin;
+
+const std::array<VariantSpec, 5> kVariants = {{
+    {Variant::kFull, "full", "the paper's method, with our cone-safe Task 3 margin", kAllTasks,
+     LosMargin::kConeSafe, ReachLaw::kPic},
+    {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", kNoLosTasks, LosMargin::kConeSafe,
+     ReachLaw::kPic},
+    {Variant::kPaperLos, "paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", kAllTasks,
+     LosMargin::kPaper, ReachLaw::kPic},
+    {Variant::kNoDistance, "no_distance", "Task 2 (distance keeping) off", kNoDistanceTasks,
+     LosMargin::kConeSafe, ReachLaw::kPic},
+    {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", kAllTasks, LosMargin::kConeSafe,
+     ReachLaw::kPid},
+}};
+
+}  // namespace
+
+const VariantSpec& variant_spec(Variant v) {
+  for (const VariantSpec& spec : kVariants)
+    if (spec.variant == v) return spec;
+  SIGHTLINE_ASSERT(false, "variant ", static_cast<int>(v), " has no row");
+  return kVariants[0];
 }
 
+const char* to_string(Variant v) { return variant_spec(v).name; }
+
 std::vector<Variant> all_variants() {
-  return {Variant::kFull, Variant::kNoLos, Variant::kNoDistance, Variant::kPid};
+  std::vector<Variant> out;
+  for (const VariantSpec& spec : kVariants) out.push_back(spec.variant);
+  return out;
+}
+
+std::string variant_names() {
+  std::string out;
+  for (const VariantSpec& spec : kVariants) out += (out.empty() ? "" : ", ") + std::string(spec.name);
+  return out;
 }
 
 Variant parse_variant(const std::string& text, const std::string& field) {
-  for (Variant v : all_variants())
-    if (text == to_string(v)) return v;
-  throw InputError(concat(field, ": unknown variant (got '", text,
-                          "'; expected full, no_los, no_distance or pid)"));
+  for (const VariantSpec& spec : kVariants)
+    if (text == spec.name) return spec.variant;
+  throw InputError(concat(field, ": unknown variant (got '", text, "'; expected one of ", variant_names(), ")"));
 }
 
 }  // namespace sightline

@@ -1,21 +1,45 @@
-// The ablation matrix of the paper's Section V: which parts of the controller are on.
+// The ablation matrix of the paper's Section V as data: each variant differs from `full` in
+// exactly one factor, and the closed loop reads what to run from its VariantSpec.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "thc/controller.h"
+
 namespace sightline {
 
 enum class Variant {
-  kFull,        ///< THC with all four tasks, Task 4 by PIC (the paper's method)
-  kNoLos,       ///< Task 3 (LoS obstacle avoidance) off      -> Table II
-  kNoDistance,  ///< Task 2 (distance keeping) off             -> Table III
-  kPid,         ///< Task 4 by PID for every UAV, main included -> Table IV
+  kFull,        ///< THC with all four tasks, Task 4 by PIC, our cone-safe Task 3 margin
+  kNoLos,       ///< Task 3 (LoS obstacle avoidance) off                 -> Table II
+  kPaperLos,    ///< Task 3 with the paper's margin (p2 only, switch at gamma) -> Table II
+  kNoDistance,  ///< Task 2 (distance keeping) off                        -> Table III
+  kPid,         ///< Task 4 by PID for every UAV, the main UAV included    -> Table IV
 };
 
+/// The law that drives Task 4 (reaching the best viewpoint, or the main UAV's waypoint).
+enum class ReachLaw { kPic, kPid };
+
+/// What a variant runs. The main UAV is flown by its operator in every variant (Task 1 against
+/// obstacles and walls, then Task 4 toward its waypoint) and does not yield to the aux UAVs, so
+/// its flight is the same in every variant that shares its Task 4 law.
+struct VariantSpec {
+  Variant variant;
+  const char* name;
+  const char* what;               ///< the one factor it changes, for help texts and the report
+  thc::ThcTasks aux_tasks;        ///< the aux UAVs' tasks (Task 4 always runs)
+  thc::LosMargin los_margin;      ///< Task 3's zone
+  ReachLaw reach;                 ///< Task 4's law, for every UAV
+};
+
+/// The spec of a variant (a row of one fixed table).
+const VariantSpec& variant_spec(Variant v);
 const char* to_string(Variant v);
-/// Parses "full", "no_los", "no_distance", "pid"; throws InputError naming `field` otherwise.
+/// Parses a variant name; throws InputError naming `field` and listing the names otherwise.
 Variant parse_variant(const std::string& text, const std::string& field = "--variant");
+/// Every variant, in table order (the default sweep).
 std::vector<Variant> all_variants();
+/// "full, no_los, ..." for help texts and errors.
+std::string variant_names();
 
 }  // namespace sightline

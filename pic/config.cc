@@ -47,6 +47,8 @@ void PicConfig::validate() const {
   const char* sigma_fields[3] = {"sigma[0]", "sigma[1]", "sigma[2]"};
   for (int i = 0; i < 3; ++i) check_positive(sigma[i], sigma_fields[i]);
   check_positive(max_accel, "max_accel");
+  SIGHTLINE_CHECK(max_speed > 0.0, kSource, ": max_speed: must be > 0 (got ", max_speed, ")");
+  check_nonnegative(importance_sampling_scale, "importance_sampling_scale");
   check_nonnegative(obstacle_margin_m, "obstacle_margin_m");
   check_nonnegative(weights.goal, "weights.goal");
   check_nonnegative(weights.velocity, "weights.velocity");

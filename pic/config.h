@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "core/types.h"
@@ -18,9 +19,16 @@ struct CostWeights {
   double occlusion = 0.0;     ///< per step the segment rollout -> target passes an obstacle (Task 4 of THC)
 };
 
-/// MPPI settings. The per-axis acceleration box [-max_accel, max_accel] is applied to every
-/// sampled control u = u_nom + eps; the noise used everywhere after that (rollout and the
-/// importance-sampling term) is the clamped one, eps = clamp(u_nom + eps) - u_nom.
+/// MPPI settings. Rollouts use the plant's model (core/dynamics.h): the per-axis acceleration box
+/// [-max_accel, max_accel] is applied to every sampled control u = u_nom + eps, and the speed is
+/// clamped to max_speed after each velocity update. The noise used everywhere after that (rollout
+/// and the importance-sampling term) is the clamped one, eps = clamp(u_nom + eps) - u_nom.
+///
+/// Two scales: the softmax temperature (`lambda`, or the adaptive one) and the importance-sampling
+/// scale gamma (`importance_sampling_scale`, as nav2's MPPI calls it) in the total cost
+///   S_k = C_k + gamma * sum_t u_nom_t^T Sigma^-1 eps_t.
+/// The MPPI of Williams et al. has gamma = lambda; keeping gamma separate (default 1) lets the
+/// adaptive temperature move without changing the cost it weighs, so ESS stays monotone in it.
 struct PicConfig {
   static constexpr int kMaxSamples = 1 << 24;          ///< the sample index is a 32-bit counter word
   static constexpr int kMaxHorizon = 100000;
@@ -31,15 +39,18 @@ struct PicConfig {
   double lambda = 1.0;                      ///< temperature
   Vec3 sigma = Vec3::Constant(1.0);         ///< noise std per axis, m/s^2
   double max_accel = 3.0;                   ///< |u| per axis, m/s^2
+  /// |v| bound of the rollouts, m/s; infinity (the default) never clamps.
+  double max_speed = std::numeric_limits<double>::infinity();
+  double importance_sampling_scale = 1.0;   ///< gamma >= 0 (see above); 0 drops the term
   double obstacle_margin_m = 0.5;           ///< inflation of every obstacle
   CostWeights weights;
   /// > 0: choose the softmax temperature each iteration so that ESS ~ this fraction of K
-  /// (reported in IterationStats::lambda); the importance-sampling term keeps `lambda`.
+  /// (reported in IterationStats::lambda) instead of using `lambda`.
   double adaptive_ess_fraction = 0.0;
   double smoothing = 0.0;                   ///< in [0,1): exponential smoothing of the nominal update
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
-  /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0, negative margin or
-  /// cost weight, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
+  /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite,
+  /// max_speed <= 0 or NaN, negative margin, cost weight or importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
   void validate() const;
 };
 

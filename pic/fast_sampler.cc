@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/dynamics.h"
 #include "core/error.h"
 #include "pic/nominal.h"
 #include "pic/normal.h"
@@ -234,6 +235,7 @@ class FastSampler final : public NominalSampler {
     const int h = config_.horizon;
     const double dt = config_.dt;
     const double a = config_.max_accel;
+    const double max_speed = config_.max_speed;
     const CostWeights& w = config_.weights;
     const double sigma[3] = {config_.sigma[0], config_.sigma[1], config_.sigma[2]};
     const double goal[3] = {problem.goal[0], problem.goal[1], problem.goal[2]};
@@ -273,12 +275,11 @@ class FastSampler final : public NominalSampler {
         for (int i = 0; i < 3; ++i) {
           double* slot = eps_t + i * stride + n * kLanes;
           const double nom = nominal_soa_[i * h + t];
-          u[i] = clamp(nom + sigma[i] * simd::load(slot), -a, a);
+          u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
           e[i] = u[i] - nom;
           simd::store(slot, e[i]);
-          v[n][i] = v[n][i] + u[i] * dt;
-          p[n][i] = p[n][i] + v[n][i] * dt;
         }
+        step_model(p[n], v[n], u, dt, max_speed);
         const PackD gx = p[n][0] - goal_t[0], gy = p[n][1] - goal_t[1], gz = p[n][2] - goal_t[2];
         PackD c = cost[n];
         c = c + w.goal * (gx * gx + gy * gy + gz * gz);
@@ -318,7 +319,7 @@ class FastSampler final : public NominalSampler {
     for (int n = 0; n < N; ++n) {
       const PackD gx = p[n][0] - goal_end[0], gy = p[n][1] - goal_end[1], gz = p[n][2] - goal_end[2];
       const PackD c = cost[n] + w.terminal * (gx * gx + gy * gy + gz * gz);
-      simd::store(cost_.data() + (first_pack + n) * kLanes, c + config_.lambda * is_sum[n]);
+      simd::store(cost_.data() + (first_pack + n) * kLanes, c + config_.importance_sampling_scale * is_sum[n]);
     }
   }
 
@@ -437,7 +438,7 @@ class FastSampler final : public NominalSampler {
   AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
-  AlignedVector<double> cost_;        // S_k = C_k + lambda * G_k
+  AlignedVector<double> cost_;        // S_k = C_k + gamma * G_k
   AlignedVector<double> block_weights_;  // e'_k, relative to the block's minimum
   mutable AlignedVector<double> weights_;  // w_k, formed by weights() when stale
   mutable bool weights_stale_ = false;

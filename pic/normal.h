@@ -13,7 +13,7 @@
 #include <cstdint>
 
 #include "pic/config.h"
-#include "pic/simd.h"
+#include "core/simd.h"
 
 // Packs are passed by value between inline functions of this library only, so the note about
 // the AVX-512 argument ABI does not apply.

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/dynamics.h"
 #include "core/error.h"
 #include "pic/nominal.h"
 #include "pic/normal.h"
@@ -35,7 +36,7 @@ class ReferenceSampler final : public NominalSampler {
     const int h = config_.horizon;
     double min_cost = 0, max_cost = 0;
     for (int k = 0; k < k_count; ++k) {
-      cost_[k] = state_cost_[k] + config_.lambda * is_sum_[k];
+      cost_[k] = state_cost_[k] + config_.importance_sampling_scale * is_sum_[k];
       min_cost = k == 0 ? cost_[k] : std::min(min_cost, cost_[k]);
       max_cost = k == 0 ? cost_[k] : std::max(max_cost, cost_[k]);
     }
@@ -97,15 +98,11 @@ class ReferenceSampler final : public NominalSampler {
         double u[3], e[3];
         for (int i = 0; i < 3; ++i) {
           const double nom = nominal_[t][i];
-          double ui = nom + config_.sigma[i] * z[i];
-          ui = ui < -a ? -a : ui;
-          ui = ui > a ? a : ui;
-          u[i] = ui;
-          e[i] = ui - nom;
+          u[i] = clamp_axis(nom + config_.sigma[i] * z[i], a);
+          e[i] = u[i] - nom;
           eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i] = e[i];
-          v[i] = v[i] + ui * dt;
-          p[i] = p[i] + v[i] * dt;
         }
+        step_model(p, v, u, dt, config_.max_speed);
         const double time_s = static_cast<double>(t + 1) * dt;
         const Vec3& gv = problem.goal_velocity;
         const double gx = p[0] - (problem.goal[0] + gv[0] * time_s),
@@ -184,7 +181,7 @@ class ReferenceSampler final : public NominalSampler {
   std::vector<double> eps_;         // [k][t][axis], clamped noise
   std::vector<double> state_cost_;  // C_k
   std::vector<double> is_sum_;      // G_k = sum_t u_nom_t^T Sigma^-1 eps_t
-  std::vector<double> cost_;        // S_k = C_k + lambda * G_k
+  std::vector<double> cost_;        // S_k = C_k + gamma * G_k
   std::vector<double> weights_;
   std::vector<double> delta_;       // [axis][t]
 };

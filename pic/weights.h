@@ -1,12 +1,11 @@
 // Softmax weights of MPPI samples and the adaptive temperature, shared by both samplers.
 //
 // With the state cost C_k and the importance-sampling sum G_k = sum_t u_nom_t^T Sigma^-1 eps_t of
-// sample k, the total cost is S_k = C_k + lambda * G_k (lambda = PicConfig::lambda) and the
-// weights at temperature T are
+// sample k, the total cost is S_k = C_k + gamma * G_k (gamma = PicConfig::importance_sampling_scale)
+// and the weights at temperature T are
 //   e_k = exp(-(S_k - min S) / T),   w_k = e_k / Z,   Z = sum e_k.
-// With a fixed temperature T = lambda (the MPPI of Williams et al.). With the adaptive temperature
-// the importance-sampling term keeps the configured lambda as its scale (like nav2's gamma) and
-// only T is chosen, so that ESS(T) is monotone and any target in [1, K] is reachable.
+// T is PicConfig::lambda, or chosen each iteration for an ESS target. gamma does not move with T,
+// so for fixed costs ESS(T) is monotone and any target in [1, K] is reachable.
 // ESS = 1 / sum w_k^2 = Z^2 / sum e_k^2 and the entropy -sum w log w = log Z + sum e_k d_k / (T Z)
 // with d_k = S_k - min S, so no per-sample log is needed.
 #pragma once

@@ -5,103 +5,126 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/geometry.h"
+#include "thc/saturation.h"
 #include "thc/tasks.h"
 
 namespace sightline::thc {
 namespace {
 
-double los_threshold_m(const ThcInput& in, const ThcParams& params, double radius_m) {
-  return in.los_margin_m + (params.los_cone_correction ? los_cone_correction_m(radius_m, in.fov_half_angle_rad) : 0.0);
+// The inequality law: PD toward a target value of the row's variable, its spring term no larger
+// than what the UAV can do in one axis (a saturated PD): a spring that asks for more only winds
+// the level into saturation, where it starves every lower level (thc/saturation.h).
+double inequality_desired(double x, double rate, double target, double kp, double kd, double spring_limit) {
+  return std::min(kp * (target - x), spring_limit) - kd * rate;
 }
 
-// The inequality law: PD toward the edge of the buffer zone.
-double inequality_desired(double x, double rate, double buffer_m, double kp, double kd) {
-  return kp * (buffer_m - x) - kd * rate;
+// The spring limit of a UAV with bounds (none when the command is not saturated).
+double spring_limit(const ThcInput& in) {
+  return in.dt_s > 0.0 ? in.bounds.max_accel : std::numeric_limits<double>::infinity();
+}
+
+// Task 1: one row per obstacle, per other UAV and per wall within the activation zone. The
+// centripetal part of xdd (always >= 0 for a distance) is left out: it can only help the
+// inequality, and counting it would let the row pull toward an obstacle being passed.
+void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLevel& level, ThcOutput& out) {
+  const auto add_row = [&](const TaskRow& row) {
+    out.min_collision_clearance_m = std::min(out.min_collision_clearance_m, row.value);
+    const double h = activation_weight(row.value, params.collision_buffer_m);
+    if (!(h > 0.0)) return;
+    level.add(row.jacobian,
+              inequality_desired(row.value, row.rate, params.collision_buffer_m, params.collision_kp,
+                                 params.collision_kd, spring_limit(in)),
+              h);
+    out.collision_activation = std::max(out.collision_activation, h);
+  };
+  for (const Obstacle& obstacle : in.obstacles) {
+    add_row(radial_distance_task(in.self, obstacle.center, obstacle.velocity, Vec3::Zero(),
+                                 obstacle.radius + in.safety_margin_m));
+  }
+  for (const UavState& other : in.other_uavs) {
+    add_row(radial_distance_task(in.self, other.p, other.v, Vec3::Zero(), params.uav_separation_m));
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    add_row(wall_task(in.self, axis, in.world_min[axis] + in.uav_radius_m, +1.0));
+    add_row(wall_task(in.self, axis, in.world_max[axis] - in.uav_radius_m, -1.0));
+  }
+  out.collision_rows = level.rows();
+}
+
+// Task 2: equality, always fully active; the target's motion is feed-forward.
+void add_distance_row(const ThcInput& in, const ThcParams& params, PriorityLevel& level, ThcOutput& out) {
+  const TaskRow row = radial_distance_task(in.self, in.target.p, in.target.v, in.target_accel, in.alpha_m);
+  level.add(row.jacobian, -params.distance_kp * row.value - params.distance_kd * row.rate - row.drift, 1.0);
+  out.distance_activation = 1.0;
+}
+
+// Task 3's rows kept for the Cartesian damping of the UAV's own velocity (see compose_impl).
+struct LosRows {
+  std::vector<Vec3> jacobian;
+  std::vector<double> activation;
+};
+
+// Task 3: one row per obstacle that can reach the cone (the file comment says how that is judged).
+// The damping of the UAV's own velocity is left out of the row's desired value: compose_impl
+// applies it in Cartesian space.
+LosRows add_los_rows(const ThcInput& in, const ThcParams& params, const std::vector<double>* los_integral,
+                     PriorityLevel& level, ThcOutput& out) {
+  LosRows rows;
+  const FovCone cone = make_fov_cone(in.self.p, in.target.p, in.fov_half_angle_rad);
+  out.los_clearance_m.resize(in.obstacles.size());
+  out.los_row_activation.assign(in.obstacles.size(), 0.0);
+  for (size_t j = 0; j < in.obstacles.size(); ++j) {
+    const Obstacle& obstacle = in.obstacles[j];
+    const TaskRow row = los_clearance_task(in.self, in.target, in.target_accel, obstacle, in.fov_half_angle_rad);
+    out.los_clearance_m[j] = row.value;
+    const LosZone zone = los_zone(params, in.los_margin_m, obstacle.radius, in.fov_half_angle_rad);
+    const double exact = cone_sphere_clearance(cone, obstacle.center, obstacle.radius);
+    const double h = std::min(zone_activation(zone, row.value), zone_activation(zone, exact));
+    out.los_row_activation[j] = h;
+    if (!(h > 0.0)) continue;
+    const double other_bodies_rate = row.rate - row.jacobian.dot(in.self.v);
+    double desired =
+        inequality_desired(row.value, other_bodies_rate, zone.target_m, params.los_kp, params.los_kd, spring_limit(in)) -
+        row.drift;
+    if (los_integral != nullptr && j < los_integral->size()) desired += params.los_ki * (*los_integral)[j];
+    level.add(row.jacobian, desired, h);
+    rows.jacobian.push_back(row.jacobian);
+    rows.activation.push_back(h);
+    out.los_activation = std::max(out.los_activation, h);
+  }
+  out.los_rows = level.rows();
+  return rows;
 }
 
 ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTasks& tasks, const ThcParams& params,
                        const std::vector<double>* los_integral) {
   ThcOutput out;
   out.min_collision_clearance_m = std::numeric_limits<double>::infinity();
-  std::vector<PriorityLevel> levels(3);
-
-  // Task 1. The centripetal part of xdd (always >= 0 for a distance) is left out: it can only
-  // help the inequality, and counting it would let the row pull toward an obstacle being passed.
-  if (tasks.collision) {
-    PriorityLevel& level = levels[0];
-    const auto add_row = [&](const TaskRow& row) {
-      out.min_collision_clearance_m = std::min(out.min_collision_clearance_m, row.value);
-      const double h = activation_weight(row.value, params.collision_buffer_m);
-      if (!(h > 0.0)) return;
-      level.add(row.jacobian,
-                inequality_desired(row.value, row.rate, params.collision_buffer_m, params.collision_kp,
-                                   params.collision_kd),
-                h);
-      out.collision_activation = std::max(out.collision_activation, h);
-    };
-    for (const Obstacle& obstacle : in.obstacles) {
-      add_row(radial_distance_task(in.self, obstacle.center, obstacle.velocity, Vec3::Zero(),
-                                   obstacle.radius + in.safety_margin_m));
-    }
-    for (const UavState& other : in.other_uavs) {
-      add_row(radial_distance_task(in.self, other.p, other.v, Vec3::Zero(), params.uav_separation_m));
-    }
-    out.collision_rows = level.rows();
-  }
-
+  std::vector<PriorityLevel> levels(index(Level::kReach));
   const bool target_apart = in.has_target && (in.self.p - in.target.p).norm() > 1e-9;
-
-  // Task 2: equality, always fully active; the target's motion is feed-forward.
-  if (tasks.distance && in.has_target) {
-    const TaskRow row = radial_distance_task(in.self, in.target.p, in.target.v, in.target_accel, in.alpha_m);
-    levels[1].add(row.jacobian, -params.distance_kp * row.value - params.distance_kd * row.rate - row.drift, 1.0);
-    out.distance_activation = 1.0;
-  }
-
-  // Task 3: one row per obstacle near the cone. The damping of the UAV's own velocity is applied
-  // in Cartesian space along the rows' projected directions (after the solve), not through the
-  // damped pseudo-inverse: where a row is nearly dependent on Task 2 (the best it can do on the
-  // distance sphere is a clearance maximum, still inside the threshold), the pseudo-inverse
-  // passes the spring term scaled by |J N| but the damping term by |J N|^2, and the UAV swung
-  // undamped about that maximum. With a well-conditioned row the two forms are the same.
-  std::vector<Vec3> los_jacobian;
-  std::vector<double> los_weight;
-  if (tasks.los && target_apart) {
-    PriorityLevel& level = levels[2];
-    out.los_clearance_m.resize(in.obstacles.size());
-    out.los_row_activation.assign(in.obstacles.size(), 0.0);
-    for (size_t j = 0; j < in.obstacles.size(); ++j) {
-      const Obstacle& obstacle = in.obstacles[j];
-      const TaskRow row = los_clearance_task(in.self, in.target, in.target_accel, obstacle, in.fov_half_angle_rad);
-      out.los_clearance_m[j] = row.value;
-      const double x = row.value - los_threshold_m(in, params, obstacle.radius);
-      const double h = activation_weight(x, params.los_buffer_m);
-      out.los_row_activation[j] = h;
-      if (!(h > 0.0)) continue;
-      const double other_bodies_rate = row.rate - row.jacobian.dot(in.self.v);
-      double desired =
-          inequality_desired(x, other_bodies_rate, params.los_buffer_m, params.los_kp, params.los_kd) - row.drift;
-      if (los_integral != nullptr && j < los_integral->size()) desired += params.los_ki * (*los_integral)[j];
-      level.add(row.jacobian, desired, h);
-      los_jacobian.push_back(row.jacobian);
-      los_weight.push_back(h);
-      out.los_activation = std::max(out.los_activation, h);
-    }
-    out.los_rows = level.rows();
-  }
+  if (tasks.collision) add_collision_rows(in, params, levels[index(Level::kCollision)], out);
+  if (tasks.distance && in.has_target) add_distance_row(in, params, levels[index(Level::kDistance)], out);
+  LosRows los;
+  if (tasks.los && target_apart) los = add_los_rows(in, params, los_integral, levels[index(Level::kLos)], out);
 
   const PriorityResult result = solve_priority(levels, task4_accel, params.damping);
-  out.accel = result.accel;
-  for (int i = 0; i < 4; ++i) out.task_accel[i] = result.level_accel[i];
-  if (!los_jacobian.empty()) {
-    const Mat3 n = result.level_null_space[2].transpose();
-    for (Vec3& j : los_jacobian) j = n * j;  // as solve_priority projects the rows
-    const Vec3 own_velocity_damping =
-        -params.los_kd * activation_projector(los_jacobian, los_weight, params.damping.projector_regularization) *
+  for (int i = 0; i < kLevels; ++i) out.task_accel[i] = result.level_accel[i];
+  // Task 3 damps the UAV's own velocity in Cartesian space along the rows' projected directions,
+  // not through the damped pseudo-inverse: where a row is nearly dependent on Task 2 (the best it
+  // can do on the distance sphere is a clearance maximum, still inside the zone), the
+  // pseudo-inverse passes the spring term scaled by |J N| but the damping term by |J N|^2, and the
+  // UAV swung undamped about that maximum. With a well-conditioned row the two forms are the same.
+  if (!los.jacobian.empty()) {
+    const Mat3 n = result.level_null_space[index(Level::kLos)].transpose();
+    for (Vec3& j : los.jacobian) j = n * j;  // as solve_priority projects the rows
+    out.task_accel[index(Level::kLos)] +=
+        -params.los_kd * activation_projector(los.jacobian, los.activation, params.damping.projector_regularization) *
         in.self.v;
-    out.accel += own_velocity_damping;
-    out.task_accel[2] += own_velocity_damping;
   }
+  if (in.dt_s > 0.0) out.level_scale = saturate_levels(out.task_accel, in.self.v, in.dt_s, in.bounds);
+  out.accel = Vec3::Zero();
+  for (const Vec3& a : out.task_accel) out.accel += a;
   return out;
 }
 
@@ -112,6 +135,26 @@ double activation_weight(double x, double buffer_m) {
   if (x <= 0.0) return 1.0;
   const double u = 1.0 - x / buffer_m;
   return u * u * (3.0 - 2.0 * u);
+}
+
+const char* to_string(LosMargin margin) { return margin == LosMargin::kPaper ? "paper" : "cone_safe"; }
+
+LosZone los_zone(const ThcParams& params, double los_margin_m, double radius_m, double half_angle_rad) {
+  LosZone zone;
+  if (params.los_margin == LosMargin::kPaper) {
+    zone.full_m = 0.0;
+    zone.off_m = los_margin_m;
+    zone.target_m = los_margin_m;
+  } else {
+    zone.full_m = los_margin_m + los_cone_correction_m(radius_m, half_angle_rad);
+    zone.off_m = zone.full_m + params.los_buffer_m;
+    zone.target_m = zone.off_m;
+  }
+  return zone;
+}
+
+double zone_activation(const LosZone& zone, double clearance_m) {
+  return activation_weight(clearance_m - zone.full_m, zone.off_m - zone.full_m);
 }
 
 void ThcParams::validate() const {
@@ -161,9 +204,9 @@ ThcOutput ThcController::step(const ThcInput& in, const Vec3& task4_accel, doubl
       los_integral_[j] = 0.0;
       continue;
     }
-    const double x = out.los_clearance_m[j] - los_threshold_m(in, params_, in.obstacles[j].radius);
-    los_integral_[j] = std::clamp(los_integral_[j] + h * (params_.los_buffer_m - x) * dt, -params_.los_integral_limit,
-                                  params_.los_integral_limit);
+    const LosZone zone = los_zone(params_, in.los_margin_m, in.obstacles[j].radius, in.fov_half_angle_rad);
+    los_integral_[j] = std::clamp(los_integral_[j] + h * (zone.target_m - out.los_clearance_m[j]) * dt,
+                                  -params_.los_integral_limit, params_.los_integral_limit);
   }
   return out;
 }

@@ -19,24 +19,38 @@
 // conflict, e.g. two obstacles on opposite sides of the LoS).
 //
 // Task 3 and the whole cone: the row's variable is the paper's los_clearance (Theorem 1: p2 on
-// the cone, p3 on the sphere, on the perpendicular from p1), with its analytic Jacobian. The
-// threshold is gamma + r (1/cos b - 1) instead of gamma (los_cone_correction): by
-// cone_clearance_lower_bound (thc/tasks.h) los_clearance >= that threshold implies
-// cone_sphere_clearance >= gamma cos b > 0, so keeping x >= 0 keeps the whole solid cone clear,
-// not only p2. Without the shift, los_clearance in [0, r (1/cos b - 1)) can still overlap the
-// slant surface.
+// the cone, p3 on the sphere, on the perpendicular from p1), with its analytic Jacobian. Its zone
+// depends on the margin mode (LosMargin):
+//   kConeSafe (ours, the default): h = 1 at x <= gamma + r (1/cos b - 1), 0 at x >= that plus
+//     los_buffer_m, PD toward the zone's outer edge. By cone_clearance_lower_bound (thc/tasks.h)
+//     los_clearance >= gamma + r (1/cos b - 1) implies cone_sphere_clearance >= gamma cos b > 0,
+//     so keeping x at the edge keeps the whole solid cone clear, not only p2.
+//   kPaper (the paper's Task 3): h = 0 at x >= gamma, rising to 1 at x <= 0 (p2 on the sphere),
+//     PD toward x = gamma. Without the shift, los_clearance in [0, r (1/cos b - 1)) can still
+//     overlap the slant surface.
+// Only what can occlude gets a row: the row's activation is min(h(los_clearance), h(exact
+// clearance)), the second over the same zone applied to the exact cone/sphere clearance. Where
+// the centre projects inside the LoS segment (or behind the aux UAV) the exact clearance is at
+// most the paper's (p2 lies on the finite cone), so the first term rules and Theorem 1's row is
+// unchanged. Beyond the main UAV (p1 clamped to it) the paper's clearance counts the base rim in
+// every direction and the row's only remedy is shortening the cone; there the exact clearance
+// rules, and an obstacle that cannot reach the finite cone within the zone gives no row. Both
+// terms are continuous, so rows still fade in and out.
+//
+// Saturation: the levels' contributions are scaled lowest first so that their sum is feasible
+// for one step (thc/saturation.h): a higher task keeps what it asked for whenever that alone is
+// feasible. Walls and floor are Task 1 rows: the world box shrunk by the UAV radius.
 //
 // Limits (tests/thc/controller_test.cc, Theorem1): with 3 m/s^2 and 3 m/s bounds an obstacle of
 // radius 1 m crossing a 5 m LoS at 0.3-1 m/s at 35-50 % of its length never enters the cone.
 // Closer to the main UAV (>= 60 %) Task 3 loses: rotating about the main UAV barely moves the
 // cone there, and the one helpful direction (shortening the cone) belongs to Task 2. The row
 // then becomes nearly singular and the variable damping fades it instead of demanding huge
-// accelerations. Beyond the main UAV (p1 clamped at it) the paper's clearance counts the base
-// rim in every direction, so an obstacle within r + L tan b + gamma of the main UAV keeps the
-// row active even when it is behind the main UAV.
+// accelerations.
 #pragma once
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "core/types.h"
@@ -44,11 +58,28 @@
 
 namespace sightline::thc {
 
+/// The priority levels, highest first; ThcOutput::task_accel is indexed by them.
+enum class Level : int { kCollision = 0, kDistance, kLos, kReach };
+inline constexpr int kLevels = 4;
+constexpr int index(Level level) { return static_cast<int>(level); }
+
 /// Which tasks are on (the ablation variants switch Tasks 2 and 3 off).
 struct ThcTasks {
   bool collision = true;
   bool distance = true;
   bool los = true;
+};
+
+/// Where Task 3's zone lies (see the file comment).
+enum class LosMargin { kConeSafe, kPaper };
+const char* to_string(LosMargin margin);
+
+/// The clearances (m) of a Task 3 zone: the row is fully active at or below `full_m`, absent at
+/// or above `off_m`, and its PD drives the clearance toward `target_m`.
+struct LosZone {
+  double full_m = 0.0;
+  double off_m = 0.0;
+  double target_m = 0.0;
 };
 
 /// Gains (s^-2 for kp, s^-1 for kd) and thresholds. The PD pairs are near critical damping
@@ -67,8 +98,8 @@ struct ThcParams {
   double los_kd = 4.0;
   double los_ki = 0.0;               ///< the paper's integral term of u_3; off by default
   double los_integral_limit = 1.0;   ///< m s, clamp of each row's integral (anti-windup)
-  double los_buffer_m = 1.5;         ///< activation ramps from threshold+buffer down to threshold
-  bool los_cone_correction = true;   ///< threshold gamma + r (1/cos b - 1), see the file comment
+  double los_buffer_m = 1.5;         ///< kConeSafe: activation ramps from threshold+buffer down to threshold
+  LosMargin los_margin = LosMargin::kConeSafe;
 
   DampingParams damping;             ///< damped pseudo-inverses (lambda^2 = 1e-6 floor, variable near singularities)
 
@@ -88,9 +119,18 @@ struct ThcInput {
   double safety_margin_m = 0.5;      ///< Task 1: obstacle radius + margin
   double los_margin_m = 0.3;         ///< gamma
   double fov_half_angle_rad = 0.2617993877991494;  ///< theta / 2 (15 deg)
+  /// Walls and floor (Task 1): the box the UAV's center must stay in is this one shrunk by
+  /// uav_radius_m. Infinite by default (no walls).
+  Vec3 world_min = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  Vec3 world_max = Vec3::Constant(std::numeric_limits<double>::infinity());
+  double uav_radius_m = 0.0;
+  /// What the UAV can do in one step of dt_s; dt_s = 0 leaves the command unsaturated.
+  MotionBounds bounds;
+  double dt_s = 0.0;
 };
 
-/// The composed acceleration and diagnostics. Nothing is clamped here (the closed loop clamps).
+/// The composed acceleration and diagnostics. With ThcInput::dt_s > 0 the command is feasible for
+/// one step (thc/saturation.h); the plant still clamps (a no-op then, up to rounding).
 struct ThcOutput {
   Vec3 accel = Vec3::Zero();
   double collision_activation = 0.0;  ///< largest h of the Task 1 rows
@@ -98,8 +138,10 @@ struct ThcOutput {
   double los_activation = 0.0;        ///< largest h of the Task 3 rows
   int collision_rows = 0;
   int los_rows = 0;
-  /// Contribution of each level (collision, distance, LoS, reach); they sum to accel.
-  std::array<Vec3, 4> task_accel{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  /// Contribution of each level (indexed by Level), after saturation; they sum to accel.
+  std::array<Vec3, kLevels> task_accel{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  /// The factor saturation applied to each level (1: as asked, 0: dropped).
+  std::array<double, kLevels> level_scale{1.0, 1.0, 1.0, 1.0};
   /// Per obstacle (same order as ThcInput::obstacles; empty without a target or with Task 3 off):
   std::vector<double> los_clearance_m;   ///< the paper's signed ||p3 - p2||
   std::vector<double> los_row_activation;
@@ -129,5 +171,11 @@ class ThcController {
 
 /// The C^1 activation: 1 at x <= 0, 0 at x >= buffer, smoothstep between. buffer > 0.
 double activation_weight(double x, double buffer_m);
+
+/// Task 3's zone for an obstacle of radius r under the given margin mode; gamma = los_margin_m.
+LosZone los_zone(const ThcParams& params, double los_margin_m, double radius_m, double half_angle_rad);
+
+/// The activation of a clearance c in a zone: 1 at c <= full_m, 0 at c >= off_m.
+double zone_activation(const LosZone& zone, double clearance_m);
 
 }  // namespace sightline::thc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sightline::thc {
 
@@ -16,6 +17,14 @@ TaskRow radial_distance_task(const UavState& self, const Vec3& c, const Vec3& c_
   row.rate = row.jacobian.dot(v_rel);
   const double tangential_sq = std::max(0.0, v_rel.squaredNorm() - row.rate * row.rate);
   row.drift = (dist > 1e-12 ? tangential_sq / dist : 0.0) - row.jacobian.dot(c_accel);
+  return row;
+}
+
+TaskRow wall_task(const UavState& self, int axis, double plane_m, double side) {
+  TaskRow row;
+  row.value = std::isfinite(plane_m) ? side * (self.p[axis] - plane_m) : std::numeric_limits<double>::infinity();
+  row.jacobian[axis] = side;
+  row.rate = side * self.v[axis];
   return row;
 }
 

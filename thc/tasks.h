@@ -25,6 +25,11 @@ struct TaskRow {
 TaskRow radial_distance_task(const UavState& self, const Vec3& c, const Vec3& c_velocity, const Vec3& c_accel,
                              double offset_m);
 
+/// x = side (p_self[axis] - plane_m): the distance to a wall on one axis, side = +1 for a wall
+/// below (the floor, the min faces) and -1 for one above. J = side e_axis, drift = 0. An infinite
+/// plane gives x = +inf (no wall).
+TaskRow wall_task(const UavState& self, int axis, double plane_m, double side);
+
 /// The paper's LoS clearance (core/geometry.h los_points, the cone from self to target) and its
 /// gradients with respect to the three points it depends on. With s the axial coordinate of the
 /// obstacle center c, L = ||target - self||, u the unit axis, n the unit vector p1 -> c,

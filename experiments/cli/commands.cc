@@ -198,7 +198,7 @@ void register_commands(CLI::App& app) {
 
   auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");
   run->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
-  run->add_option("--variant", opts.variant, "full, no_los, no_distance or pid")->capture_default_str();
+  run->add_option("--variant", opts.variant, variant_names())->capture_default_str();
   run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str();
   run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
   run->add_option("--out", opts.out, "Output directory")->required();

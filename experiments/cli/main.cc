@@ -1,4 +1,5 @@
-// sightline: the command line. Every subcommand maps bad input to one stderr line and exit 2.
+// sightline: the command line. Every subcommand maps bad input to one stderr line and exit 2,
+// an I/O failure mid-run or a broken invariant to one line and exit 1 (core/error.h).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -26,6 +27,12 @@ int main(int argc, char** argv) {
   } catch (const sightline::InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;
+  } catch (const sightline::IoError& e) {
+    std::cerr << "sightline: I/O error: " << e.what() << "\n";
+    return 1;
+  } catch (const sightline::InvariantError& e) {
+    std::cerr << "sightline: internal error: " << e.what() << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "sightline: error: " << e.what() << "\n";
     return 1;

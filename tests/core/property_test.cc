@@ -101,7 +101,6 @@ ControllerConfig small_config() {
   return c;
 }
 
-bool finite_or_inf(double x) { return std::isfinite(x) || x == std::numeric_limits<double>::infinity(); }
 
 void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, const std::string& what) {
   const Trajectory& tr = run.trajectory;
@@ -141,13 +140,17 @@ void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, c
     ASSERT_EQ(static_cast<int>(a.intersection_volume_m3.size()), s.steps + 1) << what;
     for (double v : a.intersection_volume_m3) EXPECT_TRUE(std::isfinite(v) && v >= 0) << what << ": " << v;
   }
-  EXPECT_TRUE(finite_or_inf(run.mean_effective_sample_size)) << what;
-  EXPECT_TRUE(std::isfinite(run.mean_lambda)) << what;
-  if (variant != Variant::kPid) {
-    // Each UAV's ESS lies in [1, K].
-    EXPECT_GE(run.mean_effective_sample_size, 1.0 - 1e-9) << what;
-    EXPECT_LE(run.mean_effective_sample_size, 32.0 + 1e-9) << what;
-    EXPECT_GT(run.mean_lambda, 0.0) << what;
+  const SamplerSummary& sampler = run.sampler;
+  if (variant_spec(variant).reach == ReachLaw::kPic) {
+    // One iteration per aux UAV and step; each ESS lies in [1, K]; temperatures are positive.
+    EXPECT_EQ(sampler.iterations, s.steps * (uavs - 1)) << what;
+    EXPECT_GE(sampler.ess_mean, 1.0 - 1e-9) << what;
+    EXPECT_LE(sampler.ess_mean, 32.0 + 1e-9) << what;
+    EXPECT_GT(sampler.temperature_p05, 0.0) << what;
+    EXPECT_LE(sampler.temperature_p05, sampler.temperature_p95) << what;
+    EXPECT_TRUE(std::isfinite(sampler.temperature_mean)) << what;
+  } else {
+    EXPECT_EQ(sampler.iterations, 0) << what;
   }
 }
 

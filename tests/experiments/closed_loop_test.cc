@@ -117,7 +117,9 @@ TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
 // the best the aux UAV can do is the edge of the shadow: it must settle there, not swing about it
 // (it used to fly 6-7 m every 5 s there, with either Task 4 law), and keep its cone clear.
 TEST(ClosedLoop, AuxUavSettlesAtTheEdgeOfAViewpointsShadow) {
-  const Scenario s = parse_scenario(builtin_doc("s1_trees").dump(), "s1_trees");
+  json doc = builtin_doc("s1_trees");
+  doc["steps"] = 600;  // the main UAV reaches its last waypoint at about step 370
+  const Scenario s = parse_scenario(doc.dump(), "s1_trees");
   for (Variant v : {Variant::kFull, Variant::kPid}) {
     const RunResult r = simulate(s, v, 1, 1, small_config());
     double last_50_steps_m = 0.0;

@@ -65,7 +65,7 @@ TEST(Sweep, TablesAgreeWithTheRuns) {
   const SweepSpec spec = tiny_spec(dir);
   run_sweep(spec);
   const auto records = read_run_records(spec.out / "runs.jsonl", false);
-  ASSERT_EQ(records.size(), 2u * 4u * 2u);
+  ASSERT_EQ(records.size(), 2u * all_variants().size() * 2u);
   const json los = json::parse(read_file(spec.out / "table_los.json"));
   const json pic = json::parse(read_file(spec.out / "table_pic.json"));
   int checked = 0;
@@ -110,7 +110,7 @@ TEST(Sweep, ResumedSweepGivesIdenticalTables) {
   spec.threads = 1;  // a different schedule must not matter either
   run_sweep(spec);
   const auto records = read_run_records(runs, false);
-  EXPECT_EQ(records.size(), 16u);  // nothing lost, nothing twice
+  EXPECT_EQ(records.size(), 4u * all_variants().size());  // nothing lost, nothing twice
   const std::string again = read_file(spec.out / "table_los.json") + read_file(spec.out / "table_distance.json") +
                             read_file(spec.out / "table_pic.json") + read_file(spec.out / "report.md");
   EXPECT_EQ(tables, again);

@@ -1,8 +1,8 @@
-// SIMD packs for the sampler: GCC vector extensions over kLanes doubles, with the few operations
+// SIMD packs for the rollouts (sampler and plant share their arithmetic): GCC vector extensions over kLanes doubles, with the few operations
 // that need intrinsics (sqrt, 32x32->64 multiply) written per instruction set.
 //
 // The packs and plain double/uint64_t share one spelling for +, -, *, /, comparisons, shifts and
-// `cond ? a : b`, so the math in pic/normal.h is written once as a template and gives the same
+// `cond ? a : b`, so the math in pic/normal.h and core/dynamics.h is written once as a template and gives the same
 // IEEE operations, hence bitwise the same results, lane by lane and in scalar code.
 #pragma once
 
@@ -21,7 +21,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-namespace sightline::pic::simd {
+namespace sightline::simd {
 
 /// Samples per pack. 8 doubles fill one AVX-512 register (two AVX2 registers); the kernel works
 /// on two packs at a time for instruction-level parallelism.
@@ -157,6 +157,14 @@ inline double reduce_add(PackD x) {
   return (s0 + s2) + (s1 + s3);
 }
 
+/// True when any lane of a comparison result is set (the scalar itself for bool).
+inline bool any(bool x) { return x; }
+inline bool any(PackI x) {
+  std::int64_t r = 0;
+  for (int i = 0; i < kLanes; ++i) r |= x[i];
+  return r != 0;
+}
+
 /// Minimum of the lanes.
 inline double reduce_min(PackD x) {
   double m = x[0];
@@ -164,6 +172,6 @@ inline double reduce_min(PackD x) {
   return m;
 }
 
-}  // namespace sightline::pic::simd
+}  // namespace sightline::simd
 
 #pragma GCC diagnostic pop

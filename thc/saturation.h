@@ -1,0 +1,42 @@
+// Priority kept under saturation (the "saturation in the null space" idea of the task-priority
+// literature, here in its simplest form: whole levels are scaled, lowest first).
+//
+// One step of the plant can realise an acceleration a only inside
+//   F = { a : |a_i| <= max_accel per axis,  |v + a dt| <= max(max_speed, |v|) },
+// the box and the speed bound folded in as a ball (never asking to brake harder than the bound
+// allows: a = 0 is always in F). F is convex, so for a feasible prefix p and a direction d the
+// scales s with p + s d in F form an interval [0, s_max], found in closed form.
+#pragma once
+
+#include <array>
+
+#include "core/types.h"
+
+namespace sightline::thc {
+
+/// Largest s in [0, 1] with p + s d in F (p must be in F).
+double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& velocity, double dt_s,
+                      const MotionBounds& bounds);
+
+/// Keeps the levels (highest first) in order while their sum stays in F; the first level that
+/// does not fit is scaled by its feasible_scale (direction kept) and every lower level dropped.
+/// Scales `levels` in place and returns each level's factor.
+template <std::size_t N>
+std::array<double, N> saturate_levels(std::array<Vec3, N>& levels, const Vec3& velocity, double dt_s,
+                                      const MotionBounds& bounds) {
+  std::array<double, N> scale;
+  scale.fill(1.0);
+  Vec3 prefix = Vec3::Zero();
+  bool full = false;
+  for (std::size_t l = 0; l < N; ++l) {
+    scale[l] = full ? 0.0 : feasible_scale(prefix, levels[l], velocity, dt_s, bounds);
+    if (scale[l] < 1.0) {
+      levels[l] *= scale[l];
+      full = true;
+    }
+    prefix += levels[l];
+  }
+  return scale;
+}
+
+}  // namespace sightline::thc
