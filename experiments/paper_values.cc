@@ -39,6 +39,7 @@ std::map<Key, double> build() {
     const std::string sc = kScenarios[s];
     v[{"los", sc, "", "occluded_percent", "no_los"}] = los_off[s];
     v[{"los", sc, "", "occluded_percent", "full"}] = los_on[s];
+    v[{"los", sc, "", "occluded_percent", "paper_los"}] = los_on[s];  // the like-for-like reference
     for (int a = 0; a < 2; ++a)
       for (int m = 0; m < 2; ++m) {
         v[{"distance", sc, uavs[a + 1], dist_metrics[m], "no_distance"}] = dist_off[s][a][m];

@@ -27,14 +27,14 @@ std::string paper(const json& row) {
   return row.at("paper").is_null() ? "–" : fmt(row.at("paper").get<double>());
 }
 
-// Paired effect (full - ablated) over the seeds both variants ran: mean and 95% CI.
+// Paired effect (treated - ablated) over the seeds both variants ran: mean and 95% CI.
 Summary paired_effect(const std::vector<json>& records, const std::string& scenario,
-                      const std::string& field, const std::string& ablated) {
+                      const std::string& field, const std::string& treated, const std::string& ablated) {
   std::map<std::uint64_t, double> full, other;
   for (const auto& r : records) {
     if (r.at("scenario") != scenario || !r.contains(field)) continue;
     const auto seed = r.at("seed").get<std::uint64_t>();
-    if (r.at("variant") == "full") full[seed] = r.at(field).get<double>();
+    if (r.at("variant") == treated) full[seed] = r.at(field).get<double>();
     if (r.at("variant") == ablated) other[seed] = r.at(field).get<double>();
   }
   std::vector<double> d;
@@ -48,11 +48,13 @@ struct RowPair {
   const json* full = nullptr;
 };
 
-// Pairs each table's rows (same scenario, uav, metric) into (ablated, full), in table order.
-std::vector<RowPair> pair_rows(const json& table) {
+// Pairs each table's rows (same scenario, uav, metric) into (ablated, treated), in table order;
+// `full` holds the treated variant's row.
+std::vector<RowPair> pair_rows(const json& table, const std::string& treated, const std::string& ablated) {
   std::vector<RowPair> out;
   std::map<std::string, std::size_t> index;
   for (const auto& row : table) {
+    if (row.at("variant") != treated && row.at("variant") != ablated) continue;
     const std::string key = row.at("scenario").get<std::string>() + "|" + row.at("uav").dump() +
                             "|" + row.at("metric").get<std::string>();
     if (!index.count(key)) {
@@ -60,7 +62,7 @@ std::vector<RowPair> pair_rows(const json& table) {
       out.emplace_back();
     }
     RowPair& p = out[index[key]];
-    (row.at("variant") == "full" ? p.full : p.ablated) = &row;
+    (row.at("variant") == treated ? p.full : p.ablated) = &row;
   }
   return out;
 }
@@ -71,13 +73,13 @@ struct Tally {
   int rows = 0, full_lower = 0, agree = 0, paper_rows = 0, significant = 0;
 };
 
-std::string verdict(const RowPair& p, const std::vector<json>& records, const std::string& ablated,
-                    Tally& tally) {
+std::string verdict(const RowPair& p, const std::vector<json>& records, const std::string& treated,
+                    const std::string& ablated, Tally& tally) {
   const std::string scenario = p.full->at("scenario");
   const std::string uav = p.full->at("uav").is_null() ? "" : p.full->at("uav").get<std::string>();
   const std::string metric = p.full->at("metric");
   const Summary e =
-      paired_effect(records, scenario, uav.empty() ? metric : uav + "_" + metric, ablated);
+      paired_effect(records, scenario, uav.empty() ? metric : uav + "_" + metric, treated, ablated);
   ++tally.rows;
   const int ours = sign(e.mean);
   if (ours < 0) ++tally.full_lower;
@@ -97,13 +99,13 @@ std::string verdict(const RowPair& p, const std::vector<json>& records, const st
 }
 
 void render_table(std::ostringstream& md, const json& table, const std::vector<json>& records,
-                  const std::string& ablated, const std::string& ablated_label, bool with_uav,
+                  const std::string& treated, const std::string& ablated, bool with_uav,
                   const std::string& what, Tally& tally) {
-  md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated_label
-     << " (ours) | full (ours) | paper " << ablated_label
-     << " | paper full | effect full − " << ablated << " [95% CI] | direction agrees |\n";
+  md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated << " (ours) | " << treated
+     << " (ours) | paper " << ablated << " | paper " << treated << " | effect " << treated << " − " << ablated
+     << " [95% CI] | direction agrees |\n";
   md << "|---|" << (with_uav ? "---|---|" : "") << "---|---|---|---|---|---|\n";
-  for (const RowPair& p : pair_rows(table)) {
+  for (const RowPair& p : pair_rows(table, treated, ablated)) {
     if (!p.full || !p.ablated) continue;
     if (p.full->at("metric") != what && what != "*") continue;
     md << "| " << p.full->at("scenario").get<std::string>() << " |";
@@ -111,12 +113,13 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<j
       md << " " << (p.full->at("uav").is_null() ? "all" : p.full->at("uav").get<std::string>())
          << " | " << p.full->at("metric").get<std::string>() << " |";
     md << " " << pm(*p.ablated) << " | " << pm(*p.full) << " | " << paper(*p.ablated) << " | "
-       << paper(*p.full) << " | " << verdict(p, records, ablated, tally) << " |\n";
+       << paper(*p.full) << " | " << verdict(p, records, treated, ablated, tally) << " |\n";
   }
 }
 
-void summary_line(std::ostringstream& md, const std::string& what, const Tally& t) {
-  md << "\n**Summary:** " << what << ": full is lower in " << t.full_lower << "/" << t.rows
+void summary_line(std::ostringstream& md, const std::string& what, const Tally& t,
+                  const std::string& treated = "full") {
+  md << "\n**Summary:** " << what << ": " << treated << " is lower in " << t.full_lower << "/" << t.rows
      << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
      << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows
      << " rows.\n\n";
@@ -143,26 +146,39 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
      << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
      << " runs.\n\n";
 
-  Tally t2, t3, t4, t4o;
-  md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n";
-  render_table(md, tables.los, records, "no_los", "no_los", false, "*", t2);
+  Tally t2, t2p, t2m, t3, t4, t4o;
+  md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"
+     << "`full` runs our cone-safe Task 3 (the threshold raised by r (1/cos(θ/2) − 1) so that the "
+        "whole cone stays clear, plus a 1.5 m activation buffer); `paper_los` runs the paper's "
+        "(the clearance of p2 alone, switching on below γ and driven to γ). Both are compared with "
+        "the paper's \"Task 3 active\" column.\n\n";
+  render_table(md, tables.los, records, "full", "no_los", false, "*", t2);
   summary_line(md, "Table II (% occluded)", t2);
+  render_table(md, tables.los, records, "paper_los", "no_los", false, "*", t2p);
+  summary_line(md, "Table II, the paper's Task 3 (% occluded)", t2p, "paper_los");
+  md << "**What the wider margin buys:** the paired effect of our margin over the paper's "
+        "(full − paper_los) on the same seeds:\n\n";
+  render_table(md, tables.los, records, "full", "paper_los", false, "*", t2m);
+  md << "\nfull is lower than paper_los in " << t2m.full_lower << "/" << t2m.rows << " scenarios ("
+     << t2m.significant << " with a 95% CI excluding 0). The paper's p2 alone does not keep the cone "
+        "clear: a sphere whose clearance of p2 is in [0, r (1/cos(θ/2) − 1)) can still overlap the "
+        "cone's slant surface, and a switch at γ leaves no room to brake before it.\n\n";
 
   md << "## Table III: distance error to the viewpoint distance (m), Task 2 inactive vs active\n\n";
-  render_table(md, tables.distance, records, "no_distance", "no_distance", true, "*", t3);
+  render_table(md, tables.distance, records, "full", "no_distance", true, "*", t3);
   Tally t3mean;
-  for (const RowPair& p : pair_rows(tables.distance))
+  for (const RowPair& p : pair_rows(tables.distance, "full", "no_distance"))
     if (p.full && p.ablated && p.full->at("metric") == "distance_error_mean_m") {
-      verdict(p, records, "no_distance", t3mean);
+      verdict(p, records, "full", "no_distance", t3mean);
     }
   summary_line(md, "Table III (all rows)", t3);
   md << "Mean-error rows only: full is lower in " << t3mean.full_lower << "/" << t3mean.rows
      << ".\n\n";
 
   md << "## Table IV: path length (m) and % occluded, PID vs PIC for Task 4\n\n";
-  render_table(md, tables.pic, records, "pid", "pid", true, "path_length_m", t4);
+  render_table(md, tables.pic, records, "full", "pid", true, "path_length_m", t4);
   summary_line(md, "Table IV (path length)", t4);
-  render_table(md, tables.pic, records, "pid", "pid", true, "occluded_percent", t4o);
+  render_table(md, tables.pic, records, "full", "pid", true, "occluded_percent", t4o);
   summary_line(md, "Table IV (% occluded)", t4o);
 
   // Why rows disagree: the mechanisms behind them, said once per table that has such rows.

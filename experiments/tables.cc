@@ -108,7 +108,7 @@ Tables build_tables(const std::vector<json>& records) {
   t.los = json::array();
   t.distance = json::array();
   t.pic = json::array();
-  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {"no_los", "full"});
+  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {"no_los", "paper_los", "full"});
   add_rows(t.distance, "distance", groups, {"aux1", "aux2"},
            {"distance_error_max_m", "distance_error_mean_m"}, {"no_distance", "full"});
   add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {"pid", "full"});

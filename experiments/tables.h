@@ -22,7 +22,7 @@ Summary summarize(const std::vector<double>& xs);
 double student_t_975(int df);
 
 struct Tables {
-  nlohmann::json los;       ///< Table II: occluded_percent, no_los vs full
+  nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los and full
   nlohmann::json distance;  ///< Table III: distance errors per aux UAV, no_distance vs full
   nlohmann::json pic;       ///< Table IV: path lengths per UAV and occluded_percent, pid vs full
 };

@@ -14,15 +14,14 @@ double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& vel
     if (d > 0.0) s = std::min(s, (a - prefix[i]) / d);
     if (d < 0.0) s = std::min(s, (-a - prefix[i]) / d);
   }
-  // |q + s e| <= R with q = v + p dt, e = d dt: the larger root of |e|^2 s^2 + 2 (q.e) s + |q|^2 - R^2.
-  const Vec3 q = velocity + prefix * dt_s;
-  const Vec3 e = direction * dt_s;
-  const double ee = e.squaredNorm();
-  if (ee > 0.0 && std::isfinite(bounds.max_speed)) {
-    const double radius = std::max(bounds.max_speed, velocity.norm());
-    const double qe = q.dot(e);
-    const double c = std::min(0.0, q.squaredNorm() - radius * radius);
-    s = std::min(s, (-qe + std::sqrt(qe * qe - ee * c)) / ee);
+  // The speed bound as a bound on this step's acceleration along the velocity: a.v^ <= (v_max - |v|) / dt
+  // (turning stays free: the plant's speed clamp takes the second-order rest).
+  const double speed = velocity.norm();
+  if (speed > 0.0 && std::isfinite(bounds.max_speed)) {
+    const Vec3 along = velocity / speed;
+    const double room = std::max(0.0, bounds.max_speed - speed) / dt_s - prefix.dot(along);
+    const double rate = direction.dot(along);
+    if (rate > 0.0) s = std::min(s, room / rate);
   }
   return std::clamp(s, 0.0, 1.0);
 }

@@ -2,9 +2,10 @@
 // literature, here in its simplest form: whole levels are scaled, lowest first).
 //
 // One step of the plant can realise an acceleration a only inside
-//   F = { a : |a_i| <= max_accel per axis,  |v + a dt| <= max(max_speed, |v|) },
-// the box and the speed bound folded in as a ball (never asking to brake harder than the bound
-// allows: a = 0 is always in F). F is convex, so for a feasible prefix p and a direction d the
+//   F = { a : |a_i| <= max_accel per axis,  a . v/|v| <= max(0, max_speed - |v|) / dt },
+// the box and the speed bound folded in as a bound on the acceleration along the velocity (a UAV
+// at full speed may turn, not speed up; the plant's speed clamp takes the second-order rest of a
+// turn). a = 0 is always in F. F is convex, so for a feasible prefix p and a direction d the
 // scales s with p + s d in F form an interval [0, s_max], found in closed form.
 #pragma once
 

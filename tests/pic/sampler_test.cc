@@ -57,6 +57,8 @@ PicConfig rich_config(int samples, int horizon) {
   c.weights.occlusion = 50.0;
   c.lambda = 20.0;
   c.smoothing = 0.3;
+  c.max_speed = 1.5;  // the plant's speed clamp bites in many rollouts
+  c.importance_sampling_scale = 0.7;
   return c;
 }
 
