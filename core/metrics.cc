@@ -142,4 +142,15 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
   return out;
 }
 
+int steps_outside_box(const Trajectory& traj, const Vec3& lo, const Vec3& hi, double uav_radius_m) {
+  int outside = 0;
+  for (int k = 0; k < traj.num_states(); ++k) {
+    bool out = false;
+    for (const auto& p : traj.p)
+      for (int i = 0; i < 3; ++i) out |= p[k][i] < lo[i] + uav_radius_m || p[k][i] > hi[i] - uav_radius_m;
+    outside += out;
+  }
+  return outside;
+}
+
 }  // namespace sightline

@@ -1,5 +1,5 @@
-// Metrics of a closed-loop run from its recorded trajectory (DESIGN.md section 2), computed with
-// exact geometry, never by sampling.
+// Metrics of a closed-loop run from its recorded trajectory (docs/model.md, "Metrics"), computed
+// with exact geometry, never by sampling.
 #pragma once
 
 #include <string>
@@ -37,7 +37,12 @@ struct RunMetrics {
   std::vector<double> min_clearance_m;   ///< [uav] min over k and obstacles/other UAVs of ||p - c|| - r
   std::vector<AuxMetrics> aux;           ///< [aux]
   int collisions = 0;                    ///< steps with a negative clearance for any UAV
+  int steps_outside_world = 0;           ///< states with some UAV outside the world box (see below)
 };
+
+/// States k at which some UAV's position lies outside [lo + r, hi - r] on some axis: the world
+/// box shrunk by the UAV radius r (walls and floor).
+int steps_outside_box(const Trajectory& traj, const Vec3& lo, const Vec3& hi, double uav_radius_m);
 
 /// Computes every metric. `uav_radius_m` is subtracted in UAV-UAV clearances (0: points).
 /// UAV-obstacle clearance is ||p - c|| - r (obstacle radii are expected to include any margin);

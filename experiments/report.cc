@@ -131,12 +131,14 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
   std::ostringstream md;
   int seeds = 0;
   for (const auto& row : tables.los) seeds = std::max(seeds, row.at("n").get<int>());
-  int collisions_full = 0, runs_full = 0;
-  for (const auto& r : records)
+  int collisions_full = 0, runs_full = 0, outside_world = 0;
+  for (const auto& r : records) {
+    if (r.contains("steps_outside_world")) outside_world += r.at("steps_outside_world").get<int>();
     if (r.at("variant") == "full") {
       ++runs_full;
       collisions_full += r.at("collisions").get<int>();
     }
+  }
   md << "# sightline: the paper's ablation tables, reproduced\n\n"
      << "Ours: mean ± half-width of the 95% Student-t confidence interval over " << seeds
      << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
@@ -144,7 +146,8 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
         "no coordinates, so obstacle and waypoint positions are ours (see "
         "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
      << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
-     << " runs.\n\n";
+     << " runs. Steps with a UAV outside the world box (shrunk by the UAV radius), every variant: "
+     << outside_world << " over " << records.size() << " runs.\n\n";
 
   Tally t2, t2p, t2m, t3, t4, t4o;
   md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"

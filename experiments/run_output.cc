@@ -86,6 +86,7 @@ nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint
   j["steps"] = scenario.steps;
   j["occluded_percent"] = m.occluded_percent;
   j["collisions"] = m.collisions;
+  j["steps_outside_world"] = m.steps_outside_world;
   nlohmann::json uavs = nlohmann::json::array();
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
     nlohmann::json u;

@@ -269,6 +269,8 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
   result.trajectory = loop.trajectory();
   result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(),
                                    scenario.viewpoint_distance_m, config.uav_radius_m);
+  result.metrics.steps_outside_world =
+      steps_outside_box(result.trajectory, scenario.world_min, scenario.world_max, config.uav_radius_m);
   result.sampler = loop.sampler_summary();
   result.timings.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return result;

@@ -150,6 +150,7 @@ json run_record(const RunKey& key, const std::string& scenario_name, const RunRe
   r["git_revision"] = git_revision();
   r["occluded_percent"] = m.occluded_percent;
   r["collisions"] = m.collisions;
+  r["steps_outside_world"] = m.steps_outside_world;
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
     const std::string u = uav_name(static_cast<int>(i));
     r[u + "_path_length_m"] = m.path_length_m[i];
