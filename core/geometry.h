@@ -1,4 +1,4 @@
-// Exact geometry of the camera's field of view (DESIGN.md sections 1 and 2, paper Section IV-B).
+// Exact geometry of the camera's field of view (docs/model.md, "Camera and occlusion"; paper Section IV-B).
 //
 // The FoV of an aux UAV is the finite solid cone with apex at the aux UAV, axis toward the main
 // UAV, half-angle theta/2, cut by the plane through the main UAV perpendicular to the axis.

@@ -1,4 +1,4 @@
-// Basic 3-D types and the UAV double-integrator model of DESIGN.md section 1.
+// Basic 3-D types and the UAV double-integrator model (docs/model.md, "UAV model").
 #pragma once
 
 #include <Eigen/Core>

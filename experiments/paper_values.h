@@ -1,4 +1,4 @@
-// The paper's published numbers (Tables II-IV, DESIGN.md section 3), one run per cell.
+// The paper's published numbers (Tables II-IV), one run per cell.
 #pragma once
 
 #include <optional>

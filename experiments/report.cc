@@ -185,9 +185,18 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
   summary_line(md, "Table IV (% occluded)", t4o);
 
   // Why rows disagree: the mechanisms behind them, said once per table that has such rows.
-  const bool any_disagreement = t2.agree < t2.paper_rows || t3.agree < t3.paper_rows ||
+  bool full_occluded = false;  // above 1% in some scenario
+  for (const auto& row : tables.los)
+    if (row.at("variant") == "full" && row.at("mean").get<double>() > 1.0) full_occluded = true;
+  const bool any_disagreement = t2.agree < t2.paper_rows || full_occluded || t3.agree < t3.paper_rows ||
                                 t4.agree < t4.paper_rows || t4o.agree < t4o.paper_rows;
-  if (any_disagreement) md << "## Where the direction disagrees with the paper, and why\n\n";
+  if (any_disagreement) md << "## Where the results fall short or disagree with the paper, and why\n\n";
+  if (full_occluded)
+    md << "- Table II, occlusion left in full: with priority kept under saturation, a fast "
+        "obstacle's Task 3 request is scaled as one vector (direction kept) after Task 2 has taken "
+        "its share, where a per-axis clamp of the composed command gave Task 3 more acceleration "
+        "along the box's diagonals; s2's flying obstacles then cross aux1's cone for a few steps. "
+        "A run that starts occluded (s4's aux1) needs its first steps to clear the cone.\n";
   if (t2.agree < t2.paper_rows)
     md << "- Table II: a scenario where Task 3 does not lower occlusion means an obstacle crossed "
           "the line of sight close to the main UAV, where rotating about it barely moves the "
@@ -197,17 +206,13 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
        << (t3.full_lower == t3.rows ? "Here Task 2 lowers every error: " : "Here Task 2 lowers most errors: ")
        << "without it, Task 3 keeps the cone clear by flying the "
           "aux UAV toward the main UAV (a shorter cone), which only collision avoidance stops, "
-          "about 2 m away; so the errors without Task 2 are about 3 m, not the paper's 0.4-2.4 m.\n";
+          "about 2 m away; so the mean errors without Task 2 are about 2 m, not the paper's 0.3-0.6 m.\n";
   if (t4.agree < t4.paper_rows)
     md << "- Table IV, path length: the PID baseline gets the same information as PIC (the "
           "viewpoint and its velocity) with critically damped gains, and most of an aux UAV's "
           "path is flown by Tasks 1-3, which both variants share, so the two laws' path "
-          "lengths differ modestly, in both directions. In s5 the PID main UAV does not finish the "
-          "loop in the 90 s (it ends about 1 m short of the last waypoint in seeds 1-4, PIC within "
-          "0.05 m), so its shorter path is a shorter flight. In s1, PIC's aux1, about 1.5 m from the "
-          "second tree's surface (inside Task 1's buffer), drops about 5 m below it and climbs back "
-          "(seed 1, steps 160-200) where PID's stays level and passes above; both keep the cone clear. The "
-          "paper's rows where PIC was longer are single runs.\n";
+          "lengths differ modestly, in both directions. The paper's rows where PIC was longer are "
+          "single runs.\n";
   if (t4o.agree < t4o.paper_rows)
     md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0% in "
           "most scenarios, so Task 4's law barely matters for occlusion here; the paper's PID rows "

@@ -36,7 +36,7 @@ struct SweepSpec {
 /// the runs whose index is congruent to `shard` modulo `num_shards`.
 std::vector<RunKey> plan_runs(const SweepSpec& spec);
 
-/// The flat record of one run (DESIGN.md section 4 metrics, prefixed by UAV name).
+/// The flat record of one run (docs/model.md, "Metrics", prefixed by UAV name).
 nlohmann::json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run);
 
 /// Reads a runs file. A last line without its newline (a run torn by a kill) is dropped and,

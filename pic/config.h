@@ -1,4 +1,4 @@
-// Configuration and problem of the path integral (MPPI) sampler, DESIGN.md section 1.
+// Configuration and problem of the path integral (MPPI) sampler (docs/model.md, "PIC").
 #pragma once
 
 #include <cstdint>

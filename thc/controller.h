@@ -1,4 +1,4 @@
-// Task hierarchical control of one UAV (paper Section IV-A, DESIGN.md section 1).
+// Task hierarchical control of one UAV (paper Section IV-A; docs/model.md, "THC").
 //
 // Acceleration-level tasks on the double integrator, in strict priority (thc/priority.h):
 //   1. collision avoidance: one row per obstacle / other UAV inside its activation zone;

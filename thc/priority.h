@@ -1,5 +1,5 @@
 // Strict-priority composition of acceleration-level tasks with smooth activation
-// (DESIGN.md section 1: the augmented null space, not a product of single projectors).
+// (docs/model.md, "THC": the augmented null space, not a product of single projectors).
 #pragma once
 
 #include <vector>

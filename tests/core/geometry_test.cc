@@ -1,4 +1,4 @@
-// Exact FoV geometry against closed forms, brute force and Monte Carlo (DESIGN.md section 2).
+// Exact FoV geometry against closed forms, brute force and Monte Carlo (docs/model.md, "Metrics").
 #include "core/geometry.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Run metrics on a small hand-made trajectory whose answers are known (DESIGN.md section 2).
+// Run metrics on a small hand-made trajectory whose answers are known (docs/model.md, "Metrics").
 #include "core/metrics.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // `sightline validate` and `sightline scenarios` through the real binary: exit codes and the
-// one-line error on stderr (DESIGN.md section 4).
+// one-line error on stderr (README, "Usage").
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
