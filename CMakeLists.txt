@@ -14,8 +14,11 @@ option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(SIGHTLINE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SIGHTLINE_BUILD_BENCH "Build sightline_bench (Google Benchmark)" ON)
 option(SIGHTLINE_FUZZ "Build the libFuzzer targets (clang; every library with ASan+UBSan and coverage)" OFF)
+option(SIGHTLINE_BUILD_PYTHON "Build the Python module (pybind11; never under SIGHTLINE_SANITIZE or SIGHTLINE_FUZZ)" ON)
 
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(TBB REQUIRED CONFIG)
@@ -23,78 +26,139 @@ find_package(nlohmann_json 3.10 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
-add_compile_options(-Wall -Wextra)
-if(SIGHTLINE_NATIVE)
-  add_compile_options(-march=native)
-endif()
-# Results must not depend on how the compiler contracts a*b+c: no FMA contraction across
-# statements, so the fast kernel and the scalar reference see the same arithmetic.
-add_compile_options(-ffp-contract=off)
-if(SIGHTLINE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
-if(SIGHTLINE_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "SIGHTLINE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+if(SIGHTLINE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SIGHTLINE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
 endif()
 
-# Includes are rooted at the repository root: #include "core/geometry.h".
-function(sightline_library name dir)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cc)
-  add_library(${name} STATIC ${sources})
-  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC ${ARGN})
+# The flags every target of this project is built with. Set per target, so that the installed
+# package leaves a consumer's own flags alone.
+function(sightline_target_options target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(SIGHTLINE_NATIVE)
+    target_compile_options(${target} PRIVATE -march=native)
+  endif()
+  # Results must not depend on how the compiler contracts a*b+c: no FMA contraction across
+  # statements, so the fast kernel and the scalar reference see the same arithmetic.
+  target_compile_options(${target} PRIVATE -ffp-contract=off)
+  # The libraries are position independent (the Python module links them); without interposition
+  # GCC still inlines and calls them as it would in a plain static build.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -fno-semantic-interposition)
+  endif()
+  if(SIGHTLINE_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
+                           -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(SIGHTLINE_FUZZ)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+                           -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
 endfunction()
 
-sightline_library(sightline_core core Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_include_directories(sightline_core PUBLIC ${RANDOM123_INCLUDE_DIR})
-sightline_library(sightline_pic pic sightline_core TBB::tbb)
-sightline_library(sightline_thc thc sightline_core sightline_pic)
-sightline_library(sightline_experiments experiments sightline_thc sightline_pic sightline_core TBB::tbb)
-target_compile_definitions(sightline_core PRIVATE
-  SIGHTLINE_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/experiments/scenarios")
+# Library sightline_<folder> (sightline::<folder>) from <folder>/*.cc. Its headers are included
+# as "<folder>/<name>.h": in the build tree through include/<folder>/, which holds only a link to
+# the source folder (so nothing else of the repository is on a consumer's include path), and
+# once installed from include/sightline/.
+function(sightline_library folder)
+  set(name sightline_${folder})
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cc)
+  file(GLOB headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.h)
+  add_library(${name} STATIC ${sources})
+  add_library(sightline::${folder} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder} POSITION_INDEPENDENT_CODE ON)
+  set(staged ${PROJECT_BINARY_DIR}/include/${folder})
+  file(MAKE_DIRECTORY ${staged})
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${staged}/${folder} SYMBOLIC)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${staged}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/sightline>)
+  sightline_target_options(${name})
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sightline/${folder})
+endfunction()
+
+sightline_library(core)
+target_link_libraries(sightline_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+sightline_library(pic)
+target_link_libraries(sightline_pic PUBLIC sightline_core PRIVATE TBB::tbb)
+sightline_library(thc)
+target_link_libraries(sightline_thc PUBLIC sightline_core)
+sightline_library(experiments)
+target_link_libraries(sightline_experiments PUBLIC sightline_thc sightline_pic sightline_core
+                      nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
+target_include_directories(sightline_experiments PRIVATE ${RANDOM123_INCLUDE_DIR})
+
+# Built-in scenarios: installed to <prefix>/share/sightline/scenarios and found there relative
+# to the binary that holds the loader (core/scenario_dir.cc); the build tree gets the same
+# layout through a link to the source folder.
+set(SIGHTLINE_SCENARIO_SUBDIR ${CMAKE_INSTALL_DATADIR}/sightline/scenarios)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/sightline)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/experiments/scenarios
+     ${PROJECT_BINARY_DIR}/${SIGHTLINE_SCENARIO_SUBDIR} SYMBOLIC)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/core/scenario_dir.cc PROPERTIES COMPILE_DEFINITIONS
+  "SIGHTLINE_SCENARIO_SUBDIR=\"${SIGHTLINE_SCENARIO_SUBDIR}\";SIGHTLINE_INSTALLED_SCENARIO_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/scenarios\"")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/scenarios/ DESTINATION ${SIGHTLINE_SCENARIO_SUBDIR}
+        FILES_MATCHING PATTERN "*.json")
 
 # Every run record names the build's revision so any result can be replayed exactly.
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} rev-parse --short=12 HEAD
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short=12 HEAD
                 OUTPUT_VARIABLE SIGHTLINE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
                 ERROR_QUIET RESULT_VARIABLE git_result)
 if(NOT git_result EQUAL 0 OR NOT SIGHTLINE_GIT_REVISION)
   set(SIGHTLINE_GIT_REVISION unknown)
 endif()
-if(EXISTS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/.git/logs/HEAD)
+if(EXISTS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)
 endif()
-set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/run_output.cc PROPERTIES
+set_source_files_properties(${PROJECT_SOURCE_DIR}/experiments/run_output.cc PROPERTIES
   COMPILE_DEFINITIONS SIGHTLINE_GIT_REVISION="${SIGHTLINE_GIT_REVISION}")
+
+# The installable package: find_package(sightline CONFIG) gives sightline::core, ::pic, ::thc
+# and ::experiments, finds their dependencies and sets sightline_SCENARIO_DIR.
+set(SIGHTLINE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sightline)
+install(TARGETS sightline_core sightline_pic sightline_thc sightline_experiments
+        EXPORT sightlineTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT sightlineTargets NAMESPACE sightline:: DESTINATION ${SIGHTLINE_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sightlineConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/sightlineConfig.cmake INSTALL_DESTINATION ${SIGHTLINE_CMAKE_DIR}
+  PATH_VARS SIGHTLINE_SCENARIO_SUBDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sightlineConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/sightlineConfig.cmake ${PROJECT_BINARY_DIR}/sightlineConfigVersion.cmake
+        DESTINATION ${SIGHTLINE_CMAKE_DIR})
 
 if(SIGHTLINE_FUZZ)
   # tests/fuzz/<name>_fuzz.cc -> sightline_<name>_fuzz (libFuzzer supplies main).
-  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/*_fuzz.cc)
+  file(GLOB fuzz_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/fuzz/*_fuzz.cc)
   foreach(fuzz_source ${fuzz_sources})
     get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
     add_executable(sightline_${fuzz_name} ${fuzz_source})
     target_link_libraries(sightline_${fuzz_name} PRIVATE sightline_core)
+    sightline_target_options(sightline_${fuzz_name})
     target_link_options(sightline_${fuzz_name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
 
 add_executable(sightline experiments/cli/main.cc)
-file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/cli/*.cc)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/experiments/cli/*.cc)
 target_sources(sightline PRIVATE ${cli_sources})
 target_link_libraries(sightline PRIVATE sightline_experiments CLI11::CLI11)
+sightline_target_options(sightline)
+install(TARGETS sightline RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SIGHTLINE_BUILD_BENCH)
   find_package(benchmark REQUIRED CONFIG)
-  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cc)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*.cc)
   if(bench_sources)
     add_executable(sightline_bench ${bench_sources})
     target_link_libraries(sightline_bench PRIVATE sightline_experiments benchmark::benchmark_main)
+    target_include_directories(sightline_bench PRIVATE ${RANDOM123_INCLUDE_DIR})
+    sightline_target_options(sightline_bench)
   endif()
+endif()
+
+if(SIGHTLINE_BUILD_PYTHON AND NOT SIGHTLINE_SANITIZE AND NOT SIGHTLINE_FUZZ)
+  add_subdirectory(python)
 endif()
 
 if(SIGHTLINE_BUILD_TESTS)
@@ -103,19 +167,27 @@ if(SIGHTLINE_BUILD_TESTS)
   include(GoogleTest)
   # One test executable per module folder: tests/core -> sightline_core_tests, ...
   foreach(module core pic thc experiments)
-    file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${module}/*_test.cc)
+    file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/${module}/*_test.cc)
     if(test_sources)
       add_executable(sightline_${module}_tests ${test_sources})
       target_link_libraries(sightline_${module}_tests PRIVATE sightline_experiments GTest::gtest_main)
+      # Tests reach the libraries' internal headers and tests/ itself from the repository root.
+      target_include_directories(sightline_${module}_tests PRIVATE ${PROJECT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
       target_compile_definitions(sightline_${module}_tests PRIVATE
-        SIGHTLINE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SIGHTLINE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+        SIGHTLINE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIGHTLINE_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+      sightline_target_options(sightline_${module}_tests)
       gtest_discover_tests(sightline_${module}_tests DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
   # End-to-end shell tests of the binary: fault injection, and a real single-node Slurm
   # (root and slurm-wlm needed; exit 77 = skipped unless SIGHTLINE_REQUIRE_SLURM=1).
-  add_test(NAME faults COMMAND bash ${CMAKE_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)
+  add_test(NAME faults COMMAND bash ${PROJECT_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)
   set_tests_properties(faults PROPERTIES TIMEOUT 900 LABELS shell)
-  add_test(NAME slurm COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:sightline>)
+  add_test(NAME slurm COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:sightline>)
   set_tests_properties(slurm PROPERTIES TIMEOUT 900 LABELS shell SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
+  # Installs into a temporary prefix, moves it, and builds and runs examples/consumer against it.
+  # With the Python module built, the installed module is imported too.
+  add_test(NAME install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh
+           ${PROJECT_BINARY_DIR} "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
+  set_tests_properties(install PROPERTIES TIMEOUT 900 LABELS shell)
 endif()

@@ -476,15 +476,6 @@ std::vector<std::string> builtin_scenario_names() {
   return {"s1_trees", "s2_flying_obstacles", "s3_tall_trees", "s4_task_switch", "s5_figure_eight"};
 }
 
-std::string builtin_scenario_dir() {
-  if (const char* dir = std::getenv("SIGHTLINE_SCENARIO_DIR"); dir != nullptr && *dir != '\0') return dir;
-#ifdef SIGHTLINE_SCENARIO_DIR
-  return SIGHTLINE_SCENARIO_DIR;
-#else
-  return "experiments/scenarios";
-#endif
-}
-
 Scenario load_scenario(const std::string& name_or_path) {
   const auto names = builtin_scenario_names();
   const bool builtin = std::find(names.begin(), names.end(), name_or_path) != names.end();

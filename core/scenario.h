@@ -93,7 +93,9 @@ Scenario load_scenario(const std::string& name_or_path);
 std::vector<std::string> builtin_scenario_names();
 
 /// The folder holding the built-in scenario files: $SIGHTLINE_SCENARIO_DIR when set and
-/// non-empty, else the source tree's experiments/scenarios (fixed at build time).
+/// non-empty, else the nearest share/sightline/scenarios above the executable or shared object
+/// holding this code (an installed prefix, or the build tree), else the configured install
+/// prefix's (core/scenario_dir.cc).
 std::string builtin_scenario_dir();
 
 /// "reachability" or "manipulability" (the JSON names).
