@@ -29,6 +29,9 @@ std::uint64_t seed_arg(const py::object& seed);
 /// Sampler threads: 0 means every core, as in the CLI.
 int threads_arg(int threads);
 
+/// Obstacles as an (n, 4) array: centre at t = 0, radius (the layout Sampler.iterate takes).
+py::array_t<double> obstacle_array(const std::vector<Obstacle>& obstacles);
+
 /// Locks `mutex` with the GIL released while waiting, so that a thread inside a long call of the
 /// same object (which runs without the GIL and may need it back to return) is never blocked.
 std::unique_lock<std::mutex> lock_without_gil(std::mutex& mutex);

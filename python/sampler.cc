@@ -132,6 +132,17 @@ class PySampler {
 }  // namespace
 
 void bind_sampler(py::module_& m) {
+  m.def("benchmark_problem", [] {
+    const pic::PicProblem p = pic::benchmark_problem();
+    py::array_t<double> state(6), goal(3);
+    for (int d = 0; d < 3; ++d) {
+      state.mutable_at(d) = p.start.p[d];
+      state.mutable_at(3 + d) = p.start.v[d];
+      goal.mutable_at(d) = p.goal[d];
+    }
+    return py::make_tuple(state, goal, obstacle_array(p.obstacles));
+  }, "BM_PicIteration's problem as Sampler.iterate's arguments: (state (6,), goal (3,), obstacles (n, 4)).");
+
   const pic::PicConfig d = pic::benchmark_config(1024, 40);
   py::class_<PySampler>(m, "Sampler", R"(The fast PIC (MPPI) sampler on a double integrator among sphere obstacles.
 Costs and defaults are the benchmark's (BM_PicIteration): |p-goal|^2 + 0.1|v|^2 + 0.01|u|^2 per step,

@@ -20,8 +20,9 @@ py::array_t<double> points(const std::vector<Vec3>& xs) {
 }
 
 std::string repr(const Scenario& s) {
-  return concat("<sightline.Scenario '", s.name, "': ", s.steps, " steps of ", s.dt, " s, ",
-                s.aux.size(), " aux UAVs, ", s.obstacles.size(), " obstacles>");
+  return concat("<sightline.Scenario '", s.name, "': ", s.steps, " steps of ",
+                py::repr(py::float_(s.dt)).cast<std::string>(), " s, ", s.aux.size(), " aux UAVs, ",
+                s.obstacles.size(), " obstacles>");
 }
 
 }  // namespace
@@ -53,6 +54,16 @@ int threads_arg(int threads) {
   return cores == 0 ? 1 : static_cast<int>(cores);
 }
 
+py::array_t<double> obstacle_array(const std::vector<Obstacle>& obstacles) {
+  py::array_t<double> out({static_cast<py::ssize_t>(obstacles.size()), py::ssize_t{4}});
+  auto a = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    for (int d = 0; d < 3; ++d) a(i, d) = obstacles[i].center[d];
+    a(i, 3) = obstacles[i].radius;
+  }
+  return out;
+}
+
 std::unique_lock<std::mutex> lock_without_gil(std::mutex& mutex) {
   py::gil_scoped_release released;
   return std::unique_lock<std::mutex>(mutex);
@@ -76,15 +87,8 @@ void bind_scenarios(py::module_& m) {
         for (const auto& a : s.aux) starts.push_back(a.start);
         return points(starts);
       }, "(n_aux, 3)")
-      .def_property_readonly("obstacles", [](const Scenario& s) {
-        py::array_t<double> out({static_cast<py::ssize_t>(s.obstacles.size()), py::ssize_t{4}});
-        auto a = out.mutable_unchecked<2>();
-        for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
-          for (int d = 0; d < 3; ++d) a(i, d) = s.obstacles[i].center[d];
-          a(i, 3) = s.obstacles[i].radius;
-        }
-        return out;
-      }, "Centres at t = 0 and radii, (n, 4)")
+      .def_property_readonly("obstacles", [](const Scenario& s) { return obstacle_array(s.obstacles); },
+                             "Centres at t = 0 and radii, (n, 4)")
       .def_property_readonly("obstacle_velocities", [](const Scenario& s) {
         std::vector<Vec3> v;
         for (const auto& o : s.obstacles) v.push_back(o.velocity);

@@ -15,14 +15,10 @@ import statistics
 import subprocess
 import time
 
-import numpy as np
-
 import sightline
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-START = np.array([2.0, 2.0, 4.0, 0.0, 0.0, 0.0])
-GOAL = np.array([18.0, 18.0, 8.0])
-OBSTACLES = np.array([[8, 8, 6, 1.5], [12, 10, 7, 1.2], [14, 15, 9, 1.8]])
+START, GOAL, OBSTACLES = sightline.benchmark_problem()
 WARMUP = 10
 
 

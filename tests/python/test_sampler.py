@@ -5,9 +5,7 @@ import numpy as np
 
 from conftest import sightline
 
-START = np.array([2.0, 2.0, 4.0, 0.0, 0.0, 0.0])
-GOAL = np.array([18.0, 18.0, 8.0])
-OBSTACLES = np.array([[8, 8, 6, 1.5], [12, 10, 7, 1.2], [14, 15, 9, 1.8]])
+START, GOAL, OBSTACLES = sightline.benchmark_problem()
 
 
 def iterate_steps(sampler, n):
@@ -16,6 +14,11 @@ def iterate_steps(sampler, n):
         plans.append(sampler.iterate(START, GOAL, OBSTACLES))
         sampler.shift()
     return plans
+
+
+def test_benchmark_problem_is_bm_pic_iterations():
+    assert np.array_equal(START, [2, 2, 4, 0, 0, 0]) and np.array_equal(GOAL, [18, 18, 8])
+    assert np.array_equal(OBSTACLES, [[8, 8, 6, 1.5], [12, 10, 7, 1.2], [14, 15, 9, 1.8]])
 
 
 def test_defaults_are_the_benchmarks():

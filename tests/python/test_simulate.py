@@ -56,7 +56,7 @@ def test_threads_do_not_change_a_bit():
         assert_same_run(runs[0], other)
 
 
-def test_config_changes_only_what_it_names():
+def test_config_lambda_fixes_the_temperature_unless_ess_target_is_given():
     default = sightline.simulate("s1_trees", seed=2, config={"samples": 128})
     fixed = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0})
     both = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0, "ess_target": 0.3})
