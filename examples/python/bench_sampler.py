@@ -5,9 +5,8 @@
 Both do the same work: a fresh sampler on the benchmark problem (K = 4096, H = 50 by default),
 then iterate + shift with noise key (seed 1, UAV 0, step 0, 1, 2, ...). The repetitions are
 interleaved (Python, C++, C++, Python, ...) so that load drifting on a shared machine hits both
-alike; the medians and their ratio are printed, and the ratio of the fastest repetitions (the
-least disturbed on a loaded machine). --max-ratio R exits 1 when Python's median time per
-iteration exceeds R times C++'s.
+alike; the medians and their ratio are printed. --max-ratio R exits 1 when Python's median time
+per iteration exceeds R times C++'s.
 """
 import argparse
 import json
@@ -78,8 +77,7 @@ def main():
               f"({sample_steps / medians[name] / 1e6:6.1f} M sample-steps/s; "
               f"min {min(t) * 1e6:.1f}, max {max(t) * 1e6:.1f} us; {len(t)} repetitions)")
     print(f"Sampler.iterate / BM_PicIteration (K {args.samples}, H {args.horizon}, threads {args.threads}): "
-          f"{ratio:.3f} of the C++ time per iteration (medians; fastest repetitions: "
-          f"{min(times['python']) / min(times['c++']):.3f})")
+          f"{ratio:.3f} of the C++ time per iteration")
     if args.max_ratio is not None and ratio > args.max_ratio:
         raise SystemExit(f"bench_sampler: ratio {ratio:.3f} exceeds {args.max_ratio}")
 
