@@ -5,7 +5,7 @@ import pytest
 from conftest import run_cli, sightline
 
 
-def cli_error(tmp_path, *args):
+def cli_error(*args):
     code, err = run_cli(*args)
     assert code == 2, err
     lines = err.strip().splitlines()
@@ -28,7 +28,7 @@ def test_input_error_is_a_value_error():
 
 @pytest.mark.parametrize("name", ["no_such_scenario", "/nonexistent/scenario.json"])
 def test_unknown_scenario_message_is_the_clis(tmp_path, name):
-    expected = cli_error(tmp_path, "validate", "--scenario", name)
+    expected = cli_error("validate", "--scenario", name)
     assert py_error(sightline.load_scenario, name) == expected
     assert py_error(sightline.simulate, name) == expected
 
@@ -44,14 +44,14 @@ def test_unknown_scenario_message_is_the_clis(tmp_path, name):
 def test_bad_scenario_file_message_is_the_clis(tmp_path, text):
     path = tmp_path / "bad.json"
     path.write_text(text)
-    expected = cli_error(tmp_path, "validate", "--scenario", str(path))
+    expected = cli_error("validate", "--scenario", str(path))
     assert py_error(sightline.load_scenario, str(path)) == expected
     assert py_error(sightline.load_scenario, path) == expected  # os.PathLike
     assert py_error(sightline.parse_scenario, text, str(path)) == expected
 
 
 def test_unknown_variant_message_is_the_clis(tmp_path):
-    expected = cli_error(tmp_path, "run", "--scenario", "s1_trees", "--variant", "nope", "--out", str(tmp_path / "o"))
+    expected = cli_error("run", "--scenario", "s1_trees", "--variant", "nope", "--out", str(tmp_path / "o"))
     assert expected.startswith("--variant: ")
     got = py_error(sightline.simulate, "s1_trees", variant="nope")
     assert got == "variant: " + expected[len("--variant: "):]
@@ -69,7 +69,7 @@ def test_unknown_variant_message_is_the_clis(tmp_path):
 ])
 def test_bad_sampler_setting_message_is_the_clis(tmp_path, key, flag, value):
     shown = "inf" if value == float("inf") else str(value)
-    expected = cli_error(tmp_path, "run", "--scenario", "s1_trees", "--out", str(tmp_path / "o"), flag, shown)
+    expected = cli_error("run", "--scenario", "s1_trees", "--out", str(tmp_path / "o"), flag, shown)
     assert expected.startswith(flag + ": ")
     got = py_error(sightline.simulate, "s1_trees", config={key: value})
     assert got == f"config: {key}: " + expected[len(flag) + 2:]
