@@ -61,9 +61,12 @@ def test_config_lambda_fixes_the_temperature_unless_ess_target_is_given():
     fixed = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0})
     both = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0, "ess_target": 0.3})
     # A temperature given by hand is used as given, unless ess_target is given too (as in the CLI).
-    assert fixed.metrics["mean_lambda"] == 3.0
-    assert default.metrics["mean_lambda"] != 3.0
-    assert both.metrics["mean_lambda"] != 3.0
+    def temperature(run):
+        return run.metrics["sampler"]["temperature"]
+
+    assert temperature(fixed) == {"mean": 3.0, "p05": 3.0, "p95": 3.0}
+    assert temperature(default)["mean"] != 3.0
+    assert temperature(both)["mean"] != 3.0
     assert not np.array_equal(default.positions, fixed.positions)
 
 
