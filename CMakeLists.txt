@@ -119,3 +119,41 @@ if(SIGHTLINE_BUILD_TESTS)
   add_test(NAME slurm COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/slurm_test.sh $<TARGET_FILE:sightline>)
   set_tests_properties(slurm PROPERTIES TIMEOUT 900 LABELS shell SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
 endif()
+
+# The replay page's viewer (viewer/): three.js bundled by esbuild from the committed lock file,
+# in the build tree (node_modules never lands in the sources). `sightline replay` inlines the
+# bundle from the path compiled into it.
+option(SIGHTLINE_BUILD_VIEWER "Bundle the replay viewer with npm (Node from Debian)" ON)
+set(SIGHTLINE_VIEWER_DIR ${CMAKE_BINARY_DIR}/viewer)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay.cc PROPERTIES
+  COMPILE_DEFINITIONS SIGHTLINE_VIEWER_BUNDLE="${SIGHTLINE_VIEWER_DIR}/dist/replay.js")
+if(SIGHTLINE_BUILD_VIEWER)
+  find_program(NPM_EXECUTABLE npm REQUIRED)
+  find_program(NODE_EXECUTABLE node REQUIRED)
+  file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/src/*.js)
+  file(MAKE_DIRECTORY ${SIGHTLINE_VIEWER_DIR})
+  add_custom_command(
+    OUTPUT ${SIGHTLINE_VIEWER_DIR}/node_modules/.package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/viewer/package.json
+            ${CMAKE_SOURCE_DIR}/viewer/package-lock.json ${SIGHTLINE_VIEWER_DIR}
+    COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+    WORKING_DIRECTORY ${SIGHTLINE_VIEWER_DIR}
+    DEPENDS ${CMAKE_SOURCE_DIR}/viewer/package.json ${CMAKE_SOURCE_DIR}/viewer/package-lock.json
+    COMMENT "npm ci (viewer)")
+  add_custom_command(
+    OUTPUT ${SIGHTLINE_VIEWER_DIR}/dist/replay.js
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${SIGHTLINE_VIEWER_DIR}/src
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/viewer/src ${SIGHTLINE_VIEWER_DIR}/src
+    COMMAND ${NPM_EXECUTABLE} run --silent build
+    WORKING_DIRECTORY ${SIGHTLINE_VIEWER_DIR}
+    DEPENDS ${SIGHTLINE_VIEWER_DIR}/node_modules/.package-lock.json ${viewer_sources}
+    COMMENT "esbuild: viewer bundle")
+  add_custom_target(sightline_viewer ALL DEPENDS ${SIGHTLINE_VIEWER_DIR}/dist/replay.js)
+  add_dependencies(sightline sightline_viewer)
+  if(SIGHTLINE_BUILD_TESTS)
+    # Headless Chromium opens a replay page and checks what it draws (tests/viewer).
+    add_test(NAME viewer COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer/replay_test.sh
+             $<TARGET_FILE:sightline> ${SIGHTLINE_VIEWER_DIR} ${CMAKE_BINARY_DIR}/viewer-test)
+    set_tests_properties(viewer PROPERTIES TIMEOUT 600 LABELS shell)
+  endif()
+endif()

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "experiments/diagnostics.h"
 #include "pic/sampler.h"
 
 namespace sightline {
@@ -68,6 +69,7 @@ struct ClosedLoop::Impl {
   Trajectory traj;
   double ess_sum = 0, lambda_sum = 0;
   long ess_count = 0;
+  DiagnosticsCollector* diagnostics = nullptr;
 
   Impl(const Scenario& s, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
       : scenario(s), variant(v), seed(sd), config(c) {
@@ -137,9 +139,10 @@ struct ClosedLoop::Impl {
       problem.has_view_target = true;
       problem.view_target = uavs[0];
     }
-    const pic::IterationStats stats =
-        pic[i]->iterate(problem, pic::NoiseKey{seed, static_cast<std::uint32_t>(i),
-                                               static_cast<std::uint64_t>(k)});
+    const pic::NoiseKey key{seed, static_cast<std::uint32_t>(i), static_cast<std::uint64_t>(k)};
+    if (diagnostics) diagnostics->before_iterate(*pic[i]);
+    const pic::IterationStats stats = pic[i]->iterate(problem, key);
+    if (diagnostics) diagnostics->after_iterate(*pic[i], problem, key, stats);
     if (i > 0) {
       ess_sum += stats.effective_sample_size;
       lambda_sum += stats.lambda;
@@ -183,8 +186,9 @@ struct ClosedLoop::Impl {
       heading = thc::horizontal_heading(to_wp, heading);
     {
       const Vec3 u4 = reach(0, wps[waypoint], Vec3::Zero(), obstacles);
-      accel[0] = thc[0].step(thc_input(0, obstacles), u4, scenario.dt).accel +
-                 scenario.main.operator_noise_mps2 * operator_noise(seed, k);
+      const thc::ThcOutput out = thc[0].step(thc_input(0, obstacles), u4, scenario.dt);
+      accel[0] = out.accel + scenario.main.operator_noise_mps2 * operator_noise(seed, k);
+      if (diagnostics) diagnostics->record(k, 0, wps[waypoint], out);
     }
 
     // Aux UAVs: best viewpoints of the main UAV's current task, then THC.
@@ -198,7 +202,9 @@ struct ClosedLoop::Impl {
       const Vec3 hi = scenario.world_max - Vec3::Constant(kWorldMargin_m);
       const Vec3 goal = goals[i - 1].cwiseMax(lo).cwiseMin(hi);
       const Vec3 u4 = reach(i, goal, uavs[0].v, obstacles);
-      accel[i] = thc[i].step(thc_input(i, obstacles), u4, scenario.dt).accel;
+      const thc::ThcOutput out = thc[i].step(thc_input(i, obstacles), u4, scenario.dt);
+      accel[i] = out.accel;
+      if (diagnostics) diagnostics->record(k, i, goal, out);
     }
 
     for (int i = 0; i < n; ++i) {
@@ -223,12 +229,14 @@ double ClosedLoop::mean_effective_sample_size() const {
 double ClosedLoop::mean_lambda() const {
   return impl_->ess_count ? impl_->lambda_sum / impl_->ess_count : 0.0;
 }
+void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config) {
+                   const ControllerConfig& config, DiagnosticsCollector* diagnostics) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   ClosedLoop loop(scenario, variant, seed, threads, config);
+  loop.set_diagnostics(diagnostics);
   RunResult result;
   double sum_ms = 0;
   for (int k = 0; k < scenario.steps; ++k) {

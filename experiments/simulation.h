@@ -17,6 +17,8 @@
 
 namespace sightline {
 
+class DiagnosticsCollector;  // experiments/diagnostics.h
+
 /// Everything about the controllers that is not part of the scenario. Defaults are the
 /// configuration every table is produced with; the same for every scenario.
 struct ControllerConfig {
@@ -50,8 +52,9 @@ struct RunResult {
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
 /// (scenario, variant, seed, config); `threads` changes only the speed.
+/// `diagnostics`, when given, receives every step's sampler and THC state (off by default).
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config = {});
+                   const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr);
 
 /// One simulated control step for all UAVs, exposed for the benchmark: a loop object that can
 /// be stepped.
@@ -69,6 +72,8 @@ class ClosedLoop {
   const Trajectory& trajectory() const;
   double mean_effective_sample_size() const;
   double mean_lambda() const;
+  /// Sends every later step's diagnostics to `sink` (nullptr: off, the default).
+  void set_diagnostics(DiagnosticsCollector* sink);
 
  private:
   struct Impl;

@@ -4,6 +4,8 @@
   plot.py figures RESULTS_DIR   fig_volume.png, fig_distance.png, fig_trajectories.png from
                                 RESULTS_DIR/trajectories/<scenario>/<variant>/trajectory.json
   plot.py tune TUNE_DIR         one heatmap per metric of TUNE_DIR/tune.json
+  plot.py diagnostics RUN_DIR   RUN_DIR/diagnostics.png: ESS, temperature and task activations
+                                over time from RUN_DIR/diagnostics.jsonl
 """
 import json
 import os
@@ -158,13 +160,16 @@ def tune_heatmaps(tune_dir):
 
 
 def main(argv):
-    if len(argv) != 3 or argv[1] not in ("figures", "tune"):
+    if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics"):
         sys.stderr.write(__doc__)
         return 2
     if argv[1] == "figures":
         fig_volume(argv[2], argv[2])
         fig_distance(argv[2], argv[2])
         fig_trajectories(argv[2], argv[2])
+    elif argv[1] == "diagnostics":
+        from plot_diagnostics import diagnostics_figure
+        diagnostics_figure(argv[2])
     else:
         tune_heatmaps(argv[2])
     return 0

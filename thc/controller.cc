@@ -32,6 +32,7 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
     const auto add_row = [&](const TaskRow& row) {
       out.min_collision_clearance_m = std::min(out.min_collision_clearance_m, row.value);
       const double h = activation_weight(row.value, params.collision_buffer_m);
+      out.collision_row_activation.push_back(h);
       if (!(h > 0.0)) return;
       level.add(row.jacobian,
                 inequality_desired(row.value, row.rate, params.collision_buffer_m, params.collision_kp,
@@ -102,6 +103,11 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
     out.accel += own_velocity_damping;
     out.task_accel[2] += own_velocity_damping;
   }
+  for (int l = 0; l < 3; ++l)
+    for (int j = 0; j < levels[l].rows(); ++j)
+      out.level_residual[l] = std::hypot(out.level_residual[l], levels[l].activation[j] *
+                                         (levels[l].desired[j] - levels[l].jacobian[j].dot(out.accel)));
+  out.level_residual[3] = (task4_accel - out.accel).norm();
   return out;
 }
 

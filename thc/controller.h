@@ -104,6 +104,9 @@ struct ThcOutput {
   std::vector<double> los_clearance_m;   ///< the paper's signed ||p3 - p2||
   std::vector<double> los_row_activation;
   double min_collision_clearance_m = 0.0;  ///< smallest x of Task 1 (before the buffer), +inf if none
+  std::vector<double> collision_row_activation;  ///< h of every Task 1 row: obstacles, then other UAVs
+  /// |H (b - J a)| of each level at the composed a (Task 4: |task4_accel - a|).
+  std::array<double, 4> level_residual{0.0, 0.0, 0.0, 0.0};
 };
 
 /// One stateless composition (no integral terms: los_ki is ignored).

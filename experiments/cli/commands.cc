@@ -12,6 +12,8 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/diagnostics.h"
+#include "experiments/replay.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
 #include "experiments/sweep.h"
@@ -40,6 +42,9 @@ struct Options {
   // PIC overrides for run and sweep (unset: ControllerConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
+  bool diagnostics = false;
+  std::optional<int> rollouts;
+  std::string replay_run, compare;
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
@@ -119,10 +124,21 @@ int cmd_run() {
   const Scenario s = load_scenario(opts.scenario);
   const Variant variant = parse_variant(opts.variant);
   const int threads = opts.threads > 0 ? opts.threads : default_threads();
+  const ControllerConfig config = controller_config();
+  std::optional<DiagnosticsCollector> diagnostics;
+  if (opts.diagnostics || opts.rollouts) {
+    const int rollouts = opts.rollouts.value_or(0);
+    SIGHTLINE_CHECK(rollouts >= 0 && rollouts <= config.pic.samples,
+                    "--rollouts: must be between 0 and the sample count ", config.pic.samples, " (got ", rollouts, ")");
+    SIGHTLINE_CHECK(rollouts == 0 || variant != Variant::kPid,
+                    "--rollouts: the pid variant samples no rollouts (got ", rollouts, ")");
+    diagnostics.emplace(rollouts, s.dt);
+  }
   prepare_output_dir(opts.out);
-  const RunResult run = simulate(s, variant, opts.seed, threads, controller_config());
+  const RunResult run = simulate(s, variant, opts.seed, threads, config, diagnostics ? &*diagnostics : nullptr);
   const std::filesystem::path dir(opts.out);
   write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
+  if (diagnostics) write_file_atomic(dir / "diagnostics.jsonl", diagnostics->jsonl());
   write_file_atomic(dir / "metrics.json", metrics_json(s, variant, opts.seed, run).dump(2) + "\n");
   std::cerr << s.name << " " << to_string(variant) << " seed " << opts.seed << ": occluded "
             << run.metrics.occluded_percent << "%, collisions " << run.metrics.collisions
@@ -169,6 +185,11 @@ int cmd_merge() {
   return 0;
 }
 
+int cmd_replay() {
+  write_replay(opts.replay_run, opts.compare, opts.out);
+  return 0;
+}
+
 int cmd_tune() {
   TuneSpec spec;
   spec.scenario = opts.scenario;
@@ -203,6 +224,8 @@ void register_commands(CLI::App& app) {
   run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
   run->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(run);
+  run->add_flag("--diagnostics", opts.diagnostics, "Also write diagnostics.jsonl: sampler and THC state per step and UAV");
+  run->add_option("--rollouts", opts.rollouts, "Keep the N highest-weighted rollouts per step and UAV in diagnostics.jsonl (implies --diagnostics)");
   handlers[run] = cmd_run;
 
   auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
@@ -232,6 +255,12 @@ void register_commands(CLI::App& app) {
   tune->add_flag("--quiet", opts.quiet, "No progress on stderr");
   tune->add_option("--out", opts.out, "Output directory")->required();
   handlers[tune] = cmd_tune;
+
+  auto* replay = app.add_subcommand("replay", "Write one self-contained HTML page that replays a run in 3-D");
+  replay->add_option("run_dir", opts.replay_run, "Directory of a run (trajectory.json, diagnostics.jsonl if any)")->required();
+  replay->add_option("--compare", opts.compare, "A second run shown side by side, in step");
+  replay->add_option("--out", opts.out, "Output HTML file")->required();
+  handlers[replay] = cmd_replay;
 }
 
 int run_selected(CLI::App& app) {

@@ -1,0 +1,394 @@
+#include "experiments/replay.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "core/error.h"
+#include "core/scenario.h"
+#include "experiments/run_output.h"
+
+#ifndef SIGHTLINE_VIEWER_BUNDLE
+#define SIGHTLINE_VIEWER_BUNDLE ""
+#endif
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+static_assert(std::endian::native == std::endian::little, "the page decodes little-endian float32");
+
+constexpr const char* kTrajectorySchema = "sightline.trajectory/1";
+constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/1";
+constexpr int kCostTerms = 7;  // goal, velocity, control, obstacle, occlusion, terminal, importance
+constexpr const char* kCostTermNames[kCostTerms] = {"goal",      "velocity", "control",   "obstacle",
+                                                    "occlusion", "terminal", "importance"};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string base64(const void* data, std::size_t bytes) {
+  static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* in = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((bytes + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes; i += 3) {
+    const unsigned v = in[i] << 16 | (i + 1 < bytes ? in[i + 1] << 8 : 0) | (i + 2 < bytes ? in[i + 2] : 0);
+    out += kDigits[v >> 18 & 63];
+    out += kDigits[v >> 12 & 63];
+    out += i + 1 < bytes ? kDigits[v >> 6 & 63] : '=';
+    out += i + 2 < bytes ? kDigits[v & 63] : '=';
+  }
+  return out;
+}
+
+// Per-step arrays go to the page as base64 float32: a quarter of the JSON text's size.
+json f32(const std::vector<double>& values) {
+  std::vector<float> f(values.begin(), values.end());
+  return base64(f.data(), f.size() * sizeof(float));
+}
+
+// Reads one file's JSON; every error names the file, the JSON path and the value.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what, const json& got) const {
+    std::string value = got.dump();
+    if (value.size() > 60) value = value.substr(0, 57) + "...";
+    fail(path, concat(what, " (got ", value, ")"));
+  }
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw InputError(concat(file_, ": ", path, ": ", what));
+  }
+  const json& member(const json& object, const std::string& path, const char* key) const {
+    if (!object.is_object()) fail(path, "must be an object", object);
+    const auto it = object.find(key);
+    if (it == object.end()) fail(path + "." + key, "missing");
+    return *it;
+  }
+  double number(const json& v, const std::string& path) const {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(path, "must be a finite number", v);
+    return v.get<double>();
+  }
+  double positive(const json& v, const std::string& path) const {
+    const double x = number(v, path);
+    if (!(x > 0)) fail(path, "must be positive", v);
+    return x;
+  }
+  std::string string(const json& v, const std::string& path) const {
+    if (!v.is_string()) fail(path, "must be a string", v);
+    return v.get<std::string>();
+  }
+  const json& array(const json& v, const std::string& path, std::size_t size = 0) const {
+    if (!v.is_array()) fail(path, "must be an array", v);
+    if (size && v.size() != size) fail(path, concat("must have ", size, " entries (one per state)"), v.size());
+    return v;
+  }
+  // An array of points; appends x, y, z to `out`.
+  void points(const json& v, const std::string& path, std::size_t size, std::vector<double>& out) const {
+    array(v, path, size);
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      const std::string pk = concat(path, "[", k, "]");
+      if (!v[k].is_array() || v[k].size() != 3) fail(pk, "must be [x, y, z]", v[k]);
+      for (int i = 0; i < 3; ++i) out.push_back(number(v[k][i], concat(pk, "[", i, "]")));
+    }
+  }
+
+ private:
+  std::string file_;
+};
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(concat(path.string(), ": cannot read file"));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json parse(const std::string& text, const std::string& where) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(concat(where, ": not valid JSON (truncated?) (got ", e.what(), ")"));
+  }
+}
+
+// The world box of a built-in scenario; for any other, the data's bounding box.
+json world_box(const std::string& scenario, const std::vector<double>& points) {
+  const auto names = builtin_scenario_names();
+  if (std::find(names.begin(), names.end(), scenario) != names.end()) {
+    const Scenario s = load_scenario(scenario);
+    return {{"min", {s.world_min.x(), s.world_min.y(), s.world_min.z()}},
+            {"max", {s.world_max.x(), s.world_max.y(), s.world_max.z()}},
+            {"source", "scenario"}};
+  }
+  std::vector<double> lo(3, std::numeric_limits<double>::infinity()), hi(3, -lo[0]);
+  for (std::size_t j = 0; j < points.size(); ++j) {
+    lo[j % 3] = std::min(lo[j % 3], points[j]);
+    hi[j % 3] = std::max(hi[j % 3], points[j]);
+  }
+  return {{"min", lo}, {"max", hi}, {"source", "data"}};
+}
+
+json trajectory_data(const fs::path& file) {
+  const std::string name = file.string();
+  const Reader r(name);
+  const json j = parse(read_text(file), name);
+  if (!j.is_object()) r.fail("$", "must be an object", j);
+  const std::string schema = r.string(r.member(j, "$", "schema"), "$.schema");
+  if (schema != kTrajectorySchema) r.fail("$.schema", concat("must be ", kTrajectorySchema), schema);
+  json run;
+  run["scenario"] = r.string(r.member(j, "$", "scenario"), "$.scenario");
+  run["variant"] = r.string(r.member(j, "$", "variant"), "$.variant");
+  run["seed"] = r.number(r.member(j, "$", "seed"), "$.seed");
+  run["dt"] = r.positive(r.member(j, "$", "dt"), "$.dt");
+  const double fov = r.positive(r.member(j, "$", "fov_half_angle_rad"), "$.fov_half_angle_rad");
+  if (!(fov < M_PI / 2)) r.fail("$.fov_half_angle_rad", "must be below pi/2", fov);
+  run["fov_half_angle_rad"] = fov;
+  const double alpha = r.number(r.member(j, "$", "viewpoint_distance_m"), "$.viewpoint_distance_m");
+  if (alpha < 0) r.fail("$.viewpoint_distance_m", "must be >= 0", alpha);
+  run["viewpoint_distance_m"] = alpha;
+  const json& t = r.array(r.member(j, "$", "t"), "$.t");
+  if (t.empty()) r.fail("$.t", "must hold at least one state", t);
+  const std::size_t n = t.size();
+  std::vector<double> times;
+  for (std::size_t k = 0; k < n; ++k) times.push_back(r.number(t[k], concat("$.t[", k, "]")));
+  run["states"] = n;
+  run["t"] = f32(times);
+
+  std::vector<double> all_points;
+  const json& uavs = r.array(r.member(j, "$", "uavs"), "$.uavs");
+  if (uavs.size() < 2) r.fail("$.uavs", "must hold the main UAV and at least one aux UAV", uavs.size());
+  run["uavs"] = json::array();
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    const std::string path = concat("$.uavs[", i, "]");
+    json u;
+    u["name"] = r.string(r.member(uavs[i], path, "name"), path + ".name");
+    const std::string role = r.string(r.member(uavs[i], path, "role"), path + ".role");
+    if (role != (i == 0 ? "main" : "aux")) r.fail(path + ".role", i == 0 ? "must be main" : "must be aux", role);
+    u["role"] = role;
+    std::vector<double> p;
+    r.points(r.member(uavs[i], path, "p"), path + ".p", n, p);
+    all_points.insert(all_points.end(), p.begin(), p.end());
+    u["p"] = f32(p);
+    if (i > 0) {
+      const json& occ = r.array(r.member(uavs[i], path, "occluded"), path + ".occluded", n);
+      const json& vol = r.array(r.member(uavs[i], path, "intersection_volume_m3"), path + ".intersection_volume_m3", n);
+      std::vector<double> occluded, volume;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!occ[k].is_boolean()) r.fail(concat(path, ".occluded[", k, "]"), "must be true or false", occ[k]);
+        occluded.push_back(occ[k].get<bool>() ? 1.0 : 0.0);
+        volume.push_back(r.number(vol[k], concat(path, ".intersection_volume_m3[", k, "]")));
+      }
+      u["occluded"] = f32(occluded);
+      u["volume_m3"] = f32(volume);
+    }
+    run["uavs"].push_back(std::move(u));
+  }
+  const json& obstacles = r.array(r.member(j, "$", "obstacles"), "$.obstacles");
+  run["obstacles"] = json::array();
+  for (std::size_t o = 0; o < obstacles.size(); ++o) {
+    const std::string path = concat("$.obstacles[", o, "]");
+    std::vector<double> c;
+    r.points(r.member(obstacles[o], path, "c"), path + ".c", n, c);
+    all_points.insert(all_points.end(), c.begin(), c.end());
+    run["obstacles"].push_back(
+        {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + ".radius")}, {"c", f32(c)}});
+  }
+  run["world"] = world_box(run["scenario"].get<std::string>(), all_points);
+  return run;
+}
+
+// The per-step arrays of one UAV's diagnostics, `steps` entries each (NaN where absent).
+struct UavDiagnostics {
+  std::vector<bool> seen;
+  std::vector<double> goal, ess, lambda, min_cost, weighted_cost, clamped, terms, activation, residual;
+  std::vector<double> rollout_p, rollout_w;
+  int rollouts = -1, points = -1;  // per line, fixed over the run
+};
+
+// One line of diagnostics.jsonl into its UAV's arrays.
+void read_diagnostics_line(const Reader& r, const json& j, const std::string& where, int steps,
+                           std::map<std::string, UavDiagnostics>& uavs) {
+  if (!j.is_object()) r.fail(where, "must be an object", j);
+  const std::string schema = r.string(r.member(j, where, "schema"), where + ".schema");
+  if (schema != kDiagnosticsSchema) r.fail(where + ".schema", concat("must be ", kDiagnosticsSchema), schema);
+  const json& step_json = r.member(j, where, "step");
+  if (!step_json.is_number_integer() || step_json.get<long long>() < 0 || step_json.get<long long>() >= steps)
+    r.fail(where + ".step", concat("must be a step in [0, ", steps, ")"), step_json);
+  const int k = step_json.get<int>();
+  const std::string name = r.string(r.member(j, where, "uav"), where + ".uav");
+  const auto it = uavs.find(name);
+  if (it == uavs.end()) r.fail(where + ".uav", "must name a UAV of trajectory.json", name);
+  UavDiagnostics& d = it->second;
+  if (d.seen[k]) r.fail(where, concat("a second line for step ", k, " of ", name));
+  d.seen[k] = true;
+
+  std::vector<double> goal;
+  r.points(json::array({r.member(j, where, "goal")}), where + ".goal", 1, goal);
+  std::copy(goal.begin(), goal.end(), d.goal.begin() + 3 * k);
+  const json& sampler = r.member(j, where, "sampler");
+  if (!sampler.is_null()) {
+    const std::string sp = where + ".sampler";
+    d.ess[k] = r.number(r.member(sampler, sp, "ess"), sp + ".ess");
+    d.lambda[k] = r.number(r.member(sampler, sp, "lambda"), sp + ".lambda");
+    d.min_cost[k] = r.number(r.member(sampler, sp, "min_cost"), sp + ".min_cost");
+    d.weighted_cost[k] = r.number(r.member(sampler, sp, "weighted_cost"), sp + ".weighted_cost");
+    d.clamped[k] = r.number(r.member(sampler, sp, "clamped_fraction"), sp + ".clamped_fraction");
+    const json& terms = r.member(sampler, sp, "weighted_terms");
+    for (int i = 0; i < kCostTerms; ++i)
+      d.terms[kCostTerms * k + i] =
+          r.number(r.member(terms, sp + ".weighted_terms", kCostTermNames[i]), sp + ".weighted_terms." + kCostTermNames[i]);
+  }
+  const std::string tp = where + ".thc";
+  const json& thc = r.member(j, where, "thc");
+  const json& act = r.member(thc, tp, "activation");
+  const auto max_row = [&](const char* key) {
+    double h = 0;
+    const json& rows = r.array(r.member(act, tp + ".activation", key), tp + ".activation." + key);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      h = std::max(h, r.number(rows[i], concat(tp, ".activation.", key, "[", i, "]")));
+    return h;
+  };
+  d.activation[3 * k] = max_row("collision");
+  d.activation[3 * k + 1] = r.number(r.member(act, tp + ".activation", "distance"), tp + ".activation.distance");
+  d.activation[3 * k + 2] = max_row("los");
+  const json& res = r.member(thc, tp, "residual");
+  const char* levels[4] = {"collision", "distance", "los", "reach"};
+  for (int l = 0; l < 4; ++l)
+    d.residual[4 * k + l] = r.number(r.member(res, tp + ".residual", levels[l]), tp + ".residual." + levels[l]);
+
+  const json& rollouts = r.array(r.member(j, where, "rollouts"), where + ".rollouts");
+  if (d.rollouts < 0) d.rollouts = static_cast<int>(rollouts.size());
+  if (static_cast<int>(rollouts.size()) != d.rollouts)
+    r.fail(where + ".rollouts", concat("must hold ", d.rollouts, " rollouts like the earlier lines"), rollouts.size());
+  for (std::size_t i = 0; i < rollouts.size(); ++i) {
+    const std::string rp = concat(where, ".rollouts[", i, "]");
+    const json& p = r.array(r.member(rollouts[i], rp, "p"), rp + ".p");
+    if (d.points < 0) d.points = static_cast<int>(p.size());
+    if (d.points < 1 || static_cast<int>(p.size()) != d.points)
+      r.fail(rp + ".p", concat("must hold ", d.points, " points like the earlier rollouts"), p.size());
+    std::vector<double> xyz;
+    r.points(p, rp + ".p", p.size(), xyz);
+    if (d.rollout_p.empty()) {
+      d.rollout_p.assign(static_cast<std::size_t>(steps) * d.rollouts * d.points * 3, kNaN);
+      d.rollout_w.assign(static_cast<std::size_t>(steps) * d.rollouts, kNaN);
+    }
+    std::copy(xyz.begin(), xyz.end(), d.rollout_p.begin() + ((static_cast<std::size_t>(k) * d.rollouts + i) * d.points * 3));
+    d.rollout_w[static_cast<std::size_t>(k) * d.rollouts + i] = r.number(r.member(rollouts[i], rp, "weight"), rp + ".weight");
+  }
+}
+
+// diagnostics.jsonl: one line per step and UAV for steps 0 .. states - 2.
+json diagnostics_data(const fs::path& file, const json& run) {
+  const std::string name = file.string();
+  const Reader r(name);
+  const int steps = run["states"].get<int>() - 1;
+  std::map<std::string, UavDiagnostics> uavs;
+  for (const json& u : run["uavs"]) {
+    UavDiagnostics& d = uavs[u["name"].get<std::string>()];
+    d.seen.assign(steps, false);
+    for (auto* v : {&d.ess, &d.lambda, &d.min_cost, &d.weighted_cost, &d.clamped}) v->assign(steps, kNaN);
+    d.goal.assign(3 * steps, kNaN);
+    d.terms.assign(kCostTerms * steps, kNaN);
+    d.activation.assign(3 * steps, kNaN);
+    d.residual.assign(4 * steps, kNaN);
+  }
+  std::istringstream in(read_text(file));
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::string where = concat("line ", number);
+    read_diagnostics_line(r, parse(line, name + ": " + where), where, steps, uavs);
+  }
+  json out = json::array();
+  for (const json& u : run["uavs"]) {
+    const std::string uav = u["name"].get<std::string>();
+    UavDiagnostics& d = uavs[uav];
+    const auto missing = std::find(d.seen.begin(), d.seen.end(), false);
+    if (missing != d.seen.end())
+      r.fail("$", concat("no line for step ", missing - d.seen.begin(), " of ", uav, " (truncated?)"));
+    json j = {{"goal", f32(d.goal)},         {"ess", f32(d.ess)},
+              {"lambda", f32(d.lambda)},     {"min_cost", f32(d.min_cost)},
+              {"weighted_cost", f32(d.weighted_cost)}, {"clamped_fraction", f32(d.clamped)},
+              {"terms", f32(d.terms)},       {"activation", f32(d.activation)},
+              {"residual", f32(d.residual)}, {"rollouts", std::max(d.rollouts, 0)},
+              {"rollout_points", std::max(d.points, 0)}};
+    if (!d.rollout_p.empty()) {
+      j["rollout_p"] = f32(d.rollout_p);
+      j["rollout_w"] = f32(d.rollout_w);
+    }
+    out.push_back(std::move(j));
+  }
+  return {{"steps", steps}, {"term_names", kCostTermNames}, {"uavs", std::move(out)}};
+}
+
+std::string json_for_script(const json& j) {
+  // Inside <script>, "</" would end the element early; "<\/" is the same JSON string.
+  std::string text = j.dump();
+  for (std::size_t at = text.find("</"); at != std::string::npos; at = text.find("</", at + 3))
+    text.replace(at, 2, "<\\/");
+  return text;
+}
+
+std::string lowercase(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+}  // namespace
+
+nlohmann::json replay_run_data(const fs::path& run_dir) {
+  json run = trajectory_data(run_dir / "trajectory.json");
+  run["label"] = concat(run["scenario"].get<std::string>(), " ", run["variant"].get<std::string>(), " seed ",
+                        run["seed"].get<double>());
+  const fs::path diagnostics = run_dir / "diagnostics.jsonl";
+  run["diagnostics"] = fs::exists(diagnostics) ? diagnostics_data(diagnostics, run) : json(nullptr);
+  return run;
+}
+
+std::string replay_html(const json& runs, const std::string& bundle_js) {
+  std::string title = "sightline replay:";
+  for (const json& run : runs) {
+    title += ' ';
+    title += run["label"].get<std::string>();
+  }
+  std::erase_if(title, [](char c) { return c == '<' || c == '>' || c == '&'; });
+  // No request may leave the page: the policy allows only what is inline.
+  std::string html =
+      "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
+      "script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data: blob:\">\n"
+      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>";
+  html += title;
+  html += "</title>\n</head>\n<body>\n<script type=\"application/json\" id=\"sightline-data\">";
+  html += json_for_script({{"schema", "sightline.replay/1"}, {"runs", runs}});
+  html += "</script>\n<script>";
+  html += bundle_js;
+  html += "</script>\n</body>\n</html>\n";
+  return html;
+}
+
+fs::path viewer_bundle_path() { return SIGHTLINE_VIEWER_BUNDLE; }
+
+void write_replay(const fs::path& run_dir, const fs::path& compare_dir, const fs::path& out) {
+  json runs = json::array({replay_run_data(run_dir)});
+  if (!compare_dir.empty()) runs.push_back(replay_run_data(compare_dir));
+  const fs::path bundle = viewer_bundle_path();
+  std::ifstream in(bundle, std::ios::binary);
+  if (!in) throw std::runtime_error(concat("viewer bundle missing: ", bundle.string(), " (build the sightline_viewer target)"));
+  std::ostringstream js;
+  js << in.rdbuf();
+  if (lowercase(js.str()).find("</script") != std::string::npos)
+    throw std::runtime_error(concat(bundle.string(), ": contains </script and cannot be inlined"));
+  if (out.has_parent_path()) prepare_output_dir(out.parent_path(), "--out");
+  write_file_atomic(out, replay_html(runs, js.str()));
+}
+
+}  // namespace sightline

@@ -1,0 +1,31 @@
+// `sightline replay`: one self-contained HTML page that replays a run (and optionally a second
+// one, side by side) in 3-D. The page inlines the viewer's bundled JavaScript (viewer/, built by
+// CMake) and the runs' data, with the per-step arrays as base64 little-endian float32, and loads
+// nothing over the network (its Content-Security-Policy forbids it).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace sightline {
+
+/// What the page shows of one run directory: trajectory.json (`sightline.trajectory/1`,
+/// required) and diagnostics.jsonl (`sightline.diagnostics/1`, when present), validated and
+/// encoded. Throws InputError naming the file, the JSON path (or line) and the value on a
+/// missing, malformed, truncated or inconsistent file.
+nlohmann::json replay_run_data(const std::filesystem::path& run_dir);
+
+/// The whole page for `runs` (one or two replay_run_data objects) around `bundle_js`.
+std::string replay_html(const nlohmann::json& runs, const std::string& bundle_js);
+
+/// Reads and validates the run (and `compare_dir` unless empty), then writes the page to `out`
+/// atomically. Nothing is written when any input is bad.
+void write_replay(const std::filesystem::path& run_dir, const std::filesystem::path& compare_dir,
+                  const std::filesystem::path& out);
+
+/// Where the build put the viewer's bundle.
+std::filesystem::path viewer_bundle_path();
+
+}  // namespace sightline

@@ -1,0 +1,49 @@
+"""The diagnostics figure of one run (plot.py diagnostics RUN_DIR): from RUN_DIR/diagnostics.jsonl
+(`sightline run --diagnostics`), the sampler's ESS and temperature and THC's task activations
+over time, one line per UAV, written to RUN_DIR/diagnostics.png."""
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read_lines(run_dir):
+    """Per UAV name, its records in step order."""
+    per_uav = {}
+    with open(os.path.join(run_dir, "diagnostics.jsonl")) as f:
+        for line in f:
+            record = json.loads(line)
+            per_uav.setdefault(record["uav"], []).append(record)
+    return per_uav
+
+
+def diagnostics_figure(run_dir):
+    per_uav = read_lines(run_dir)
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for name, records in per_uav.items():
+        t = [r["t"] for r in records]
+        if records[0]["sampler"] is not None:
+            axes[0].plot(t, [r["sampler"]["ess"] for r in records], label=name, lw=1)
+            axes[1].plot(t, [r["sampler"]["lambda"] for r in records], label=name, lw=1)
+        activation = [r["thc"]["activation"] for r in records]
+        axes[2].plot(t, [max(a["collision"], default=0.0) for a in activation], label=f"{name} Task 1", lw=1)
+        if name != "main":
+            axes[2].plot(t, [max(a["los"], default=0.0) for a in activation], label=f"{name} Task 3", lw=1, ls="--")
+            axes[3].plot(t, [r["thc"]["residual"]["reach"] for r in records], label=name, lw=1)
+    axes[0].set_ylabel("ESS (samples)")
+    axes[1].set_ylabel("temperature λ")
+    axes[1].set_yscale("log")
+    axes[2].set_ylabel("activation h\n(largest row)")
+    axes[3].set_ylabel("Task 4 residual\n|u4 - a| (m/s²)")
+    axes[3].set_xlabel("t (s)")
+    for ax in axes:
+        if ax.lines:
+            ax.legend(fontsize=7, ncol=3, loc="upper right")
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{os.path.basename(os.path.normpath(run_dir))}: sampler and task hierarchy per step")
+    fig.tight_layout()
+    fig.savefig(os.path.join(run_dir, "diagnostics.png"), dpi=100)
+    plt.close(fig)

@@ -1,0 +1,183 @@
+// Per-step diagnostics: the scalar re-roll reproduces the samplers' costs bitwise, the summary
+// reads the samplers' weights, and the closed loop's lines are the same for any thread count and
+// leave the run unchanged.
+#include "experiments/diagnostics.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
+#include "experiments/run_output.h"
+#include "experiments/simulation.h"
+#include "pic/benchmark_problem.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+
+double sum(const CostTerms& t) {
+  return t.goal + t.velocity + t.control + t.obstacle + t.occlusion + t.terminal + t.importance;
+}
+
+// A sampler one iteration in, so the nominal is not zero (the importance term and clamping
+// matter); `config` with a large sigma so that some samples hit the bound.
+struct Iterated {
+  std::unique_ptr<pic::Sampler> sampler;
+  std::vector<Vec3> nominal;  // before the second iteration
+  pic::PicProblem problem = pic::benchmark_problem();
+  pic::NoiseKey key{11, 1, 5};
+  pic::IterationStats stats;
+};
+
+pic::PicConfig test_config() {
+  pic::PicConfig c = pic::benchmark_config(200, 24);
+  c.sigma = Vec3(2.5, 2.0, 1.5);
+  c.weights.terminal = 3.0;
+  c.weights.occlusion = 50.0;
+  c.adaptive_ess_fraction = 0.2;
+  return c;
+}
+
+Iterated iterated(std::unique_ptr<pic::Sampler> sampler) {
+  Iterated it;
+  it.sampler = std::move(sampler);
+  it.problem.has_view_target = true;
+  it.problem.view_target.p = Vec3(15, 12, 8);
+  it.problem.view_target.v = Vec3(-0.3, 0.2, 0);
+  it.problem.obstacles[1].velocity = Vec3(0.2, -0.1, 0);
+  it.problem.obstacles.push_back({Vec3(4.0, 3.5, 4.5), 0.8, Vec3(-0.2, 0, 0)});  // within reach
+  it.sampler->iterate(it.problem, pic::NoiseKey{11, 1, 4});
+  it.sampler->shift();
+  it.nominal = it.sampler->nominal();
+  it.stats = it.sampler->iterate(it.problem, it.key);
+  return it;
+}
+
+TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
+  const pic::PicConfig config = test_config();
+  for (const bool fast : {false, true}) {
+    const Iterated it = iterated(fast ? pic::make_fast_sampler(config, 2) : pic::make_reference_sampler(config));
+    const auto costs = it.sampler->costs();
+    ASSERT_EQ(costs.size(), static_cast<std::size_t>(config.samples));
+    const pic::noise::Stream stream = pic::noise::make_stream(it.key);
+    long clamped = 0;
+    bool obstacle = false, occlusion = false;
+    for (int k = 0; k < config.samples; ++k) {
+      const SampleRollout r = reroll_sample(config, it.nominal, it.problem, stream, k, false);
+      ASSERT_EQ(r.state_cost + config.lambda * r.is_sum, costs[k]) << (fast ? "fast" : "reference") << " k " << k;
+      EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
+      clamped += r.clamped;
+      obstacle |= r.terms.obstacle > 0;
+      occlusion |= r.terms.occlusion > 0;
+    }
+    EXPECT_GT(clamped, 0);  // the test covers the clamp,
+    EXPECT_TRUE(obstacle);  // the obstacle term
+    EXPECT_TRUE(occlusion);  // and the occlusion term
+  }
+}
+
+TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
+  const pic::PicConfig config = test_config();
+  const Iterated it = iterated(pic::make_fast_sampler(config, 2));
+  const SamplerDiagnostics d = summarise_iteration(*it.sampler, it.nominal, it.problem, it.key, it.stats, 6);
+  const auto w = it.sampler->weights();
+  const auto costs = it.sampler->costs();
+  double expected = 0, top = 0;
+  for (int k = 0; k < config.samples; ++k) {
+    expected += w[k] * costs[k];
+    top = std::max(top, w[k]);
+  }
+  EXPECT_NEAR(d.weighted_cost, expected, 1e-9 * std::abs(expected));
+  EXPECT_NEAR(sum(d.weighted_terms), d.weighted_cost, 1e-9 * std::abs(d.weighted_cost));
+  EXPECT_GT(d.clamped_fraction, 0.0);
+  EXPECT_LT(d.clamped_fraction, 1.0);
+  EXPECT_EQ(d.stats.effective_sample_size, it.stats.effective_sample_size);
+  ASSERT_EQ(d.rollouts.size(), 6u);
+  EXPECT_EQ(d.rollouts[0].weight, top);
+  for (std::size_t i = 0; i < d.rollouts.size(); ++i) {
+    const auto& r = d.rollouts[i];
+    EXPECT_EQ(r.weight, w[r.sample]);
+    if (i > 0) EXPECT_LE(r.weight, d.rollouts[i - 1].weight);
+    ASSERT_EQ(r.p.size(), static_cast<std::size_t>(config.horizon + 1));
+    EXPECT_EQ(r.p.front(), it.problem.start.p);
+  }
+}
+
+TEST(Diagnostics, RolloutStepIsTheDoubleIntegrator) {
+  double p[3] = {1, 2, 3}, v[3] = {0.5, 0, -1};
+  const double u[3] = {2, -1, 0};
+  rollout_step(p, v, u, 0.1);
+  EXPECT_DOUBLE_EQ(v[0], 0.7);
+  EXPECT_DOUBLE_EQ(v[1], -0.1);
+  EXPECT_DOUBLE_EQ(p[0], 1.07);
+  EXPECT_DOUBLE_EQ(p[2], 2.9);
+}
+
+Scenario short_s1(int steps) {
+  Scenario s = load_scenario("s1_trees");
+  s.steps = steps;
+  return s;
+}
+
+ControllerConfig small_config() {
+  ControllerConfig c;
+  c.pic.samples = 128;
+  c.pic.horizon = 16;
+  return c;
+}
+
+TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
+  const Scenario s = short_s1(25);
+  DiagnosticsCollector one(3, s.dt), three(3, s.dt);
+  const RunResult a = simulate(s, Variant::kFull, 4, 1, small_config(), &one);
+  const RunResult b = simulate(s, Variant::kFull, 4, 3, small_config(), &three);
+  const RunResult off = simulate(s, Variant::kFull, 4, 2, small_config());
+  EXPECT_EQ(one.jsonl(), three.jsonl());
+  const std::string traj = trajectory_json(s, Variant::kFull, 4, off).dump();
+  EXPECT_EQ(trajectory_json(s, Variant::kFull, 4, a).dump(), traj);
+  EXPECT_EQ(trajectory_json(s, Variant::kFull, 4, b).dump(), traj);
+
+  std::istringstream in(one.jsonl());
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line);
+    const int uav = lines % 3;
+    EXPECT_EQ(j["schema"], "sightline.diagnostics/1");
+    EXPECT_EQ(j["step"], lines / 3);
+    EXPECT_EQ(j["uav"], uav_name(uav));
+    EXPECT_GE(j["sampler"]["ess"].get<double>(), 1.0);
+    EXPECT_EQ(j["rollouts"].size(), 3u);
+    EXPECT_EQ(j["rollouts"][0]["p"].size(), 17u);
+    // Task 2 is on for aux UAVs only; Task 1 has a row per obstacle and other UAV.
+    EXPECT_EQ(j["thc"]["activation"]["distance"].get<double>(), uav == 0 ? 0.0 : 1.0);
+    EXPECT_EQ(j["thc"]["activation"]["collision"].size(), s.obstacles.size() + 2);
+    if (uav > 0) EXPECT_EQ(j["thc"]["activation"]["los"].size(), s.obstacles.size());
+    ++lines;
+  }
+  EXPECT_EQ(lines, 25 * 3);
+}
+
+TEST(Diagnostics, PidVariantHasNoSamplerState) {
+  const Scenario s = short_s1(5);
+  DiagnosticsCollector d(0, s.dt);
+  simulate(s, Variant::kPid, 1, 1, small_config(), &d);
+  std::istringstream in(d.jsonl());
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    const json j = json::parse(line);
+    EXPECT_TRUE(j["sampler"].is_null());
+    EXPECT_TRUE(j["rollouts"].empty());
+    EXPECT_GE(j["thc"]["residual"]["reach"].get<double>(), 0.0);
+    ++lines;
+  }
+  EXPECT_EQ(lines, 5 * 3);
+}
+
+}  // namespace
+}  // namespace sightline

@@ -1,0 +1,205 @@
+// The replay page: one or two runs side by side in one WebGL canvas (a viewport each, one shared
+// orbit camera), a time slider that keeps them in step, play/pause and speed, and the side panel.
+// window.sightlineReplay is a small hook for scripts (the browser test drives the page with it).
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { readPageData } from './data.js';
+import { RunView } from './run_view.js';
+import { RunPanel } from './panel.js';
+import { BACKGROUND } from './colors.js';
+import { injectStyle } from './style.js';
+
+function el(tag, attrs = {}, text = '') {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text) e.textContent = text;
+  return e;
+}
+
+class Replay {
+  constructor(runs) {
+    this.runs = runs;
+    // The slider walks the run with the most states; every run shows its state nearest in time.
+    this.clock = runs.reduce((a, b) => (b.states > a.states ? b : a));
+    this.steps = this.clock.states;
+    this.step = 0;
+    this.playing = false;
+    this.speed = 1;
+    this.buildLayout();
+    this.views = runs.map((r) => new RunView(r));
+    this.panels = runs.map((r, i) => new RunPanel(this.panel, r, i));
+    this.buildRenderer();
+    this.setStep(0);
+    this.last = performance.now();
+    this.elapsed = 0;
+    requestAnimationFrame((t) => this.frame(t));
+  }
+
+  buildLayout() {
+    const root = el('div', { id: 'sl-root' });
+    this.viewsEl = el('div', { id: 'sl-views' });
+    this.panel = el('aside', { id: 'sl-panel' });
+    const controls = el('div', { id: 'sl-controls' });
+    this.playButton = el('button', { id: 'sl-play', type: 'button' }, 'Play');
+    this.playButton.addEventListener('click', () => (this.playing ? this.pause() : this.play()));
+    this.slider = el('input', { id: 'sl-slider', type: 'range', min: '0', max: String(this.steps - 1), step: '1', value: '0' });
+    this.slider.addEventListener('input', () => {
+      this.pause();
+      this.setStep(Number(this.slider.value));
+    });
+    this.timeLabel = el('span', { id: 'sl-time' });
+    const speed = el('select', { id: 'sl-speed' });
+    for (const s of [0.25, 0.5, 1, 2, 4, 8]) {
+      const o = el('option', { value: String(s) }, `${s}×`);
+      if (s === 1) o.selected = true;
+      speed.appendChild(o);
+    }
+    speed.addEventListener('change', () => (this.speed = Number(speed.value)));
+    controls.append(this.playButton, this.slider, this.timeLabel, el('span', {}, 'speed'), speed);
+    this.toggles = {};
+    for (const [name, label] of [['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'], ['rollouts', 'rollouts']]) {
+      const box = el('input', { type: 'checkbox', id: `sl-show-${name}` });
+      box.checked = true;
+      box.addEventListener('change', () => {
+        for (const v of this.views) v.setLayerVisible(name, box.checked);
+        this.render();
+      });
+      const lab = el('label');
+      lab.append(box, document.createTextNode(` ${label}`));
+      controls.appendChild(lab);
+      this.toggles[name] = box;
+    }
+    const legend = el('p', { class: 'sl-muted' },
+      'Drag to orbit, scroll to zoom, right-drag to pan. Space: play/pause; ←/→: one step. ' +
+      'Cones: each aux UAV\'s field of view toward the main UAV, red while occluded. ' +
+      'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high).');
+    root.append(this.viewsEl, this.panel, controls);
+    this.panel.appendChild(legend);
+    document.body.appendChild(root);
+    this.labels = this.runs.map((r) => {
+      const label = el('div', { class: 'sl-view-label' }, r.label);
+      this.viewsEl.appendChild(label);
+      return label;
+    });
+    window.addEventListener('keydown', (e) => {
+      if (e.target instanceof HTMLSelectElement) return;
+      if (e.code === 'Space') { e.preventDefault(); this.playing ? this.pause() : this.play(); }
+      if (e.code === 'ArrowRight') { this.pause(); this.setStep(this.step + 1); }
+      if (e.code === 'ArrowLeft') { this.pause(); this.setStep(this.step - 1); }
+    });
+  }
+
+  buildRenderer() {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    this.renderer.setClearColor(BACKGROUND);
+    this.renderer.setScissorTest(true);
+    this.viewsEl.prepend(this.renderer.domElement);
+    // Frame where things happen (every run's UAVs and obstacles), seen from the front left, above.
+    const bounds = this.views.reduce((box, v) => box.union(v.dataBounds()), new THREE.Box3());
+    const center = bounds.getCenter(new THREE.Vector3());
+    const radius = Math.max(bounds.getSize(new THREE.Vector3()).length() / 2, 1);
+    const fov = 45;
+    const distance = (1.05 * radius) / Math.sin(THREE.MathUtils.degToRad(fov / 2));
+    this.camera = new THREE.PerspectiveCamera(fov, 1, 0.05, distance * 20);
+    this.camera.up.set(0, 0, 1);
+    const from = new THREE.Vector3(-0.55, -0.65, 0.52).normalize().multiplyScalar(distance);
+    this.camera.position.copy(center).add(from);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.copy(center);
+    this.controls.update();
+    this.controls.addEventListener('change', () => this.render());
+    new ResizeObserver(() => this.render()).observe(this.viewsEl);
+  }
+
+  setStep(k) {
+    this.step = Math.min(this.steps - 1, Math.max(0, Math.round(k)));
+    this.slider.value = String(this.step);
+    const t = this.clock.t[this.step];
+    this.timeLabel.textContent = `t = ${t.toFixed(2)} s  (step ${this.step})`;
+    this.views.forEach((v, i) => {
+      const s = v.stepAt(t);
+      v.update(s);
+      this.panels[i].update(s);
+    });
+    this.render();
+  }
+
+  play() {
+    if (this.step >= this.steps - 1) this.setStep(0);
+    this.playing = true;
+    this.elapsed = this.step * this.clock.dt;
+    this.playButton.textContent = 'Pause';
+  }
+
+  pause() {
+    this.playing = false;
+    this.playButton.textContent = 'Play';
+  }
+
+  frame(now) {
+    const wall = Math.min(0.25, (now - this.last) / 1000);
+    this.last = now;
+    if (this.playing) {
+      this.elapsed += wall * this.speed;
+      const k = Math.floor(this.elapsed / this.clock.dt + 1e-9);
+      if (k >= this.steps - 1) {
+        this.setStep(this.steps - 1);
+        this.pause();
+      } else if (k !== this.step) {
+        this.setStep(k);
+      }
+    }
+    requestAnimationFrame((t) => this.frame(t));
+  }
+
+  viewports() {
+    const w = this.viewsEl.clientWidth;
+    const h = this.viewsEl.clientHeight;
+    const n = this.views.length;
+    return this.views.map((_, i) => ({ x: Math.floor((i * w) / n), y: 0, width: Math.floor(w / n), height: h }));
+  }
+
+  render() {
+    const w = this.viewsEl.clientWidth;
+    const h = this.viewsEl.clientHeight;
+    if (w === 0 || h === 0) return;
+    // The canvas fills the views by CSS; its drawing buffer follows.
+    const size = this.renderer.getSize(new THREE.Vector2());
+    if (size.x !== w || size.y !== h) this.renderer.setSize(w, h, false);
+    const ports = this.viewports();
+    this.camera.aspect = ports[0].width / ports[0].height;
+    this.camera.updateProjectionMatrix();
+    ports.forEach((vp, i) => {
+      // WebGL's viewport origin is the bottom left; the ports here are full height.
+      this.renderer.setViewport(vp.x, 0, vp.width, vp.height);
+      this.renderer.setScissor(vp.x, 0, vp.width, vp.height);
+      this.renderer.render(this.views[i].scene, this.camera);
+      this.labels[i].style.left = `${vp.x + 8}px`;
+    });
+  }
+}
+
+function main() {
+  injectStyle();
+  const replay = new Replay(readPageData());
+  window.sightlineReplay = {
+    steps: replay.steps,
+    runs: replay.runs.map((r) => r.label),
+    setStep(k) {
+      replay.pause();
+      replay.setStep(k);
+      return replay.step;
+    },
+    getStep: () => replay.step,
+    play: () => replay.play(),
+    pause: () => replay.pause(),
+    /// Per run, the aux UAVs' cones as drawn: occluded or not, and their box in CSS pixels.
+    coneScreenBoxes: () => replay.viewports().map((vp, i) => replay.views[i].coneScreenBoxes(replay.camera, vp)),
+    /// Each run's part of the canvas, in CSS pixels.
+    viewports: () => replay.viewports(),
+    ready: true,
+  };
+}
+
+main();
