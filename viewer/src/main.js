@@ -28,6 +28,7 @@ class Replay {
     this.buildLayout();
     this.views = runs.map((r) => new RunView(r));
     this.panels = runs.map((r, i) => new RunPanel(this.panel, r, i));
+    this.panel.appendChild(this.legend);
     this.buildRenderer();
     this.setStep(0);
     this.last = performance.now();
@@ -69,12 +70,11 @@ class Replay {
       controls.appendChild(lab);
       this.toggles[name] = box;
     }
-    const legend = el('p', { class: 'sl-muted' },
+    this.legend = el('p', { class: 'sl-muted' },
       'Drag to orbit, scroll to zoom, right-drag to pan. Space: play/pause; ←/→: one step. ' +
       'Cones: each aux UAV\'s field of view toward the main UAV, red while occluded. ' +
       'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high).');
     root.append(this.viewsEl, this.panel, controls);
-    this.panel.appendChild(legend);
     document.body.appendChild(root);
     this.labels = this.runs.map((r) => {
       const label = el('div', { class: 'sl-view-label' }, r.label);
