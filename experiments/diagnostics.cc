@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <numeric>
-
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "experiments/run_output.h"
 
@@ -15,8 +14,12 @@ namespace {
 nlohmann::json vec_json(const Vec3& x) { return nlohmann::json::array({x.x(), x.y(), x.z()}); }
 
 nlohmann::json terms_json(const CostTerms& t) {
-  return {{"goal", t.goal},         {"velocity", t.velocity},   {"control", t.control},
-          {"obstacle", t.obstacle}, {"occlusion", t.occlusion}, {"terminal", t.terminal},
+  return {{"goal", t.goal},
+          {"velocity", t.velocity},
+          {"control", t.control},
+          {"obstacle", t.obstacle},
+          {"occlusion", t.occlusion},
+          {"terminal", t.terminal},
           {"importance", t.importance}};
 }
 
@@ -85,10 +88,9 @@ SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3
   double z_pair[6];
   // Obstacle centers predicted along their velocity, radii inflated by the margin.
   auto predicted = [&](const Obstacle& o, double time_s) {
-    return std::array<double, 4>{o.center[0] + o.velocity[0] * time_s,
-                                 o.center[1] + o.velocity[1] * time_s,
-                                 o.center[2] + o.velocity[2] * time_s,
-                                 o.radius + config.obstacle_margin_m};
+    return std::array<double, 4>{
+        o.center[0] + o.velocity[0] * time_s, o.center[1] + o.velocity[1] * time_s,
+        o.center[2] + o.velocity[2] * time_s, o.radius + config.obstacle_margin_m};
   };
   for (int t = 0; t < h; ++t) {
     if (t % 2 == 0)
@@ -170,7 +172,8 @@ SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3
   return out;
 }
 
-SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const std::vector<Vec3>& nominal,
+SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
+                                       const std::vector<Vec3>& nominal,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts) {
   const pic::PicConfig& config = sampler.config();
@@ -196,17 +199,22 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const std::v
   });
   for (int i = 0; i < n; ++i) {
     const int k = order[i];
-    d.rollouts.push_back({k, weights[k], reroll_sample(config, nominal, problem, stream, k, true).p});
+    d.rollouts.push_back(
+        {k, weights[k], reroll_sample(config, nominal, problem, stream, k, true).p});
   }
   return d;
 }
 
-DiagnosticsCollector::DiagnosticsCollector(int rollouts, double dt) : rollouts_(rollouts), dt_(dt) {}
+DiagnosticsCollector::DiagnosticsCollector(int rollouts, double dt)
+    : rollouts_(rollouts), dt_(dt) {}
 
-void DiagnosticsCollector::before_iterate(const pic::Sampler& sampler) { nominal_ = sampler.nominal(); }
+void DiagnosticsCollector::before_iterate(const pic::Sampler& sampler) {
+  nominal_ = sampler.nominal();
+}
 
-void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler, const pic::PicProblem& problem,
-                                         const pic::NoiseKey& key, const pic::IterationStats& stats) {
+void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler,
+                                         const pic::PicProblem& problem, const pic::NoiseKey& key,
+                                         const pic::IterationStats& stats) {
   sampler_ = summarise_iteration(sampler, nominal_, problem, key, stats, rollouts_);
   has_sampler_ = true;
 }

@@ -38,8 +38,8 @@ struct SampleRollout {
   double state_cost = 0;  ///< C_k, accumulated in the sampler's order
   double is_sum = 0;      ///< G_k
   CostTerms terms;
-  int clamped = 0;        ///< sampled control components (step, axis) clamped at the bound
-  std::vector<Vec3> p;    ///< positions p_0 (the start) .. p_H, when asked for
+  int clamped = 0;      ///< sampled control components (step, axis) clamped at the bound
+  std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
 };
 
 /// The dynamics of one rollout step, as the samplers take it: v += u dt, then p += v dt.
@@ -54,19 +54,21 @@ SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3
 /// One sampler iteration summarised.
 struct SamplerDiagnostics {
   pic::IterationStats stats;
-  double weighted_cost = 0;  ///< sum_k w_k S_k
-  CostTerms weighted_terms;  ///< sum_k w_k (term of S_k), per term
+  double weighted_cost = 0;     ///< sum_k w_k S_k
+  CostTerms weighted_terms;     ///< sum_k w_k (term of S_k), per term
   double clamped_fraction = 0;  ///< of the K * H * 3 sampled control components
   struct Rollout {
     int sample = 0;
     double weight = 0;
     std::vector<Vec3> p;
   };
-  std::vector<Rollout> rollouts;  ///< the highest-weighted, by decreasing weight (ties: lower index)
+  std::vector<Rollout>
+      rollouts;  ///< the highest-weighted, by decreasing weight (ties: lower index)
 };
 
 /// Summarises the iteration the sampler just ran (its weights are read from it).
-SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const std::vector<Vec3>& nominal,
+SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
+                                       const std::vector<Vec3>& nominal,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts);
 

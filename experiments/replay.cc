@@ -28,17 +28,19 @@ static_assert(std::endian::native == std::endian::little, "the page decodes litt
 constexpr const char* kTrajectorySchema = "sightline.trajectory/1";
 constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/1";
 constexpr int kCostTerms = 7;  // goal, velocity, control, obstacle, occlusion, terminal, importance
-constexpr const char* kCostTermNames[kCostTerms] = {"goal",      "velocity", "control",   "obstacle",
-                                                    "occlusion", "terminal", "importance"};
+constexpr const char* kCostTermNames[kCostTerms] = {
+    "goal", "velocity", "control", "obstacle", "occlusion", "terminal", "importance"};
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string base64(const void* data, std::size_t bytes) {
-  static constexpr char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static constexpr char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   const auto* in = static_cast<const unsigned char*>(data);
   std::string out;
   out.reserve((bytes + 2) / 3 * 4);
   for (std::size_t i = 0; i < bytes; i += 3) {
-    const unsigned v = in[i] << 16 | (i + 1 < bytes ? in[i + 1] << 8 : 0) | (i + 2 < bytes ? in[i + 2] : 0);
+    const unsigned v =
+        in[i] << 16 | (i + 1 < bytes ? in[i + 1] << 8 : 0) | (i + 2 < bytes ? in[i + 2] : 0);
     out += kDigits[v >> 18 & 63];
     out += kDigits[v >> 12 & 63];
     out += i + 1 < bytes ? kDigits[v >> 6 & 63] : '=';
@@ -87,11 +89,13 @@ class Reader {
   }
   const json& array(const json& v, const std::string& path, std::size_t size = 0) const {
     if (!v.is_array()) fail(path, "must be an array", v);
-    if (size && v.size() != size) fail(path, concat("must have ", size, " entries (one per state)"), v.size());
+    if (size && v.size() != size)
+      fail(path, concat("must have ", size, " entries (one per state)"), v.size());
     return v;
   }
   // An array of points; appends x, y, z to `out`.
-  void points(const json& v, const std::string& path, std::size_t size, std::vector<double>& out) const {
+  void points(const json& v, const std::string& path, std::size_t size,
+              std::vector<double>& out) const {
     array(v, path, size);
     for (std::size_t k = 0; k < v.size(); ++k) {
       const std::string pk = concat(path, "[", k, "]");
@@ -143,7 +147,8 @@ json trajectory_data(const fs::path& file) {
   const json j = parse(read_text(file), name);
   if (!j.is_object()) r.fail("$", "must be an object", j);
   const std::string schema = r.string(r.member(j, "$", "schema"), "$.schema");
-  if (schema != kTrajectorySchema) r.fail("$.schema", concat("must be ", kTrajectorySchema), schema);
+  if (schema != kTrajectorySchema)
+    r.fail("$.schema", concat("must be ", kTrajectorySchema), schema);
   json run;
   run["scenario"] = r.string(r.member(j, "$", "scenario"), "$.scenario");
   run["variant"] = r.string(r.member(j, "$", "variant"), "$.variant");
@@ -165,14 +170,16 @@ json trajectory_data(const fs::path& file) {
 
   std::vector<double> all_points;
   const json& uavs = r.array(r.member(j, "$", "uavs"), "$.uavs");
-  if (uavs.size() < 2) r.fail("$.uavs", "must hold the main UAV and at least one aux UAV", uavs.size());
+  if (uavs.size() < 2)
+    r.fail("$.uavs", "must hold the main UAV and at least one aux UAV", uavs.size());
   run["uavs"] = json::array();
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     const std::string path = concat("$.uavs[", i, "]");
     json u;
     u["name"] = r.string(r.member(uavs[i], path, "name"), path + ".name");
     const std::string role = r.string(r.member(uavs[i], path, "role"), path + ".role");
-    if (role != (i == 0 ? "main" : "aux")) r.fail(path + ".role", i == 0 ? "must be main" : "must be aux", role);
+    if (role != (i == 0 ? "main" : "aux"))
+      r.fail(path + ".role", i == 0 ? "must be main" : "must be aux", role);
     u["role"] = role;
     std::vector<double> p;
     r.points(r.member(uavs[i], path, "p"), path + ".p", n, p);
@@ -180,10 +187,12 @@ json trajectory_data(const fs::path& file) {
     u["p"] = f32(p);
     if (i > 0) {
       const json& occ = r.array(r.member(uavs[i], path, "occluded"), path + ".occluded", n);
-      const json& vol = r.array(r.member(uavs[i], path, "intersection_volume_m3"), path + ".intersection_volume_m3", n);
+      const json& vol = r.array(r.member(uavs[i], path, "intersection_volume_m3"),
+                                path + ".intersection_volume_m3", n);
       std::vector<double> occluded, volume;
       for (std::size_t k = 0; k < n; ++k) {
-        if (!occ[k].is_boolean()) r.fail(concat(path, ".occluded[", k, "]"), "must be true or false", occ[k]);
+        if (!occ[k].is_boolean())
+          r.fail(concat(path, ".occluded[", k, "]"), "must be true or false", occ[k]);
         occluded.push_back(occ[k].get<bool>() ? 1.0 : 0.0);
         volume.push_back(r.number(vol[k], concat(path, ".intersection_volume_m3[", k, "]")));
       }
@@ -200,7 +209,8 @@ json trajectory_data(const fs::path& file) {
     r.points(r.member(obstacles[o], path, "c"), path + ".c", n, c);
     all_points.insert(all_points.end(), c.begin(), c.end());
     run["obstacles"].push_back(
-        {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + ".radius")}, {"c", f32(c)}});
+        {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + ".radius")},
+         {"c", f32(c)}});
   }
   run["world"] = world_box(run["scenario"].get<std::string>(), all_points);
   return run;
@@ -209,7 +219,8 @@ json trajectory_data(const fs::path& file) {
 // The per-step arrays of one UAV's diagnostics, `steps` entries each (NaN where absent).
 struct UavDiagnostics {
   std::vector<bool> seen;
-  std::vector<double> goal, ess, lambda, min_cost, weighted_cost, clamped, terms, activation, residual;
+  std::vector<double> goal, ess, lambda, min_cost, weighted_cost, clamped, terms, activation,
+      residual;
   std::vector<double> rollout_p, rollout_w;
   int rollouts = -1, points = -1;  // per line, fixed over the run
 };
@@ -219,9 +230,11 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
                            std::map<std::string, UavDiagnostics>& uavs) {
   if (!j.is_object()) r.fail(where, "must be an object", j);
   const std::string schema = r.string(r.member(j, where, "schema"), where + ".schema");
-  if (schema != kDiagnosticsSchema) r.fail(where + ".schema", concat("must be ", kDiagnosticsSchema), schema);
+  if (schema != kDiagnosticsSchema)
+    r.fail(where + ".schema", concat("must be ", kDiagnosticsSchema), schema);
   const json& step_json = r.member(j, where, "step");
-  if (!step_json.is_number_integer() || step_json.get<long long>() < 0 || step_json.get<long long>() >= steps)
+  if (!step_json.is_number_integer() || step_json.get<long long>() < 0 ||
+      step_json.get<long long>() >= steps)
     r.fail(where + ".step", concat("must be a step in [0, ", steps, ")"), step_json);
   const int k = step_json.get<int>();
   const std::string name = r.string(r.member(j, where, "uav"), where + ".uav");
@@ -245,7 +258,8 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
     const json& terms = r.member(sampler, sp, "weighted_terms");
     for (int i = 0; i < kCostTerms; ++i)
       d.terms[kCostTerms * k + i] =
-          r.number(r.member(terms, sp + ".weighted_terms", kCostTermNames[i]), sp + ".weighted_terms." + kCostTermNames[i]);
+          r.number(r.member(terms, sp + ".weighted_terms", kCostTermNames[i]),
+                   sp + ".weighted_terms." + kCostTermNames[i]);
   }
   const std::string tp = where + ".thc";
   const json& thc = r.member(j, where, "thc");
@@ -258,31 +272,38 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
     return h;
   };
   d.activation[3 * k] = max_row("collision");
-  d.activation[3 * k + 1] = r.number(r.member(act, tp + ".activation", "distance"), tp + ".activation.distance");
+  d.activation[3 * k + 1] =
+      r.number(r.member(act, tp + ".activation", "distance"), tp + ".activation.distance");
   d.activation[3 * k + 2] = max_row("los");
   const json& res = r.member(thc, tp, "residual");
   const char* levels[4] = {"collision", "distance", "los", "reach"};
   for (int l = 0; l < 4; ++l)
-    d.residual[4 * k + l] = r.number(r.member(res, tp + ".residual", levels[l]), tp + ".residual." + levels[l]);
+    d.residual[4 * k + l] =
+        r.number(r.member(res, tp + ".residual", levels[l]), tp + ".residual." + levels[l]);
 
   const json& rollouts = r.array(r.member(j, where, "rollouts"), where + ".rollouts");
   if (d.rollouts < 0) d.rollouts = static_cast<int>(rollouts.size());
   if (static_cast<int>(rollouts.size()) != d.rollouts)
-    r.fail(where + ".rollouts", concat("must hold ", d.rollouts, " rollouts like the earlier lines"), rollouts.size());
+    r.fail(where + ".rollouts",
+           concat("must hold ", d.rollouts, " rollouts like the earlier lines"), rollouts.size());
   for (std::size_t i = 0; i < rollouts.size(); ++i) {
     const std::string rp = concat(where, ".rollouts[", i, "]");
     const json& p = r.array(r.member(rollouts[i], rp, "p"), rp + ".p");
     if (d.points < 0) d.points = static_cast<int>(p.size());
     if (d.points < 1 || static_cast<int>(p.size()) != d.points)
-      r.fail(rp + ".p", concat("must hold ", d.points, " points like the earlier rollouts"), p.size());
+      r.fail(rp + ".p", concat("must hold ", d.points, " points like the earlier rollouts"),
+             p.size());
     std::vector<double> xyz;
     r.points(p, rp + ".p", p.size(), xyz);
     if (d.rollout_p.empty()) {
       d.rollout_p.assign(static_cast<std::size_t>(steps) * d.rollouts * d.points * 3, kNaN);
       d.rollout_w.assign(static_cast<std::size_t>(steps) * d.rollouts, kNaN);
     }
-    std::copy(xyz.begin(), xyz.end(), d.rollout_p.begin() + ((static_cast<std::size_t>(k) * d.rollouts + i) * d.points * 3));
-    d.rollout_w[static_cast<std::size_t>(k) * d.rollouts + i] = r.number(r.member(rollouts[i], rp, "weight"), rp + ".weight");
+    std::copy(
+        xyz.begin(), xyz.end(),
+        d.rollout_p.begin() + ((static_cast<std::size_t>(k) * d.rollouts + i) * d.points * 3));
+    d.rollout_w[static_cast<std::size_t>(k) * d.rollouts + i] =
+        r.number(r.member(rollouts[i], rp, "weight"), rp + ".weight");
   }
 }
 
@@ -295,7 +316,8 @@ json diagnostics_data(const fs::path& file, const json& run) {
   for (const json& u : run["uavs"]) {
     UavDiagnostics& d = uavs[u["name"].get<std::string>()];
     d.seen.assign(steps, false);
-    for (auto* v : {&d.ess, &d.lambda, &d.min_cost, &d.weighted_cost, &d.clamped}) v->assign(steps, kNaN);
+    for (auto* v : {&d.ess, &d.lambda, &d.min_cost, &d.weighted_cost, &d.clamped})
+      v->assign(steps, kNaN);
     d.goal.assign(3 * steps, kNaN);
     d.terms.assign(kCostTerms * steps, kNaN);
     d.activation.assign(3 * steps, kNaN);
@@ -313,12 +335,18 @@ json diagnostics_data(const fs::path& file, const json& run) {
     UavDiagnostics& d = uavs[uav];
     const auto missing = std::find(d.seen.begin(), d.seen.end(), false);
     if (missing != d.seen.end())
-      r.fail("$", concat("no line for step ", missing - d.seen.begin(), " of ", uav, " (truncated?)"));
-    json j = {{"goal", f32(d.goal)},         {"ess", f32(d.ess)},
-              {"lambda", f32(d.lambda)},     {"min_cost", f32(d.min_cost)},
-              {"weighted_cost", f32(d.weighted_cost)}, {"clamped_fraction", f32(d.clamped)},
-              {"terms", f32(d.terms)},       {"activation", f32(d.activation)},
-              {"residual", f32(d.residual)}, {"rollouts", std::max(d.rollouts, 0)},
+      r.fail("$",
+             concat("no line for step ", missing - d.seen.begin(), " of ", uav, " (truncated?)"));
+    json j = {{"goal", f32(d.goal)},
+              {"ess", f32(d.ess)},
+              {"lambda", f32(d.lambda)},
+              {"min_cost", f32(d.min_cost)},
+              {"weighted_cost", f32(d.weighted_cost)},
+              {"clamped_fraction", f32(d.clamped)},
+              {"terms", f32(d.terms)},
+              {"activation", f32(d.activation)},
+              {"residual", f32(d.residual)},
+              {"rollouts", std::max(d.rollouts, 0)},
               {"rollout_points", std::max(d.points, 0)}};
     if (!d.rollout_p.empty()) {
       j["rollout_p"] = f32(d.rollout_p);
@@ -338,7 +366,8 @@ std::string json_for_script(const json& j) {
 }
 
 std::string lowercase(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
 
@@ -346,8 +375,8 @@ std::string lowercase(std::string s) {
 
 nlohmann::json replay_run_data(const fs::path& run_dir) {
   json run = trajectory_data(run_dir / "trajectory.json");
-  run["label"] = concat(run["scenario"].get<std::string>(), " ", run["variant"].get<std::string>(), " seed ",
-                        run["seed"].get<double>());
+  run["label"] = concat(run["scenario"].get<std::string>(), " ", run["variant"].get<std::string>(),
+                        " seed ", run["seed"].get<double>());
   const fs::path diagnostics = run_dir / "diagnostics.jsonl";
   run["diagnostics"] = fs::exists(diagnostics) ? diagnostics_data(diagnostics, run) : json(nullptr);
   return run;
@@ -382,7 +411,9 @@ void write_replay(const fs::path& run_dir, const fs::path& compare_dir, const fs
   if (!compare_dir.empty()) runs.push_back(replay_run_data(compare_dir));
   const fs::path bundle = viewer_bundle_path();
   std::ifstream in(bundle, std::ios::binary);
-  if (!in) throw std::runtime_error(concat("viewer bundle missing: ", bundle.string(), " (build the sightline_viewer target)"));
+  if (!in)
+    throw std::runtime_error(
+        concat("viewer bundle missing: ", bundle.string(), " (build the sightline_viewer target)"));
   std::ostringstream js;
   js << in.rdbuf();
   if (lowercase(js.str()).find("</script") != std::string::npos)

@@ -5,9 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/scenario.h"
 #include "experiments/run_output.h"
@@ -60,7 +59,8 @@ Iterated iterated(std::unique_ptr<pic::Sampler> sampler) {
 TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
   const pic::PicConfig config = test_config();
   for (const bool fast : {false, true}) {
-    const Iterated it = iterated(fast ? pic::make_fast_sampler(config, 2) : pic::make_reference_sampler(config));
+    const Iterated it =
+        iterated(fast ? pic::make_fast_sampler(config, 2) : pic::make_reference_sampler(config));
     const auto costs = it.sampler->costs();
     ASSERT_EQ(costs.size(), static_cast<std::size_t>(config.samples));
     const pic::noise::Stream stream = pic::noise::make_stream(it.key);
@@ -68,14 +68,15 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
     bool obstacle = false, occlusion = false;
     for (int k = 0; k < config.samples; ++k) {
       const SampleRollout r = reroll_sample(config, it.nominal, it.problem, stream, k, false);
-      ASSERT_EQ(r.state_cost + config.lambda * r.is_sum, costs[k]) << (fast ? "fast" : "reference") << " k " << k;
+      ASSERT_EQ(r.state_cost + config.lambda * r.is_sum, costs[k])
+          << (fast ? "fast" : "reference") << " k " << k;
       EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
       clamped += r.clamped;
       obstacle |= r.terms.obstacle > 0;
       occlusion |= r.terms.occlusion > 0;
     }
-    EXPECT_GT(clamped, 0);  // the test covers the clamp,
-    EXPECT_TRUE(obstacle);  // the obstacle term
+    EXPECT_GT(clamped, 0);   // the test covers the clamp,
+    EXPECT_TRUE(obstacle);   // the obstacle term
     EXPECT_TRUE(occlusion);  // and the occlusion term
   }
 }
@@ -83,7 +84,8 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
 TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
   const pic::PicConfig config = test_config();
   const Iterated it = iterated(pic::make_fast_sampler(config, 2));
-  const SamplerDiagnostics d = summarise_iteration(*it.sampler, it.nominal, it.problem, it.key, it.stats, 6);
+  const SamplerDiagnostics d =
+      summarise_iteration(*it.sampler, it.nominal, it.problem, it.key, it.stats, 6);
   const auto w = it.sampler->weights();
   const auto costs = it.sampler->costs();
   double expected = 0, top = 0;
@@ -101,7 +103,9 @@ TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
   for (std::size_t i = 0; i < d.rollouts.size(); ++i) {
     const auto& r = d.rollouts[i];
     EXPECT_EQ(r.weight, w[r.sample]);
-    if (i > 0) EXPECT_LE(r.weight, d.rollouts[i - 1].weight);
+    if (i > 0) {
+      EXPECT_LE(r.weight, d.rollouts[i - 1].weight);
+    }
     ASSERT_EQ(r.p.size(), static_cast<std::size_t>(config.horizon + 1));
     EXPECT_EQ(r.p.front(), it.problem.start.p);
   }
@@ -156,7 +160,9 @@ TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
     // Task 2 is on for aux UAVs only; Task 1 has a row per obstacle and other UAV.
     EXPECT_EQ(j["thc"]["activation"]["distance"].get<double>(), uav == 0 ? 0.0 : 1.0);
     EXPECT_EQ(j["thc"]["activation"]["collision"].size(), s.obstacles.size() + 2);
-    if (uav > 0) EXPECT_EQ(j["thc"]["activation"]["los"].size(), s.obstacles.size());
+    if (uav > 0) {
+      EXPECT_EQ(j["thc"]["activation"]["los"].size(), s.obstacles.size());
+    }
     ++lines;
   }
   EXPECT_EQ(lines, 25 * 3);

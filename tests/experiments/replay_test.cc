@@ -20,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+}
 
 std::string read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -92,7 +94,8 @@ TEST_F(Replay, BadTrajectoryNamesTheFileAndTheField) {
   json j = trajectory_;
   j["schema"] = "sightline.trajectory/2";
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.schema: must be sightline.trajectory/1"), std::string::npos) << error_of();
+  EXPECT_NE(error_of().find(file + ": $.schema: must be sightline.trajectory/1"), std::string::npos)
+      << error_of();
 
   write(file, trajectory_.dump().substr(0, 900));
   EXPECT_NE(error_of().find(file + ": not valid JSON"), std::string::npos) << error_of();
@@ -100,12 +103,14 @@ TEST_F(Replay, BadTrajectoryNamesTheFileAndTheField) {
   j = trajectory_;
   j["uavs"][2]["p"].erase(3);
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.uavs[2].p: must have 13 entries"), std::string::npos) << error_of();
+  EXPECT_NE(error_of().find(file + ": $.uavs[2].p: must have 13 entries"), std::string::npos)
+      << error_of();
 
   j = trajectory_;
   j["obstacles"][0]["c"][4][1] = "x";
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.obstacles[0].c[4][1]: must be a finite number"), std::string::npos)
+  EXPECT_NE(error_of().find(file + ": $.obstacles[0].c[4][1]: must be a finite number"),
+            std::string::npos)
       << error_of();
 }
 
@@ -116,10 +121,12 @@ TEST_F(Replay, BadDiagnosticsNameTheFileAndTheLine) {
   EXPECT_NE(error_of().find(file.string() + ": line "), std::string::npos) << error_of();
 
   write(file, lines.substr(0, lines.rfind('\n', lines.size() - 2) + 1));  // the last line dropped
-  EXPECT_NE(error_of().find(file.string() + ": $: no line for step 11 of aux2"), std::string::npos) << error_of();
+  EXPECT_NE(error_of().find(file.string() + ": $: no line for step 11 of aux2"), std::string::npos)
+      << error_of();
 
   write(file, lines + lines.substr(0, lines.find('\n') + 1));  // the first line again
-  EXPECT_NE(error_of().find(file.string() + ": line 37: a second line for step 0 of main"), std::string::npos)
+  EXPECT_NE(error_of().find(file.string() + ": line 37: a second line for step 0 of main"),
+            std::string::npos)
       << error_of();
 }
 
@@ -129,7 +136,9 @@ TEST_F(Replay, PageInlinesDataAndScriptWithoutEndingTheDataEarly) {
   write(run() / "trajectory.json", j.dump());
   const std::string html = replay_html(json::array({replay_run_data(run())}), "var bundle = 1;");
   std::size_t closes = 0;
-  for (std::size_t at = html.find("</script>"); at != std::string::npos; at = html.find("</script>", at + 1)) ++closes;
+  for (std::size_t at = html.find("</script>"); at != std::string::npos;
+       at = html.find("</script>", at + 1))
+    ++closes;
   EXPECT_EQ(closes, 2u);  // the data element's and the bundle's
   EXPECT_NE(html.find("var bundle = 1;"), std::string::npos);
   EXPECT_NE(html.find("default-src 'none'"), std::string::npos);
