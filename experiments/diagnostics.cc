@@ -60,7 +60,8 @@ nlohmann::json thc_json(const thc::ThcOutput& out) {
 
 }  // namespace
 
-void rollout_step(double p[3], double v[3], const double u[3], double dt) {
+void rollout_step(const pic::PicConfig& config, double p[3], double v[3], const double u[3]) {
+  const double dt = config.dt;
   for (int i = 0; i < 3; ++i) {
     v[i] = v[i] + u[i] * dt;
     p[i] = p[i] + v[i] * dt;
@@ -107,7 +108,7 @@ SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3
       u[i] = ui;
       e[i] = ui - nom;
     }
-    rollout_step(p, v, u, dt);
+    rollout_step(config, p, v, u);
     if (keep_positions) out.p.emplace_back(p[0], p[1], p[2]);
     const double time_s = static_cast<double>(t + 1) * dt;
     const Vec3& gv = problem.goal_velocity;

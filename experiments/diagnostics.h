@@ -42,8 +42,10 @@ struct SampleRollout {
   std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
 };
 
-/// The dynamics of one rollout step, as the samplers take it: v += u dt, then p += v dt.
-void rollout_step(double p[3], double v[3], const double u[3], double dt);
+/// The dynamics of one rollout step, as the samplers take it: v += u dt, then p += v dt (with
+/// config.dt). Every re-rolled step goes through here, so a change of the samplers' model is a
+/// change of this one function.
+void rollout_step(const pic::PicConfig& config, double p[3], double v[3], const double u[3]);
 
 /// Re-rolls sample k of the iteration keyed by `stream` around `nominal` (the nominal before
 /// iterate()); fills `p` when keep_positions.

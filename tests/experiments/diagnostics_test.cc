@@ -114,7 +114,9 @@ TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
 TEST(Diagnostics, RolloutStepIsTheDoubleIntegrator) {
   double p[3] = {1, 2, 3}, v[3] = {0.5, 0, -1};
   const double u[3] = {2, -1, 0};
-  rollout_step(p, v, u, 0.1);
+  pic::PicConfig config;
+  config.dt = 0.1;
+  rollout_step(config, p, v, u);
   EXPECT_DOUBLE_EQ(v[0], 0.7);
   EXPECT_DOUBLE_EQ(v[1], -0.1);
   EXPECT_DOUBLE_EQ(p[0], 1.07);
