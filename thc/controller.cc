@@ -31,6 +31,7 @@ void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLev
   const auto add_row = [&](const TaskRow& row) {
     out.min_collision_clearance_m = std::min(out.min_collision_clearance_m, row.value);
     const double h = activation_weight(row.value, params.collision_buffer_m);
+    out.collision_row_activation.push_back(h);
     if (!(h > 0.0)) return;
     level.add(row.jacobian,
               inequality_desired(row.value, row.rate, params.collision_buffer_m, params.collision_kp,
@@ -125,6 +126,11 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTas
   if (in.dt_s > 0.0) out.level_scale = saturate_levels(out.task_accel, in.self.v, in.dt_s, in.bounds);
   out.accel = Vec3::Zero();
   for (const Vec3& a : out.task_accel) out.accel += a;
+  for (int l = 0; l < index(Level::kReach); ++l)
+    for (int j = 0; j < levels[l].rows(); ++j)
+      out.level_residual[l] = std::hypot(out.level_residual[l], levels[l].activation[j] *
+                                         (levels[l].desired[j] - levels[l].jacobian[j].dot(out.accel)));
+  out.level_residual[index(Level::kReach)] = (task4_accel - out.accel).norm();
   return out;
 }
 
