@@ -3,10 +3,10 @@
 // the replay page.
 //
 // The sampler's per-sample cost terms, clamping and rollout positions are not kept by the fast
-// kernel (it only needs the total cost). They are recomputed here by a scalar re-roll of each
-// sample from the same NoiseKey around the nominal the iteration started from, with the
-// reference sampler's arithmetic operation by operation, so the re-rolled total cost of sample k
-// equals Sampler::costs()[k] bitwise (tested). The weights are the sampler's own. Everything
+// kernel (it only needs the total cost). They are recomputed here by the reference sampler's own
+// rollout (pic/scalar_rollout.h) of each sample from the same NoiseKey around the nominal the
+// iteration started from, so the re-rolled total cost of sample k equals Sampler::costs()[k]
+// bitwise (tested). The weights are the sampler's own. Everything
 // runs on the calling thread in sample order: the lines are identical for any thread count.
 #pragma once
 
@@ -17,47 +17,17 @@
 #include "core/types.h"
 #include "pic/config.h"
 #include "pic/normal.h"
+#include "pic/scalar_rollout.h"
 #include "pic/sampler.h"
 #include "thc/controller.h"
 
 namespace sightline {
 
-/// The parts of one sample's cost S_k; they add up to S_k.
-struct CostTerms {
-  double goal = 0;        ///< running |p - goal(t)|^2
-  double velocity = 0;    ///< running |v - goal velocity|^2
-  double control = 0;     ///< running |u|^2
-  double obstacle = 0;    ///< steps inside an inflated obstacle
-  double occlusion = 0;   ///< steps whose segment to the view target is blocked
-  double terminal = 0;    ///< |p_H - goal(H)|^2
-  double importance = 0;  ///< gamma * sum_t u_nom_t^T Sigma^-1 eps_t
-};
-
-/// One sample re-rolled: its cost as the sampler computed it, split into terms.
-struct SampleRollout {
-  double state_cost = 0;  ///< C_k, accumulated in the sampler's order
-  double is_sum = 0;      ///< G_k
-  CostTerms terms;
-  int clamped = 0;      ///< sampled control components (step, axis) clamped at the bound
-  std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
-};
-
-/// The dynamics of one rollout step, as the samplers take it: v += u dt, then p += v dt (with
-/// config.dt). Every re-rolled step goes through here, so a change of the samplers' model is a
-/// change of this one function.
-void rollout_step(const pic::PicConfig& config, double p[3], double v[3], const double u[3]);
-
-/// Re-rolls sample k of the iteration keyed by `stream` around `nominal` (the nominal before
-/// iterate()); fills `p` when keep_positions.
-SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3>& nominal,
-                            const pic::PicProblem& problem, const pic::noise::Stream& stream, int k,
-                            bool keep_positions);
-
 /// One sampler iteration summarised.
 struct SamplerDiagnostics {
   pic::IterationStats stats;
   double weighted_cost = 0;     ///< sum_k w_k S_k
-  CostTerms weighted_terms;     ///< sum_k w_k (term of S_k), per term
+  pic::CostTerms weighted_terms;     ///< sum_k w_k (term of S_k), per term
   double clamped_fraction = 0;  ///< of the K * H * 3 sampled control components
   struct Rollout {
     int sample = 0;

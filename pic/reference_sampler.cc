@@ -1,16 +1,14 @@
-// Scalar reference MPPI sampler: plain loops, one thread. The fast kernel (pic/fast_sampler.cc)
-// performs the same IEEE operations per sample in the same order, so rollout costs agree
-// bitwise and only the order of the sums over samples differs.
+// Scalar reference MPPI sampler: plain loops, one thread, every sample rolled out by
+// scalar_rollout (pic/scalar_rollout.h). The fast kernel (pic/fast_sampler.cc) performs the same
+// IEEE operations per sample in the same order, so rollout costs agree bitwise and only the order
+// of the sums over samples differs.
 #include <algorithm>
-#include <array>
-#include <cstdint>
 #include <vector>
 
-#include "core/dynamics.h"
 #include "core/error.h"
 #include "pic/nominal.h"
-#include "pic/normal.h"
 #include "pic/sampler.h"
+#include "pic/scalar_rollout.h"
 #include "pic/weights.h"
 
 namespace sightline::pic {
@@ -75,91 +73,11 @@ class ReferenceSampler final : public NominalSampler {
   // Samples, rolls out and costs every sample: fills eps_, state_cost_ and is_sum_.
   void rollouts(const PicProblem& problem, const NoiseKey& key) {
     const noise::Stream stream = noise::make_stream(key);
-    const int h = config_.horizon;
-    const double dt = config_.dt;
-    const double a = config_.max_accel;
-    const CostWeights& w = config_.weights;
-    const bool occlusion = problem.has_view_target && w.occlusion > 0.0;
+    const std::size_t h = static_cast<std::size_t>(config_.horizon);
     for (int k = 0; k < config_.samples; ++k) {
-      double p[3], v[3];
-      for (int i = 0; i < 3; ++i) {
-        p[i] = problem.start.p[i];
-        v[i] = problem.start.v[i];
-      }
-      double cost = 0.0;
-      double is_sum = 0.0;
-      double z_pair[6];
-      for (int t = 0; t < h; ++t) {
-        if (t % 2 == 0) {
-          noise::normals_step_pair(stream, static_cast<std::uint32_t>(k),
-                                   static_cast<std::uint32_t>(t / 2), z_pair);
-        }
-        const double* z = z_pair + 3 * (t % 2);
-        double u[3], e[3];
-        for (int i = 0; i < 3; ++i) {
-          const double nom = nominal_[t][i];
-          u[i] = clamp_axis(nom + config_.sigma[i] * z[i], a);
-          e[i] = u[i] - nom;
-          eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i] = e[i];
-        }
-        step_model(p, v, u, dt, config_.max_speed);
-        const double time_s = static_cast<double>(t + 1) * dt;
-        const Vec3& gv = problem.goal_velocity;
-        const double gx = p[0] - (problem.goal[0] + gv[0] * time_s),
-                     gy = p[1] - (problem.goal[1] + gv[1] * time_s),
-                     gz = p[2] - (problem.goal[2] + gv[2] * time_s);
-        cost = cost + w.goal * (gx * gx + gy * gy + gz * gz);
-        const double ex = v[0] - gv[0], ey = v[1] - gv[1], ez = v[2] - gv[2];
-        cost = cost + w.velocity * (ex * ex + ey * ey + ez * ez);
-        cost = cost + w.control * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-        // Obstacle centers predicted along their velocity, radii inflated by the margin.
-        auto predicted = [&](const Obstacle& o) {
-          return std::array<double, 4>{o.center[0] + o.velocity[0] * time_s,
-                                       o.center[1] + o.velocity[1] * time_s,
-                                       o.center[2] + o.velocity[2] * time_s,
-                                       o.radius + config_.obstacle_margin_m};
-        };
-        bool inside = false;
-        for (const Obstacle& o : problem.obstacles) {
-          const auto [cx, cy, cz, r] = predicted(o);
-          const double dx = p[0] - cx, dy = p[1] - cy, dz = p[2] - cz;
-          if (dx * dx + dy * dy + dz * dz < r * r) inside = true;
-        }
-        if (inside) cost = cost + w.obstacle;
-        if (occlusion) {
-          const UavState& tg = problem.view_target;
-          const double qx = tg.p[0] + tg.v[0] * time_s;
-          const double qy = tg.p[1] + tg.v[1] * time_s;
-          const double qz = tg.p[2] + tg.v[2] * time_s;
-          const double sx = qx - p[0], sy = qy - p[1], sz = qz - p[2];
-          const double ss = sx * sx + sy * sy + sz * sz;
-          bool blocked = false;
-          for (const Obstacle& o : problem.obstacles) {
-            const auto [cx, cy, cz, r] = predicted(o);
-            const double wx = cx - p[0], wy = cy - p[1], wz = cz - p[2];
-            // Closest point of the segment p -> q to the center.
-            double f = ss > 0.0 ? (wx * sx + wy * sy + wz * sz) / ss : 0.0;
-            f = f < 0.0 ? 0.0 : f;
-            f = f > 1.0 ? 1.0 : f;
-            const double dx = wx - f * sx, dy = wy - f * sy, dz = wz - f * sz;
-            if (dx * dx + dy * dy + dz * dz < r * r) blocked = true;
-          }
-          if (blocked) cost = cost + w.occlusion;
-        }
-        const double sig2[3] = {config_.sigma[0] * config_.sigma[0],
-                                config_.sigma[1] * config_.sigma[1],
-                                config_.sigma[2] * config_.sigma[2]};
-        is_sum = is_sum + ((nominal_[t][0] / sig2[0]) * e[0] + (nominal_[t][1] / sig2[1]) * e[1] +
-                           (nominal_[t][2] / sig2[2]) * e[2]);
-      }
-      const double end_s = static_cast<double>(h) * dt;
-      const Vec3& gv = problem.goal_velocity;
-      const double gx = p[0] - (problem.goal[0] + gv[0] * end_s),
-                   gy = p[1] - (problem.goal[1] + gv[1] * end_s),
-                   gz = p[2] - (problem.goal[2] + gv[2] * end_s);
-      cost = cost + w.terminal * (gx * gx + gy * gy + gz * gz);
-      state_cost_[k] = cost;
-      is_sum_[k] = is_sum;
+      const SampleRollout r = scalar_rollout(config_, nominal_, problem, stream, k, false, &eps_[k * h * 3]);
+      state_cost_[k] = r.state_cost;
+      is_sum_[k] = r.is_sum;
     }
   }
 

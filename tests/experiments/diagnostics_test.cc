@@ -18,7 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-double sum(const CostTerms& t) {
+double sum(const pic::CostTerms& t) {
   return t.goal + t.velocity + t.control + t.obstacle + t.occlusion + t.terminal + t.importance;
 }
 
@@ -67,8 +67,8 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
     long clamped = 0;
     bool obstacle = false, occlusion = false;
     for (int k = 0; k < config.samples; ++k) {
-      const SampleRollout r = reroll_sample(config, it.nominal, it.problem, stream, k, false);
-      ASSERT_EQ(r.state_cost + config.lambda * r.is_sum, costs[k])
+      const pic::SampleRollout r = pic::scalar_rollout(config, it.nominal, it.problem, stream, k, false);
+      ASSERT_EQ(r.state_cost + config.importance_sampling_scale * r.is_sum, costs[k])
           << (fast ? "fast" : "reference") << " k " << k;
       EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
       clamped += r.clamped;
@@ -109,18 +109,6 @@ TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
     ASSERT_EQ(r.p.size(), static_cast<std::size_t>(config.horizon + 1));
     EXPECT_EQ(r.p.front(), it.problem.start.p);
   }
-}
-
-TEST(Diagnostics, RolloutStepIsTheDoubleIntegrator) {
-  double p[3] = {1, 2, 3}, v[3] = {0.5, 0, -1};
-  const double u[3] = {2, -1, 0};
-  pic::PicConfig config;
-  config.dt = 0.1;
-  rollout_step(config, p, v, u);
-  EXPECT_DOUBLE_EQ(v[0], 0.7);
-  EXPECT_DOUBLE_EQ(v[1], -0.1);
-  EXPECT_DOUBLE_EQ(p[0], 1.07);
-  EXPECT_DOUBLE_EQ(p[2], 2.9);
 }
 
 Scenario short_s1(int steps) {

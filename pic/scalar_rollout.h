@@ -1,0 +1,42 @@
+// One sample's scalar rollout: the reference sampler's arithmetic, written once, with each cost
+// term also summed on its own. The reference sampler (pic/reference_sampler.cc) is this function
+// over every sample; the diagnostics re-roll samples with it; the fast kernel
+// (pic/fast_sampler.cc) performs the same IEEE operations per sample in the same order, so the
+// three agree bitwise on every sample's cost (tested).
+#pragma once
+
+#include <vector>
+
+#include "core/types.h"
+#include "pic/config.h"
+#include "pic/normal.h"
+
+namespace sightline::pic {
+
+/// The parts of one sample's cost S_k; they add up to S_k.
+struct CostTerms {
+  double goal = 0;        ///< running |p - goal(t)|^2
+  double velocity = 0;    ///< running |v - goal velocity|^2
+  double control = 0;     ///< running |u|^2
+  double obstacle = 0;    ///< steps inside an inflated obstacle
+  double occlusion = 0;   ///< steps whose segment to the view target is blocked
+  double terminal = 0;    ///< |p_H - goal(H)|^2
+  double importance = 0;  ///< gamma * sum_t u_nom_t^T Sigma^-1 eps_t
+};
+
+/// One sample re-rolled: its cost as the sampler computed it, split into terms.
+struct SampleRollout {
+  double state_cost = 0;  ///< C_k, accumulated in the sampler's order
+  double is_sum = 0;      ///< G_k
+  CostTerms terms;
+  int clamped = 0;      ///< sampled control components (step, axis) clamped at the bound
+  std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
+};
+
+/// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the plant's model
+/// (core/dynamics.h). Fills `p` when keep_positions; writes the clamped noise to eps[3 t + axis]
+/// when eps is given.
+SampleRollout scalar_rollout(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
+                             const noise::Stream& stream, int k, bool keep_positions, double* eps = nullptr);
+
+}  // namespace sightline::pic
