@@ -101,7 +101,7 @@ SampleRollout reroll_sample(const pic::PicConfig& config, const std::vector<Vec3
       const double raw = nom + config.sigma[i] * z[i];
       if (raw < -a || raw > a) ++out.clamped;
       u[i] = clamp_axis(raw, a);
-      e[i] = ui - nom;
+      e[i] = u[i] - nom;
     }
     rollout_step(config, p, v, u);
     if (keep_positions) out.p.emplace_back(p[0], p[1], p[2]);
