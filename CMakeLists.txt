@@ -106,6 +106,13 @@ execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short=12 HEAD
                 ERROR_QUIET RESULT_VARIABLE git_result)
 if(NOT git_result EQUAL 0 OR NOT SIGHTLINE_GIT_REVISION)
   set(SIGHTLINE_GIT_REVISION unknown)
+else()
+  # A build from a modified tree is marked: its numbers need not be the commit's.
+  execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} status --porcelain --untracked-files=normal
+                  OUTPUT_VARIABLE git_changes OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(git_changes)
+    set(SIGHTLINE_GIT_REVISION ${SIGHTLINE_GIT_REVISION}-dirty)
+  endif()
 endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)

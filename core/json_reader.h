@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/types.h"
@@ -45,25 +46,28 @@ class Reader {
 
   // Rejects keys not in `known`, suggesting the closest known one.
   void object(const json& v, const std::string& path, std::initializer_list<const char*> known) const {
+    object(v, path, std::vector<std::string>(known.begin(), known.end()));
+  }
+  void object(const json& v, const std::string& path, const std::vector<std::string>& known) const {
     if (!v.is_object()) fail(path, "expected an object", v);
     for (const auto& [key, value] : v.items()) {
-      const char* best = nullptr;
+      const std::string* best = nullptr;
       std::size_t best_d = 0;
       bool found = false;
-      for (const char* k : known) {
+      for (const std::string& k : known) {
         if (key == k) found = true;
         const std::size_t d = edit_distance(key, k);
-        if (best == nullptr || d < best_d) best = k, best_d = d;
+        if (best == nullptr || d < best_d) best = &k, best_d = d;
       }
       if (found) continue;
       const std::string where = path + "/" + pointer_token(key);
       const std::string shown = one_line(key);
       // Close enough to be a typo: up to half the longer name (at least 2) edits away.
-      if (best != nullptr && best_d <= std::max<std::size_t>(2, std::max(key.size(), std::strlen(best)) / 2)) {
-        fail(where, concat("unknown key '", shown, "' (did you mean '", best, "'?)"));
+      if (best != nullptr && best_d <= std::max<std::size_t>(2, std::max(key.size(), best->size()) / 2)) {
+        fail(where, concat("unknown key '", shown, "' (did you mean '", *best, "'?)"));
       }
       std::string list;
-      for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
       fail(where, concat("unknown key '", shown, "' (known keys: ", list, ")"));
     }
   }

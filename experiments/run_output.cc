@@ -8,6 +8,8 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "experiments/controller_config.h"
+#include "experiments/run_identity.h"
 
 #ifndef SIGHTLINE_GIT_REVISION
 #define SIGHTLINE_GIT_REVISION "unknown"
@@ -83,6 +85,9 @@ nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint
   const RunMetrics& m = run.metrics;
   nlohmann::json j = run_header("sightline.metrics/1", scenario, variant, seed);
   j["git_revision"] = git_revision();
+  j["config_hash"] = config_hash(run.config);
+  j["scenario_hash"] = scenario_hash(scenario);
+  j["config"] = controller_config_json(run.config);
   j["steps"] = scenario.steps;
   j["occluded_percent"] = m.occluded_percent;
   j["collisions"] = m.collisions;

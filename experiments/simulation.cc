@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
 #include "pic/sampler.h"
 
@@ -79,7 +80,7 @@ struct ClosedLoop::Impl {
   DiagnosticsCollector* diagnostics = nullptr;
 
   Impl(const Scenario& s, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
-      : scenario(s), spec(variant_spec(v)), seed(sd), config(c) {
+      : scenario(s), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
     SIGHTLINE_CHECK(threads >= 1, "--threads: must be at least 1 (got ", threads, ")");
     config.pic.validate();
     const int n = 1 + static_cast<int>(s.aux.size());
@@ -87,12 +88,10 @@ struct ClosedLoop::Impl {
     uavs[0].p = s.main.start;
     for (int i = 1; i < n; ++i) uavs[i].p = s.aux[i - 1].start;
 
-    thc::ThcParams thc_params = config.thc;
-    thc_params.los_margin = spec.los_margin;
     // The main UAV has no target: Task 1 (obstacles and walls) and Task 4 only.
     const thc::ThcTasks main_tasks{true, false, false};
     for (int i = 0; i < n; ++i) {
-      thc.emplace_back(thc_params, i == 0 ? main_tasks : spec.aux_tasks);
+      thc.emplace_back(config.thc, i == 0 ? main_tasks : spec.aux_tasks);
       pid.emplace_back(config.pid);
       if (spec.reach == ReachLaw::kPic) {
         const MotionBounds& b = bounds(i);
@@ -256,6 +255,7 @@ void ClosedLoop::step() { impl_->step(); }
 int ClosedLoop::current_step() const { return impl_->k; }
 const Trajectory& ClosedLoop::trajectory() const { return impl_->traj; }
 SamplerSummary ClosedLoop::sampler_summary() const { return impl_->summary(); }
+const ControllerConfig& ClosedLoop::config() const { return impl_->config; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
@@ -265,6 +265,7 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
   ClosedLoop loop(scenario, variant, seed, threads, config);
   loop.set_diagnostics(diagnostics);
   RunResult result;
+  result.config = loop.config();
   double sum_ms = 0;
   for (int k = 0; k < scenario.steps; ++k) {
     const auto t0 = Clock::now();

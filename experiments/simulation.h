@@ -56,6 +56,7 @@ struct SamplerSummary {
 };
 
 struct RunResult {
+  ControllerConfig config;  ///< what the run used: the configuration after the variant's override
   Trajectory trajectory;
   RunMetrics metrics;
   RunTimings timings;
@@ -83,6 +84,8 @@ class ClosedLoop {
   int current_step() const;
   const Trajectory& trajectory() const;
   SamplerSummary sampler_summary() const;
+  /// The configuration this loop runs: the given one after the variant's override.
+  const ControllerConfig& config() const;
   /// Sends every later step's diagnostics to `sink` (nullptr: off, the default).
   void set_diagnostics(DiagnosticsCollector* sink);
 

@@ -20,6 +20,9 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
+#include "experiments/record_check.h"
+#include "experiments/run_identity.h"
 #include "experiments/run_output.h"
 #include "experiments/tables.h"
 
@@ -141,13 +144,16 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
   return mine;
 }
 
-json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run) {
+json run_record(const RunKey& key, const Scenario& scenario, const ControllerConfig& base, const RunResult& run) {
   const RunMetrics& m = run.metrics;
   json r;
-  r["scenario"] = scenario_name;
+  r["scenario"] = scenario.name;
   r["variant"] = to_string(key.variant);
   r["seed"] = key.seed;
   r["git_revision"] = git_revision();
+  r["base_config_hash"] = config_hash(base);
+  r["config_hash"] = config_hash(run.config);
+  r["scenario_hash"] = scenario_hash(scenario);
   r["occluded_percent"] = m.occluded_percent;
   r["collisions"] = m.collisions;
   r["steps_outside_world"] = m.steps_outside_world;
@@ -168,7 +174,8 @@ json run_record(const RunKey& key, const std::string& scenario_name, const RunRe
   return r;
 }
 
-std::vector<json> read_run_records(const std::filesystem::path& path, bool repair) {
+std::vector<json> read_run_records(const std::filesystem::path& path, bool repair,
+                                   std::vector<std::size_t>* line_numbers) {
   std::vector<json> records;
   std::ifstream in(path, std::ios::binary);
   if (!in) return records;
@@ -191,6 +198,7 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
       throw InputError(concat(path.string(), ":", line_no, ": corrupt run record (", e.what(), ")"));
     }
     records.push_back(std::move(r));
+    if (line_numbers != nullptr) line_numbers->push_back(line_no);
     good_end = pos;
   }
   if (repair && good_end < text.size()) {
@@ -200,8 +208,9 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
   return records;
 }
 
-std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs) {
+std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs, bool allow_mixed_revisions) {
   std::map<std::string, json> unique;  // deduplicated by (scenario, variant, seed)
+  RecordCheck check(allow_mixed_revisions);
   for (const auto& dir : dirs) {
     SIGHTLINE_CHECK(std::filesystem::is_directory(dir), dir.string(), ": not a directory");
     std::vector<std::filesystem::path> files;
@@ -211,8 +220,14 @@ std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& 
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
-    for (const auto& f : files)
-      for (auto& r : read_run_records(f, false)) unique.emplace(key_string(r), std::move(r));
+    for (const auto& f : files) {
+      std::vector<std::size_t> lines;
+      std::vector<json> records = read_run_records(f, false, &lines);
+      for (std::size_t i = 0; i < records.size(); ++i) {
+        check.check(records[i], f.string(), lines[i]);
+        unique.emplace(key_string(records[i]), std::move(records[i]));
+      }
+    }
   }
   std::vector<json> records;
   for (auto& [k, r] : unique) records.push_back(std::move(r));
@@ -240,6 +255,18 @@ void run_sweep(const SweepSpec& spec) {
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);
   DurableAppender appender(runs_path);  // locked before reading, so no one else appends meanwhile
+  {
+    // Resuming never mixes: checked before the torn tail is cut, so a refusal changes nothing.
+    RecordCheck check(spec.allow_mixed_revisions);
+    const std::string self = "this sweep";
+    check.expect_revision(git_revision(), self);
+    check.expect_base_config(config_hash(spec.config), self);
+    for (Variant v : all_variants()) check.expect_config(to_string(v), config_hash(effective_config(spec.config, v)), self);
+    for (const auto& [arg, s] : scenarios) check.expect_scenario(s.name, scenario_hash(s), self);
+    std::vector<std::size_t> lines;
+    const std::vector<json> existing = read_run_records(runs_path, false, &lines);
+    for (std::size_t i = 0; i < existing.size(); ++i) check.check(existing[i], runs_path.string(), lines[i]);
+  }
   std::set<std::string> done;
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;
@@ -256,7 +283,7 @@ void run_sweep(const SweepSpec& spec) {
       const RunKey& k = todo[i];
       const Scenario& s = scenarios.at(k.scenario);
       const RunResult run = simulate(s, k.variant, k.seed, 1, spec.config);
-      appender.append(run_record(k, s.name, run).dump());
+      appender.append(run_record(k, s, spec.config, run).dump());
       progress.done_one();
     });
   });

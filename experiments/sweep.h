@@ -30,19 +30,25 @@ struct SweepSpec {
   std::filesystem::path out;
   ControllerConfig config;
   bool progress = true;                 ///< progress on stderr
+  bool allow_mixed_revisions = false;   ///< resume into runs of another build revision
 };
 
 /// Every run of the spec in a fixed order (scenario, variant, seed), then this shard's part:
 /// the runs whose index is congruent to `shard` modulo `num_shards`.
 std::vector<RunKey> plan_runs(const SweepSpec& spec);
 
-/// The flat record of one run (docs/model.md, "Metrics", prefixed by UAV name).
-nlohmann::json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run);
+/// The flat record of one run (docs/model.md, "Metrics", prefixed by UAV name), with what
+/// identifies its inputs: the hashes of the base and effective configurations and of the
+/// scenario's content, and the revision.
+nlohmann::json run_record(const RunKey& key, const Scenario& scenario, const ControllerConfig& base,
+                          const RunResult& run);
 
 /// Reads a runs file. A last line without its newline (a run torn by a kill) is dropped and,
 /// when `repair` is set, cut from the file so it is redone; any other bad line is an
-/// InputError naming the file and line. A missing file reads as empty.
-std::vector<nlohmann::json> read_run_records(const std::filesystem::path& path, bool repair);
+/// InputError naming the file and line. A missing file reads as empty. `line_numbers`, when
+/// given, receives each record's line.
+std::vector<nlohmann::json> read_run_records(const std::filesystem::path& path, bool repair,
+                                             std::vector<std::size_t>* line_numbers = nullptr);
 
 /// The runs file name: runs.jsonl, or runs-shard-I.jsonl when sharded.
 std::string runs_file_name(const SweepSpec& spec);
@@ -52,8 +58,10 @@ std::string runs_file_name(const SweepSpec& spec);
 void run_sweep(const SweepSpec& spec);
 
 /// Every record of the runs*.jsonl files in `dirs`, deduplicated by (scenario, variant, seed)
-/// and ordered by that key (`sightline merge`).
-std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesystem::path>& dirs);
+/// and ordered by that key (`sightline merge`). Records of different configurations, scenario
+/// contents or revisions (unless `allow_mixed_revisions`) are an InputError (RecordCheck).
+std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesystem::path>& dirs,
+                                                bool allow_mixed_revisions = false);
 
 /// Writes table_los.json, table_distance.json, table_pic.json and report.md into `out`,
 /// each atomically. They hold no timings: the same runs give byte-identical files.

@@ -14,14 +14,14 @@ using thc::LosMargin;
 
 const std::array<VariantSpec, 5> kVariants = {{
     {Variant::kFull, "full", "the paper's method, with our cone-safe Task 3 margin", kAllTasks,
-     LosMargin::kConeSafe, ReachLaw::kPic},
-    {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", kNoLosTasks, LosMargin::kConeSafe,
+     std::nullopt, ReachLaw::kPic},
+    {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", kNoLosTasks, std::nullopt,
      ReachLaw::kPic},
     {Variant::kPaperLos, "paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", kAllTasks,
      LosMargin::kPaper, ReachLaw::kPic},
     {Variant::kNoDistance, "no_distance", "Task 2 (distance keeping) off", kNoDistanceTasks,
-     LosMargin::kConeSafe, ReachLaw::kPic},
-    {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", kAllTasks, LosMargin::kConeSafe,
+     std::nullopt, ReachLaw::kPic},
+    {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", kAllTasks, std::nullopt,
      ReachLaw::kPid},
 }};
 

@@ -2,6 +2,7 @@
 // exactly one factor, and the closed loop reads what to run from its VariantSpec.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,8 @@ struct VariantSpec {
   const char* name;
   const char* what;               ///< the one factor it changes, for help texts and the report
   thc::ThcTasks aux_tasks;        ///< the aux UAVs' tasks (Task 4 always runs)
-  thc::LosMargin los_margin;      ///< Task 3's zone
+  /// Task 3's zone when the variant sets it; unset keeps the configuration's (`los_margin`).
+  std::optional<thc::LosMargin> los_margin;
   ReachLaw reach;                 ///< Task 4's law, for every UAV
 };
 

@@ -4,30 +4,44 @@
 #include <limits>
 
 #include "core/error.h"
+#include "experiments/controller_config.h"
 
 namespace sightline::python {
 namespace {
 
 constexpr const char* kConfigSource = "config";
-constexpr const char* kSettingNames = "samples, horizon, lambda, sigma, ess_target, smoothing";
 
 std::string shown(const py::handle& value) { return py::repr(value).cast<std::string>(); }
 
-int int_setting(const py::handle& value, const std::string& field) {
-  SIGHTLINE_CHECK(py::isinstance<py::int_>(value) && !py::isinstance<py::bool_>(value), field,
-                  ": must be an integer (got ", shown(value), ")");
-  int overflow = 0;
-  const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
-  SIGHTLINE_CHECK(overflow == 0 && v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(),
-                  field, ": out of range (got ", shown(value), ")");
-  return static_cast<int>(v);
-}
-
-double number_setting(const py::handle& value, const std::string& field) {
-  SIGHTLINE_CHECK((py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value)) &&
-                      !py::isinstance<py::bool_>(value),
-                  field, ": must be a number (got ", shown(value), ")");
-  return value.cast<double>();
+// A Python value as JSON, so that the file reader checks it: a dict key in place of a JSON path.
+nlohmann::json to_json(const py::handle& value, const std::string& path) {
+  if (value.is_none()) return nullptr;
+  if (py::isinstance<py::bool_>(value)) return value.cast<bool>();
+  if (py::isinstance<py::int_>(value)) {
+    int overflow = 0;
+    const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
+    SIGHTLINE_CHECK(overflow == 0, kConfigSource, ": ", path, ": out of range (got ", shown(value), ")");
+    return v;
+  }
+  if (py::isinstance<py::float_>(value)) return value.cast<double>();
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<py::dict>(value)) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [key, item] : value.cast<py::dict>()) {
+      SIGHTLINE_CHECK(py::isinstance<py::str>(key), kConfigSource, ": ", path, ": keys must be strings (got ",
+                      shown(key), ")");
+      const std::string name = key.cast<std::string>();
+      out[name] = to_json(item, path + "/" + name);
+    }
+    return out;
+  }
+  if (py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)) {
+    nlohmann::json out = nlohmann::json::array();
+    std::size_t i = 0;
+    for (const auto& item : value) out.push_back(to_json(item, concat(path, "/", i++)));
+    return out;
+  }
+  throw InputError(concat(kConfigSource, ": ", path, ": not a JSON value (got ", shown(value), ")"));
 }
 
 }  // namespace
@@ -61,24 +75,10 @@ void apply_sampler_settings(const SamplerSettings& s, const std::string& source,
 }
 
 ControllerConfig controller_config(const py::object& config) {
-  ControllerConfig c;
-  if (config.is_none()) return c;
+  if (config.is_none()) return {};
   SIGHTLINE_CHECK(py::isinstance<py::dict>(config), kConfigSource, ": expected a dict or None (got ",
                   shown(config), ")");
-  SamplerSettings s;
-  for (const auto& [key, value] : config.cast<py::dict>()) {
-    const std::string name = py::str(key).cast<std::string>();
-    const std::string field = concat(kConfigSource, ": ", name);
-    if (name == "samples") s.samples = int_setting(value, field);
-    else if (name == "horizon") s.horizon = int_setting(value, field);
-    else if (name == "lambda") s.lambda = number_setting(value, field);
-    else if (name == "sigma") s.sigma = number_setting(value, field);
-    else if (name == "ess_target") s.ess_target = number_setting(value, field);
-    else if (name == "smoothing") s.smoothing = number_setting(value, field);
-    else throw InputError(concat(kConfigSource, ": unknown key (got ", shown(key), "; expected ", kSettingNames, ")"));
-  }
-  apply_sampler_settings(s, kConfigSource, c.pic);
-  return c;
+  return apply_controller_config(to_json(config, ""), kConfigSource, ControllerConfig{}, false);
 }
 
 }  // namespace sightline::python

@@ -1,5 +1,6 @@
-// Controller settings from Python. Today these are the sampler settings of the CLI's `run` and
-// `sweep` flags; controller_config is the one place that maps a Python value to the
+// Controller settings from Python: the Sampler's keyword arguments, checked as the CLI checks its
+// sampler flags, and simulate's `config`, a dict in the `sightline.controller/1` schema read by
+// the same reader as a file; controller_config is the one place that maps a Python value to the
 // configuration.
 #pragma once
 
@@ -23,9 +24,9 @@ struct SamplerSettings {
 /// adaptive temperature off unless ess_target is given too. Throws InputError.
 void apply_sampler_settings(const SamplerSettings& settings, const std::string& source, pic::PicConfig& pic);
 
-/// `config` of simulate and ClosedLoop: None (the defaults every table uses) or a dict with any
-/// of samples, horizon, lambda, sigma, ess_target, smoothing. Unknown keys and bad values throw
-/// InputError "config: <key>: ...".
+/// `config` of simulate and ClosedLoop: None (the defaults every table uses) or a dict in the
+/// `sightline.controller/1` schema ("schema" optional); a partial dict changes only what it
+/// names. Unknown keys and bad values throw InputError "config: <JSON path>: ...".
 ControllerConfig controller_config(const py::object& config);
 
 }  // namespace sightline::python

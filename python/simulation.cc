@@ -110,6 +110,7 @@ class PyClosedLoop {
     RunResult result;
     {
       py::gil_scoped_release released;
+      result.config = loop_->config();
       result.trajectory = loop_->trajectory();
       result.metrics = compute_metrics(result.trajectory, scenario_.fov_half_angle_rad(),
                                        scenario_.viewpoint_distance_m, config_.uav_radius_m);

@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
 #include "experiments/replay.h"
 #include "experiments/run_output.h"
@@ -42,6 +43,8 @@ struct Options {
   // PIC overrides for run and sweep (unset: ControllerConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
+  std::string config_file;  // --config: a sightline.controller/1 file under the flags
+  bool allow_mixed_revisions = false;
   bool diagnostics = false;
   std::optional<int> rollouts;
   std::string replay_run, compare;
@@ -70,8 +73,14 @@ int cmd_validate() {
   return 0;
 }
 
-// The sampler flags shared by run and sweep.
+void add_config_option(CLI::App* app) {
+  app->add_option("--config", opts.config_file,
+                  "A sightline.controller/1 file (partial: the rest keeps the defaults); flags override it");
+}
+
+// --config and the sampler flags shared by config, run and sweep.
 void add_pic_options(CLI::App* app) {
+  add_config_option(app);
   app->add_option("--samples", opts.pic_samples, "PIC samples K");
   app->add_option("--horizon", opts.pic_horizon, "PIC horizon H (steps)");
   app->add_option("--lambda", opts.pic_lambda, "PIC temperature (fixed; default: adapted to --ess-target)");
@@ -99,7 +108,7 @@ ControllerConfig controller_config() {
   if (opts.pic_smoothing)
     SIGHTLINE_CHECK(*opts.pic_smoothing >= 0 && *opts.pic_smoothing < 1,
                     "--smoothing: must be in [0, 1) (got ", *opts.pic_smoothing, ")");
-  ControllerConfig c;
+  ControllerConfig c = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
   if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
   if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;
   // A temperature given by hand is used as given: it switches the adaptive temperature off
@@ -113,6 +122,11 @@ ControllerConfig controller_config() {
   if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
   c.pic.validate();
   return c;
+}
+
+int cmd_config() {
+  std::cout << controller_config_json(controller_config()).dump(2) << "\n";
+  return 0;
 }
 
 int default_threads() {
@@ -171,13 +185,14 @@ int cmd_sweep() {
   spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = controller_config();
+  spec.allow_mixed_revisions = opts.allow_mixed_revisions;
   run_sweep(spec);
   return 0;
 }
 
 int cmd_merge() {
   std::vector<std::filesystem::path> dirs(opts.merge_dirs.begin(), opts.merge_dirs.end());
-  const auto records = collect_run_records(dirs);
+  const auto records = collect_run_records(dirs, opts.allow_mixed_revisions);
   SIGHTLINE_CHECK(!records.empty(), "merge: no run records found in the given directories");
   prepare_output_dir(opts.out);
   write_tables(records, opts.out);
@@ -200,6 +215,7 @@ int cmd_tune() {
   spec.threads = opts.threads > 0 ? opts.threads : default_threads();
   spec.out = opts.out;
   spec.progress = !opts.quiet;
+  spec.config = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
   prepare_output_dir(opts.out);
   const nlohmann::json tune = run_tune(spec);
   write_file_atomic(std::filesystem::path(opts.out) / "tune.json", tune.dump(2) + "\n");
@@ -212,6 +228,11 @@ void register_commands(CLI::App& app) {
   auto* scenarios = app.add_subcommand("scenarios", "List the built-in scenarios");
   scenarios->add_flag("--names", opts.names_only, "Print names only, one per line");
   handlers[scenarios] = cmd_scenarios;
+
+  auto* config = app.add_subcommand(
+      "config", "Print the complete effective controller configuration (sightline.controller/1)");
+  add_pic_options(config);
+  handlers[config] = cmd_config;
 
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
   validate->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
@@ -238,11 +259,15 @@ void register_commands(CLI::App& app) {
   sweep->add_flag("--quiet", opts.quiet, "No progress on stderr");
   sweep->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(sweep);
+  sweep->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
+                  "Accept runs recorded by other build revisions (the report lists them)");
   handlers[sweep] = cmd_sweep;
 
   auto* merge = app.add_subcommand("merge", "Build the tables from the runs of several sweep shards");
   merge->add_option("dirs", opts.merge_dirs, "Directories holding runs*.jsonl")->required();
   merge->add_option("--out", opts.out, "Output directory")->required();
+  merge->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
+                  "Accept runs recorded by other build revisions (the report lists them)");
   handlers[merge] = cmd_merge;
 
   auto* tune = app.add_subcommand("tune", "Grid over K, lambda (and sigma) for the full variant; write tune.json");
@@ -253,6 +278,7 @@ void register_commands(CLI::App& app) {
   tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(CLI::PositiveNumber);
   tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
   tune->add_flag("--quiet", opts.quiet, "No progress on stderr");
+  add_config_option(tune);
   tune->add_option("--out", opts.out, "Output directory")->required();
   handlers[tune] = cmd_tune;
 

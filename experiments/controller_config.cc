@@ -1,0 +1,233 @@
+#include "experiments/controller_config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/json_reader.h"
+#include "core/scenario.h"
+
+namespace sightline {
+namespace {
+
+using nlohmann::json;
+using jsonio::Reader;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kHalfPi = std::numbers::pi / 2;
+constexpr long long kMaxConfigFileBytes = 1 << 20;
+const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "thc", "damping", "pid", "viewpoints"};
+
+// A key bound to the field it sets in one configuration.
+struct BoundKey {
+  ConfigKey key;
+  double* value;
+};
+
+ConfigKey non_negative(const char* section, const char* key, const char* what) {
+  return {section, key, 0, kInf, false, true, false, what};
+}
+ConfigKey positive(const char* section, const char* key, const char* what) {
+  return {section, key, 0, kInf, true, true, false, what};
+}
+
+void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeights& w) {
+  out.push_back({non_negative(section, "goal", "|p - goal|^2 per step"), &w.goal});
+  out.push_back({non_negative(section, "velocity", "|v - goal velocity|^2 per step"), &w.velocity});
+  out.push_back({non_negative(section, "control", "|u|^2 per step"), &w.control});
+  out.push_back({non_negative(section, "terminal", "|p_H - goal|^2 once"), &w.terminal});
+  out.push_back({non_negative(section, "obstacle", "per step inside an inflated obstacle"), &w.obstacle});
+  out.push_back({non_negative(section, "occlusion", "per step the rollout's view of the target is blocked"),
+                 &w.occlusion});
+}
+
+// Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
+// README table follow. K and H are integers stored as int: they are bound through `ints`.
+std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
+  pic::PicConfig& p = c.pic;
+  thc::ThcParams& t = c.thc;
+  std::vector<BoundKey> out;
+  out.push_back({{"sampler", "samples", 1, pic::PicConfig::kMaxSamples, false, false, true, "K, sampled sequences"},
+                 &ints[0]});
+  out.push_back({{"sampler", "horizon", 1, pic::PicConfig::kMaxHorizon, false, false, true, "H, steps planned"},
+                 &ints[1]});
+  out.push_back({positive("sampler", "lambda", "fixed softmax temperature (used when ess_target is 0)"), &p.lambda});
+  out.push_back({{"sampler", "ess_target", 0, 1, false, false, false,
+                  "> 0: adapt the temperature to hold ESS at this fraction of K; 0: fixed lambda"},
+                 &p.adaptive_ess_fraction});
+  out.push_back({non_negative("sampler", "importance_sampling_scale", "gamma of the importance-sampling term"),
+                 &p.importance_sampling_scale});
+  out.push_back({{"sampler", "smoothing", 0, 1, false, true, false, "exponential smoothing of the nominal update"},
+                 &p.smoothing});
+  out.push_back({non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"),
+                 &p.obstacle_margin_m});
+  add_weights(out, "aux_weights", p.weights);
+  add_weights(out, "main_weights", c.main_weights);
+  out.push_back({non_negative("thc", "collision_kp_per_s2", "Task 1 spring"), &t.collision_kp});
+  out.push_back({non_negative("thc", "collision_kd_per_s", "Task 1 damping"), &t.collision_kd});
+  out.push_back({positive("thc", "collision_buffer_m", "Task 1 activation zone"), &t.collision_buffer_m});
+  out.push_back({non_negative("thc", "uav_separation_m", "Task 1 between UAVs: centers this far apart"),
+                 &t.uav_separation_m});
+  out.push_back({non_negative("thc", "distance_kp_per_s2", "Task 2 spring"), &t.distance_kp});
+  out.push_back({non_negative("thc", "distance_kd_per_s", "Task 2 damping"), &t.distance_kd});
+  out.push_back({non_negative("thc", "los_kp_per_s2", "Task 3 spring"), &t.los_kp});
+  out.push_back({non_negative("thc", "los_kd_per_s", "Task 3 damping"), &t.los_kd});
+  out.push_back({non_negative("thc", "los_ki_per_s3", "Task 3 integral term (the paper's u_3)"), &t.los_ki});
+  out.push_back({non_negative("thc", "los_integral_limit_m_s", "Task 3 anti-windup clamp"), &t.los_integral_limit});
+  out.push_back({positive("thc", "los_buffer_m", "Task 3 activation zone (cone_safe)"), &t.los_buffer_m});
+  out.push_back({positive("damping", "damping", "lambda^2 floor of the damped pseudo-inverses"), &t.damping.damping});
+  out.push_back({non_negative("damping", "singular_threshold", "variable damping starts below this singular value"),
+                 &t.damping.singular_threshold});
+  out.push_back({non_negative("damping", "max_damping", "added lambda^2 at a singularity"), &t.damping.max_damping});
+  out.push_back({non_negative("damping", "projector_regularization", "mu^2 of the null-space projector"),
+                 &t.damping.projector_regularization});
+  out.push_back({non_negative("pid", "kp_per_s2", "PID baseline: proportional gain"), &c.pid.kp});
+  out.push_back({non_negative("pid", "ki_per_s3", "integral gain"), &c.pid.ki});
+  out.push_back({non_negative("pid", "kd_per_s", "derivative gain"), &c.pid.kd});
+  out.push_back({non_negative("pid", "integral_limit_m_s", "anti-windup clamp per axis"), &c.pid.integral_limit});
+  out.push_back({non_negative("pid", "integral_zone_m", "integrate an axis only inside this error"),
+                 &c.pid.integral_zone_m});
+  for (auto [key, field] : {std::pair{"front_elevation_rad", &c.viewpoints.front_elevation_rad},
+                            std::pair{"right_elevation_rad", &c.viewpoints.right_elevation_rad},
+                            std::pair{"top_elevation_rad", &c.viewpoints.top_elevation_rad}})
+    out.push_back({{"viewpoints", key, -kHalfPi, kHalfPi, false, false, false, "elevation of the view"}, field});
+  out.push_back({positive("", "uav_radius_m", "UAVs collide closer than twice this; walls are this far in"),
+                 &c.uav_radius_m});
+  return out;
+}
+
+thc::LosMargin parse_margin(const Reader& r, const json& v, const std::string& path) {
+  const std::string name = r.string(v, path);
+  for (thc::LosMargin m : {thc::LosMargin::kConeSafe, thc::LosMargin::kPaper})
+    if (name == thc::to_string(m)) return m;
+  r.fail(path, concat("unknown margin mode (expected \"", thc::to_string(thc::LosMargin::kConeSafe), "\" or \"",
+                      thc::to_string(thc::LosMargin::kPaper), "\")"),
+         v);
+}
+
+std::string path_of(const std::string& section, const std::string& key) {
+  return section.empty() ? "/" + key : "/" + section + "/" + key;
+}
+
+void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out) {
+  const std::string path = path_of(k.section, k.key);
+  const double x = r.number(v, path);
+  if (k.integer && x != std::floor(x)) r.fail(path, "must be an integer", v);
+  const bool above = k.lo_open ? x > k.lo : x >= k.lo;
+  const bool below = k.hi_open ? x < k.hi : x <= k.hi;
+  if (!above || !below) {
+    const std::string lo = jsonio::show_number(k.lo), hi = jsonio::show_number(k.hi);
+    if (k.hi == kInf) r.fail(path, concat("must be ", k.lo_open ? "> " : ">= ", lo), v);
+    r.fail(path, concat("must be in ", k.lo_open ? "(" : "[", lo, ", ", hi, k.hi_open ? ")" : "]"), v);
+  }
+  out = x;
+}
+
+}  // namespace
+
+std::vector<ConfigKey> controller_config_keys() {
+  ControllerConfig c;
+  double ints[2];
+  std::vector<ConfigKey> out;
+  for (const BoundKey& b : bound_keys(c, ints)) out.push_back(b.key);
+  return out;
+}
+
+json controller_config_json(const ControllerConfig& config) {
+  ControllerConfig c = config;
+  double ints[2] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon)};
+  json doc = {{"schema", kControllerSchema}};
+  for (const BoundKey& b : bound_keys(c, ints)) {
+    json& at = b.key.section.empty() ? doc : doc[b.key.section];
+    if (b.key.integer) at[b.key.key] = static_cast<long long>(*b.value);
+    else at[b.key.key] = *b.value;
+  }
+  doc["sampler"]["sigma_mps2"] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
+  doc["thc"]["los_margin"] = thc::to_string(c.thc.los_margin);
+  return doc;
+}
+
+ControllerConfig apply_controller_config(const json& doc, const std::string& source, ControllerConfig base,
+                                         bool require_schema) {
+  const Reader r(source);
+  ControllerConfig c = base;
+  double ints[2] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon)};
+  const std::vector<BoundKey> keys = bound_keys(c, ints);
+  // The known keys of each object, for the unknown-key check with its did-you-mean.
+  std::map<std::string, std::vector<std::string>> known;
+  known[""] = {"schema"};
+  for (const char* s : kSections) known[""].push_back(s);
+  for (const BoundKey& b : keys) known[b.key.section].push_back(b.key.key);
+  known["sampler"].push_back("sigma_mps2");
+  known["thc"].push_back("los_margin");
+  const auto check_object = [&](const json& v, const std::string& section) {
+    r.object(v, section.empty() ? "" : "/" + section, known[section]);
+  };
+  check_object(doc, "");
+  if (const json* schema = r.find(doc, "schema")) {
+    if (r.string(*schema, "/schema") != kControllerSchema)
+      r.fail("/schema", concat("unsupported schema (expected \"", kControllerSchema, "\")"), *schema);
+  } else if (require_schema) {
+    r.require(doc, "", "schema");
+  }
+  for (const char* s : kSections)
+    if (const json* v = r.find(doc, s)) check_object(*v, s);
+  for (const BoundKey& b : keys) {
+    const json* section = b.key.section.empty() ? &doc : r.find(doc, b.key.section.c_str());
+    if (section == nullptr) continue;
+    if (const json* v = r.find(*section, b.key.key.c_str())) read_key(r, *v, b.key, *b.value);
+  }
+  c.pic.samples = static_cast<int>(ints[0]);
+  c.pic.horizon = static_cast<int>(ints[1]);
+  if (const json* s = r.find(doc, "sampler")) {
+    // A temperature given alone is used as given, as --lambda does.
+    if (r.find(*s, "lambda") != nullptr && r.find(*s, "ess_target") == nullptr) c.pic.adaptive_ess_fraction = 0.0;
+    if (const json* v = r.find(*s, "sigma_mps2")) {
+      if (v->is_number()) {
+        c.pic.sigma = Vec3::Constant(r.positive(*v, "/sampler/sigma_mps2"));
+      } else {
+        c.pic.sigma = r.vec3(*v, "/sampler/sigma_mps2");
+        for (int i = 0; i < 3; ++i)
+          if (!(c.pic.sigma[i] > 0)) r.fail(concat("/sampler/sigma_mps2/", i), "must be > 0", (*v)[i]);
+      }
+    }
+  }
+  if (const json* t = r.find(doc, "thc"))
+    if (const json* v = r.find(*t, "los_margin")) c.thc.los_margin = parse_margin(r, *v, "/thc/los_margin");
+  // Combinations the single keys cannot catch (K * H too large), named as the sampler names them.
+  try {
+    c.pic.validate();
+    c.thc.validate();
+  } catch (const InputError& e) {
+    throw InputError(concat(source, ": ", e.what()));
+  }
+  return c;
+}
+
+ControllerConfig load_controller_config(const std::string& path) {
+  const std::string shown = jsonio::one_line(path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(concat(shown, ": cannot read file"));
+  if (size > static_cast<std::uintmax_t>(kMaxConfigFileBytes))
+    throw InputError(concat(shown, ": file larger than ", kMaxConfigFileBytes, " bytes (got ", size, ")"));
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
+  return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, ControllerConfig{}, true);
+}
+
+ControllerConfig effective_config(const ControllerConfig& config, Variant variant) {
+  ControllerConfig c = config;
+  if (const auto& margin = variant_spec(variant).los_margin) c.thc.los_margin = *margin;
+  return c;
+}
+
+}  // namespace sightline
