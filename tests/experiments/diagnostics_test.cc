@@ -159,9 +159,10 @@ TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
     EXPECT_GE(j["sampler"]["ess"].get<double>(), 1.0);
     EXPECT_EQ(j["rollouts"].size(), 3u);
     EXPECT_EQ(j["rollouts"][0]["p"].size(), 17u);
-    // Task 2 is on for aux UAVs only; Task 1 has a row per obstacle and other UAV.
+    // Task 2 is on for aux UAVs only; Task 1 has a row per obstacle, per other UAV (none for the
+    // main UAV, which does not yield) and per wall.
     EXPECT_EQ(j["thc"]["activation"]["distance"].get<double>(), uav == 0 ? 0.0 : 1.0);
-    EXPECT_EQ(j["thc"]["activation"]["collision"].size(), s.obstacles.size() + 2);
+    EXPECT_EQ(j["thc"]["activation"]["collision"].size(), s.obstacles.size() + (uav == 0 ? 0 : 2) + 6);
     if (uav > 0) {
       EXPECT_EQ(j["thc"]["activation"]["los"].size(), s.obstacles.size());
     }
