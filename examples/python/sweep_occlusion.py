@@ -28,7 +28,7 @@ def main():
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
     scenarios, variants = args.scenarios.split(","), args.variants.split(",")
-    config = {"samples": args.samples} if args.samples else None
+    config = {"sampler": {"samples": args.samples}} if args.samples else None
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 

@@ -1,4 +1,5 @@
 """Bad input raises ValueError (sightline.InputError) with the CLI's one-line message."""
+import json
 import numpy as np
 import pytest
 
@@ -58,37 +59,56 @@ def test_unknown_variant_message_is_the_clis(tmp_path):
     assert py_error(sightline.ClosedLoop, "s1_trees", variant="nope") == got
 
 
-@pytest.mark.parametrize("key,flag,value", [
-    ("samples", "--samples", 0),
-    ("horizon", "--horizon", -3),
-    ("lambda", "--lambda", 0),
-    ("lambda", "--lambda", float("inf")),
-    ("sigma", "--sigma", -1.5),
-    ("ess_target", "--ess-target", 1.5),
-    ("smoothing", "--smoothing", 1),
+@pytest.mark.parametrize("section,key,value", [
+    ("sampler", "samples", 0),
+    ("sampler", "horizon", -3),
+    ("sampler", "lambda", 0),
+    ("sampler", "sigma_mps2", -1.5),
+    ("sampler", "ess_target", 1.5),
+    ("sampler", "smoothing", 1),
+    ("thc", "los_buffer_m", 0),
+    ("pid", "kp_per_s2", -1),
 ])
-def test_bad_sampler_setting_message_is_the_clis(tmp_path, key, flag, value):
-    shown = "inf" if value == float("inf") else str(value)
-    expected = cli_error("run", "--scenario", "s1_trees", "--out", str(tmp_path / "o"), flag, shown)
-    assert expected.startswith(flag + ": ")
-    got = py_error(sightline.simulate, "s1_trees", config={key: value})
-    assert got == f"config: {key}: " + expected[len(flag) + 2:]
-    assert not (tmp_path / "o" / "trajectory.json").exists()
+def test_bad_config_message_is_the_config_files(tmp_path, section, key, value):
+    # The dict is read as a sightline.controller/1 file is: the same line, "config" for the file.
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({"schema": "sightline.controller/1", section: {key: value}}))
+    expected = cli_error("run", "--scenario", "s1_trees", "--out", str(tmp_path / "o"), "--config", str(path))
+    assert expected.startswith(f"{path}: /{section}/{key}: ")
+    got = py_error(sightline.simulate, "s1_trees", config={section: {key: value}})
+    assert got == "config" + expected[len(str(path)):]
+    assert not (tmp_path / "o").exists()
+
+
+def test_non_finite_config_value_is_named():
+    message = py_error(sightline.simulate, "s1_trees", config={"sampler": {"lambda": float("inf")}})
+    assert message == "config: /sampler/lambda: must be a finite number (got inf)"
 
 
 def test_unknown_config_key_is_named():
-    message = py_error(sightline.simulate, "s1_trees", config={"samples": 64, "temperature": 1.0})
-    assert message.startswith("config: unknown key (got 'temperature'")
+    message = py_error(sightline.simulate, "s1_trees", config={"sampler": {"horizon": 20, "sampels": 64}})
+    assert message == "config: /sampler/sampels: unknown key 'sampels' (did you mean 'samples'?)"
 
 
 @pytest.mark.parametrize("config,expected", [
-    ({"samples": "many"}, "config: samples: must be an integer (got 'many')"),
-    ({"samples": 2.5}, "config: samples: must be an integer (got 2.5)"),
-    ({"sigma": "1"}, "config: sigma: must be a number (got '1')"),
+    ({"sampler": {"samples": "many"}}, "config: /sampler/samples: expected a number (got \"many\")"),
+    ({"sampler": {"samples": 2.5}}, "config: /sampler/samples: must be an integer (got 2.5)"),
+    ({"sampler": {"sigma_mps2": "1"}}, "config: /sampler/sigma_mps2: expected an array of 3 numbers (got \"1\")"),
+    ({"schema": "sightline.controller/2"},
+     "config: /schema: unsupported schema (expected \"sightline.controller/1\") (got \"sightline.controller/2\")"),
     ([("samples", 1)], "config: expected a dict or None (got [('samples', 1)])"),
 ])
 def test_config_types_are_checked(config, expected):
     assert py_error(sightline.simulate, "s1_trees", config=config) == expected
+
+
+def test_partial_config_dict_changes_only_what_it_names():
+    run = sightline.simulate("s1_trees", seed=1, config={"sampler": {"samples": 64}, "thc": {"los_buffer_m": 2.0}})
+    config = run.metrics["config"]
+    assert config["sampler"]["samples"] == 64 and config["thc"]["los_buffer_m"] == 2.0
+    default = sightline.simulate("s1_trees", seed=1, config={"sampler": {"samples": 64}}).metrics["config"]
+    default["thc"]["los_buffer_m"] = 2.0
+    assert config == default
 
 
 def test_bad_seed_and_threads():

@@ -21,6 +21,6 @@ def test_sweep_example_writes_the_runs_table_and_the_figure(tmp_path):
         ("s1_trees", "full"), ("s1_trees", "no_los"), ("s4_task_switch", "full"), ("s4_task_switch", "no_los")]
     # The example's count from the arrays is the library's metric.
     for r in rows:
-        run = sightline.simulate(r["scenario"], variant=r["variant"], seed=1, config={"samples": 128})
+        run = sightline.simulate(r["scenario"], variant=r["variant"], seed=1, config={"sampler": {"samples": 128}})
         assert float(r["occluded_percent"]) == run.metrics["occluded_percent"]
         assert int(r["collisions"]) == run.metrics["collisions"]

@@ -6,7 +6,7 @@ import pytest
 
 from conftest import assert_same_run, sightline, without_timings
 
-FAST = {"samples": 256}
+FAST = {"sampler": {"samples": 256}}
 
 
 def trajectory_arrays(doc):
@@ -29,9 +29,9 @@ def trajectory_arrays(doc):
     ("s2_flying_obstacles", "pid", 1, None, []),
     ("s4_task_switch", "no_los", 2, FAST, ["--samples", "256"]),
     ("s3_tall_trees", "no_distance", 5,
-     {"samples": 128, "horizon": 20, "lambda": 2.0, "sigma": 0.5, "smoothing": 0.25},
+     {"sampler": {"samples": 128, "horizon": 20, "lambda": 2.0, "sigma_mps2": 0.5, "smoothing": 0.25}},
      ["--samples", "128", "--horizon", "20", "--lambda", "2", "--sigma", "0.5", "--smoothing", "0.25"]),
-    ("s5_figure_eight", "full", 7, {"samples": 128, "lambda": 0.5, "ess_target": 0.2},
+    ("s5_figure_eight", "full", 7, {"sampler": {"samples": 128, "lambda": 0.5, "ess_target": 0.2}},
      ["--samples", "128", "--lambda", "0.5", "--ess-target", "0.2"]),
 ])
 def test_simulate_equals_cli_trajectory_bit_for_bit(cli_run, scenario, variant, seed, config, flags):
@@ -57,9 +57,9 @@ def test_threads_do_not_change_a_bit():
 
 
 def test_config_lambda_fixes_the_temperature_unless_ess_target_is_given():
-    default = sightline.simulate("s1_trees", seed=2, config={"samples": 128})
-    fixed = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0})
-    both = sightline.simulate("s1_trees", seed=2, config={"samples": 128, "lambda": 3.0, "ess_target": 0.3})
+    default = sightline.simulate("s1_trees", seed=2, config={"sampler": {"samples": 128}})
+    fixed = sightline.simulate("s1_trees", seed=2, config={"sampler": {"samples": 128, "lambda": 3.0}})
+    both = sightline.simulate("s1_trees", seed=2, config={"sampler": {"samples": 128, "lambda": 3.0, "ess_target": 0.3}})
     # A temperature given by hand is used as given, unless ess_target is given too (as in the CLI).
     def temperature(run):
         return run.metrics["sampler"]["temperature"]
@@ -71,7 +71,7 @@ def test_config_lambda_fixes_the_temperature_unless_ess_target_is_given():
 
 
 def test_closed_loop_steps_give_the_simulated_run():
-    config = {"samples": 128}
+    config = {"sampler": {"samples": 128}}
     full = sightline.simulate("s2_flying_obstacles", variant="no_los", seed=9, config=config)
     loop = sightline.ClosedLoop("s2_flying_obstacles", variant="no_los", seed=9, config=config)
     assert loop.current_step == 0 and loop.positions.shape == (1, 3, 3)
