@@ -1,12 +1,15 @@
 #include "experiments/controller_config.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/json_reader.h"
@@ -199,12 +202,17 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   }
   if (const json* t = r.find(doc, "thc"))
     if (const json* v = r.find(*t, "los_margin")) c.thc.los_margin = parse_margin(r, *v, "/thc/los_margin");
-  // Combinations the single keys cannot catch (K * H too large), named as the sampler names them.
-  try {
-    c.pic.validate();
-    c.thc.validate();
-  } catch (const InputError& e) {
-    throw InputError(concat(source, ": ", e.what()));
+  // Combinations the single keys cannot catch (K * H too large), under the section's path.
+  for (const auto& [section, prefix, validate] :
+       {std::tuple{"/sampler: ", "pic config: ", std::function<void()>([&] { c.pic.validate(); })},
+        std::tuple{"/thc: ", "ThcParams: ", std::function<void()>([&] { c.thc.validate(); })}}) {
+    try {
+      validate();
+    } catch (const InputError& e) {
+      std::string what = e.what();
+      if (what.rfind(prefix, 0) == 0) what = what.substr(std::strlen(prefix));
+      throw InputError(concat(source, ": ", section, what));
+    }
   }
   return c;
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "experiments/tables.h"
@@ -148,6 +149,15 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
      << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
      << " runs. Steps with a UAV outside the world box (shrunk by the UAV radius), every variant: "
      << outside_world << " over " << records.size() << " runs.\n\n";
+  // Only a merge or resume with --allow-mixed-revisions gets here with more than one.
+  std::set<std::string> revisions;
+  for (const auto& r : records)
+    if (r.contains("git_revision")) revisions.insert(r.at("git_revision").get<std::string>());
+  if (revisions.size() > 1) {
+    md << "Runs from " << revisions.size() << " build revisions (accepted with --allow-mixed-revisions):";
+    for (const auto& rev : revisions) md << " `" << rev << "`";
+    md << ".\n\n";
+  }
 
   Tally t2, t2p, t2m, t3, t4, t4o;
   md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"

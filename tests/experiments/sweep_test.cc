@@ -5,12 +5,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
+#include "experiments/run_identity.h"
 #include "experiments/run_output.h"
 #include "experiments/sweep.h"
 #include "experiments/tables.h"
@@ -183,6 +186,111 @@ TEST(SweepCli, BadFlagsExitTwo) {
   EXPECT_EQ(run_cli("sweep --sigma -1" + out), 2);
   EXPECT_EQ(run_cli("sweep --ess-target 2" + out), 2);
   EXPECT_EQ(run_cli("nonsense"), 2);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace sightline
+
+namespace sightline {
+namespace {
+
+// Resuming or merging runs of another configuration, scenario content or revision is refused,
+// naming the file, the line and the hash, and leaves the runs file as it was.
+void expect_refused(const std::function<void()>& call, const fs::path& runs, const std::string& what) {
+  const std::string before = read_file(runs);
+  try {
+    call();
+    FAIL() << "accepted a mix of " << what;
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind(runs.string() + ":1: " + what + ": differs from ", 0), 0u) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos);
+  }
+  EXPECT_EQ(read_file(runs), before);
+}
+
+SweepSpec one_cell_spec(const fs::path& dir) {
+  SweepSpec spec = tiny_spec(dir);
+  spec.scenarios.resize(1);
+  spec.variants = {Variant::kFull, Variant::kPaperLos};
+  spec.seeds = 1;
+  return spec;
+}
+
+TEST(NeverMixed, ResumeWithAnotherConfigurationIsRefused) {
+  const fs::path dir = fresh_dir("mix_config");
+  SweepSpec spec = one_cell_spec(dir);
+  run_sweep(spec);
+  const fs::path runs = spec.out / "runs.jsonl";
+  spec.seeds = 2;
+  spec.config.pic.samples = 32;
+  expect_refused([&] { run_sweep(spec); }, runs, "base_config_hash");
+  fs::remove_all(dir);
+}
+
+TEST(NeverMixed, ResumeWithAnotherScenarioContentIsRefused) {
+  const fs::path dir = fresh_dir("mix_scenario");
+  SweepSpec spec = one_cell_spec(dir);
+  run_sweep(spec);
+  const fs::path runs = spec.out / "runs.jsonl";
+  json doc = json::parse(read_file(spec.scenarios[0]));
+  doc["obstacles"][0]["radius"] = doc["obstacles"][0]["radius"].get<double>() + 0.1;
+  std::ofstream(spec.scenarios[0]) << doc.dump(2);
+  expect_refused([&] { run_sweep(spec); }, runs, "scenario_hash");
+  fs::remove_all(dir);
+}
+
+TEST(NeverMixed, AnotherRevisionNeedsTheExplicitFlag) {
+  const fs::path dir = fresh_dir("mix_revision");
+  SweepSpec spec = one_cell_spec(dir);
+  run_sweep(spec);
+  const fs::path runs = spec.out / "runs.jsonl";
+  std::string text = read_file(runs);
+  const std::string field = "\"git_revision\":\"" + git_revision() + "\"";
+  for (std::size_t at = text.find(field); at != std::string::npos; at = text.find(field, at))
+    text.replace(at, field.size(), "\"git_revision\":\"0123456789ab\"");
+  std::ofstream(runs, std::ios::trunc) << text;
+  spec.seeds = 2;
+  expect_refused([&] { run_sweep(spec); }, runs, "git_revision");
+  spec.allow_mixed_revisions = true;
+  run_sweep(spec);
+  EXPECT_EQ(read_run_records(runs, false).size(), 4u);
+  const std::string report = read_file(spec.out / "report.md");
+  EXPECT_NE(report.find("0123456789ab"), std::string::npos);
+  EXPECT_NE(report.find(git_revision()), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(NeverMixed, MergeOfShardsWithAnotherConfigurationIsRefused) {
+  const fs::path dir = fresh_dir("mix_merge");
+  SweepSpec a = one_cell_spec(dir);
+  a.out = dir / "a";
+  run_sweep(a);
+  SweepSpec b = a;
+  b.out = dir / "b";
+  b.seeds = 2;
+  b.config.thc.los_buffer_m = 2.0;
+  run_sweep(b);
+  EXPECT_EQ(collect_run_records({a.out}).size(), 2u);
+  expect_refused([&] { collect_run_records({a.out, b.out}); }, b.out / "runs.jsonl", "base_config_hash");
+  fs::remove_all(dir);
+}
+
+TEST(NeverMixed, RecordsCarryTheirHashes) {
+  const fs::path dir = fresh_dir("hashes");
+  SweepSpec spec = one_cell_spec(dir);
+  run_sweep(spec);
+  const auto records = read_run_records(spec.out / "runs.jsonl", false);
+  ASSERT_EQ(records.size(), 2u);
+  for (const auto& r : records) {
+    const Variant v = parse_variant(r["variant"]);
+    EXPECT_EQ(r["config_hash"], config_hash(effective_config(spec.config, v)));
+    EXPECT_EQ(r["base_config_hash"], config_hash(spec.config));
+    EXPECT_EQ(r["scenario_hash"], scenario_hash(load_scenario(spec.scenarios[0])));
+    EXPECT_EQ(r["git_revision"], git_revision());
+  }
+  EXPECT_NE(records[0]["config_hash"], records[1]["config_hash"]);  // paper_los overrides the margin
   fs::remove_all(dir);
 }
 

@@ -1,0 +1,148 @@
+// The controller configuration file: defaults round-trip, a partial file changes only what it
+// names, every rejection class is one line naming the file and the JSON path, and the hashes
+// tell configurations and scenario contents apart.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/scenario.h"
+#include "experiments/controller_config.h"
+#include "experiments/run_identity.h"
+
+namespace sightline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path write_file(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("sightline_config_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+std::string with_schema(const std::string& body) {
+  return std::string(R"({"schema": "sightline.controller/1")") + (body.empty() ? "" : ", " + body) + "}";
+}
+
+TEST(ControllerConfig, DefaultsRoundTripThroughTheFile) {
+  const json doc = controller_config_json(ControllerConfig{});
+  EXPECT_EQ(doc["schema"], kControllerSchema);
+  const fs::path p = write_file("defaults.json", doc.dump(2));
+  const ControllerConfig back = load_controller_config(p.string());
+  EXPECT_EQ(controller_config_json(back).dump(), doc.dump());
+  EXPECT_EQ(config_hash(back), config_hash(ControllerConfig{}));
+}
+
+TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {
+  const fs::path p = write_file("partial.json", with_schema(R"("sampler": {"samples": 256}, "thc": {"los_margin": "paper"})"));
+  const ControllerConfig c = load_controller_config(p.string());
+  json expected = controller_config_json(ControllerConfig{});
+  expected["sampler"]["samples"] = 256;
+  expected["thc"]["los_margin"] = "paper";
+  EXPECT_EQ(controller_config_json(c), expected);
+  EXPECT_NE(config_hash(c), config_hash(ControllerConfig{}));
+}
+
+TEST(ControllerConfig, LambdaAloneFixesTheTemperature) {
+  const ControllerConfig fixed = load_controller_config(write_file("l.json", with_schema(R"("sampler": {"lambda": 2})")).string());
+  EXPECT_EQ(fixed.pic.lambda, 2.0);
+  EXPECT_EQ(fixed.pic.adaptive_ess_fraction, 0.0);
+  const ControllerConfig both =
+      load_controller_config(write_file("le.json", with_schema(R"("sampler": {"lambda": 2, "ess_target": 0.2})")).string());
+  EXPECT_EQ(both.pic.adaptive_ess_fraction, 0.2);
+}
+
+TEST(ControllerConfig, VariantOverrideIsWhatARunRecords) {
+  const ControllerConfig base;
+  EXPECT_EQ(effective_config(base, Variant::kPaperLos).thc.los_margin, thc::LosMargin::kPaper);
+  EXPECT_EQ(config_hash(effective_config(base, Variant::kFull)), config_hash(base));
+  EXPECT_EQ(config_hash(effective_config(base, Variant::kNoLos)), config_hash(base));  // tasks are the variant's
+  EXPECT_NE(config_hash(effective_config(base, Variant::kPaperLos)), config_hash(base));
+}
+
+struct BadFile {
+  const char* name;
+  std::string text;
+  const char* message;  // what follows "<file>: "
+};
+
+class BadConfigFile : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadConfigFile, IsOneLineNamingTheFileAndPath) {
+  const BadFile& bad = GetParam();
+  const fs::path p = write_file(std::string(bad.name) + ".json", bad.text);
+  try {
+    load_controller_config(p.string());
+    FAIL() << "accepted " << bad.text;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what, p.string() + ": " + bad.message);
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rejections, BadConfigFile,
+    ::testing::Values(
+        BadFile{"typo", with_schema(R"("sampler": {"sampels": 64})"),
+                "/sampler/sampels: unknown key 'sampels' (did you mean 'samples'?)"},
+        BadFile{"unknown_section", with_schema(R"("planner": {})"),
+                "/planner: unknown key 'planner' (known keys: schema, sampler, aux_weights, main_weights, thc, "
+                "damping, pid, viewpoints, uav_radius_m)"},
+        BadFile{"wrong_type", with_schema(R"("sampler": {"samples": "many"})"),
+                "/sampler/samples: expected a number (got \"many\")"},
+        BadFile{"not_integer", with_schema(R"("sampler": {"horizon": 2.5})"),
+                "/sampler/horizon: must be an integer (got 2.5)"},
+        BadFile{"infinite", with_schema(R"("thc": {"los_kp_per_s2": 1e999})"),
+                "/thc/los_kp_per_s2: number outside the finite double range (got 1e999)"},
+        BadFile{"nan", with_schema(R"("pid": {"kd_per_s": NaN})"),
+                "invalid JSON: syntax error while parsing value - invalid literal; last read: '\"kd_per_s\": N' (line 1)"},
+        BadFile{"zero_samples", with_schema(R"("sampler": {"samples": 0})"),
+                "/sampler/samples: must be in [1, 16777216] (got 0)"},
+        BadFile{"negative_gain", with_schema(R"("thc": {"collision_kp_per_s2": -1})"),
+                "/thc/collision_kp_per_s2: must be >= 0 (got -1)"},
+        BadFile{"zero_buffer", with_schema(R"("thc": {"los_buffer_m": 0})"), "/thc/los_buffer_m: must be > 0 (got 0)"},
+        BadFile{"smoothing_one", with_schema(R"("sampler": {"smoothing": 1})"),
+                "/sampler/smoothing: must be in [0, 1) (got 1)"},
+        BadFile{"elevation", with_schema(R"("viewpoints": {"top_elevation_rad": 2})"),
+                "/viewpoints/top_elevation_rad: must be in [-1.5707963267948966, 1.5707963267948966] (got 2)"},
+        BadFile{"margin_mode", with_schema(R"("thc": {"los_margin": "pape"})"),
+                "/thc/los_margin: unknown margin mode (expected \"cone_safe\" or \"paper\") (got \"pape\")"},
+        BadFile{"sigma_short", with_schema(R"("sampler": {"sigma_mps2": [1, 2]})"),
+                "/sampler/sigma_mps2: expected 3 numbers, not 2 (got [1,2])"},
+        BadFile{"sigma_axis", with_schema(R"("sampler": {"sigma_mps2": [1, 0, 1]})"),
+                "/sampler/sigma_mps2/1: must be > 0 (got 0)"},
+        BadFile{"wrong_schema", R"({"schema": "sightline.controller/2"})",
+                "/schema: unsupported schema (expected \"sightline.controller/1\") (got \"sightline.controller/2\")"},
+        BadFile{"no_schema", R"({"sampler": {"samples": 64}})", "/: missing required key 'schema'"},
+        BadFile{"section_type", with_schema(R"("thc": 3)"), "/thc: expected an object (got 3)"},
+        BadFile{"duplicate", with_schema(R"("sampler": {"samples": 64, "samples": 65})"),
+                "/sampler/samples: duplicate key (got \"samples\")"},
+        BadFile{"too_many_sample_steps", with_schema(R"("sampler": {"samples": 16777216, "horizon": 100})"),
+                "/sampler: samples * horizon: must be <= 100000000 (got 1677721600)"}),
+    [](const ::testing::TestParamInfo<BadFile>& info) { return std::string(info.param.name); });
+
+TEST(RunIdentity, ScenarioHashFollowsContentNotName) {
+  Scenario a = load_scenario("s1_trees");
+  Scenario renamed = a;
+  renamed.name = "copy_of_s1";
+  renamed.source = "elsewhere.json";
+  EXPECT_EQ(scenario_hash(a), scenario_hash(renamed));
+  Scenario edited = a;
+  edited.obstacles[0].radius += 0.1;
+  EXPECT_NE(scenario_hash(a), scenario_hash(edited));
+  EXPECT_NE(scenario_hash(a), scenario_hash(load_scenario("s3_tall_trees")));
+  EXPECT_EQ(scenario_hash(a).size(), 16u);
+}
+
+}  // namespace
+}  // namespace sightline
