@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
+#include "experiments/progress.h"
 #include "pic/sampler.h"
 
 namespace sightline {
@@ -259,7 +260,7 @@ const ControllerConfig& ClosedLoop::config() const { return impl_->config; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config, DiagnosticsCollector* diagnostics) {
+                   const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   ClosedLoop loop(scenario, variant, seed, threads, config);
@@ -273,6 +274,7 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     sum_ms += ms;
     result.timings.control_step_ms_max = std::max(result.timings.control_step_ms_max, ms);
+    if (progress != nullptr) progress->done_one();
   }
   result.timings.control_step_ms_mean = scenario.steps > 0 ? sum_ms / scenario.steps : 0.0;
   result.trajectory = loop.trajectory();

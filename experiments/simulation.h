@@ -19,6 +19,7 @@
 namespace sightline {
 
 class DiagnosticsCollector;  // experiments/diagnostics.h
+class Progress;              // experiments/progress.h
 
 /// Everything about the controllers that is not part of the scenario. Defaults are the
 /// configuration every table is produced with; the same for every scenario.
@@ -65,9 +66,11 @@ struct RunResult {
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
 /// (scenario, variant, seed, config); `threads` changes only the speed.
-/// `diagnostics`, when given, receives every step's sampler and THC state (off by default).
+/// `diagnostics`, when given, receives every step's sampler and THC state (off by default);
+/// `progress`, when given, counts the control steps.
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr);
+                   const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
+                   Progress* progress = nullptr);
 
 /// One simulated control step for all UAVs, exposed for the benchmark: a loop object that can
 /// be stepped.

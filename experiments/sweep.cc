@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
+#include "experiments/progress.h"
 #include "experiments/record_check.h"
 #include "experiments/run_identity.h"
 #include "experiments/run_output.h"
@@ -84,42 +85,6 @@ class DurableAppender {
  private:
   std::filesystem::path path_;
   int fd_ = -1;
-  std::mutex mutex_;
-};
-
-// Progress on stderr: a bar on a terminal, otherwise a line every few seconds.
-class Progress {
- public:
-  Progress(std::size_t total, bool enabled)
-      : total_(total), enabled_(enabled && total > 0), tty_(::isatty(STDERR_FILENO)),
-        start_(Clock::now()), last_(start_) {}
-  void done_one() {
-    const std::size_t done = ++done_;
-    if (!enabled_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    const auto now = Clock::now();
-    if (!tty_ && done != total_ && now - last_ < std::chrono::seconds(5)) return;
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double eta = elapsed / done * (total_ - done);
-    char line[160];
-    if (tty_) {
-      const int width = 30, filled = static_cast<int>(width * done / total_);
-      std::snprintf(line, sizeof line, "\r[%-*s] %zu/%zu runs, %.0f s elapsed, ETA %.0f s ", width,
-                    std::string(filled, '#').c_str(), done, total_, elapsed, eta);
-      std::cerr << line << (done == total_ ? "\n" : "") << std::flush;
-    } else {
-      std::snprintf(line, sizeof line, "sweep: %zu/%zu runs, %.0f s elapsed, ETA %.0f s", done,
-                    total_, elapsed, eta);
-      std::cerr << line << "\n";
-    }
-  }
-
- private:
-  std::size_t total_;
-  bool enabled_, tty_;
-  std::atomic<std::size_t> done_{0};
-  Clock::time_point start_, last_;
   std::mutex mutex_;
 };
 
@@ -274,7 +239,7 @@ void run_sweep(const SweepSpec& spec) {
     if (!done.count(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed)))
       todo.push_back(k);
 
-  Progress progress(todo.size(), spec.progress);
+  Progress progress(todo.size(), spec.progress, "sweep", "runs");
   // Runs in parallel; each run's sampler is single-threaded so runs, not samples, fill the cores.
   // Results do not depend on this: every run is a pure function of its key.
   tbb::task_arena arena(spec.threads);

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <iostream>
+#include <utility>
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/run_identity.h"
 #include "experiments/tables.h"
 
 namespace sightline {
@@ -16,6 +18,28 @@ nlohmann::json summary_json(const std::vector<double>& xs) {
 }
 
 }  // namespace
+
+ControllerConfig tune_cell_config(const ControllerConfig& base, int samples, double lambda, double sigma) {
+  ControllerConfig config = base;
+  config.pic.samples = samples;
+  config.pic.lambda = lambda;
+  config.pic.adaptive_ess_fraction = 0.0;  // the grid's temperature, not an adapted one
+  config.pic.sigma = Vec3::Constant(sigma);
+  return config;
+}
+
+ControllerConfig best_tune_config(const nlohmann::json& tune, const ControllerConfig& base) {
+  const nlohmann::json* best = nullptr;
+  const auto key = [](const nlohmann::json& cell) {
+    return std::pair{cell.at("occluded_percent").at("mean").get<double>(),
+                     cell.at("path_length_m").at("mean").get<double>()};
+  };
+  for (const auto& cell : tune.at("cells"))
+    if (best == nullptr || key(cell) < key(*best)) best = &cell;
+  SIGHTLINE_ASSERT(best != nullptr, "a tune grid has at least one cell");
+  return tune_cell_config(base, best->at("samples").get<int>(), best->at("lambda").get<double>(),
+                          best->at("sigma").get<double>());
+}
 
 nlohmann::json run_tune(const TuneSpec& spec) {
   SIGHTLINE_CHECK(!spec.samples.empty(), "--samples: empty list");
@@ -34,11 +58,7 @@ nlohmann::json run_tune(const TuneSpec& spec) {
   for (double sigma : spec.sigmas)
     for (int k : spec.samples)
       for (double lambda : spec.lambdas) {
-        ControllerConfig config = spec.config;
-        config.pic.samples = k;
-        config.pic.lambda = lambda;
-        config.pic.adaptive_ess_fraction = 0.0;  // the grid's temperature, not an adapted one
-        config.pic.sigma = Vec3::Constant(sigma);
+        const ControllerConfig config = tune_cell_config(spec.config, k, lambda, sigma);
         std::vector<double> path, occluded, ess, step_ms;
         for (int seed = 1; seed <= spec.seeds; ++seed) {
           const RunResult r = simulate(scenario, Variant::kFull, seed, spec.threads, config);
@@ -50,6 +70,7 @@ nlohmann::json run_tune(const TuneSpec& spec) {
           step_ms.push_back(r.timings.control_step_ms_mean);
         }
         cells.push_back({{"samples", k}, {"lambda", lambda}, {"sigma", sigma},
+                         {"config_hash", config_hash(config)},
                          {"path_length_m", summary_json(path)},
                          {"occluded_percent", summary_json(occluded)},
                          {"mean_ess", summary_json(ess)},
@@ -59,7 +80,9 @@ nlohmann::json run_tune(const TuneSpec& spec) {
                     << lambda << ", sigma " << sigma << ")\n";
       }
   return {{"schema", "sightline.tune/1"}, {"scenario", scenario.name}, {"seeds", spec.seeds},
-          {"horizon", spec.config.pic.horizon}, {"threads", spec.threads}, {"cells", cells}};
+          {"horizon", spec.config.pic.horizon}, {"threads", spec.threads},
+          {"base_config_hash", config_hash(spec.config)}, {"scenario_hash", scenario_hash(scenario)},
+          {"cells", cells}};
 }
 
 }  // namespace sightline

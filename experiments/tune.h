@@ -25,7 +25,15 @@ struct TuneSpec {
 };
 
 /// Runs every grid cell over seeds 1..seeds; returns the tune.json document: per cell the
-/// mean aux path length, occluded percent, mean ESS and control-step ms, each with its 95% CI.
+/// mean aux path length, occluded percent, mean ESS and control-step ms, each with its 95% CI,
+/// and the cell's configuration hash; the base configuration's and the scenario's hashes.
 nlohmann::json run_tune(const TuneSpec& spec);
+
+/// The configuration of one grid cell: `base` with K, a fixed temperature lambda and sigma.
+ControllerConfig tune_cell_config(const ControllerConfig& base, int samples, double lambda, double sigma);
+
+/// The best cell of a tune.json document (lowest mean % occluded, then shortest mean aux path;
+/// the first in grid order on a tie) as a configuration on top of `base`.
+ControllerConfig best_tune_config(const nlohmann::json& tune, const ControllerConfig& base);
 
 }  // namespace sightline

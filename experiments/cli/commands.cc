@@ -1,5 +1,6 @@
 #include "experiments/cli/commands.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -14,6 +15,7 @@
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
+#include "experiments/progress.h"
 #include "experiments/replay.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
@@ -45,12 +47,33 @@ struct Options {
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
   std::string config_file;  // --config: a sightline.controller/1 file under the flags
   bool allow_mixed_revisions = false;
+  std::string write_best;  // tune --write-best: the best cell as a sightline.controller/1 file
   bool diagnostics = false;
   std::optional<int> rollouts;
   std::string replay_run, compare;
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
+
+// An integer flag's lower bound, checked on the text before CLI11 converts it (a negative seed
+// would wrap around) and said in terms a user can act on.
+CLI::Validator at_least(long long min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        const char* end = text.data() + text.size();
+        const bool negative = !text.empty() && text[0] == '-';
+        std::from_chars_result r;
+        long long value = 0;
+        unsigned long long big = 0;
+        if (negative) r = std::from_chars(text.data(), end, value);
+        else r = std::from_chars(text.data(), end, big);
+        if (r.ec != std::errc() || r.ptr != end) return concat("must be an integer (got '", text, "')");
+        if (negative ? value < min : (min > 0 && big < static_cast<unsigned long long>(min)))
+          return concat("must be at least ", min, " (got ", text, ")");
+        return "";
+      },
+      concat("INT>=", min));
+}
 
 int cmd_scenarios() {
   for (const auto& name : builtin_scenario_names()) {
@@ -93,9 +116,11 @@ void add_pic_options(CLI::App* app) {
 ControllerConfig controller_config() {
   // Checked here too so that the message names the flag, not the configuration field.
   if (opts.pic_samples)
-    SIGHTLINE_CHECK(*opts.pic_samples >= 1, "--samples: must be at least 1 (got ", *opts.pic_samples, ")");
+    SIGHTLINE_CHECK(*opts.pic_samples >= 1 && *opts.pic_samples <= pic::PicConfig::kMaxSamples,
+                    "--samples: must be in [1, ", pic::PicConfig::kMaxSamples, "] (got ", *opts.pic_samples, ")");
   if (opts.pic_horizon)
-    SIGHTLINE_CHECK(*opts.pic_horizon >= 1, "--horizon: must be at least 1 (got ", *opts.pic_horizon, ")");
+    SIGHTLINE_CHECK(*opts.pic_horizon >= 1 && *opts.pic_horizon <= pic::PicConfig::kMaxHorizon,
+                    "--horizon: must be in [1, ", pic::PicConfig::kMaxHorizon, "] (got ", *opts.pic_horizon, ")");
   if (opts.pic_lambda)
     SIGHTLINE_CHECK(std::isfinite(*opts.pic_lambda) && *opts.pic_lambda > 0,
                     "--lambda: must be positive and finite (got ", *opts.pic_lambda, ")");
@@ -149,7 +174,9 @@ int cmd_run() {
     diagnostics.emplace(rollouts, s.dt);
   }
   prepare_output_dir(opts.out);
-  const RunResult run = simulate(s, variant, opts.seed, threads, config, diagnostics ? &*diagnostics : nullptr);
+  Progress progress(static_cast<std::size_t>(s.steps), true, "run", "steps", /*terminal_only=*/true);
+  const RunResult run =
+      simulate(s, variant, opts.seed, threads, config, diagnostics ? &*diagnostics : nullptr, &progress);
   const std::filesystem::path dir(opts.out);
   write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
   if (diagnostics) write_file_atomic(dir / "diagnostics.jsonl", diagnostics->jsonl());
@@ -216,9 +243,17 @@ int cmd_tune() {
   spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
+  const std::filesystem::path best_path(opts.write_best);
+  if (!opts.write_best.empty()) {
+    const std::filesystem::path parent = best_path.has_parent_path() ? best_path.parent_path() : ".";
+    SIGHTLINE_CHECK(std::filesystem::is_directory(parent), "--write-best: no such directory (got '",
+                    parent.string(), "')");
+  }
   prepare_output_dir(opts.out);
   const nlohmann::json tune = run_tune(spec);
   write_file_atomic(std::filesystem::path(opts.out) / "tune.json", tune.dump(2) + "\n");
+  if (!opts.write_best.empty())
+    write_file_atomic(best_path, controller_config_json(best_tune_config(tune, spec.config)).dump(2) + "\n");
   return 0;
 }
 
@@ -241,8 +276,8 @@ void register_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");
   run->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
   run->add_option("--variant", opts.variant, variant_names())->capture_default_str();
-  run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str();
-  run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str()->check(at_least(0));
+  run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   run->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(run);
   run->add_flag("--diagnostics", opts.diagnostics, "Also write diagnostics.jsonl: sampler and THC state per step and UAV");
@@ -252,10 +287,10 @@ void register_commands(CLI::App& app) {
   auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
   sweep->add_option("--scenarios", opts.scenarios, "Comma-separated scenarios (default: the five built-ins)")->delimiter(',');
   sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: all four)")->delimiter(',');
-  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(CLI::PositiveNumber);
-  sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(CLI::NonNegativeNumber);
-  sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(CLI::NonNegativeNumber);
-  sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(at_least(1));
+  sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(at_least(0));
+  sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(at_least(0));
+  sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(at_least(1));
   sweep->add_flag("--quiet", opts.quiet, "No progress on stderr");
   sweep->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(sweep);
@@ -275,10 +310,12 @@ void register_commands(CLI::App& app) {
   tune->add_option("--samples", opts.samples, "Comma-separated sample counts K")->delimiter(',')->required();
   tune->add_option("--lambda", opts.lambdas, "Comma-separated temperatures")->delimiter(',')->required();
   tune->add_option("--sigma", opts.sigmas, "Comma-separated noise std (m/s^2, every axis)")->delimiter(',');
-  tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(CLI::PositiveNumber);
-  tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(at_least(1));
+  tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   tune->add_flag("--quiet", opts.quiet, "No progress on stderr");
   add_config_option(tune);
+  tune->add_option("--write-best", opts.write_best,
+                   "Write the best cell (least occluded, then shortest aux path) as a sightline.controller/1 file");
   tune->add_option("--out", opts.out, "Output directory")->required();
   handlers[tune] = cmd_tune;
 

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::ValidationError& e) {
+    std::cerr << e.what() << "\n";  // "--flag: what is wrong (got value)", as InputError says it
+    return 2;
   } catch (const CLI::ParseError& e) {
     std::cerr << "sightline: " << e.what() << "\n";
     return 2;

@@ -75,6 +75,8 @@ struct BadFile {
   const char* message;  // what follows "<file>: "
 };
 
+void PrintTo(const BadFile& bad, std::ostream* os) { *os << bad.name; }
+
 class BadConfigFile : public ::testing::TestWithParam<BadFile> {};
 
 TEST_P(BadConfigFile, IsOneLineNamingTheFileAndPath) {

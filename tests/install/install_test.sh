@@ -50,7 +50,7 @@ prefix = sys.argv[1]
 import sightline
 assert sightline.__file__.startswith(prefix + "/"), sightline.__file__
 assert sightline.builtin_scenario_dir() == prefix + "/share/sightline/scenarios", sightline.builtin_scenario_dir()
-run = sightline.simulate("s1_trees", seed=2, config={"samples": 64})
+run = sightline.simulate("s1_trees", seed=2, config={"sampler": {"samples": 64}})
 assert run.positions.shape == (401, 3, 3)
 print(f"python: {sightline.__file__}: s1_trees occluded {run.metrics['occluded_percent']}%")
 PY
