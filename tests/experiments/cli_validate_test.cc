@@ -165,5 +165,74 @@ TEST_F(CliValidate, MissingFileAndUnknownName) {
   EXPECT_EQ(c.err, dir_.string() + ": cannot read file\n");
 }
 
+
+// `sightline config` prints a complete file that --config reads back to the same runs.
+TEST_F(CliValidate, ConfigOutputPassedBackGivesIdenticalTrajectories) {
+  const Outcome printed = run({"config"});
+  ASSERT_EQ(printed.exit_code, 0) << printed.err;
+  const fs::path file = write("c.json", printed.out);
+  const Outcome again = run({"config", "--config", file.string()});
+  EXPECT_EQ(again.out, printed.out);
+  for (const auto& name : builtin_scenario_names()) {
+    const fs::path a = dir_ / (name + "_a"), b = dir_ / (name + "_b");
+    ASSERT_EQ(run({"run", "--scenario", name, "--samples", "64", "--threads", "1", "--out", a.string()}).exit_code, 0);
+    ASSERT_EQ(run({"run", "--scenario", name, "--config", file.string(), "--samples", "64", "--threads", "1",
+                   "--out", b.string()}).exit_code, 0);
+    EXPECT_EQ(read_all(a / "trajectory.json"), read_all(b / "trajectory.json")) << name;
+    const nlohmann::json metrics = nlohmann::json::parse(read_all(b / "metrics.json"));
+    EXPECT_EQ(metrics["config"]["sampler"]["samples"], 64);  // the flag overrides the file
+    EXPECT_EQ(metrics["config_hash"].get<std::string>().size(), 16u);
+  }
+}
+
+TEST_F(CliValidate, BadConfigFileExitsTwoAndWritesNothing) {
+  const fs::path file = write("bad.json", R"({"schema": "sightline.controller/1", "thc": {"los_buffer_m": -1}})");
+  for (const char* cmd : {"run", "sweep", "tune"}) {
+    std::vector<std::string> args = {cmd, "--config", file.string(), "--out", (dir_ / "out").string()};
+    if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
+    if (std::string(cmd) == "tune") args.insert(args.end(), {"--scenario", "s1_trees", "--samples", "8", "--lambda", "1"});
+    const Outcome o = run(args);
+    EXPECT_EQ(o.exit_code, 2) << cmd;
+    EXPECT_EQ(o.err, file.string() + ": /thc/los_buffer_m: must be > 0 (got -1)\n") << cmd;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
+  }
+}
+
+TEST_F(CliValidate, IntegerFlagsSayWhatIsWrong) {
+  const fs::path out = dir_ / "out";
+  EXPECT_EQ(run({"run", "--scenario", "s1_trees", "--seed", "-1", "--out", out.string()}).err,
+            "--seed: must be at least 0 (got -1)\n");
+  EXPECT_EQ(run({"sweep", "--seeds", "0", "--out", out.string()}).err, "--seeds: must be at least 1 (got 0)\n");
+  const Outcome big = run({"run", "--scenario", "s1_trees", "--samples", "100000000", "--out", out.string()});
+  EXPECT_EQ(big.exit_code, 2);
+  EXPECT_EQ(big.err, "--samples: must be in [1, 16777216] (got 100000000)\n");
+  EXPECT_EQ(run({"run", "--scenario", "s1_trees", "--sigma", "-1", "--out", out.string()}).exit_code, 2);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// The best cell written by tune is the configuration `run --config` reproduces.
+TEST_F(CliValidate, TuneWritesTheBestCellAsAConfigurationFile) {
+  const fs::path best = dir_ / "best.json", tune = dir_ / "tune";
+  const Outcome t = run({"tune", "--scenario", "s1_trees", "--samples", "16,32", "--lambda", "0.5,2", "--seeds", "1",
+                         "--threads", "1", "--quiet", "--out", tune.string(), "--write-best", best.string()});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  const nlohmann::json written = nlohmann::json::parse(read_all(best));
+  const nlohmann::json* cell = nullptr;
+  for (const auto& c : grid["cells"])
+    if (c["samples"] == written["sampler"]["samples"] && c["lambda"] == written["sampler"]["lambda"]) cell = &c;
+  ASSERT_NE(cell, nullptr) << written.dump();
+  for (const auto& c : grid["cells"])
+    EXPECT_LE((*cell)["occluded_percent"]["mean"].get<double>(), c["occluded_percent"]["mean"].get<double>());
+  const fs::path r = dir_ / "r";
+  ASSERT_EQ(run({"run", "--scenario", "s1_trees", "--seed", "1", "--threads", "1", "--config", best.string(),
+                 "--out", r.string()}).exit_code, 0);
+  const nlohmann::json m = nlohmann::json::parse(read_all(r / "metrics.json"));
+  EXPECT_EQ(m["config_hash"], (*cell)["config_hash"]);
+  EXPECT_EQ(m["occluded_percent"], (*cell)["occluded_percent"]["mean"]);
+  const double aux_path = (m["uavs"][1]["path_length_m"].get<double>() + m["uavs"][2]["path_length_m"].get<double>()) / 2;
+  EXPECT_EQ(aux_path, (*cell)["path_length_m"]["mean"].get<double>());
+}
+
 }  // namespace
 }  // namespace sightline
