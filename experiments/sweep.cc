@@ -25,6 +25,7 @@
 #include "experiments/record_check.h"
 #include "experiments/run_identity.h"
 #include "experiments/run_output.h"
+#include "experiments/run_record.h"
 #include "experiments/tables.h"
 
 namespace sightline {
@@ -110,33 +111,7 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
 }
 
 json run_record(const RunKey& key, const Scenario& scenario, const ControllerConfig& base, const RunResult& run) {
-  const RunMetrics& m = run.metrics;
-  json r;
-  r["scenario"] = scenario.name;
-  r["variant"] = to_string(key.variant);
-  r["seed"] = key.seed;
-  r["git_revision"] = git_revision();
-  r["base_config_hash"] = config_hash(base);
-  r["config_hash"] = config_hash(run.config);
-  r["scenario_hash"] = scenario_hash(scenario);
-  r["occluded_percent"] = m.occluded_percent;
-  r["collisions"] = m.collisions;
-  r["steps_outside_world"] = m.steps_outside_world;
-  for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
-    const std::string u = uav_name(static_cast<int>(i));
-    r[u + "_path_length_m"] = m.path_length_m[i];
-    r[u + "_min_clearance_m"] = m.min_clearance_m[i];
-    if (i > 0) {
-      r[u + "_occluded_percent"] = m.aux[i - 1].occluded_percent;
-      r[u + "_distance_error_max_m"] = m.aux[i - 1].distance_error_max_m;
-      r[u + "_distance_error_mean_m"] = m.aux[i - 1].distance_error_mean_m;
-    }
-  }
-  r["sampler"] = sampler_summary_json(run.sampler);
-  r["control_step_ms_mean"] = run.timings.control_step_ms_mean;
-  r["control_step_ms_max"] = run.timings.control_step_ms_max;
-  r["wall_s"] = run.timings.wall_s;
-  return r;
+  return make_run_record(scenario, key.variant, key.seed, base, run).to_json();
 }
 
 std::vector<json> read_run_records(const std::filesystem::path& path, bool repair,
@@ -158,10 +133,10 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
     json r;
     try {
       r = json::parse(line);
-      (void)key_string(r);  // the fields every record must have
     } catch (const std::exception& e) {
       throw InputError(concat(path.string(), ":", line_no, ": corrupt run record (", e.what(), ")"));
     }
+    (void)RunRecord::from_json(r, concat(path.string(), ":", line_no));  // every field, typed
     records.push_back(std::move(r));
     if (line_numbers != nullptr) line_numbers->push_back(line_no);
     good_end = pos;

@@ -15,6 +15,7 @@
 #include "experiments/controller_config.h"
 #include "experiments/run_identity.h"
 #include "experiments/run_output.h"
+#include "experiments/run_record.h"
 #include "experiments/sweep.h"
 #include "experiments/tables.h"
 
@@ -123,15 +124,29 @@ TEST(Sweep, ResumedSweepGivesIdenticalTables) {
 TEST(Sweep, CorruptRecordIsNamedByFileAndLine) {
   const fs::path dir = fresh_dir("corrupt");
   const fs::path runs = dir / "runs.jsonl";
-  std::ofstream(runs) << R"({"scenario":"a","variant":"full","seed":1})" << "\n"
+  RunRecord good;
+  good.scenario = "a";
+  good.uavs.resize(3);
+  good.sampler = json::object();
+  json missing = good.to_json();
+  missing.erase("aux1_occluded_percent");
+  std::ofstream(runs) << good.to_json().dump() << "\n"
                       << "{not json\n"
-                      << R"({"scenario":"a","variant":"full","seed":2})" << "\n";
+                      << missing.dump() << "\n";
   try {
     read_run_records(runs, false);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(runs.string() + ":2:"), std::string::npos) << e.what();
   }
+  std::ofstream(runs, std::ios::trunc) << good.to_json().dump() << "\n" << missing.dump() << "\n";
+  try {
+    read_run_records(runs, false);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), runs.string() + ":2: /: missing required key 'aux1_occluded_percent'");
+  }
+  EXPECT_EQ(RunRecord::from_json(good.to_json(), "x").to_json(), good.to_json());
   fs::remove_all(dir);
 }
 

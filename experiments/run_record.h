@@ -1,0 +1,51 @@
+// One line of runs.jsonl: a run's key, what identifies its inputs, and its flat metrics
+// (docs/model.md, "Metrics", prefixed by UAV name). The field names live here only.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/simulation.h"
+#include "experiments/variant.h"
+
+namespace sightline {
+
+struct RunRecord {
+  std::string scenario;
+  Variant variant = Variant::kFull;
+  std::uint64_t seed = 1;
+  std::string git_revision;
+  std::string base_config_hash;  ///< the sweep's configuration, before the variant's override
+  std::string config_hash;       ///< the effective configuration
+  std::string scenario_hash;
+  double occluded_percent = 0;
+  int collisions = 0;
+  int steps_outside_world = 0;
+  struct Uav {
+    double path_length_m = 0;
+    double min_clearance_m = 0;
+    // Aux UAVs only (uavs[0] is the main UAV):
+    double occluded_percent = 0;
+    double distance_error_max_m = 0;
+    double distance_error_mean_m = 0;
+  };
+  std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
+  nlohmann::json sampler;
+  double control_step_ms_mean = 0;
+  double control_step_ms_max = 0;
+  double wall_s = 0;
+
+  nlohmann::json to_json() const;
+  /// Reads a record; a missing or mistyped field is an InputError "<where>: <path>: ...".
+  /// The hashes may be missing (records written before runs carried them; RecordCheck names that).
+  static RunRecord from_json(const nlohmann::json& doc, const std::string& where);
+};
+
+/// The record of a finished run of `scenario` under the sweep's configuration `base`.
+RunRecord make_run_record(const Scenario& scenario, Variant variant, std::uint64_t seed,
+                          const ControllerConfig& base, const RunResult& run);
+
+}  // namespace sightline
