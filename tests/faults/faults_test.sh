@@ -12,6 +12,8 @@
 #      the file and the line, and leave the file as it was.
 #   5. A second sweep on a runs file another sweep is writing: exit 2, no record twice; a
 #      record repeated by hand is counted once.
+#   6. Never mixed: resuming with another configuration, or merging a shard run with another
+#      configuration: exit 2 naming the file, the line and the hash; the runs file unchanged.
 #
 # Usage: tests/faults/faults_test.sh [path/to/sightline]
 set -euo pipefail
@@ -205,6 +207,18 @@ head -n 3 "$tmp/ref/runs.jsonl" >> "$tmp/dup/runs.jsonl"
 rm "$tmp/dup/table_los.json"
 "$bin" sweep "${flags[@]}" --out "$tmp/dup" && same_tables "$tmp/ref" "$tmp/dup" "runs.jsonl with records repeated" ||
   bad "sweep over repeated records failed"
+
+# --- 6. never mixed ---------------------------------------------------------------------------
+cp -a "$tmp/ref" "$tmp/mixed"
+before="$(sha256sum < "$tmp/mixed/runs.jsonl")"
+expect_exit2 "resume with another configuration" "$tmp/mixed/runs.jsonl:1: base_config_hash: differs from this sweep" \
+  "$bin" sweep "${flags[@]}" --samples 64 --out "$tmp/mixed"
+[[ "$(sha256sum < "$tmp/mixed/runs.jsonl")" == "$before" ]] && ok "refused resume left runs.jsonl unchanged" ||
+  bad "refused resume changed runs.jsonl"
+"$bin" sweep --scenarios s1_trees --variants full --seeds 1 --samples 64 --threads 2 --quiet --out "$tmp/other"
+expect_exit2 "merge with a shard of another configuration" "$tmp/other/runs.jsonl:1: base_config_hash: differs from" \
+  "$bin" merge "$tmp/ref" "$tmp/other" --out "$tmp/mixed-merge"
+[[ ! -e "$tmp/mixed-merge" ]] && ok "refused merge wrote nothing" || bad "refused merge wrote $tmp/mixed-merge"
 
 echo "faults_test: $passed passed, $failed failed ($((SECONDS - started)) s)"
 ((failed == 0))
