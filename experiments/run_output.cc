@@ -125,34 +125,5 @@ void prepare_output_dir(const std::filesystem::path& dir, const std::string& fla
                             "': ", std::strerror(errno), ")"));
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& content) {
-  const std::string tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw InputError(concat(path.string(), ": cannot write (", std::strerror(errno), ")"));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw IoError(concat(path.string(), ": write failed (", std::strerror(err), ")"));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw IoError(concat(path.string(), ": write failed (", std::strerror(err), ")"));
-  }  // The rename is durable only once the directory entry is on disk too.
-  const std::string dir = path.has_parent_path() ? path.parent_path().string() : ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
 
 }  // namespace sightline

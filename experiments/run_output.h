@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/scenario.h"
+#include "experiments/durable_file.h"  // write_file_atomic, for every caller that writes run files
 #include "experiments/simulation.h"
 
 namespace sightline {
@@ -32,9 +33,6 @@ nlohmann::json sampler_summary_json(const SamplerSummary& summary);
 /// The build's git revision (configure time), or "unknown".
 std::string git_revision();
 
-/// Writes `content` to `path` atomically: a temporary file in the same folder, flushed and
-/// fsynced, then renamed over `path`. Throws InputError naming the path when it cannot.
-void write_file_atomic(const std::filesystem::path& path, const std::string& content);
 
 /// Creates `dir` (and parents) if needed and checks it is writable; InputError otherwise.
 void prepare_output_dir(const std::filesystem::path& dir, const std::string& flag = "--out");

@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
+#include "experiments/durable_file.h"
 #include "experiments/progress.h"
 #include "experiments/record_check.h"
 #include "experiments/run_identity.h"
@@ -43,51 +44,6 @@ std::string key_string(const json& record) {
                     record.at("variant").get<std::string>(), record.at("seed").get<std::uint64_t>());
 }
 
-// Appends lines to the runs file; each append is flushed and fsynced before it returns, so a
-// killed sweep loses at most the run in flight.
-class DurableAppender {
- public:
-  // Takes an exclusive lock on the file: a second sweep on the same runs file (run twice, or a
-  // requeued Slurm task whose first instance still runs) would record every run twice.
-  explicit DurableAppender(const std::filesystem::path& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw InputError(concat(path.string(), ": cannot open for appending (", std::strerror(errno), ")"));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int err = errno;
-      ::close(fd_);
-      if (err == EWOULDBLOCK)
-        throw InputError(concat(path.string(), ": another sweep is writing this file (wait for it, or use another --out)"));
-      throw InputError(concat(path.string(), ": cannot lock (", std::strerror(err), ")"));
-    }
-    // The new file's directory entry must survive a crash too, not only its data.
-    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-    const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir_fd >= 0) {
-      ::fsync(dir_fd);
-      ::close(dir_fd);
-    }
-  }
-  ~DurableAppender() { ::close(fd_); }
-  void append(const std::string& line) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const std::string data = line + "\n";
-    std::size_t done = 0;
-    while (done < data.size()) {
-      const ssize_t n = ::write(fd_, data.data() + done, data.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw IoError(concat(path_.string(), ": write failed: ", std::strerror(errno)));
-      done += static_cast<std::size_t>(n);
-    }
-    if (::fsync(fd_) != 0)
-      throw IoError(concat(path_.string(), ": fsync failed: ", std::strerror(errno)));
-  }
-
- private:
-  std::filesystem::path path_;
-  int fd_ = -1;
-  std::mutex mutex_;
-};
 
 }  // namespace
 
