@@ -4,6 +4,8 @@
 #include <map>
 #include <tuple>
 
+#include "experiments/variant.h"
+
 namespace sightline {
 namespace {
 
@@ -37,20 +39,20 @@ std::map<Key, double> build() {
   const char* dist_metrics[2] = {"distance_error_max_m", "distance_error_mean_m"};
   for (int s = 0; s < 5; ++s) {
     const std::string sc = kScenarios[s];
-    v[{"los", sc, "", "occluded_percent", "no_los"}] = los_off[s];
-    v[{"los", sc, "", "occluded_percent", "full"}] = los_on[s];
-    v[{"los", sc, "", "occluded_percent", "paper_los"}] = los_on[s];  // the like-for-like reference
+    v[{"los", sc, "", "occluded_percent", to_string(Variant::kNoLos)}] = los_off[s];
+    v[{"los", sc, "", "occluded_percent", to_string(Variant::kFull)}] = los_on[s];
+    v[{"los", sc, "", "occluded_percent", to_string(Variant::kPaperLos)}] = los_on[s];  // the like-for-like reference
     for (int a = 0; a < 2; ++a)
       for (int m = 0; m < 2; ++m) {
-        v[{"distance", sc, uavs[a + 1], dist_metrics[m], "no_distance"}] = dist_off[s][a][m];
-        v[{"distance", sc, uavs[a + 1], dist_metrics[m], "full"}] = dist_on[s][a][m];
+        v[{"distance", sc, uavs[a + 1], dist_metrics[m], to_string(Variant::kNoDistance)}] = dist_off[s][a][m];
+        v[{"distance", sc, uavs[a + 1], dist_metrics[m], to_string(Variant::kFull)}] = dist_on[s][a][m];
       }
     for (int u = 0; u < 3; ++u) {
-      v[{"pic", sc, uavs[u], "path_length_m", "pid"}] = path_pid[s][u];
-      v[{"pic", sc, uavs[u], "path_length_m", "full"}] = path_pic[s][u];
+      v[{"pic", sc, uavs[u], "path_length_m", to_string(Variant::kPid)}] = path_pid[s][u];
+      v[{"pic", sc, uavs[u], "path_length_m", to_string(Variant::kFull)}] = path_pic[s][u];
     }
-    v[{"pic", sc, "", "occluded_percent", "pid"}] = occl_pid[s];
-    v[{"pic", sc, "", "occluded_percent", "full"}] = occl_pic[s];
+    v[{"pic", sc, "", "occluded_percent", to_string(Variant::kPid)}] = occl_pid[s];
+    v[{"pic", sc, "", "occluded_percent", to_string(Variant::kFull)}] = occl_pic[s];
   }
   return v;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "experiments/tables.h"
+#include "experiments/variant.h"
 
 namespace sightline {
 namespace {
@@ -119,7 +120,7 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<j
 }
 
 void summary_line(std::ostringstream& md, const std::string& what, const Tally& t,
-                  const std::string& treated = "full") {
+                  const std::string& treated = to_string(Variant::kFull)) {
   md << "\n**Summary:** " << what << ": " << treated << " is lower in " << t.full_lower << "/" << t.rows
      << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
      << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows
@@ -135,7 +136,7 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
   int collisions_full = 0, runs_full = 0, outside_world = 0;
   for (const auto& r : records) {
     if (r.contains("steps_outside_world")) outside_world += r.at("steps_outside_world").get<int>();
-    if (r.at("variant") == "full") {
+    if (r.at("variant") == to_string(Variant::kFull)) {
       ++runs_full;
       collisions_full += r.at("collisions").get<int>();
     }
@@ -165,39 +166,39 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
         "whole cone stays clear, plus a 1.5 m activation buffer); `paper_los` runs the paper's "
         "(the clearance of p2 alone, switching on below γ and driven to γ). Both are compared with "
         "the paper's \"Task 3 active\" column.\n\n";
-  render_table(md, tables.los, records, "full", "no_los", false, "*", t2);
+  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kNoLos), false, "*", t2);
   summary_line(md, "Table II (% occluded)", t2);
-  render_table(md, tables.los, records, "paper_los", "no_los", false, "*", t2p);
-  summary_line(md, "Table II, the paper's Task 3 (% occluded)", t2p, "paper_los");
+  render_table(md, tables.los, records, to_string(Variant::kPaperLos), to_string(Variant::kNoLos), false, "*", t2p);
+  summary_line(md, "Table II, the paper's Task 3 (% occluded)", t2p, to_string(Variant::kPaperLos));
   md << "**What the wider margin buys:** the paired effect of our margin over the paper's "
         "(full − paper_los) on the same seeds:\n\n";
-  render_table(md, tables.los, records, "full", "paper_los", false, "*", t2m);
+  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kPaperLos), false, "*", t2m);
   md << "\nfull is lower than paper_los in " << t2m.full_lower << "/" << t2m.rows << " scenarios ("
      << t2m.significant << " with a 95% CI excluding 0). The paper's p2 alone does not keep the cone "
         "clear: a sphere whose clearance of p2 is in [0, r (1/cos(θ/2) − 1)) can still overlap the "
         "cone's slant surface, and a switch at γ leaves no room to brake before it.\n\n";
 
   md << "## Table III: distance error to the viewpoint distance (m), Task 2 inactive vs active\n\n";
-  render_table(md, tables.distance, records, "full", "no_distance", true, "*", t3);
+  render_table(md, tables.distance, records, to_string(Variant::kFull), to_string(Variant::kNoDistance), true, "*", t3);
   Tally t3mean;
-  for (const RowPair& p : pair_rows(tables.distance, "full", "no_distance"))
+  for (const RowPair& p : pair_rows(tables.distance, to_string(Variant::kFull), to_string(Variant::kNoDistance)))
     if (p.full && p.ablated && p.full->at("metric") == "distance_error_mean_m") {
-      verdict(p, records, "full", "no_distance", t3mean);
+      verdict(p, records, to_string(Variant::kFull), to_string(Variant::kNoDistance), t3mean);
     }
   summary_line(md, "Table III (all rows)", t3);
   md << "Mean-error rows only: full is lower in " << t3mean.full_lower << "/" << t3mean.rows
      << ".\n\n";
 
   md << "## Table IV: path length (m) and % occluded, PID vs PIC for Task 4\n\n";
-  render_table(md, tables.pic, records, "full", "pid", true, "path_length_m", t4);
+  render_table(md, tables.pic, records, to_string(Variant::kFull), to_string(Variant::kPid), true, "path_length_m", t4);
   summary_line(md, "Table IV (path length)", t4);
-  render_table(md, tables.pic, records, "full", "pid", true, "occluded_percent", t4o);
+  render_table(md, tables.pic, records, to_string(Variant::kFull), to_string(Variant::kPid), true, "occluded_percent", t4o);
   summary_line(md, "Table IV (% occluded)", t4o);
 
   // Why rows disagree: the mechanisms behind them, said once per table that has such rows.
   bool full_occluded = false;  // above 1% in some scenario
   for (const auto& row : tables.los)
-    if (row.at("variant") == "full" && row.at("mean").get<double>() > 1.0) full_occluded = true;
+    if (row.at("variant") == to_string(Variant::kFull) && row.at("mean").get<double>() > 1.0) full_occluded = true;
   const bool any_disagreement = t2.agree < t2.paper_rows || full_occluded || t3.agree < t3.paper_rows ||
                                 t4.agree < t4.paper_rows || t4o.agree < t4o.paper_rows;
   if (any_disagreement) md << "## Where the results fall short or disagree with the paper, and why\n\n";

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "experiments/paper_values.h"
+#include "experiments/variant.h"
 
 namespace sightline {
 namespace {
@@ -108,11 +109,11 @@ Tables build_tables(const std::vector<json>& records) {
   t.los = json::array();
   t.distance = json::array();
   t.pic = json::array();
-  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {"no_los", "paper_los", "full"});
+  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kFull)});
   add_rows(t.distance, "distance", groups, {"aux1", "aux2"},
-           {"distance_error_max_m", "distance_error_mean_m"}, {"no_distance", "full"});
-  add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {"pid", "full"});
-  add_rows(t.pic, "pic", groups, {""}, {"occluded_percent"}, {"pid", "full"});
+           {"distance_error_max_m", "distance_error_mean_m"}, {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
+  add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
+  add_rows(t.pic, "pic", groups, {""}, {"occluded_percent"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
   return t;
 }
 
