@@ -20,7 +20,13 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
+#include "experiments/durable_file.h"
+#include "experiments/progress.h"
+#include "experiments/record_check.h"
+#include "experiments/run_identity.h"
 #include "experiments/run_output.h"
+#include "experiments/run_record.h"
 #include "experiments/tables.h"
 
 namespace sightline {
@@ -38,87 +44,6 @@ std::string key_string(const json& record) {
                     record.at("variant").get<std::string>(), record.at("seed").get<std::uint64_t>());
 }
 
-// Appends lines to the runs file; each append is flushed and fsynced before it returns, so a
-// killed sweep loses at most the run in flight.
-class DurableAppender {
- public:
-  // Takes an exclusive lock on the file: a second sweep on the same runs file (run twice, or a
-  // requeued Slurm task whose first instance still runs) would record every run twice.
-  explicit DurableAppender(const std::filesystem::path& path) : path_(path) {
-    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw InputError(concat(path.string(), ": cannot open for appending (", std::strerror(errno), ")"));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int err = errno;
-      ::close(fd_);
-      if (err == EWOULDBLOCK)
-        throw InputError(concat(path.string(), ": another sweep is writing this file (wait for it, or use another --out)"));
-      throw InputError(concat(path.string(), ": cannot lock (", std::strerror(err), ")"));
-    }
-    // The new file's directory entry must survive a crash too, not only its data.
-    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-    const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir_fd >= 0) {
-      ::fsync(dir_fd);
-      ::close(dir_fd);
-    }
-  }
-  ~DurableAppender() { ::close(fd_); }
-  void append(const std::string& line) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const std::string data = line + "\n";
-    std::size_t done = 0;
-    while (done < data.size()) {
-      const ssize_t n = ::write(fd_, data.data() + done, data.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw IoError(concat(path_.string(), ": write failed: ", std::strerror(errno)));
-      done += static_cast<std::size_t>(n);
-    }
-    if (::fsync(fd_) != 0)
-      throw IoError(concat(path_.string(), ": fsync failed: ", std::strerror(errno)));
-  }
-
- private:
-  std::filesystem::path path_;
-  int fd_ = -1;
-  std::mutex mutex_;
-};
-
-// Progress on stderr: a bar on a terminal, otherwise a line every few seconds.
-class Progress {
- public:
-  Progress(std::size_t total, bool enabled)
-      : total_(total), enabled_(enabled && total > 0), tty_(::isatty(STDERR_FILENO)),
-        start_(Clock::now()), last_(start_) {}
-  void done_one() {
-    const std::size_t done = ++done_;
-    if (!enabled_) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    const auto now = Clock::now();
-    if (!tty_ && done != total_ && now - last_ < std::chrono::seconds(5)) return;
-    last_ = now;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double eta = elapsed / done * (total_ - done);
-    char line[160];
-    if (tty_) {
-      const int width = 30, filled = static_cast<int>(width * done / total_);
-      std::snprintf(line, sizeof line, "\r[%-*s] %zu/%zu runs, %.0f s elapsed, ETA %.0f s ", width,
-                    std::string(filled, '#').c_str(), done, total_, elapsed, eta);
-      std::cerr << line << (done == total_ ? "\n" : "") << std::flush;
-    } else {
-      std::snprintf(line, sizeof line, "sweep: %zu/%zu runs, %.0f s elapsed, ETA %.0f s", done,
-                    total_, elapsed, eta);
-      std::cerr << line << "\n";
-    }
-  }
-
- private:
-  std::size_t total_;
-  bool enabled_, tty_;
-  std::atomic<std::size_t> done_{0};
-  Clock::time_point start_, last_;
-  std::mutex mutex_;
-};
 
 }  // namespace
 
@@ -141,34 +66,12 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
   return mine;
 }
 
-json run_record(const RunKey& key, const std::string& scenario_name, const RunResult& run) {
-  const RunMetrics& m = run.metrics;
-  json r;
-  r["scenario"] = scenario_name;
-  r["variant"] = to_string(key.variant);
-  r["seed"] = key.seed;
-  r["git_revision"] = git_revision();
-  r["occluded_percent"] = m.occluded_percent;
-  r["collisions"] = m.collisions;
-  r["steps_outside_world"] = m.steps_outside_world;
-  for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
-    const std::string u = uav_name(static_cast<int>(i));
-    r[u + "_path_length_m"] = m.path_length_m[i];
-    r[u + "_min_clearance_m"] = m.min_clearance_m[i];
-    if (i > 0) {
-      r[u + "_occluded_percent"] = m.aux[i - 1].occluded_percent;
-      r[u + "_distance_error_max_m"] = m.aux[i - 1].distance_error_max_m;
-      r[u + "_distance_error_mean_m"] = m.aux[i - 1].distance_error_mean_m;
-    }
-  }
-  r["sampler"] = sampler_summary_json(run.sampler);
-  r["control_step_ms_mean"] = run.timings.control_step_ms_mean;
-  r["control_step_ms_max"] = run.timings.control_step_ms_max;
-  r["wall_s"] = run.timings.wall_s;
-  return r;
+json run_record(const RunKey& key, const Scenario& scenario, const ControllerConfig& base, const RunResult& run) {
+  return make_run_record(scenario, key.variant, key.seed, base, run).to_json();
 }
 
-std::vector<json> read_run_records(const std::filesystem::path& path, bool repair) {
+std::vector<json> read_run_records(const std::filesystem::path& path, bool repair,
+                                   std::vector<std::size_t>* line_numbers) {
   std::vector<json> records;
   std::ifstream in(path, std::ios::binary);
   if (!in) return records;
@@ -186,11 +89,12 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
     json r;
     try {
       r = json::parse(line);
-      (void)key_string(r);  // the fields every record must have
     } catch (const std::exception& e) {
       throw InputError(concat(path.string(), ":", line_no, ": corrupt run record (", e.what(), ")"));
     }
+    (void)RunRecord::from_json(r, concat(path.string(), ":", line_no));  // every field, typed
     records.push_back(std::move(r));
+    if (line_numbers != nullptr) line_numbers->push_back(line_no);
     good_end = pos;
   }
   if (repair && good_end < text.size()) {
@@ -200,8 +104,9 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
   return records;
 }
 
-std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs) {
+std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs, bool allow_mixed_revisions) {
   std::map<std::string, json> unique;  // deduplicated by (scenario, variant, seed)
+  RecordCheck check(allow_mixed_revisions);
   for (const auto& dir : dirs) {
     SIGHTLINE_CHECK(std::filesystem::is_directory(dir), dir.string(), ": not a directory");
     std::vector<std::filesystem::path> files;
@@ -211,8 +116,14 @@ std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& 
         files.push_back(entry.path());
     }
     std::sort(files.begin(), files.end());
-    for (const auto& f : files)
-      for (auto& r : read_run_records(f, false)) unique.emplace(key_string(r), std::move(r));
+    for (const auto& f : files) {
+      std::vector<std::size_t> lines;
+      std::vector<json> records = read_run_records(f, false, &lines);
+      for (std::size_t i = 0; i < records.size(); ++i) {
+        check.check(records[i], f.string(), lines[i]);
+        unique.emplace(key_string(records[i]), std::move(records[i]));
+      }
+    }
   }
   std::vector<json> records;
   for (auto& [k, r] : unique) records.push_back(std::move(r));
@@ -240,6 +151,18 @@ void run_sweep(const SweepSpec& spec) {
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);
   DurableAppender appender(runs_path);  // locked before reading, so no one else appends meanwhile
+  {
+    // Resuming never mixes: checked before the torn tail is cut, so a refusal changes nothing.
+    RecordCheck check(spec.allow_mixed_revisions);
+    const std::string self = "this sweep";
+    check.expect_revision(git_revision(), self);
+    check.expect_base_config(config_hash(spec.config), self);
+    for (Variant v : all_variants()) check.expect_config(to_string(v), config_hash(effective_config(spec.config, v)), self);
+    for (const auto& [arg, s] : scenarios) check.expect_scenario(s.name, scenario_hash(s), self);
+    std::vector<std::size_t> lines;
+    const std::vector<json> existing = read_run_records(runs_path, false, &lines);
+    for (std::size_t i = 0; i < existing.size(); ++i) check.check(existing[i], runs_path.string(), lines[i]);
+  }
   std::set<std::string> done;
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;
@@ -247,7 +170,7 @@ void run_sweep(const SweepSpec& spec) {
     if (!done.count(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed)))
       todo.push_back(k);
 
-  Progress progress(todo.size(), spec.progress);
+  Progress progress(todo.size(), spec.progress, "sweep", "runs");
   // Runs in parallel; each run's sampler is single-threaded so runs, not samples, fill the cores.
   // Results do not depend on this: every run is a pure function of its key.
   tbb::task_arena arena(spec.threads);
@@ -256,7 +179,7 @@ void run_sweep(const SweepSpec& spec) {
       const RunKey& k = todo[i];
       const Scenario& s = scenarios.at(k.scenario);
       const RunResult run = simulate(s, k.variant, k.seed, 1, spec.config);
-      appender.append(run_record(k, s.name, run).dump());
+      appender.append(run_record(k, s, spec.config, run).dump());
       progress.done_one();
     });
   });

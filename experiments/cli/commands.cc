@@ -1,5 +1,6 @@
 #include "experiments/cli/commands.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -12,7 +13,9 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
+#include "experiments/progress.h"
 #include "experiments/replay.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
@@ -42,12 +45,35 @@ struct Options {
   // PIC overrides for run and sweep (unset: ControllerConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
+  std::string config_file;  // --config: a sightline.controller/1 file under the flags
+  bool allow_mixed_revisions = false;
+  std::string write_best;  // tune --write-best: the best cell as a sightline.controller/1 file
   bool diagnostics = false;
   std::optional<int> rollouts;
   std::string replay_run, compare;
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
+
+// An integer flag's lower bound, checked on the text before CLI11 converts it (a negative seed
+// would wrap around) and said in terms a user can act on.
+CLI::Validator at_least(long long min) {
+  return CLI::Validator(
+      [min](std::string& text) -> std::string {
+        const char* end = text.data() + text.size();
+        const bool negative = !text.empty() && text[0] == '-';
+        std::from_chars_result r;
+        long long value = 0;
+        unsigned long long big = 0;
+        if (negative) r = std::from_chars(text.data(), end, value);
+        else r = std::from_chars(text.data(), end, big);
+        if (r.ec != std::errc() || r.ptr != end) return concat("must be an integer (got '", text, "')");
+        if (negative ? value < min : (min > 0 && big < static_cast<unsigned long long>(min)))
+          return concat("must be at least ", min, " (got ", text, ")");
+        return "";
+      },
+      concat("INT>=", min));
+}
 
 int cmd_scenarios() {
   for (const auto& name : builtin_scenario_names()) {
@@ -70,8 +96,14 @@ int cmd_validate() {
   return 0;
 }
 
-// The sampler flags shared by run and sweep.
+void add_config_option(CLI::App* app) {
+  app->add_option("--config", opts.config_file,
+                  "A sightline.controller/1 file (partial: the rest keeps the defaults); flags override it");
+}
+
+// --config and the sampler flags shared by config, run and sweep.
 void add_pic_options(CLI::App* app) {
+  add_config_option(app);
   app->add_option("--samples", opts.pic_samples, "PIC samples K");
   app->add_option("--horizon", opts.pic_horizon, "PIC horizon H (steps)");
   app->add_option("--lambda", opts.pic_lambda, "PIC temperature (fixed; default: adapted to --ess-target)");
@@ -84,9 +116,11 @@ void add_pic_options(CLI::App* app) {
 ControllerConfig controller_config() {
   // Checked here too so that the message names the flag, not the configuration field.
   if (opts.pic_samples)
-    SIGHTLINE_CHECK(*opts.pic_samples >= 1, "--samples: must be at least 1 (got ", *opts.pic_samples, ")");
+    SIGHTLINE_CHECK(*opts.pic_samples >= 1 && *opts.pic_samples <= pic::PicConfig::kMaxSamples,
+                    "--samples: must be in [1, ", pic::PicConfig::kMaxSamples, "] (got ", *opts.pic_samples, ")");
   if (opts.pic_horizon)
-    SIGHTLINE_CHECK(*opts.pic_horizon >= 1, "--horizon: must be at least 1 (got ", *opts.pic_horizon, ")");
+    SIGHTLINE_CHECK(*opts.pic_horizon >= 1 && *opts.pic_horizon <= pic::PicConfig::kMaxHorizon,
+                    "--horizon: must be in [1, ", pic::PicConfig::kMaxHorizon, "] (got ", *opts.pic_horizon, ")");
   if (opts.pic_lambda)
     SIGHTLINE_CHECK(std::isfinite(*opts.pic_lambda) && *opts.pic_lambda > 0,
                     "--lambda: must be positive and finite (got ", *opts.pic_lambda, ")");
@@ -99,7 +133,7 @@ ControllerConfig controller_config() {
   if (opts.pic_smoothing)
     SIGHTLINE_CHECK(*opts.pic_smoothing >= 0 && *opts.pic_smoothing < 1,
                     "--smoothing: must be in [0, 1) (got ", *opts.pic_smoothing, ")");
-  ControllerConfig c;
+  ControllerConfig c = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
   if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
   if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;
   // A temperature given by hand is used as given: it switches the adaptive temperature off
@@ -113,6 +147,11 @@ ControllerConfig controller_config() {
   if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
   c.pic.validate();
   return c;
+}
+
+int cmd_config() {
+  std::cout << controller_config_json(controller_config()).dump(2) << "\n";
+  return 0;
 }
 
 int default_threads() {
@@ -135,7 +174,9 @@ int cmd_run() {
     diagnostics.emplace(rollouts, s.dt);
   }
   prepare_output_dir(opts.out);
-  const RunResult run = simulate(s, variant, opts.seed, threads, config, diagnostics ? &*diagnostics : nullptr);
+  Progress progress(static_cast<std::size_t>(s.steps), true, "run", "steps", /*terminal_only=*/true);
+  const RunResult run =
+      simulate(s, variant, opts.seed, threads, config, diagnostics ? &*diagnostics : nullptr, &progress);
   const std::filesystem::path dir(opts.out);
   write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
   if (diagnostics) write_file_atomic(dir / "diagnostics.jsonl", diagnostics->jsonl());
@@ -171,13 +212,14 @@ int cmd_sweep() {
   spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = controller_config();
+  spec.allow_mixed_revisions = opts.allow_mixed_revisions;
   run_sweep(spec);
   return 0;
 }
 
 int cmd_merge() {
   std::vector<std::filesystem::path> dirs(opts.merge_dirs.begin(), opts.merge_dirs.end());
-  const auto records = collect_run_records(dirs);
+  const auto records = collect_run_records(dirs, opts.allow_mixed_revisions);
   SIGHTLINE_CHECK(!records.empty(), "merge: no run records found in the given directories");
   prepare_output_dir(opts.out);
   write_tables(records, opts.out);
@@ -200,9 +242,18 @@ int cmd_tune() {
   spec.threads = opts.threads > 0 ? opts.threads : default_threads();
   spec.out = opts.out;
   spec.progress = !opts.quiet;
+  spec.config = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
+  const std::filesystem::path best_path(opts.write_best);
+  if (!opts.write_best.empty()) {
+    const std::filesystem::path parent = best_path.has_parent_path() ? best_path.parent_path() : ".";
+    SIGHTLINE_CHECK(std::filesystem::is_directory(parent), "--write-best: no such directory (got '",
+                    parent.string(), "')");
+  }
   prepare_output_dir(opts.out);
   const nlohmann::json tune = run_tune(spec);
   write_file_atomic(std::filesystem::path(opts.out) / "tune.json", tune.dump(2) + "\n");
+  if (!opts.write_best.empty())
+    write_file_atomic(best_path, controller_config_json(best_tune_config(tune, spec.config)).dump(2) + "\n");
   return 0;
 }
 
@@ -213,6 +264,11 @@ void register_commands(CLI::App& app) {
   scenarios->add_flag("--names", opts.names_only, "Print names only, one per line");
   handlers[scenarios] = cmd_scenarios;
 
+  auto* config = app.add_subcommand(
+      "config", "Print the complete effective controller configuration (sightline.controller/1)");
+  add_pic_options(config);
+  handlers[config] = cmd_config;
+
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
   validate->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
   handlers[validate] = cmd_validate;
@@ -220,8 +276,8 @@ void register_commands(CLI::App& app) {
   auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");
   run->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
   run->add_option("--variant", opts.variant, variant_names())->capture_default_str();
-  run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str();
-  run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str()->check(at_least(0));
+  run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   run->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(run);
   run->add_flag("--diagnostics", opts.diagnostics, "Also write diagnostics.jsonl: sampler and THC state per step and UAV");
@@ -231,18 +287,22 @@ void register_commands(CLI::App& app) {
   auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
   sweep->add_option("--scenarios", opts.scenarios, "Comma-separated scenarios (default: the five built-ins)")->delimiter(',');
   sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: all four)")->delimiter(',');
-  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(CLI::PositiveNumber);
-  sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(CLI::NonNegativeNumber);
-  sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(CLI::NonNegativeNumber);
-  sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(CLI::PositiveNumber);
+  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(at_least(1));
+  sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(at_least(0));
+  sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(at_least(0));
+  sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(at_least(1));
   sweep->add_flag("--quiet", opts.quiet, "No progress on stderr");
   sweep->add_option("--out", opts.out, "Output directory")->required();
   add_pic_options(sweep);
+  sweep->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
+                  "Accept runs recorded by other build revisions (the report lists them)");
   handlers[sweep] = cmd_sweep;
 
   auto* merge = app.add_subcommand("merge", "Build the tables from the runs of several sweep shards");
   merge->add_option("dirs", opts.merge_dirs, "Directories holding runs*.jsonl")->required();
   merge->add_option("--out", opts.out, "Output directory")->required();
+  merge->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
+                  "Accept runs recorded by other build revisions (the report lists them)");
   handlers[merge] = cmd_merge;
 
   auto* tune = app.add_subcommand("tune", "Grid over K, lambda (and sigma) for the full variant; write tune.json");
@@ -250,9 +310,12 @@ void register_commands(CLI::App& app) {
   tune->add_option("--samples", opts.samples, "Comma-separated sample counts K")->delimiter(',')->required();
   tune->add_option("--lambda", opts.lambdas, "Comma-separated temperatures")->delimiter(',')->required();
   tune->add_option("--sigma", opts.sigmas, "Comma-separated noise std (m/s^2, every axis)")->delimiter(',');
-  tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(CLI::PositiveNumber);
-  tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(CLI::NonNegativeNumber);
+  tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(at_least(1));
+  tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   tune->add_flag("--quiet", opts.quiet, "No progress on stderr");
+  add_config_option(tune);
+  tune->add_option("--write-best", opts.write_best,
+                   "Write the best cell (least occluded, then shortest aux path) as a sightline.controller/1 file");
   tune->add_option("--out", opts.out, "Output directory")->required();
   handlers[tune] = cmd_tune;
 
