@@ -30,14 +30,14 @@ std::string paper(const json& row) {
 }
 
 // Paired effect (treated - ablated) over the seeds both variants ran: mean and 95% CI.
-Summary paired_effect(const std::vector<json>& records, const std::string& scenario,
-                      const std::string& field, const std::string& treated, const std::string& ablated) {
+Summary paired_effect(const std::vector<RunRecord>& records, const std::string& scenario, const std::string& uav,
+                      const std::string& metric, const std::string& treated, const std::string& ablated) {
   std::map<std::uint64_t, double> full, other;
   for (const auto& r : records) {
-    if (r.at("scenario") != scenario || !r.contains(field)) continue;
-    const auto seed = r.at("seed").get<std::uint64_t>();
-    if (r.at("variant") == treated) full[seed] = r.at(field).get<double>();
-    if (r.at("variant") == ablated) other[seed] = r.at(field).get<double>();
+    const auto x = r.metric(uav, metric);
+    if (r.scenario != scenario || !x) continue;
+    if (to_string(r.variant) == treated) full[r.seed] = *x;
+    if (to_string(r.variant) == ablated) other[r.seed] = *x;
   }
   std::vector<double> d;
   for (const auto& [seed, x] : full)
@@ -75,13 +75,13 @@ struct Tally {
   int rows = 0, full_lower = 0, agree = 0, paper_rows = 0, significant = 0;
 };
 
-std::string verdict(const RowPair& p, const std::vector<json>& records, const std::string& treated,
+std::string verdict(const RowPair& p, const std::vector<RunRecord>& records, const std::string& treated,
                     const std::string& ablated, Tally& tally) {
   const std::string scenario = p.full->at("scenario");
   const std::string uav = p.full->at("uav").is_null() ? "" : p.full->at("uav").get<std::string>();
   const std::string metric = p.full->at("metric");
   const Summary e =
-      paired_effect(records, scenario, uav.empty() ? metric : uav + "_" + metric, treated, ablated);
+      paired_effect(records, scenario, uav, metric, treated, ablated);
   ++tally.rows;
   const int ours = sign(e.mean);
   if (ours < 0) ++tally.full_lower;
@@ -100,7 +100,7 @@ std::string verdict(const RowPair& p, const std::vector<json>& records, const st
   return effect + " | " + agrees;
 }
 
-void render_table(std::ostringstream& md, const json& table, const std::vector<json>& records,
+void render_table(std::ostringstream& md, const json& table, const std::vector<RunRecord>& records,
                   const std::string& treated, const std::string& ablated, bool with_uav,
                   const std::string& what, Tally& tally) {
   md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated << " (ours) | " << treated
@@ -129,16 +129,16 @@ void summary_line(std::ostringstream& md, const std::string& what, const Tally& 
 
 }  // namespace
 
-std::string render_report(const Tables& tables, const std::vector<json>& records) {
+std::string render_report(const Tables& tables, const std::vector<RunRecord>& records) {
   std::ostringstream md;
   int seeds = 0;
   for (const auto& row : tables.los) seeds = std::max(seeds, row.at("n").get<int>());
   int collisions_full = 0, runs_full = 0, outside_world = 0;
   for (const auto& r : records) {
-    if (r.contains("steps_outside_world")) outside_world += r.at("steps_outside_world").get<int>();
-    if (r.at("variant") == to_string(Variant::kFull)) {
+    outside_world += r.steps_outside_world;
+    if (r.variant == Variant::kFull) {
       ++runs_full;
-      collisions_full += r.at("collisions").get<int>();
+      collisions_full += r.collisions;
     }
   }
   md << "# sightline: the paper's ablation tables, reproduced\n\n"
@@ -153,7 +153,7 @@ std::string render_report(const Tables& tables, const std::vector<json>& records
   // Only a merge or resume with --allow-mixed-revisions gets here with more than one.
   std::set<std::string> revisions;
   for (const auto& r : records)
-    if (r.contains("git_revision")) revisions.insert(r.at("git_revision").get<std::string>());
+    if (!r.git_revision.empty()) revisions.insert(r.git_revision);
   if (revisions.size() > 1) {
     md << "Runs from " << revisions.size() << " build revisions (accepted with --allow-mixed-revisions):";
     for (const auto& rev : revisions) md << " `" << rev << "`";

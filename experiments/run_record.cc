@@ -50,6 +50,22 @@ json RunRecord::to_json() const {
   return r;
 }
 
+std::optional<double> RunRecord::metric(const std::string& uav, const std::string& name) const {
+  if (uav.empty()) return name == "occluded_percent" ? std::optional<double>(occluded_percent) : std::nullopt;
+  for (std::size_t i = 0; i < uavs.size(); ++i) {
+    if (uav_name(static_cast<int>(i)) != uav) continue;
+    const Uav& u = uavs[i];
+    if (name == "path_length_m") return u.path_length_m;
+    if (name == "min_clearance_m") return u.min_clearance_m;
+    if (i == 0) return std::nullopt;
+    if (name == "occluded_percent") return u.occluded_percent;
+    if (name == "distance_error_max_m") return u.distance_error_max_m;
+    if (name == "distance_error_mean_m") return u.distance_error_mean_m;
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
 RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   const jsonio::Reader r(where);
   if (!doc.is_object()) r.fail("", "expected an object", doc);

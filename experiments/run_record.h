@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,11 @@ struct RunRecord {
   double control_step_ms_mean = 0;
   double control_step_ms_max = 0;
   double wall_s = 0;
+
+  /// A table metric: `uav` "" (the whole run), "main", "aux1", ...; `metric` occluded_percent,
+  /// path_length_m, min_clearance_m, distance_error_max_m or distance_error_mean_m. Empty where
+  /// the run has no such UAV or the UAV no such metric (the main UAV has no distance error).
+  std::optional<double> metric(const std::string& uav, const std::string& metric) const;
 
   nlohmann::json to_json() const;
   /// Reads a record; a missing or mistyped field is an InputError "<where>: <path>: ...".

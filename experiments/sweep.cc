@@ -130,7 +130,10 @@ std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& 
   return records;
 }
 
-void write_tables(const std::vector<json>& records, const std::filesystem::path& out) {
+void write_tables(const std::vector<json>& lines, const std::filesystem::path& out) {
+  std::vector<RunRecord> records;
+  records.reserve(lines.size());
+  for (const json& line : lines) records.push_back(RunRecord::from_json(line, (out / "runs").string()));
   const Tables t = build_tables(records);
   write_file_atomic(out / "table_los.json", t.los.dump(2) + "\n");
   write_file_atomic(out / "table_distance.json", t.distance.dump(2) + "\n");

@@ -16,16 +16,13 @@ namespace {
 using nlohmann::json;
 
 // Group key (scenario, variant) -> records sorted by seed.
-using Groups = std::map<std::pair<std::string, std::string>, std::vector<const json*>>;
+using Groups = std::map<std::pair<std::string, std::string>, std::vector<const RunRecord*>>;
 
-Groups group_records(const std::vector<json>& records) {
+Groups group_records(const std::vector<RunRecord>& records) {
   Groups groups;
-  for (const auto& r : records)
-    groups[{r.at("scenario").get<std::string>(), r.at("variant").get<std::string>()}].push_back(&r);
+  for (const auto& r : records) groups[{r.scenario, to_string(r.variant)}].push_back(&r);
   for (auto& [key, rs] : groups)
-    std::sort(rs.begin(), rs.end(), [](const json* a, const json* b) {
-      return a->at("seed").get<std::uint64_t>() < b->at("seed").get<std::uint64_t>();
-    });
+    std::sort(rs.begin(), rs.end(), [](const RunRecord* a, const RunRecord* b) { return a->seed < b->seed; });
   return groups;
 }
 
@@ -34,10 +31,6 @@ std::vector<std::string> scenario_order(const Groups& groups) {
   for (const auto& [key, rs] : groups)
     if (std::find(out.begin(), out.end(), key.first) == out.end()) out.push_back(key.first);
   return out;  // std::map order: s1_..., s2_..., which is the paper's order
-}
-
-std::string field_name(const std::string& uav, const std::string& metric) {
-  return uav.empty() ? metric : uav + "_" + metric;
 }
 
 void add_rows(json& table, const std::string& table_name, const Groups& groups,
@@ -50,9 +43,8 @@ void add_rows(json& table, const std::string& table_name, const Groups& groups,
           const auto it = groups.find({scenario, variant});
           if (it == groups.end()) continue;
           std::vector<double> xs;
-          const std::string field = field_name(uav, metric);
-          for (const json* r : it->second)
-            if (r->contains(field)) xs.push_back(r->at(field).get<double>());
+          for (const RunRecord* r : it->second)
+            if (const auto x = r->metric(uav, metric)) xs.push_back(*x);
           if (xs.empty()) continue;
           const Summary s = summarize(xs);
           json row;
@@ -103,7 +95,7 @@ Summary summarize(const std::vector<double>& xs) {
   return s;
 }
 
-Tables build_tables(const std::vector<json>& records) {
+Tables build_tables(const std::vector<RunRecord>& records) {
   const Groups groups = group_records(records);
   Tables t;
   t.los = json::array();

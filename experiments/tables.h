@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiments/run_record.h"
+
 namespace sightline {
 
 /// Mean and two-sided 95% Student-t confidence interval of `xs` (interval empty for n < 2).
@@ -30,10 +32,10 @@ struct Tables {
 /// Builds the three tables from flat run records (see sweep.h). Records are grouped by
 /// (scenario, variant) and reduced in seed order, so the tables do not depend on the order of
 /// the records. Rows whose variant has no runs are left out.
-Tables build_tables(const std::vector<nlohmann::json>& records);
+Tables build_tables(const std::vector<RunRecord>& records);
 
 /// report.md: the three tables in the paper's layout, ours (mean +/- CI) beside the paper's,
 /// whether the direction of each effect agrees, and one summary line per table.
-std::string render_report(const Tables& tables, const std::vector<nlohmann::json>& records);
+std::string render_report(const Tables& tables, const std::vector<RunRecord>& records);
 
 }  // namespace sightline
