@@ -3,7 +3,8 @@
 
   plot.py figures RESULTS_DIR   fig_volume.png, fig_distance.png, fig_trajectories.png from
                                 RESULTS_DIR/trajectories/<scenario>/<variant>/trajectory.json
-  plot.py tune TUNE_DIR         one heatmap per metric of TUNE_DIR/tune.json
+  plot.py tune TUNE_DIR         per metric a heatmap (or bar chart) with CIs and significance,
+                                and tune_pareto.png, from TUNE_DIR/tune.json
   plot.py diagnostics RUN_DIR   RUN_DIR/diagnostics.png: ESS, temperature and task activations
                                 over time from RUN_DIR/diagnostics.jsonl
 """
@@ -123,42 +124,6 @@ def fig_trajectories(results, out):
     plt.close(fig)
 
 
-def tune_heatmaps(tune_dir):
-    with open(os.path.join(tune_dir, "tune.json")) as f:
-        tune = json.load(f)
-    cells = tune["cells"]
-    samples = sorted({c["samples"] for c in cells})
-    lambdas = sorted({c["lambda"] for c in cells})
-    sigmas = sorted({c["sigma"] for c in cells})
-    metrics = [("path_length_m", "aux path length (m), lower is better"),
-               ("occluded_percent", "% of time occluded, lower is better"),
-               ("mean_ess", "mean effective sample size"),
-               ("control_step_ms", "control step (ms), all UAVs")]
-    for key, label in metrics:
-        fig, axes = plt.subplots(1, len(sigmas), figsize=(max(7.5, 5.5 * len(sigmas)), 4.5), squeeze=False)
-        for ax, sigma in zip(axes[0], sigmas):
-            grid = np.full((len(samples), len(lambdas)), np.nan)
-            for c in cells:
-                if c["sigma"] == sigma:
-                    grid[samples.index(c["samples"]), lambdas.index(c["lambda"])] = c[key]["mean"]
-            im = ax.imshow(grid, origin="lower", cmap="viridis", aspect="auto")
-            for i in range(len(samples)):
-                for j in range(len(lambdas)):
-                    if not np.isnan(grid[i, j]):
-                        ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color="white", fontsize=8)
-            ax.set_xticks(range(len(lambdas)), [f"{x:g}" for x in lambdas])
-            ax.set_yticks(range(len(samples)), [str(x) for x in samples])
-            ax.set_xlabel("temperature λ")
-            ax.set_ylabel("samples K")
-            ax.set_title(f"σ = {sigma:g} m/s²", fontsize=9)
-            fig.colorbar(im, ax=ax)
-        fig.suptitle(f"{tune['scenario']}: {label}\n(full variant, mean over {tune['seeds']} seeds, H = {tune['horizon']})",
-                     fontsize=10)
-        fig.tight_layout()
-        fig.savefig(os.path.join(tune_dir, f"tune_{key}.png"), dpi=100)
-        plt.close(fig)
-
-
 def main(argv):
     if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics"):
         sys.stderr.write(__doc__)
@@ -171,7 +136,8 @@ def main(argv):
         from plot_diagnostics import diagnostics_figure
         diagnostics_figure(argv[2])
     else:
-        tune_heatmaps(argv[2])
+        from plot_tune import tune_figures
+        tune_figures(argv[2])
     return 0
 
 

@@ -38,9 +38,9 @@ struct Options {
   int shard = -1, num_shards = -1;
   bool quiet = false;
   std::vector<std::string> merge_dirs;
-  std::vector<int> samples;
-  std::vector<double> lambdas;
-  std::vector<double> sigmas{1.0};
+  // tune's axes as given ("v1,v2,..."), parsed by parse_tune_axis so every axis reports alike.
+  std::map<std::string, std::string> tune_axes;  // flag -> text
+  std::vector<std::string> tune_sets;            // --set key=v1,v2 (repeatable)
   int tune_seeds = 5;
   // PIC overrides for run and sweep (unset: ControllerConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
@@ -209,7 +209,6 @@ int cmd_sweep() {
   spec.threads = opts.threads > 0 ? opts.threads : env_int("SLURM_CPUS_PER_TASK", default_threads());
   spec.num_shards = opts.num_shards >= 0 ? opts.num_shards : env_int("SLURM_ARRAY_TASK_COUNT", 1);
   spec.shard = opts.shard >= 0 ? opts.shard : env_int("SLURM_ARRAY_TASK_ID", 0);
-  spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = controller_config();
   spec.allow_mixed_revisions = opts.allow_mixed_revisions;
@@ -232,15 +231,25 @@ int cmd_replay() {
   return 0;
 }
 
+// tune's axis flags and the configuration key each one sets, in grid order.
+const std::vector<std::pair<std::string, std::string>>& tune_axis_flags() {
+  static const std::vector<std::pair<std::string, std::string>> flags = {
+      {"--samples", "sampler/samples"},   {"--horizon", "sampler/horizon"},
+      {"--sigma", "sampler/sigma_mps2"},  {"--lambda", "sampler/lambda"},
+      {"--ess-target", "sampler/ess_target"}};
+  return flags;
+}
+
 int cmd_tune() {
   TuneSpec spec;
   spec.scenario = opts.scenario;
-  spec.samples = opts.samples;
-  spec.lambdas = opts.lambdas;
-  spec.sigmas = opts.sigmas;
+  // Flag order is the grid order: K, H, sigma, temperature, then the --set keys as given.
+  for (const auto& [flag, key] : tune_axis_flags())
+    if (auto it = opts.tune_axes.find(flag); it != opts.tune_axes.end())
+      spec.axes.push_back(parse_tune_axis(flag, key, it->second));
+  for (const std::string& set : opts.tune_sets) spec.axes.push_back(parse_set_axis(set));
   spec.seeds = opts.tune_seeds;
   spec.threads = opts.threads > 0 ? opts.threads : default_threads();
-  spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
   const std::filesystem::path best_path(opts.write_best);
@@ -249,6 +258,7 @@ int cmd_tune() {
     SIGHTLINE_CHECK(std::filesystem::is_directory(parent), "--write-best: no such directory (got '",
                     parent.string(), "')");
   }
+  check_tune_spec(spec);  // every cell's configuration, before anything is written
   prepare_output_dir(opts.out);
   const nlohmann::json tune = run_tune(spec);
   write_file_atomic(std::filesystem::path(opts.out) / "tune.json", tune.dump(2) + "\n");
@@ -305,11 +315,20 @@ void register_commands(CLI::App& app) {
                   "Accept runs recorded by other build revisions (the report lists them)");
   handlers[merge] = cmd_merge;
 
-  auto* tune = app.add_subcommand("tune", "Grid over K, lambda (and sigma) for the full variant; write tune.json");
+  auto* tune = app.add_subcommand(
+      "tune", "Grid over K, H, sigma, a temperature and configuration keys for the full variant; write tune.json");
   tune->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
-  tune->add_option("--samples", opts.samples, "Comma-separated sample counts K")->delimiter(',')->required();
-  tune->add_option("--lambda", opts.lambdas, "Comma-separated temperatures")->delimiter(',')->required();
-  tune->add_option("--sigma", opts.sigmas, "Comma-separated noise std (m/s^2, every axis)")->delimiter(',');
+  for (const auto& [flag, what] :
+       {std::pair{"--samples", "Comma-separated sample counts K"}, std::pair{"--horizon", "Comma-separated horizons H"},
+        std::pair{"--sigma", "Comma-separated noise std (m/s^2, every axis)"},
+        std::pair{"--lambda", "Comma-separated fixed temperatures (not with --ess-target)"},
+        std::pair{"--ess-target", "Comma-separated ESS targets, fractions of K (not with --lambda)"}})
+    tune->add_option_function<std::string>(flag, [f = std::string(flag)](const std::string& text) {
+      opts.tune_axes[f] = text;
+    }, concat(what, " (default: the configuration's)"));
+  tune->add_option("--set", opts.tune_sets,
+                   "KEY=V1,V2,...: an axis over a sightline.controller/1 key, e.g. aux_weights/velocity=2,5 (repeatable)")
+      ->expected(1)->take_all();
   tune->add_option("--seeds", opts.tune_seeds, "Seeds per cell")->capture_default_str()->check(at_least(1));
   tune->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   tune->add_flag("--quiet", opts.quiet, "No progress on stderr");

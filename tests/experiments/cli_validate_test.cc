@@ -5,9 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -217,21 +219,120 @@ TEST_F(CliValidate, TuneWritesTheBestCellAsAConfigurationFile) {
                          "--threads", "1", "--quiet", "--out", tune.string(), "--write-best", best.string()});
   ASSERT_EQ(t.exit_code, 0) << t.err;
   const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
-  const nlohmann::json written = nlohmann::json::parse(read_all(best));
-  const nlohmann::json* cell = nullptr;
-  for (const auto& c : grid["cells"])
-    if (c["samples"] == written["sampler"]["samples"] && c["lambda"] == written["sampler"]["lambda"]) cell = &c;
-  ASSERT_NE(cell, nullptr) << written.dump();
-  for (const auto& c : grid["cells"])
-    EXPECT_LE((*cell)["occluded_percent"]["mean"].get<double>(), c["occluded_percent"]["mean"].get<double>());
   const fs::path r = dir_ / "r";
   ASSERT_EQ(run({"run", "--scenario", "s1_trees", "--seed", "1", "--threads", "1", "--config", best.string(),
                  "--out", r.string()}).exit_code, 0);
   const nlohmann::json m = nlohmann::json::parse(read_all(r / "metrics.json"));
+  const nlohmann::json* cell = nullptr;
+  for (const auto& c : grid["cells"])
+    if (c["config_hash"] == m["config_hash"]) cell = &c;
+  ASSERT_NE(cell, nullptr) << m["config"].dump();
+  for (const auto& c : grid["cells"])
+    EXPECT_LE((*cell)["occluded_percent"]["mean"].get<double>(), c["occluded_percent"]["mean"].get<double>());
   EXPECT_EQ(m["config_hash"], (*cell)["config_hash"]);
   EXPECT_EQ(m["occluded_percent"], (*cell)["occluded_percent"]["mean"]);
   const double aux_path = (m["uavs"][1]["path_length_m"].get<double>() + m["uavs"][2]["path_length_m"].get<double>()) / 2;
   EXPECT_EQ(aux_path, (*cell)["path_length_m"]["mean"].get<double>());
+}
+
+// Every bad tune axis is one line naming the flag and the value, exit 2, nothing written.
+TEST_F(CliValidate, BadTuneAxesExitTwoAndWriteNothing) {
+  const fs::path out = dir_ / "out";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--samples", ""}, "--samples: empty list"},
+      {{"--samples", "16,abc"}, "--samples: not a finite number (got 'abc' in '16,abc')"},
+      {{"--ess-target", "0.1,,0.3"}, "--ess-target: not a finite number (got '' in '0.1,,0.3')"},
+      {{"--sigma", "inf"}, "--sigma: not a finite number (got 'inf' in 'inf')"},
+      {{"--samples", "0"}, "--samples: /sampler/samples: must be in [1, 16777216] (got 0)"},
+      {{"--lambda", "1", "--ess-target", "0.3"},
+       "--ess-target: a second temperature axis (already given by --lambda; a cell has a fixed lambda or an ESS target)"},
+      {{"--set", "aux_weights/velocity="}, "--set aux_weights/velocity: empty list"},
+      {{"--set", "aux_weights/velocity=2,x"}, "--set aux_weights/velocity: not a finite number (got 'x' in '2,x')"},
+      {{"--set", "velocity"}, "--set: expected key=v1,v2,... (got 'velocity')"},
+      {{"--set", "sampler/smoothing=0.5,1"}, "--set sampler/smoothing: /sampler/smoothing: must be in [0, 1) (got 1)"},
+      {{"--set", "sampler/samples=8", "--samples", "16"},
+       "--set sampler/samples: a second axis for sampler/samples (already given by --samples)"},
+  };
+  for (const auto& [flags, expected] : cases) {
+    std::vector<std::string> args = {"tune", "--scenario", "s1_trees", "--seeds", "1", "--quiet", "--out", out.string()};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const Outcome o = run(args);
+    EXPECT_EQ(o.exit_code, 2) << flags[0];
+    EXPECT_EQ(o.err, expected + "\n");
+    EXPECT_FALSE(fs::exists(out)) << flags[0];
+  }
+  // An unknown key gets the reader's did-you-mean; an unknown axis flag is refused by the parser.
+  const Outcome typo = run({"tune", "--scenario", "s1_trees", "--set", "sampler/smoothng=0.1", "--out", out.string()});
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_EQ(typo.err.rfind("--set sampler/smoothng: /sampler/smoothng: unknown key", 0), 0u) << typo.err;
+  EXPECT_NE(typo.err.find("smoothing"), std::string::npos) << typo.err;
+  EXPECT_EQ(std::count(typo.err.begin(), typo.err.end(), '\n'), 1);
+  const Outcome axis = run({"tune", "--scenario", "s1_trees", "--temperature", "1", "--out", out.string()});
+  EXPECT_EQ(axis.exit_code, 2);
+  EXPECT_NE(axis.err.find("--temperature"), std::string::npos) << axis.err;
+  EXPECT_EQ(std::count(axis.err.begin(), axis.err.end(), '\n'), 1);
+  EXPECT_FALSE(fs::exists(out));
+}
+
+double mean_of(const nlohmann::json& cell, const char* metric) { return cell[metric]["mean"].get<double>(); }
+
+// A grid over K, the ESS target and a cost weight: the base configuration is the reference cell
+// (here inside the grid), every cell records its ESS target, and the paired differences are
+// taken seed by seed against it.
+TEST_F(CliValidate, TuneGridsOverEssTargetsAndConfigKeysAgainstTheReference) {
+  const fs::path base = write("base.json", R"({"schema": "sightline.controller/1", "sampler": {"samples": 16, "horizon": 10}})");
+  const fs::path tune = dir_ / "tune";
+  const Outcome t = run({"tune", "--scenario", "s1_trees", "--config", base.string(), "--samples", "8,16",
+                         "--ess-target", "0.1,0.3", "--set", "aux_weights/velocity=5,2", "--seeds", "2",
+                         "--threads", "1", "--quiet", "--out", tune.string()});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  ASSERT_EQ(grid["cells"].size(), 8u);  // the reference is the grid's (16, 0.3, 5) cell, not run twice
+  const nlohmann::json* reference = nullptr;
+  std::set<std::string> hashes;
+  for (const auto& c : grid["cells"]) {
+    EXPECT_FALSE(c.contains("lambda"));
+    EXPECT_EQ(c["values"].size(), 3u);
+    EXPECT_EQ(c["sample_steps_per_control_step"], c["samples"].get<int>() * 10 * 3);  // main + 2 aux UAVs plan
+    hashes.insert(c["config_hash"].get<std::string>());
+    if (c["reference"].get<bool>()) {
+      EXPECT_EQ(reference, nullptr) << "one reference cell";
+      reference = &c;
+    }
+  }
+  EXPECT_EQ(hashes.size(), 8u);
+  ASSERT_NE(reference, nullptr);
+  EXPECT_EQ((*reference)["config_hash"], grid["base_config_hash"]);
+  EXPECT_EQ((*reference)["samples"], 16);
+  EXPECT_EQ((*reference)["ess_target"], 0.3);
+  EXPECT_EQ((*reference)["paired_difference"]["occluded_percent"]["ci95_high"], 0.0);
+  for (const auto& c : grid["cells"])
+    for (const char* m : {"path_length_m", "occluded_percent", "control_step_ms"}) {
+      const nlohmann::json& d = c["paired_difference"][m];
+      EXPECT_NEAR(d["mean"].get<double>(), mean_of(c, m) - mean_of(*reference, m), 1e-9) << m;
+      EXPECT_EQ(d["n"], 2);
+      EXPECT_LE(d["ci95_low"].get<double>(), d["ci95_high"].get<double>());
+    }
+}
+
+// With fixed temperatures the default (adaptive) configuration is not in the grid: it runs as an
+// added reference cell, and the fixed-temperature cells record lambda.
+TEST_F(CliValidate, TuneAddsTheBaseConfigurationAsReference) {
+  const fs::path base = write("base.json", R"({"schema": "sightline.controller/1", "sampler": {"samples": 16, "horizon": 10}})");
+  const fs::path tune = dir_ / "tune";
+  ASSERT_EQ(run({"tune", "--scenario", "s1_trees", "--config", base.string(), "--lambda", "0.5,2", "--seeds", "1",
+                 "--threads", "1", "--quiet", "--out", tune.string()}).exit_code, 0);
+  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  ASSERT_EQ(grid["cells"].size(), 3u);
+  EXPECT_TRUE(grid["cells"][0]["reference"].get<bool>());
+  EXPECT_EQ(grid["cells"][0]["ess_target"], 0.3);
+  EXPECT_TRUE(grid["cells"][0]["values"].empty());
+  for (int i : {1, 2}) {
+    EXPECT_FALSE(grid["cells"][i]["reference"].get<bool>());
+    EXPECT_FALSE(grid["cells"][i].contains("ess_target"));
+  }
+  EXPECT_EQ(grid["cells"][1]["lambda"], 0.5);
+  EXPECT_EQ(grid["cells"][2]["lambda"], 2.0);
 }
 
 }  // namespace
