@@ -127,18 +127,22 @@ def pareto_figure(tune, tune_dir):
     work = [c["sample_steps_per_control_step"] for c in cells]
     front = non_dominated(cells)
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    sc = ax.scatter(x, y, c=work, cmap="viridis", norm=LogNorm(vmin=min(work), vmax=max(work) * 1.0001), s=60, zorder=3)
+    # One compute level only (no K or H axis): a range around it, so the colour bar stays readable.
+    lo, hi = (min(work), max(work)) if min(work) < max(work) else (min(work) / 2, max(work) * 2)
+    sc = ax.scatter(x, y, c=work, cmap="viridis", norm=LogNorm(vmin=lo, vmax=hi), s=60, zorder=3)
     fx, fy = zip(*sorted((a, b) for a, b, f in zip(x, y, front) if f))
     ax.step(fx, fy, where="post", color="black", lw=1, zorder=2, label="non-dominated")
     ax.scatter(fx, fy, facecolors="none", edgecolors="black", s=160, lw=1.5, zorder=4)
     for c, a, b in zip(cells, x, y):
-        tag = "reference" if c["reference"] else ", ".join(f"{v:g}" for v in c["values"].values())
+        tag = ", ".join(f"{c['values'][a['key']]:g}" for a in tune["axes"] if a["key"] in c["values"])
+        tag = "reference" + (f" ({tag})" if tag else "") if c["reference"] else tag
         ax.annotate(tag, (a, b), xytext=(4, 4), textcoords="offset points", fontsize=6)
     fig.colorbar(sc, ax=ax, label="sample-steps per control step (K · H · UAVs planning)")
     ax.set_xlabel("aux path length (m), mean")
     ax.set_ylabel("% of time occluded, mean")
     keys = ", ".join(AXIS_LABELS.get(a["key"], a["key"]) for a in tune["axes"])
-    ax.set_title(f"{tune['scenario']}: cells labelled by ({keys}); ringed: non-dominated", fontsize=9)
+    ax.set_title(f"{tune['scenario']}: mean over {tune['seeds']} seeds; ringed: non-dominated\ncells labelled ({keys})",
+                 fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(tune_dir, "tune_pareto.png"), dpi=100)
