@@ -209,6 +209,7 @@ int cmd_sweep() {
   spec.threads = opts.threads > 0 ? opts.threads : env_int("SLURM_CPUS_PER_TASK", default_threads());
   spec.num_shards = opts.num_shards >= 0 ? opts.num_shards : env_int("SLURM_ARRAY_TASK_COUNT", 1);
   spec.shard = opts.shard >= 0 ? opts.shard : env_int("SLURM_ARRAY_TASK_ID", 0);
+  spec.out = opts.out;
   spec.progress = !opts.quiet;
   spec.config = controller_config();
   spec.allow_mixed_revisions = opts.allow_mixed_revisions;
