@@ -44,13 +44,13 @@ struct TuneSpec {
 ControllerConfig tune_cell_config(const ControllerConfig& base, const nlohmann::json& values,
                                   const std::string& source);
 
-/// Checks the spec and builds every cell's configuration without running anything, so a bad
-/// axis fails before any output; then runs every cell over seeds 1..seeds and returns the
-/// tune.json document: per cell its axis values, lambda or ess_target, config hash, each
+/// Checks the spec as check_tune_spec does, then runs every cell over seeds 1..seeds and
+/// returns the tune.json document: per cell its axis values, lambda or ess_target, config hash, each
 /// metric's mean with its 95% CI and its paired difference to the reference cell.
 nlohmann::json run_tune(const TuneSpec& spec);
 
-/// Every cell's configuration, in grid order, without running (the validation run_tune does).
+/// Builds every cell's configuration without running any: throws the InputError run_tune
+/// would, so the CLI can refuse bad axes before it creates the output directory.
 void check_tune_spec(const TuneSpec& spec);
 
 /// The best cell of a tune.json document (lowest mean % occluded, then shortest mean aux path;
