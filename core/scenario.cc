@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/randomize.h"
 
 namespace sightline {
 using namespace jsonio;
@@ -134,6 +135,9 @@ void cross_check(const Reader& r, const Scenario& s) {
   }
 }
 
+// `doc` with its "extends" resolved: the named paper scenario's document merge-patched by `doc`.
+json resolve_extends(json doc, const std::string& source);
+
 bool valid_name(const std::string& name) {
   if (name.empty() || name.size() > 64) return false;
   return std::all_of(name.begin(), name.end(), [](char c) {
@@ -166,12 +170,12 @@ const char* to_string(MainTask task) {
   return "unknown";
 }
 
-Scenario parse_scenario(const std::string& text, const std::string& source) {
-  const json doc = parse_json(text, source);
+Scenario parse_scenario(const std::string& text, const std::string& source, const ScenarioParams& params) {
+  const json doc = resolve_extends(parse_json(text, source), source);
   const Reader r(source);
   r.object(doc, "",
            {"schema", "name", "description", "dt", "steps", "world", "camera", "viewpoint_distance_m",
-            "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles"});
+            "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles", "randomize"});
   Scenario s;
   s.source = source;
 
@@ -214,18 +218,70 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   }
   if (const json* o = r.find(doc, "obstacles")) read_obstacles(r, *o, s);
   cross_check(r, s);
+  if (const json* b = r.find(doc, "randomize")) {
+    s.family = std::make_shared<const ScenarioFamily>(parse_family(*b, s, params));
+    s.name = scenario_with_params(s.name, params);
+  } else if (!params.empty()) {
+    r.fail("/randomize", concat("missing: a fixed scenario has no parameters (got '", one_line(params.front().first), "')"));
+  }
   return s;
 }
 
-std::vector<std::string> builtin_scenario_names() {
+std::pair<std::string, ScenarioParams> split_scenario_params(const std::string& arg, const std::string& flag) {
+  const std::size_t open = arg.find('[');
+  if (open == std::string::npos) return {arg, {}};
+  auto bad = [&](const std::string& problem) -> InputError {
+    return InputError(concat(flag, ": ", problem, " (got '", one_line(arg), "'; expected NAME[key=value,...])"));
+  };
+  if (arg.back() != ']' || open == 0) throw bad("malformed parameter list");
+  ScenarioParams params;
+  const std::string list = arg.substr(open + 1, arg.size() - open - 2);
+  std::size_t pos = 0;
+  while (pos <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', pos), list.size());
+    const std::string item = list.substr(pos, comma - pos);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw bad(concat("'", one_line(item), "' is not key=value"));
+    const std::string key = item.substr(0, eq), text = item.substr(eq + 1);
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(value))
+      throw bad(concat("parameter ", one_line(key), ": not a finite number '", one_line(text), "'"));
+    for (const auto& [k, v] : params)
+      if (k == key) throw bad(concat("parameter ", one_line(key), " given twice"));
+    params.emplace_back(key, value);
+    pos = comma + 1;
+  }
+  return {arg.substr(0, open), params};
+}
+
+std::string scenario_with_params(const std::string& name, const ScenarioParams& params) {
+  if (params.empty()) return name;
+  std::string out = name + "[";
+  for (std::size_t i = 0; i < params.size(); ++i)
+    out += (i ? "," : "") + params[i].first + "=" + show_number(params[i].second);
+  return out + "]";
+}
+
+std::vector<std::string> paper_scenario_names() {
   return {"s1_trees", "s2_flying_obstacles", "s3_tall_trees", "s4_task_switch", "s5_figure_eight"};
 }
 
-Scenario load_scenario(const std::string& name_or_path) {
+std::vector<std::string> builtin_scenario_names() {
+  std::vector<std::string> names = paper_scenario_names();
+  for (const std::string& fixed : paper_scenario_names()) names.push_back(fixed + "_random");
+  names.push_back("forest");
+  return names;
+}
+
+namespace {
+
+// The text of a built-in scenario or a file; `shown` receives the path as messages give it.
+std::string read_scenario_text(const std::string& name_or_path, std::string& shown) {
   const auto names = builtin_scenario_names();
   const bool builtin = std::find(names.begin(), names.end(), name_or_path) != names.end();
   const std::string path = builtin ? builtin_scenario_dir() + "/" + name_or_path + ".json" : name_or_path;
-  const std::string shown = one_line(path);
+  shown = one_line(path);
   std::error_code ec;
   const bool exists = std::filesystem::exists(path, ec);
   if (!exists && !builtin) {
@@ -244,7 +300,39 @@ Scenario load_scenario(const std::string& name_or_path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in || in.bad()) throw InputError(concat(shown, ": cannot read file"));
-  return parse_scenario(text.str(), shown);
+  return text.str();
+}
+
+}  // namespace
+
+namespace {
+
+json resolve_extends(json doc, const std::string& source) {
+  const json* base = doc.is_object() ? Reader(source).find(doc, "extends") : nullptr;
+  if (base == nullptr) return doc;
+  const Reader r(source);
+  const std::string name = r.string(*base, "/extends");
+  const auto paper = paper_scenario_names();
+  if (std::find(paper.begin(), paper.end(), name) == paper.end()) {
+    std::string list;
+    for (const auto& n : paper) list += (list.empty() ? "" : ", ") + n;
+    r.fail("/extends", concat("not one of the paper's scenarios (", list, ")"), *base);
+  }
+  // The paper's scenarios extend nothing, so one level is all there is.
+  std::string shown;
+  json merged = parse_json(read_scenario_text(name, shown), shown);
+  doc.erase("extends");
+  merged.merge_patch(doc);  // RFC 7386: this file's keys replace the base's, arrays whole
+  return merged;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& arg) {
+  const auto [name_or_path, params] = split_scenario_params(arg, "scenario");
+  std::string shown;
+  const std::string text = read_scenario_text(name_or_path, shown);
+  return parse_scenario(text, shown, params);
 }
 
 }  // namespace sightline

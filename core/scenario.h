@@ -3,12 +3,14 @@
 // quotes where they differ from the C++ names. Keys not listed here are rejected.
 //
 // Document layout (required keys marked *):
-//   schema* "sightline.scenario/1", name* (1-64 of [A-Za-z0-9_.-]), description, dt, steps,
+//   schema* "sightline.scenario/1", name* (1-64 of [A-Za-z0-9_.-]), description, extends (a paper
+//   scenario's name: its document, merge-patched by this one, RFC 7386), dt, steps,
 //   world {min, max}, camera {fov_deg}, viewpoint_distance_m, safety_margin_m, los_margin_m,
 //   limits {max_accel_mps2, max_speed_mps} (aux UAVs),
 //   main* {start*, waypoints*, task_schedule [{step*, task*}], max_accel_mps2, max_speed_mps,
 //          operator_noise_mps2, waypoint_tolerance_m},
-//   aux* [{start*}, ...], obstacles [{center*, radius*, velocity}, ...].
+//   aux* [{start*}, ...], obstacles [{center*, radius*, velocity}, ...],
+//   randomize {...} (a random family: core/randomize.h).
 // Validation: every number finite; dt, steps, radius, limits, distances and margins > 0
 // (operator_noise_mps2 >= 0); vectors of exactly 3 numbers; fov_deg in (0, 180); world min < max
 // per axis; task_schedule starts at step 0, strictly increasing, every step <= steps; starts and
@@ -16,8 +18,12 @@
 // UAV starts pairwise distinct; sizes within the caps below.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <nlohmann/json_fwd.hpp>
 
 #include "core/types.h"
 
@@ -43,8 +49,13 @@ struct AuxUavSpec {
   Vec3 start = Vec3::Zero();
 };
 
+struct ScenarioFamily;  // core/randomize.h
+
+/// Values for a family's declared parameters, in the order given.
+using ScenarioParams = std::vector<std::pair<std::string, double>>;
+
 struct Scenario {
-  std::string name;
+  std::string name;             ///< with a family's parameters set: "forest[density=0.004]"
   std::string description;
   std::string source;           ///< file it was loaded from (for error messages)
   double dt = 0.1;              ///< s, the paper's Ts
@@ -59,6 +70,8 @@ struct Scenario {
   MainUavSpec main;
   std::vector<AuxUavSpec> aux;         ///< at least one
   std::vector<Obstacle> obstacles;
+  /// Set for a random family: a run draws its instance from it by seed (draw_instance).
+  std::shared_ptr<const ScenarioFamily> family;
 
   /// theta / 2 in radians.
   double fov_half_angle_rad() const;
@@ -80,17 +93,32 @@ inline constexpr int kMaxJsonDepth = 32;
 /// The only schema this loader reads.
 inline constexpr const char* kScenarioSchema = "sightline.scenario/1";
 
-/// Parses and validates a scenario document. `source` names it in error messages.
+/// Parses and validates a scenario document. `source` names it in error messages; `params`
+/// set a family's declared parameters (an InputError for a scenario without them).
 /// Throws InputError ("<source>: <json path>: <problem> (got <value>)") on any bad input.
-Scenario parse_scenario(const std::string& text, const std::string& source);
+Scenario parse_scenario(const std::string& text, const std::string& source, const ScenarioParams& params = {});
 
-/// Loads a built-in scenario by name (see builtin_scenario_names) or a file by path.
+/// Loads a built-in scenario by name (see builtin_scenario_names) or a file by path, either
+/// optionally followed by a family's parameters: "forest[density=0.004,...]".
 /// A missing or unreadable file throws InputError "<path>: cannot read file"; when the argument
 /// is not a file either, the message lists the built-in names.
 Scenario load_scenario(const std::string& name_or_path);
 
-/// Names of the built-in scenarios, in the paper's order.
+/// Splits "NAME[k=v,...]" into NAME and its parameters (none without brackets). A malformed
+/// list, a non-numeric or non-finite value or a repeated key is an InputError naming `flag`.
+std::pair<std::string, ScenarioParams> split_scenario_params(const std::string& arg, const std::string& flag);
+
+/// "NAME[k=v,...]" (NAME alone without parameters): the name a run with these parameters has.
+std::string scenario_with_params(const std::string& name, const ScenarioParams& params);
+
+/// The scenario as a sightline.scenario/1 document (a family's `randomize` block included);
+/// parse_scenario reads it back to the same scenario, every number bitwise (core/scenario_json.cc).
+nlohmann::json scenario_json(const Scenario& s);
+
+/// Names of the built-in scenarios: the paper's five, then the random families.
 std::vector<std::string> builtin_scenario_names();
+/// The paper's five fixed scenarios, in its order: the default sweep.
+std::vector<std::string> paper_scenario_names();
 
 /// The folder holding the built-in scenario files: $SIGHTLINE_SCENARIO_DIR when set and
 /// non-empty, else the nearest share/sightline/scenarios above the executable or shared object

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "core/randomize.h"
 #include "experiments/controller_config.h"
 
 namespace sightline {
@@ -50,6 +51,7 @@ nlohmann::json scenario_content_json(const Scenario& s) {
   j["obstacles"] = nlohmann::json::array();
   for (const Obstacle& o : s.obstacles)
     j["obstacles"].push_back({{"center", vec(o.center)}, {"radius", o.radius}, {"velocity", vec(o.velocity)}});
+  if (s.family) j["randomize"] = s.family->block;  // parameters substituted: one hash per setting
   return j;
 }
 

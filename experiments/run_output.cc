@@ -92,6 +92,7 @@ nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint
   j["occluded_percent"] = m.occluded_percent;
   j["collisions"] = m.collisions;
   j["steps_outside_world"] = m.steps_outside_world;
+  if (run.instance_redraws) j["instance_redraws"] = *run.instance_redraws;
   nlohmann::json uavs = nlohmann::json::array();
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
     nlohmann::json u;

@@ -33,6 +33,7 @@ json RunRecord::to_json() const {
   r["occluded_percent"] = occluded_percent;
   r["collisions"] = collisions;
   r["steps_outside_world"] = steps_outside_world;
+  if (instance_redraws) r["instance_redraws"] = *instance_redraws;
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     const std::string u = uav_name(static_cast<int>(i));
     r[u + "_path_length_m"] = uavs[i].path_length_m;
@@ -89,6 +90,7 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   out.occluded_percent = number("occluded_percent");
   out.collisions = count("collisions");
   out.steps_outside_world = count("steps_outside_world");
+  if (doc.contains("instance_redraws")) out.instance_redraws = count("instance_redraws");
   for (int i = 0; doc.contains(uav_name(i) + "_path_length_m"); ++i) {
     const std::string u = uav_name(i);
     Uav uav;
@@ -124,6 +126,7 @@ RunRecord make_run_record(const Scenario& scenario, Variant variant, std::uint64
   r.occluded_percent = m.occluded_percent;
   r.collisions = m.collisions;
   r.steps_outside_world = m.steps_outside_world;
+  r.instance_redraws = run.instance_redraws;
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
     RunRecord::Uav u;
     u.path_length_m = m.path_length_m[i];

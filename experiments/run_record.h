@@ -22,6 +22,8 @@ struct RunRecord {
   std::string base_config_hash;  ///< the sweep's configuration, before the variant's override
   std::string config_hash;       ///< the effective configuration
   std::string scenario_hash;
+  /// A random family's run: the draws rejected before its instance; empty for a fixed scenario.
+  std::optional<int> instance_redraws;
   double occluded_percent = 0;
   int collisions = 0;
   int steps_outside_world = 0;

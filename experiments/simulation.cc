@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "core/randomize.h"
 #include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
 #include "experiments/progress.h"
@@ -63,8 +64,26 @@ pic::PicConfig ControllerConfig::default_pic_config() {
 
 thc::PidGains ControllerConfig::default_pid_gains() { return thc::PidGains{}; }
 
+namespace {
+
+// The instance a loop flies, and how many draws it took.
+struct Instance {
+  Scenario scenario;
+  std::optional<int> redraws;
+};
+
+Instance instantiate(const Scenario& s, std::uint64_t seed) {
+  int redraws = 0;
+  Instance out{draw_instance(s, seed, &redraws), std::nullopt};
+  if (s.family) out.redraws = redraws;
+  return out;
+}
+
+}  // namespace
+
 struct ClosedLoop::Impl {
-  const Scenario scenario;
+  const Instance drawn;
+  const Scenario& scenario = drawn.scenario;
   const VariantSpec& spec;
   const std::uint64_t seed;
   const ControllerConfig config;
@@ -80,8 +99,9 @@ struct ClosedLoop::Impl {
   double aux_ess_sum = 0;
   DiagnosticsCollector* diagnostics = nullptr;
 
-  Impl(const Scenario& s, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
-      : scenario(s), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
+  Impl(const Scenario& family, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
+      : drawn(instantiate(family, sd)), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
+    const Scenario& s = scenario;
     SIGHTLINE_CHECK(threads >= 1, "--threads: must be at least 1 (got ", threads, ")");
     config.pic.validate();
     const int n = 1 + static_cast<int>(s.aux.size());
@@ -257,6 +277,8 @@ int ClosedLoop::current_step() const { return impl_->k; }
 const Trajectory& ClosedLoop::trajectory() const { return impl_->traj; }
 SamplerSummary ClosedLoop::sampler_summary() const { return impl_->summary(); }
 const ControllerConfig& ClosedLoop::config() const { return impl_->config; }
+const Scenario& ClosedLoop::instance() const { return impl_->scenario; }
+std::optional<int> ClosedLoop::instance_redraws() const { return impl_->drawn.redraws; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
@@ -267,6 +289,7 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
   loop.set_diagnostics(diagnostics);
   RunResult result;
   result.config = loop.config();
+  result.instance_redraws = loop.instance_redraws();
   double sum_ms = 0;
   for (int k = 0; k < scenario.steps; ++k) {
     const auto t0 = Clock::now();

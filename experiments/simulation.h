@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/metrics.h"
@@ -58,6 +59,8 @@ struct SamplerSummary {
 
 struct RunResult {
   ControllerConfig config;  ///< what the run used: the configuration after the variant's override
+  /// A random family's run: the draws rejected before its instance (core/randomize.h).
+  std::optional<int> instance_redraws;
   Trajectory trajectory;
   RunMetrics metrics;
   RunTimings timings;
@@ -65,7 +68,8 @@ struct RunResult {
 };
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
-/// (scenario, variant, seed, config); `threads` changes only the speed.
+/// (scenario, variant, seed, config); `threads` changes only the speed. A random family flies
+/// its instance for `seed` (draw_instance), the same for every variant.
 /// `diagnostics`, when given, receives every step's sampler and THC state (off by default);
 /// `progress`, when given, counts the control steps.
 RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
@@ -89,6 +93,10 @@ class ClosedLoop {
   SamplerSummary sampler_summary() const;
   /// The configuration this loop runs: the given one after the variant's override.
   const ControllerConfig& config() const;
+  /// The scenario flown: a random family's instance for the seed, else the scenario given.
+  const Scenario& instance() const;
+  /// Draws rejected before the instance (empty for a fixed scenario).
+  std::optional<int> instance_redraws() const;
   /// Sends every later step's diagnostics to `sink` (nullptr: off, the default).
   void set_diagnostics(DiagnosticsCollector* sink);
 

@@ -19,6 +19,8 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_reader.h"
+#include "core/randomize.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
 #include "experiments/durable_file.h"
@@ -28,6 +30,7 @@
 #include "experiments/run_output.h"
 #include "experiments/run_record.h"
 #include "experiments/tables.h"
+#include "experiments/tune.h"
 
 namespace sightline {
 namespace {
@@ -49,6 +52,30 @@ std::string key_string(const json& record) {
 
 std::string runs_file_name(const SweepSpec& spec) {
   return spec.num_shards > 1 ? "runs-shard-" + std::to_string(spec.shard) + ".jsonl" : "runs.jsonl";
+}
+
+std::vector<std::string> expand_scenario_params(const std::vector<std::string>& scenarios,
+                                                const std::vector<std::string>& params) {
+  std::vector<ScenarioParams> combos{{}};
+  for (const std::string& p : params) {
+    const std::size_t eq = p.find('=');
+    SIGHTLINE_CHECK(eq != std::string::npos && eq > 0, "--param: expected NAME=v1,v2,... (got '", p, "')");
+    const TuneAxis axis = parse_tune_axis("--param " + jsonio::one_line(p.substr(0, eq)), p.substr(0, eq), p.substr(eq + 1));
+    std::vector<ScenarioParams> next;
+    for (const ScenarioParams& c : combos)
+      for (double v : axis.values) {
+        next.push_back(c);
+        next.back().emplace_back(axis.key, v);
+      }
+    combos = std::move(next);
+  }
+  if (params.empty()) return scenarios;
+  std::vector<std::string> out;
+  for (const std::string& s : scenarios) {
+    SIGHTLINE_CHECK(s.find('[') == std::string::npos, "--param: scenario '", s, "' already sets parameters");
+    for (const ScenarioParams& c : combos) out.push_back(scenario_with_params(s, c));
+  }
+  return out;
 }
 
 std::vector<RunKey> plan_runs(const SweepSpec& spec) {
@@ -150,6 +177,10 @@ void run_sweep(const SweepSpec& spec) {
   for (const auto& s : spec.scenarios) scenarios.emplace(s, load_scenario(s));
   spec.config.pic.validate();
   const std::vector<RunKey> plan = plan_runs(spec);
+  // Every random instance drawn first (a few microseconds each): a family that cannot give one
+  // for some seed fails before anything is written.
+  for (const RunKey& k : plan)
+    if (k.variant == spec.variants.front()) (void)draw_instance(scenarios.at(k.scenario), k.seed);
   prepare_output_dir(spec.out);
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);

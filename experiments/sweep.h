@@ -33,6 +33,12 @@ struct SweepSpec {
   bool allow_mixed_revisions = false;   ///< resume into runs of another build revision
 };
 
+/// The scenarios of `scenarios` (names or paths) at every combination of the family parameters'
+/// values in `params` (each "NAME=v1,v2,...", as `--param` takes them; the first varies slowest):
+/// "forest[density=0.002]", ... Without params, `scenarios` as given.
+std::vector<std::string> expand_scenario_params(const std::vector<std::string>& scenarios,
+                                                const std::vector<std::string>& params);
+
 /// Every run of the spec in a fixed order (scenario, variant, seed), then this shard's part:
 /// the runs whose index is congruent to `shard` modulo `num_shards`.
 std::vector<RunKey> plan_runs(const SweepSpec& spec);

@@ -6,6 +6,7 @@
 
 #include "bindings.h"
 #include "core/error.h"
+#include "core/randomize.h"
 
 namespace sightline::python {
 namespace {
@@ -94,13 +95,24 @@ void bind_scenarios(py::module_& m) {
         for (const auto& o : s.obstacles) v.push_back(o.velocity);
         return points(v);
       }, "(n, 3), m/s")
+      .def_property_readonly("is_family", [](const Scenario& s) { return s.family != nullptr; },
+                             "True for a random family: each seed flies its own instance")
       .def("__repr__", &repr);
 
   m.def("load_scenario", [](const py::object& name_or_path) { return scenario_arg(name_or_path); },
         py::arg("name_or_path"), "A built-in scenario by name, or a scenario file by path.");
-  m.def("parse_scenario", &parse_scenario, py::arg("text"), py::arg("source") = "<string>",
+  m.def("parse_scenario", [](const std::string& text, const std::string& source) { return parse_scenario(text, source); },
+        py::arg("text"), py::arg("source") = "<string>",
         "A scenario from JSON text; `source` names it in error messages.");
-  m.def("builtin_scenarios", &builtin_scenario_names, "Names of the built-in scenarios, in the paper's order.");
+  m.def("draw_instance", [](const Scenario& s, std::uint64_t seed) {
+    int redraws = 0;
+    Scenario instance = draw_instance(s, seed, &redraws);
+    return py::make_tuple(std::move(instance), redraws);
+  }, py::arg("scenario"), py::arg("seed"),
+        "(instance, redraws): the scenario a run of a random family flies for `seed` (a fixed scenario: itself, 0).");
+  m.def("builtin_scenarios", &builtin_scenario_names,
+        "Names of the built-in scenarios: the paper's five, then the random families.");
+  m.def("paper_scenarios", &paper_scenario_names, "The paper's five fixed scenarios, in its order.");
   m.def("builtin_scenario_dir", &builtin_scenario_dir, "The folder the built-in scenarios are read from.");
   m.def("variants", [] {
     std::vector<std::string> names;

@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/randomize.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
@@ -28,6 +29,8 @@ namespace {
 struct Options {
   std::string scenario;
   bool names_only = false;
+  bool paper_only = false;
+  std::vector<std::string> params;  // sweep --param NAME=v1,v2 (repeatable)
   std::string variant = "full";
   std::uint64_t seed = 1;
   int threads = 0;  // 0: every core
@@ -76,7 +79,7 @@ CLI::Validator at_least(long long min) {
 }
 
 int cmd_scenarios() {
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : opts.paper_only ? paper_scenario_names() : builtin_scenario_names()) {
     if (opts.names_only) {
       std::cout << name << "\n";
       continue;
@@ -93,6 +96,24 @@ int cmd_validate() {
             << " aux UAVs, " << s.obstacles.size() << " obstacles, " << s.main.waypoints.size()
             << " main waypoints, fov " << s.fov_deg << " deg, alpha " << s.viewpoint_distance_m
             << " m)\n";
+  return 0;
+}
+
+// Writes one seed's instance of a random family as a plain scenario file.
+int cmd_sample() {
+  const Scenario family = load_scenario(opts.scenario);
+  SIGHTLINE_CHECK(family.family != nullptr, "--scenario: ", family.name,
+                  " is not a random family (it has no randomize block; got '", opts.scenario, "')");
+  const std::filesystem::path out(opts.out);
+  const std::filesystem::path parent = out.has_parent_path() ? out.parent_path() : ".";
+  SIGHTLINE_CHECK(std::filesystem::is_directory(parent), "--out: no such directory (got '", parent.string(), "')");
+  int redraws = 0;
+  Scenario instance = draw_instance(family, opts.seed, &redraws);
+  const std::string base = split_scenario_params(family.name, "--scenario").first;
+  instance.name = concat(base, "_seed", opts.seed);
+  instance.description = concat("Instance of the random family ", family.name, " for seed ", opts.seed, " (draws rejected before it: ",
+                                redraws, "). ", family.description);
+  write_file_atomic(out, scenario_json(instance).dump(2) + "\n");
   return 0;
 }
 
@@ -200,7 +221,7 @@ int env_int(const char* name, int fallback) {
 
 int cmd_sweep() {
   SweepSpec spec;
-  spec.scenarios = opts.scenarios.empty() ? builtin_scenario_names() : opts.scenarios;
+  spec.scenarios = expand_scenario_params(opts.scenarios.empty() ? paper_scenario_names() : opts.scenarios, opts.params);
   if (!opts.variants.empty()) {
     spec.variants.clear();
     for (const auto& v : opts.variants) spec.variants.push_back(parse_variant(v, "--variants"));
@@ -273,6 +294,7 @@ int cmd_tune() {
 void register_commands(CLI::App& app) {
   auto* scenarios = app.add_subcommand("scenarios", "List the built-in scenarios");
   scenarios->add_flag("--names", opts.names_only, "Print names only, one per line");
+  scenarios->add_flag("--paper", opts.paper_only, "Only the paper's five fixed scenarios (the default sweep)");
   handlers[scenarios] = cmd_scenarios;
 
   auto* config = app.add_subcommand(
@@ -295,8 +317,17 @@ void register_commands(CLI::App& app) {
   run->add_option("--rollouts", opts.rollouts, "Keep the N highest-weighted rollouts per step and UAV in diagnostics.jsonl (implies --diagnostics)");
   handlers[run] = cmd_run;
 
+  auto* sample = app.add_subcommand("sample", "Write one seed's instance of a random scenario family as a plain scenario file");
+  sample->add_option("--scenario", opts.scenario, "A random family: built-in name or path, optionally NAME[key=value,...]")->required();
+  sample->add_option("--seed", opts.seed, "The seed whose instance to write")->capture_default_str()->check(at_least(0));
+  sample->add_option("--out", opts.out, "Output scenario file (JSON)")->required();
+  handlers[sample] = cmd_sample;
+
   auto* sweep = app.add_subcommand("sweep", "Run the ablation matrix over seeds; write runs.jsonl, tables and report.md");
   sweep->add_option("--scenarios", opts.scenarios, "Comma-separated scenarios (default: the five built-ins)")->delimiter(',');
+  sweep->add_option("--param", opts.params,
+                    "NAME=V1,V2,...: a random family's parameter, swept over these values (repeatable)")
+      ->expected(1)->take_all();
   sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: all four)")->delimiter(',');
   sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(at_least(1));
   sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(at_least(0));
