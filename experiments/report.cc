@@ -13,11 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(double x, int digits = 2) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
+std::string fmt(double x) { return fixed_digits(x); }
 
 std::string pm(const json& row) {
   if (row.at("ci95_low").is_null()) return fmt(row.at("mean").get<double>());
@@ -27,22 +23,6 @@ std::string pm(const json& row) {
 
 std::string paper(const json& row) {
   return row.at("paper").is_null() ? "–" : fmt(row.at("paper").get<double>());
-}
-
-// Paired effect (treated - ablated) over the seeds both variants ran: mean and 95% CI.
-Summary paired_effect(const std::vector<RunRecord>& records, const std::string& scenario, const std::string& uav,
-                      const std::string& metric, const std::string& treated, const std::string& ablated) {
-  std::map<std::uint64_t, double> full, other;
-  for (const auto& r : records) {
-    const auto x = r.metric(uav, metric);
-    if (r.scenario != scenario || !x) continue;
-    if (to_string(r.variant) == treated) full[r.seed] = *x;
-    if (to_string(r.variant) == ablated) other[r.seed] = *x;
-  }
-  std::vector<double> d;
-  for (const auto& [seed, x] : full)
-    if (other.count(seed)) d.push_back(x - other.at(seed));
-  return summarize(d);
 }
 
 struct RowPair {
@@ -80,8 +60,7 @@ std::string verdict(const RowPair& p, const std::vector<RunRecord>& records, con
   const std::string scenario = p.full->at("scenario");
   const std::string uav = p.full->at("uav").is_null() ? "" : p.full->at("uav").get<std::string>();
   const std::string metric = p.full->at("metric");
-  const Summary e =
-      paired_effect(records, scenario, uav, metric, treated, ablated);
+  const Summary e = paired_effect(records, scenario, uav, metric, treated, ablated).summary;
   ++tally.rows;
   const int ours = sign(e.mean);
   if (ours < 0) ++tally.full_lower;
@@ -127,39 +106,8 @@ void summary_line(std::ostringstream& md, const std::string& what, const Tally& 
      << " rows.\n\n";
 }
 
-}  // namespace
-
-std::string render_report(const Tables& tables, const std::vector<RunRecord>& records) {
-  std::ostringstream md;
-  int seeds = 0;
-  for (const auto& row : tables.los) seeds = std::max(seeds, row.at("n").get<int>());
-  int collisions_full = 0, runs_full = 0, outside_world = 0;
-  for (const auto& r : records) {
-    outside_world += r.steps_outside_world;
-    if (r.variant == Variant::kFull) {
-      ++runs_full;
-      collisions_full += r.collisions;
-    }
-  }
-  md << "# sightline: the paper's ablation tables, reproduced\n\n"
-     << "Ours: mean ± half-width of the 95% Student-t confidence interval over " << seeds
-     << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
-        "full − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
-        "no coordinates, so obstacle and waypoint positions are ours (see "
-        "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
-     << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
-     << " runs. Steps with a UAV outside the world box (shrunk by the UAV radius), every variant: "
-     << outside_world << " over " << records.size() << " runs.\n\n";
-  // Only a merge or resume with --allow-mixed-revisions gets here with more than one.
-  std::set<std::string> revisions;
-  for (const auto& r : records)
-    if (!r.git_revision.empty()) revisions.insert(r.git_revision);
-  if (revisions.size() > 1) {
-    md << "Runs from " << revisions.size() << " build revisions (accepted with --allow-mixed-revisions):";
-    for (const auto& rev : revisions) md << " `" << rev << "`";
-    md << ".\n\n";
-  }
-
+// Tables II-IV over the fixed scenarios, side by side with the paper's, and why rows differ.
+void render_paper_tables(std::ostringstream& md, const Tables& tables, const std::vector<RunRecord>& records) {
   Tally t2, t2p, t2m, t3, t4, t4o;
   md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"
      << "`full` runs our cone-safe Task 3 (the threshold raised by r (1/cos(θ/2) − 1) so that the "
@@ -228,6 +176,44 @@ std::string render_report(const Tables& tables, const std::vector<RunRecord>& re
     md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0% in "
           "most scenarios, so Task 4's law barely matters for occlusion here; the paper's PID rows "
           "were occluded 4.7-34.5% of the time.\n";
+}
+
+}  // namespace
+
+std::string render_report(const Tables& tables, const std::vector<RunRecord>& records) {
+  std::ostringstream md;
+  int seeds = 0;
+  for (const json* t : {&tables.los, &tables.robustness})
+    for (const auto& row : *t) seeds = std::max(seeds, row.at("n").get<int>());
+  int collisions_full = 0, runs_full = 0, outside_world = 0;
+  for (const auto& r : records) {
+    outside_world += r.steps_outside_world;
+    if (r.variant == Variant::kFull) {
+      ++runs_full;
+      collisions_full += r.collisions;
+    }
+  }
+  md << "# sightline: the paper's ablation tables, reproduced\n\n"
+     << "Ours: mean ± half-width of the 95% Student-t confidence interval over " << seeds
+     << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
+        "full − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
+        "no coordinates, so obstacle and waypoint positions are ours (see "
+        "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
+     << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
+     << " runs. Steps with a UAV outside the world box (shrunk by the UAV radius), every variant: "
+     << outside_world << " over " << records.size() << " runs.\n\n";
+  // Only a merge or resume with --allow-mixed-revisions gets here with more than one.
+  std::set<std::string> revisions;
+  for (const auto& r : records)
+    if (!r.git_revision.empty()) revisions.insert(r.git_revision);
+  if (revisions.size() > 1) {
+    md << "Runs from " << revisions.size() << " build revisions (accepted with --allow-mixed-revisions):";
+    for (const auto& rev : revisions) md << " `" << rev << "`";
+    md << ".\n\n";
+  }
+
+  if (!tables.los.empty() || !tables.distance.empty() || !tables.pic.empty()) render_paper_tables(md, tables, records);
+  md << render_robustness(tables.robustness, records);
   return md.str();
 }
 

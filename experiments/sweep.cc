@@ -165,6 +165,7 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
   write_file_atomic(out / "table_los.json", t.los.dump(2) + "\n");
   write_file_atomic(out / "table_distance.json", t.distance.dump(2) + "\n");
   write_file_atomic(out / "table_pic.json", t.pic.dump(2) + "\n");
+  write_file_atomic(out / "table_robustness.json", t.robustness.dump(2) + "\n");
   write_file_atomic(out / "report.md", render_report(t, records));
 }
 

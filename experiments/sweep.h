@@ -69,7 +69,7 @@ void run_sweep(const SweepSpec& spec);
 std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesystem::path>& dirs,
                                                 bool allow_mixed_revisions = false);
 
-/// Writes table_los.json, table_distance.json, table_pic.json and report.md into `out`,
+/// Writes table_los.json, table_distance.json, table_pic.json, table_robustness.json and report.md into `out`,
 /// each atomically. They hold no timings: the same runs give byte-identical files.
 void write_tables(const std::vector<nlohmann::json>& records, const std::filesystem::path& out);
 

@@ -18,9 +18,11 @@ using nlohmann::json;
 // Group key (scenario, variant) -> records sorted by seed.
 using Groups = std::map<std::pair<std::string, std::string>, std::vector<const RunRecord*>>;
 
+// The fixed scenarios' records only: the random families' go to the robustness table.
 Groups group_records(const std::vector<RunRecord>& records) {
   Groups groups;
-  for (const auto& r : records) groups[{r.scenario, to_string(r.variant)}].push_back(&r);
+  for (const auto& r : records)
+    if (!r.instance_redraws) groups[{r.scenario, to_string(r.variant)}].push_back(&r);
   for (auto& [key, rs] : groups)
     std::sort(rs.begin(), rs.end(), [](const RunRecord* a, const RunRecord* b) { return a->seed < b->seed; });
   return groups;
@@ -78,6 +80,29 @@ double student_t_975(int df) {
   return z + (z3 + z) / (4 * d) + (5 * z5 + 16 * z3 + 3 * z) / (96 * d * d);
 }
 
+std::string fixed_digits(double x, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::string& scenario,
+                           const std::string& uav, const std::string& metric, const std::string& treated,
+                           const std::string& ablated) {
+  std::map<std::uint64_t, double> full, other;
+  for (const auto& r : records) {
+    const auto x = r.metric(uav, metric);
+    if (r.scenario != scenario || !x) continue;
+    if (to_string(r.variant) == treated) full[r.seed] = *x;
+    if (to_string(r.variant) == ablated) other[r.seed] = *x;
+  }
+  PairedEffect e;
+  for (const auto& [seed, x] : full)
+    if (other.count(seed)) e.differences.push_back(x - other.at(seed));
+  e.summary = summarize(e.differences);
+  return e;
+}
+
 Summary summarize(const std::vector<double>& xs) {
   Summary s;
   s.n = static_cast<int>(xs.size());
@@ -106,6 +131,7 @@ Tables build_tables(const std::vector<RunRecord>& records) {
            {"distance_error_max_m", "distance_error_mean_m"}, {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
   add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
   add_rows(t.pic, "pic", groups, {""}, {"occluded_percent"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
+  t.robustness = build_robustness_table(records);
   return t;
 }
 

@@ -23,16 +23,40 @@ Summary summarize(const std::vector<double>& xs);
 /// 0.975 quantile of Student's t with `df` degrees of freedom (df >= 1).
 double student_t_975(int df);
 
+/// The paired differences treated - ablated of one metric over the seeds both variants ran
+/// (seed order), and their summary.
+struct PairedEffect {
+  std::vector<double> differences;
+  Summary summary;
+};
+PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::string& scenario,
+                           const std::string& uav, const std::string& metric, const std::string& treated,
+                           const std::string& ablated);
+
+/// `x` with `digits` decimals, as the report prints numbers.
+std::string fixed_digits(double x, int digits = 2);
+
 struct Tables {
   nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los and full
   nlohmann::json distance;  ///< Table III: distance errors per aux UAV, no_distance vs full
   nlohmann::json pic;       ///< Table IV: path lengths per UAV and occluded_percent, pid vs full
+  /// The same comparisons over random families' instances: per family and row, the paired
+  /// effect and the fraction of instances in which treated is lower (experiments/robustness.cc).
+  nlohmann::json robustness;
 };
 
-/// Builds the three tables from flat run records (see sweep.h). Records are grouped by
-/// (scenario, variant) and reduced in seed order, so the tables do not depend on the order of
-/// the records. Rows whose variant has no runs are left out.
+/// Builds the tables from flat run records (see sweep.h). Tables II-IV hold the fixed
+/// scenarios' runs, `robustness` the random families'. Records are grouped by (scenario,
+/// variant) and reduced in seed order, so the tables do not depend on the order of the records.
+/// Rows whose variant has no runs are left out.
 Tables build_tables(const std::vector<RunRecord>& records);
+
+/// The robustness table of the random families' records (fixed scenarios' records are ignored).
+nlohmann::json build_robustness_table(const std::vector<RunRecord>& records);
+
+/// report.md's "Robustness over random instances" section ("" without family runs); `records`
+/// may hold the fixed scenarios too, whose effects it shows beside their families'.
+std::string render_robustness(const nlohmann::json& robustness, const std::vector<RunRecord>& records);
 
 /// report.md: the three tables in the paper's layout, ours (mean +/- CI) beside the paper's,
 /// whether the direction of each effect agrees, and one summary line per table.

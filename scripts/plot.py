@@ -7,6 +7,8 @@
                                 and tune_pareto.png, from TUNE_DIR/tune.json
   plot.py diagnostics RUN_DIR   RUN_DIR/diagnostics.png: ESS, temperature and task activations
                                 over time from RUN_DIR/diagnostics.jsonl
+  plot.py density SWEEP_DIR     SWEEP_DIR/fig_density.png: % occluded against the forest's
+                                density per variant, with 95% CI bands, from SWEEP_DIR/runs*.jsonl
 """
 import json
 import os
@@ -125,13 +127,16 @@ def fig_trajectories(results, out):
 
 
 def main(argv):
-    if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics"):
+    if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics", "density"):
         sys.stderr.write(__doc__)
         return 2
     if argv[1] == "figures":
         fig_volume(argv[2], argv[2])
         fig_distance(argv[2], argv[2])
         fig_trajectories(argv[2], argv[2])
+    elif argv[1] == "density":
+        from plot_density import density_figure
+        density_figure(argv[2], os.path.join(argv[2], "fig_density.png"))
     elif argv[1] == "diagnostics":
         from plot_diagnostics import diagnostics_figure
         diagnostics_figure(argv[2])

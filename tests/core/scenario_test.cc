@@ -324,9 +324,11 @@ double distance_to_polyline(const Scenario& s, const Vec3& c) {
 }
 
 TEST(Scenario, BuiltinsLoadWithThePapersCounts) {
-  const std::vector<std::string> names = builtin_scenario_names();
+  const std::vector<std::string> names = paper_scenario_names();
   ASSERT_EQ(names, (std::vector<std::string>{"s1_trees", "s2_flying_obstacles", "s3_tall_trees", "s4_task_switch",
                                              "s5_figure_eight"}));
+  const std::vector<std::string> all = builtin_scenario_names();
+  ASSERT_EQ(std::vector<std::string>(all.begin(), all.begin() + 5), names);
   const int steps[] = {400, 300, 400, 400, 900};
   for (std::size_t i = 0; i < names.size(); ++i) {
     SCOPED_TRACE(names[i]);

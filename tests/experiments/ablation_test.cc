@@ -47,7 +47,7 @@ TEST(Variants, MainUavFliesTheSameRouteWhateverTheAuxUavsRun) {
 
 TEST(World, NoUavLeavesTheWorldBoxInAnyScenarioOrVariant) {
   const ControllerConfig config = small_config();
-  for (const std::string& name : builtin_scenario_names()) {
+  for (const std::string& name : paper_scenario_names()) {
     const Scenario s = load_scenario(name);
     for (Variant v : all_variants())
       for (std::uint64_t seed : {1, 2}) {

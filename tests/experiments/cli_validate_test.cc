@@ -95,6 +95,10 @@ TEST_F(CliValidate, BuiltinsAreAccepted) {
   for (const auto& name : builtin_scenario_names()) {
     const Outcome o = run({"validate", "--scenario", name});
     EXPECT_EQ(o.exit_code, 0) << name << ": " << o.err;
+  }
+  for (const auto& name : paper_scenario_names()) {
+    const Outcome o = run({"validate", "--scenario", name});
+    EXPECT_EQ(o.exit_code, 0) << name << ": " << o.err;
     EXPECT_EQ(o.err, "");
     EXPECT_EQ(o.out.rfind(name + ": ok (", 0), 0u) << o.out;
     EXPECT_NE(o.out.find("2 aux UAVs, 3 obstacles"), std::string::npos) << o.out;
@@ -109,7 +113,10 @@ TEST_F(CliValidate, BuiltinsAreAccepted) {
 TEST_F(CliValidate, ScenariosListsTheBuiltins) {
   const Outcome names = run({"scenarios", "--names"});
   EXPECT_EQ(names.exit_code, 0) << names.err;
-  EXPECT_EQ(names.out, "s1_trees\ns2_flying_obstacles\ns3_tall_trees\ns4_task_switch\ns5_figure_eight\n");
+  const std::string paper = "s1_trees\ns2_flying_obstacles\ns3_tall_trees\ns4_task_switch\ns5_figure_eight\n";
+  EXPECT_EQ(names.out, paper + "s1_trees_random\ns2_flying_obstacles_random\ns3_tall_trees_random\n"
+                               "s4_task_switch_random\ns5_figure_eight_random\nforest\n");
+  EXPECT_EQ(run({"scenarios", "--names", "--paper"}).out, paper);
   const Outcome full = run({"scenarios"});
   EXPECT_EQ(full.exit_code, 0) << full.err;
   EXPECT_NE(full.out.find("s4_task_switch: Paper Section V, scenario 4"), std::string::npos) << full.out;
@@ -175,7 +182,7 @@ TEST_F(CliValidate, ConfigOutputPassedBackGivesIdenticalTrajectories) {
   const fs::path file = write("c.json", printed.out);
   const Outcome again = run({"config", "--config", file.string()});
   EXPECT_EQ(again.out, printed.out);
-  for (const auto& name : builtin_scenario_names()) {
+  for (const auto& name : paper_scenario_names()) {
     const fs::path a = dir_ / (name + "_a"), b = dir_ / (name + "_b");
     ASSERT_EQ(run({"run", "--scenario", name, "--samples", "64", "--threads", "1", "--out", a.string()}).exit_code, 0);
     ASSERT_EQ(run({"run", "--scenario", name, "--config", file.string(), "--samples", "64", "--threads", "1",

@@ -1,0 +1,215 @@
+// Random families in the closed loop and the sweep: every variant of a seed flies the same
+// instance, runs do not depend on threads or shards, `sample` writes an instance that replays
+// the family's seed, and a family that cannot be drawn fails before anything is written.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "core/randomize.h"
+#include "core/scenario.h"
+#include "experiments/run_record.h"
+#include "experiments/simulation.h"
+#include "experiments/sweep.h"
+#include "experiments/tables.h"
+
+namespace sightline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class RandomFamily : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sightline_random_family_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A built-in family cut to `steps` steps, written to the test's folder.
+  fs::path short_family(const std::string& name, int steps, const json& patch = json::object()) const {
+    json doc = json::parse(read_file(fs::path(builtin_scenario_dir()) / (name + ".json")));
+    doc["steps"] = steps;
+    doc.merge_patch(patch);
+    const fs::path p = dir_ / (name + ".json");
+    std::ofstream(p) << doc.dump(2);
+    return p;
+  }
+
+  // Runs the binary; returns its exit code, stderr in `err`.
+  int cli(const std::string& args, std::string* err = nullptr) const {
+    const fs::path e = dir_ / "stderr.txt";
+    const std::string cmd = (fs::path(SIGHTLINE_BIN_DIR) / "sightline").string() + " " + args + " >/dev/null 2>" + e.string();
+    const int status = std::system(cmd.c_str());
+    if (err) *err = read_file(e);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path dir_;
+};
+
+ControllerConfig small_config() {
+  ControllerConfig c;
+  c.pic.samples = 64;
+  c.pic.horizon = 12;
+  return c;
+}
+
+TEST_F(RandomFamily, EveryVariantOfASeedFliesTheSameInstanceAtEveryStep) {
+  const Scenario family = load_scenario(short_family("s2_flying_obstacles_random", 60).string());
+  for (std::uint64_t seed : {1, 2}) {
+    const Scenario instance = draw_instance(family, seed);
+    const RunResult full = simulate(family, Variant::kFull, seed, 1, small_config());
+    ASSERT_EQ(full.trajectory.obstacle_centers.size(), instance.obstacles.size());
+    EXPECT_EQ(full.trajectory.p[0][0], instance.main.start);
+    for (Variant v : all_variants()) {
+      const RunResult r = simulate(family, v, seed, 1, small_config());
+      ASSERT_TRUE(r.instance_redraws.has_value());
+      EXPECT_EQ(*r.instance_redraws, *full.instance_redraws);
+      EXPECT_EQ(r.trajectory.obstacle_radius, full.trajectory.obstacle_radius) << to_string(v);
+      for (std::size_t o = 0; o < instance.obstacles.size(); ++o) {
+        ASSERT_EQ(r.trajectory.obstacle_centers[o].size(), full.trajectory.obstacle_centers[o].size());
+        for (std::size_t k = 0; k < r.trajectory.obstacle_centers[o].size(); ++k)
+          ASSERT_EQ(r.trajectory.obstacle_centers[o][k], full.trajectory.obstacle_centers[o][k])
+              << to_string(v) << " obstacle " << o << " step " << k;
+      }
+      for (std::size_t i = 1; i < instance.aux.size() + 1; ++i) EXPECT_EQ(r.trajectory.p[i][0], instance.aux[i - 1].start);
+    }
+  }
+  // Another seed, another instance.
+  EXPECT_NE(draw_instance(family, 1).obstacles[0].center, draw_instance(family, 2).obstacles[0].center);
+}
+
+TEST_F(RandomFamily, ThreadCountDoesNotChangeARun) {
+  const Scenario family = load_scenario(short_family("forest", 40).string() + "[density=0.008]");
+  const RunResult one = simulate(family, Variant::kFull, 3, 1, small_config());
+  const RunResult two = simulate(family, Variant::kFull, 3, 2, small_config());
+  ASSERT_EQ(one.trajectory.p.size(), two.trajectory.p.size());
+  for (std::size_t i = 0; i < one.trajectory.p.size(); ++i) EXPECT_EQ(one.trajectory.p[i], two.trajectory.p[i]);
+  EXPECT_EQ(one.trajectory.obstacle_centers, two.trajectory.obstacle_centers);
+}
+
+// Each record's metrics (timings aside) are the same whether the sweep ran whole or in shards.
+TEST_F(RandomFamily, ShardsGiveTheRecordsOfTheWholeSweep) {
+  auto strip = [](json r) {
+    for (const char* k : {"control_step_ms_mean", "control_step_ms_max", "wall_s"}) r.erase(k);
+    return r;
+  };
+  SweepSpec spec;
+  spec.scenarios = expand_scenario_params({short_family("forest", 30).string()}, {"density=0.002,0.008"});
+  ASSERT_EQ(spec.scenarios.size(), 2u);
+  spec.variants = {Variant::kNoLos, Variant::kFull};
+  spec.seeds = 3;
+  spec.threads = 2;
+  spec.progress = false;
+  spec.config = small_config();
+  spec.out = dir_ / "whole";
+  run_sweep(spec);
+  std::map<std::string, json> whole;
+  for (const json& r : read_run_records(spec.out / "runs.jsonl", false))
+    whole[r.at("scenario").get<std::string>() + r.at("variant").get<std::string>() + r.at("seed").dump()] = strip(r);
+  ASSERT_EQ(whole.size(), 12u);
+  spec.out = dir_ / "shards";
+  spec.num_shards = 3;
+  std::size_t seen = 0;
+  for (int shard = 0; shard < 3; ++shard) {
+    spec.shard = shard;
+    run_sweep(spec);
+    for (const json& r : read_run_records(spec.out / runs_file_name(spec), false)) {
+      const std::string key = r.at("scenario").get<std::string>() + r.at("variant").get<std::string>() + r.at("seed").dump();
+      ASSERT_TRUE(whole.count(key)) << key;
+      EXPECT_EQ(strip(r), whole.at(key)) << key;
+      EXPECT_TRUE(r.contains("instance_redraws"));
+      ++seen;
+    }
+  }
+  EXPECT_EQ(seen, whole.size());
+
+  // The robustness table pairs these runs by seed: its effect is the mean paired difference.
+  std::vector<RunRecord> records;
+  for (const json& r : read_run_records(dir_ / "whole" / "runs.jsonl", false)) records.push_back(RunRecord::from_json(r, "runs"));
+  const json table = build_robustness_table(records);
+  bool found = false;
+  const std::string dense = "forest[density=0.008]";  // the family's name, with its parameter
+  for (const json& row : table) {
+    if (row.at("scenario") != dense || row.at("metric") != "occluded_percent" || row.at("ablated") != "no_los")
+      continue;
+    found = true;
+    const PairedEffect e = paired_effect(records, dense, "", "occluded_percent", "full", "no_los");
+    ASSERT_EQ(e.differences.size(), 3u);
+    EXPECT_DOUBLE_EQ(row.at("effect_mean").get<double>(), (e.differences[0] + e.differences[1] + e.differences[2]) / 3);
+    int lower = 0;
+    for (double d : e.differences) lower += d < -1e-9;
+    EXPECT_DOUBLE_EQ(row.at("treated_lower_fraction").get<double>(), lower / 3.0);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_TRUE(build_tables(records).los.empty());  // the paper's tables hold fixed scenarios only
+}
+
+TEST_F(RandomFamily, SampleIsDeterministicAndItsInstanceReplaysTheSeed) {
+  const std::string family = short_family("forest", 40).string() + "[density=0.008]";
+  const fs::path a = dir_ / "a.json", b = dir_ / "b.json";
+  ASSERT_EQ(cli("sample --scenario '" + family + "' --seed 4 --out " + a.string()), 0);
+  ASSERT_EQ(cli("sample --scenario '" + family + "' --seed 4 --out " + b.string()), 0);
+  EXPECT_EQ(read_file(a), read_file(b));
+  ASSERT_EQ(cli("sample --scenario '" + family + "' --seed 5 --out " + b.string()), 0);
+  EXPECT_NE(read_file(a), read_file(b));
+
+  const Scenario instance = load_scenario(a.string());
+  EXPECT_EQ(instance.family, nullptr);
+  EXPECT_EQ(instance.name, "forest_seed4");
+  for (Variant v : {Variant::kFull, Variant::kNoLos}) {
+    const RunResult from_file = simulate(instance, v, 4, 1, small_config());
+    const RunResult from_family = simulate(load_scenario(family), v, 4, 1, small_config());
+    EXPECT_EQ(from_file.trajectory.p, from_family.trajectory.p) << to_string(v);
+    EXPECT_EQ(from_file.trajectory.v, from_family.trajectory.v) << to_string(v);
+    EXPECT_EQ(from_file.trajectory.obstacle_centers, from_family.trajectory.obstacle_centers);
+    EXPECT_EQ(from_file.trajectory.obstacle_radius, from_family.trajectory.obstacle_radius);
+  }
+}
+
+TEST_F(RandomFamily, BadInputExitsTwoWithNothingWritten) {
+  std::string err;
+  const fs::path out = dir_ / "out";
+  // A fixed scenario is not a family; an unknown parameter; a malformed --param.
+  EXPECT_EQ(cli("sample --scenario s1_trees --seed 1 --out " + (dir_ / "x.json").string(), &err), 2);
+  EXPECT_NE(err.find("--scenario: s1_trees is not a random family"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  EXPECT_EQ(cli("sweep --scenarios forest --param depth=1,2 --seeds 1 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("/randomize/parameters/depth: not a parameter of this family (declared: density)"), std::string::npos) << err;
+  EXPECT_EQ(cli("sweep --scenarios forest --param density=0.1,x --seeds 1 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("--param density: not a finite number (got 'x'"), std::string::npos) << err;
+  EXPECT_EQ(cli("sweep --scenarios forest --param density= --seeds 1 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("--param density: empty list"), std::string::npos) << err;
+  EXPECT_EQ(cli("sweep --scenarios s1_trees --param density=1 --seeds 1 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("/randomize: missing: a fixed scenario has no parameters"), std::string::npos) << err;
+  // A family whose every instance fails (aux1 starts inside the region's dense trees, no redraws)
+  // fails at the first such seed, naming scenario and seed, before the output exists.
+  const fs::path dense = short_family("forest", 20, {{"randomize", {{"max_redraws", 0}}}});
+  EXPECT_EQ(cli("sweep --scenarios '" + dense.string() + "[density=0.015]' --seeds 20 --out " + out.string(), &err), 2);
+  EXPECT_NE(err.find("scenario forest[density=0.015], seed "), std::string::npos) << err;
+  EXPECT_NE(err.find("no valid instance in 1 draws (max_redraws 0"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace sightline
