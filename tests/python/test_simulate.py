@@ -33,11 +33,12 @@ def trajectory_arrays(doc):
      ["--samples", "128", "--horizon", "20", "--lambda", "2", "--sigma", "0.5", "--smoothing", "0.25"]),
     ("s5_figure_eight", "full", 7, {"sampler": {"samples": 128, "lambda": 0.5, "ess_target": 0.2}},
      ["--samples", "128", "--lambda", "0.5", "--ess-target", "0.2"]),
+    ("forest[density=0.008]", "no_los", 2, FAST, ["--samples", "256"]),
 ])
 def test_simulate_equals_cli_trajectory_bit_for_bit(cli_run, scenario, variant, seed, config, flags):
     trajectory, metrics = cli_run(scenario, variant, seed, *flags)
     run = sightline.simulate(scenario, variant=variant, seed=seed, config=config)
-    scen = sightline.load_scenario(scenario)
+    scen, _ = sightline.draw_instance(sightline.load_scenario(scenario), seed)  # a family: its instance
     n_states, n_uavs = scen.steps + 1, 1 + scen.num_aux
     assert run.positions.shape == (n_states, n_uavs, 3)
     assert run.occluded.shape == (n_states, scen.num_aux)
@@ -123,3 +124,20 @@ def test_simulate_releases_the_gil():
         spins += 1
     worker.join()
     assert spins > 10000, spins
+
+
+def test_a_family_flies_its_drawn_instance_in_every_variant():
+    family = sightline.load_scenario("s2_flying_obstacles_random")
+    assert family.is_family and not sightline.load_scenario("s2_flying_obstacles").is_family
+    instance, redraws = sightline.draw_instance(family, 4)
+    assert not instance.is_family and redraws >= 0
+    again, _ = sightline.draw_instance(family, 4)
+    np.testing.assert_array_equal(instance.obstacles, again.obstacles)
+    other, _ = sightline.draw_instance(family, 5)
+    assert not np.array_equal(instance.obstacles, other.obstacles)
+    for variant in ("full", "no_los"):
+        run = sightline.simulate(family, variant=variant, seed=4, config=FAST)
+        np.testing.assert_array_equal(run.obstacle_centers[0], instance.obstacles[:, :3])
+        np.testing.assert_array_equal(run.positions[0, 1:], instance.aux_starts)
+        assert run.metrics["instance_redraws"] == redraws
+    assert sightline.paper_scenarios() == sightline.builtin_scenarios()[:5]
