@@ -201,6 +201,15 @@ TEST_F(RandomFamily, BadInputExitsTwoWithNothingWritten) {
   EXPECT_NE(err.find("--param density: empty list"), std::string::npos) << err;
   EXPECT_EQ(cli("sweep --scenarios s1_trees --param density=1 --seeds 1 --out " + out.string(), &err), 2);
   EXPECT_NE(err.find("/randomize: missing: a fixed scenario has no parameters"), std::string::npos) << err;
+  // A bad distribution in a file: exit 2 naming the file and the JSON path, for every command.
+  const fs::path bad = short_family("s1_trees_random", 20, {{"randomize", {{"main", {{"operator_noise_mps2", {0.1, 0.05}}}}}}});
+  for (const std::string& cmd : std::vector<std::string>{"validate --scenario ", "sample --seed 1 --out " + (dir_ / "y.json").string() + " --scenario ",
+                                "run --seed 1 --out " + (dir_ / "r").string() + " --scenario "}) {
+    EXPECT_EQ(cli(cmd + bad.string(), &err), 2) << cmd;
+    EXPECT_EQ(err, bad.string() + ": /randomize/main/operator_noise_mps2: lo must be <= hi (got [0.1, 0.05])\n") << cmd;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "y.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "r"));
   // A family whose every instance fails (aux1 starts inside the region's dense trees, no redraws)
   // fails at the first such seed, naming scenario and seed, before the output exists.
   const fs::path dense = short_family("forest", 20, {{"randomize", {{"max_redraws", 0}}}});
