@@ -6,16 +6,12 @@
 #include "core/scenario.h"
 #include "experiments/simulation.h"
 #include "experiments/variant.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
 
-ControllerConfig small_config() {
-  ControllerConfig c;
-  c.pic.samples = 64;
-  c.pic.horizon = 15;
-  return c;
-}
+ControllerConfig small_config() { return test::small_config(64, 15); }
 
 TEST(Variants, EachDiffersFromFullInOneFactor) {
   const VariantSpec& full = variant_spec(Variant::kFull);

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/scenario.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
@@ -28,12 +29,7 @@ struct Outcome {
   std::string out, err;
 };
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::read_file;
 
 // Single-quotes an argument for /bin/sh.
 std::string quoted(const std::string& arg) {
@@ -66,8 +62,8 @@ class CliValidate : public ::testing::Test {
     const int status = std::system(cmd.c_str());
     Outcome o;
     o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = read_all(out);
-    o.err = read_all(err);
+    o.out = read_file(out);
+    o.err = read_file(err);
     return o;
   }
 
@@ -80,7 +76,7 @@ class CliValidate : public ::testing::Test {
   fs::path dir_;
 };
 
-std::string s1_text() { return read_all(fs::path(SIGHTLINE_SOURCE_DIR) / "experiments/scenarios/s1_trees.json"); }
+std::string s1_text() { return read_file(fs::path(SIGHTLINE_SOURCE_DIR) / "experiments/scenarios/s1_trees.json"); }
 
 // The built-in s1_trees with the first occurrence of a snippet replaced.
 std::string s1_with(const std::string& find, const std::string& replace) {
@@ -187,8 +183,8 @@ TEST_F(CliValidate, ConfigOutputPassedBackGivesIdenticalTrajectories) {
     ASSERT_EQ(run({"run", "--scenario", name, "--samples", "64", "--threads", "1", "--out", a.string()}).exit_code, 0);
     ASSERT_EQ(run({"run", "--scenario", name, "--config", file.string(), "--samples", "64", "--threads", "1",
                    "--out", b.string()}).exit_code, 0);
-    EXPECT_EQ(read_all(a / "trajectory.json"), read_all(b / "trajectory.json")) << name;
-    const nlohmann::json metrics = nlohmann::json::parse(read_all(b / "metrics.json"));
+    EXPECT_EQ(read_file(a / "trajectory.json"), read_file(b / "trajectory.json")) << name;
+    const nlohmann::json metrics = nlohmann::json::parse(read_file(b / "metrics.json"));
     EXPECT_EQ(metrics["config"]["sampler"]["samples"], 64);  // the flag overrides the file
     EXPECT_EQ(metrics["config_hash"].get<std::string>().size(), 16u);
   }
@@ -225,11 +221,11 @@ TEST_F(CliValidate, TuneWritesTheBestCellAsAConfigurationFile) {
   const Outcome t = run({"tune", "--scenario", "s1_trees", "--samples", "16,32", "--lambda", "0.5,2", "--seeds", "1",
                          "--threads", "1", "--quiet", "--out", tune.string(), "--write-best", best.string()});
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  const nlohmann::json grid = nlohmann::json::parse(read_file(tune / "tune.json"));
   const fs::path r = dir_ / "r";
   ASSERT_EQ(run({"run", "--scenario", "s1_trees", "--seed", "1", "--threads", "1", "--config", best.string(),
                  "--out", r.string()}).exit_code, 0);
-  const nlohmann::json m = nlohmann::json::parse(read_all(r / "metrics.json"));
+  const nlohmann::json m = nlohmann::json::parse(read_file(r / "metrics.json"));
   const nlohmann::json* cell = nullptr;
   for (const auto& c : grid["cells"])
     if (c["config_hash"] == m["config_hash"]) cell = &c;
@@ -293,7 +289,7 @@ TEST_F(CliValidate, TuneGridsOverEssTargetsAndConfigKeysAgainstTheReference) {
                          "--ess-target", "0.1,0.3", "--set", "aux_weights/velocity=5,2", "--seeds", "2",
                          "--threads", "1", "--quiet", "--out", tune.string()});
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  const nlohmann::json grid = nlohmann::json::parse(read_file(tune / "tune.json"));
   ASSERT_EQ(grid["cells"].size(), 8u);  // the reference is the grid's (16, 0.3, 5) cell, not run twice
   const nlohmann::json* reference = nullptr;
   std::set<std::string> hashes;
@@ -329,7 +325,7 @@ TEST_F(CliValidate, TuneAddsTheBaseConfigurationAsReference) {
   const fs::path tune = dir_ / "tune";
   ASSERT_EQ(run({"tune", "--scenario", "s1_trees", "--config", base.string(), "--lambda", "0.5,2", "--seeds", "1",
                  "--threads", "1", "--quiet", "--out", tune.string()}).exit_code, 0);
-  const nlohmann::json grid = nlohmann::json::parse(read_all(tune / "tune.json"));
+  const nlohmann::json grid = nlohmann::json::parse(read_file(tune / "tune.json"));
   ASSERT_EQ(grid["cells"].size(), 3u);
   EXPECT_TRUE(grid["cells"][0]["reference"].get<bool>());
   EXPECT_EQ(grid["cells"][0]["ess_target"], 0.3);

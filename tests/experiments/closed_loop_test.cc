@@ -11,6 +11,7 @@
 #include "core/scenario.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
@@ -33,12 +34,7 @@ Scenario shortened(const std::string& name, int steps) {
   return parse_scenario(doc.dump(), name + " (shortened)");
 }
 
-ControllerConfig small_config() {
-  ControllerConfig c;
-  c.pic.samples = 256;
-  c.pic.horizon = 20;
-  return c;
-}
+ControllerConfig small_config() { return test::small_config(256, 20); }
 
 TEST(ClosedLoop, SameSeedGivesByteIdenticalTrajectoryForOneAndTwoThreads) {
   const Scenario s = shortened("s2_flying_obstacles", 60);

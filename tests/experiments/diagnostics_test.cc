@@ -12,6 +12,7 @@
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
 #include "pic/benchmark_problem.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
@@ -117,12 +118,7 @@ Scenario short_s1(int steps) {
   return s;
 }
 
-ControllerConfig small_config() {
-  ControllerConfig c;
-  c.pic.samples = 128;
-  c.pic.horizon = 16;
-  return c;
-}
+ControllerConfig small_config() { return test::small_config(128, 16); }
 
 TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
   const Scenario s = short_s1(25);

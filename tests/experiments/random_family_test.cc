@@ -21,6 +21,7 @@
 #include "experiments/simulation.h"
 #include "experiments/sweep.h"
 #include "experiments/tables.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
@@ -28,12 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::read_file;
 
 class RandomFamily : public ::testing::Test {
  protected:
@@ -66,12 +62,7 @@ class RandomFamily : public ::testing::Test {
   fs::path dir_;
 };
 
-ControllerConfig small_config() {
-  ControllerConfig c;
-  c.pic.samples = 64;
-  c.pic.horizon = 12;
-  return c;
-}
+ControllerConfig small_config() { return test::small_config(64, 12); }
 
 TEST_F(RandomFamily, EveryVariantOfASeedFliesTheSameInstanceAtEveryStep) {
   const Scenario family = load_scenario(short_family("s2_flying_obstacles_random", 60).string());

@@ -18,6 +18,7 @@
 #include "experiments/run_record.h"
 #include "experiments/sweep.h"
 #include "experiments/tables.h"
+#include "tests/experiments/support.h"
 
 namespace sightline {
 namespace {
@@ -25,12 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::read_file;
 
 // A built-in scenario cut to a few steps, written to `dir`, so a sweep takes seconds.
 fs::path short_scenario(const fs::path& dir, const std::string& name, int steps) {
