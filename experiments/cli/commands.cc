@@ -166,6 +166,12 @@ ControllerConfig controller_config() {
   if (opts.pic_sigma) c.pic.sigma = Vec3::Constant(*opts.pic_sigma);
   if (opts.pic_ess_target) c.pic.adaptive_ess_fraction = *opts.pic_ess_target;
   if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
+  // Named by the flags that set it (the configuration's own check names its fields).
+  const double sample_steps = static_cast<double>(c.pic.samples) * c.pic.horizon;
+  if (opts.pic_samples || opts.pic_horizon)
+    SIGHTLINE_CHECK(sample_steps <= pic::PicConfig::kMaxSampleSteps, opts.pic_samples ? "--samples" : "--horizon",
+                    ": samples * horizon must be <= ", pic::PicConfig::kMaxSampleSteps, " (got ", c.pic.samples, " * ",
+                    c.pic.horizon, " = ", sample_steps, ")");
   c.pic.validate();
   return c;
 }

@@ -212,6 +212,9 @@ TEST_F(CliValidate, IntegerFlagsSayWhatIsWrong) {
   EXPECT_EQ(big.exit_code, 2);
   EXPECT_EQ(big.err, "--samples: must be in [1, 16777216] (got 100000000)\n");
   EXPECT_EQ(run({"run", "--scenario", "s1_trees", "--sigma", "-1", "--out", out.string()}).exit_code, 2);
+  const Outcome product = run({"run", "--scenario", "s1_trees", "--samples", "1000000", "--horizon", "1000", "--out", out.string()});
+  EXPECT_EQ(product.exit_code, 2);
+  EXPECT_EQ(product.err, "--samples: samples * horizon must be <= 100000000 (got 1000000 * 1000 = 1000000000)\n");
   EXPECT_FALSE(fs::exists(out));
 }
 
