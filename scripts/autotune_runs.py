@@ -1,0 +1,123 @@
+"""Runs controller configurations through the `sightline` CLI for scripts/autotune: one
+`sightline run` per scenario and seed, up to `jobs` processes at once, each run's metrics read
+from the metrics.json it writes. Results come back in the order asked, whatever finished first,
+so a search is the same for any number of jobs."""
+import concurrent.futures
+import json
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import tempfile
+
+from scipy import stats
+
+
+class InputError(Exception):
+    """Bad input: one line naming the flag and the value; the CLI exits 2."""
+
+
+class RunError(Exception):
+    """A run that failed mid-search (exit 1); the study resumes from its last batch."""
+
+
+def sightline_binary():
+    root = pathlib.Path(__file__).resolve().parents[1]
+    return pathlib.Path(os.environ.get("SIGHTLINE_BUILD_DIR") or root / "build") / "bin" / "sightline"
+
+
+def cli(binary, *args):
+    """Runs the CLI; returns (exit code, stdout, the last line of stderr)."""
+    done = subprocess.run([str(binary), *map(str, args)], capture_output=True, text=True)
+    lines = done.stderr.strip().splitlines()
+    return done.returncode, done.stdout, lines[-1] if lines else ""
+
+
+def config_error(binary, doc):
+    """The CLI's one-line complaint about controller document `doc`, without the file name
+    (None when it is a valid sightline.controller/1 file)."""
+    with tempfile.TemporaryDirectory(prefix="autotune-") as tmp:
+        path = pathlib.Path(tmp) / "config.json"
+        path.write_text(json.dumps(doc))
+        code, _, err = cli(binary, "config", "--config", path)
+    if code == 0:
+        return None
+    return err[len(str(path)) + 2:] if err.startswith(f"{path}: ") else err
+
+
+def complete_config(binary, base_path):
+    """The complete effective configuration (`sightline config`), on top of `base_path` if given."""
+    args = ["config"] + (["--config", base_path] if base_path else [])
+    code, out, err = cli(binary, *args)
+    if code != 0:
+        raise InputError(f"--config: {err}" if base_path else err)
+    return json.loads(out)
+
+
+def with_params(doc, params):
+    """`doc` with each {"section/key": value} set; a number for sigma sets every axis."""
+    out = json.loads(json.dumps(doc))
+    for key, value in params.items():
+        *sections, name = key.split("/")
+        at = out
+        for s in sections:
+            at = at.setdefault(s, {})
+        at[name] = value
+    return out
+
+
+def write_atomic(path, text):
+    """Writes `text` to `path` through a temporary file in the same folder, fsynced and renamed,
+    so a reader sees the old file or the new one, never half of one."""
+    path = pathlib.Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def run_metrics(metrics):
+    """What a search reads from one run's metrics.json."""
+    aux = [u["path_length_m"] for u in metrics["uavs"] if u["role"] == "aux"]
+    return {"path_length_m": sum(aux) / len(aux), "occluded_percent": metrics["occluded_percent"],
+            "control_step_ms": metrics["control_step_ms"]["mean"], "wall_s": metrics["wall_s"],
+            "git_revision": metrics["git_revision"]}
+
+
+def run_one(binary, config_path, scenario, seed, out_dir):
+    out_dir = pathlib.Path(out_dir)
+    code, _, err = cli(binary, "run", "--scenario", scenario, "--seed", seed, "--threads", 1,
+                       "--config", config_path, "--out", out_dir)
+    if code != 0:
+        raise RunError(f"sightline run --scenario {scenario} --seed {seed} --config {config_path}: "
+                       f"exit {code}: {err}")
+    metrics = json.loads((out_dir / "metrics.json").read_text())
+    shutil.rmtree(out_dir, ignore_errors=True)  # the trajectory is not needed
+    return run_metrics(metrics)
+
+
+def run_all(binary, jobs, runs):
+    """Runs every (config_path, scenario, seed, out_dir) of `runs`, up to `jobs` at once; returns
+    their metrics in the order of `runs`."""
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(run_one, binary, *r) for r in runs]
+        return [f.result() for f in futures]
+
+
+def summary(xs):
+    """Mean and 95% Student-t interval over `xs`, as the project's tables report them (no
+    interval below two values)."""
+    n = len(xs)
+    mean = sum(xs) / n
+    if n < 2:
+        return {"mean": mean, "ci95_low": None, "ci95_high": None, "n": n}
+    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (n - 1))
+    half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)
+    return {"mean": mean, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}
