@@ -3,11 +3,12 @@ pareto.json and pareto.md (the non-dominated trials and the one chosen), best.js
 controller configuration) and recheck.json / recheck.md (best.json against the base
 configuration on fresh seeds, paired per scenario and seed, with 95% intervals)."""
 import json
+import shutil
 
 from optuna.trial import TrialState
 
 from autotune_runs import summary, with_params, write_atomic
-from autotune_space import OBJECTIVES, choose_best, pareto_set
+from autotune_space import LABELS, choose_best, pareto_set
 from autotune_study import Evaluator, finished
 
 METRIC_LABELS = {"path_length_m": "aux path (m)", "occluded_percent": "% occluded",
@@ -36,7 +37,7 @@ def pareto_markdown(pareto, best, settings, compute_cap):
              f"seeds 1..{settings['seeds']})", "",
              f"best.json is trial {best['number']}: the lowest % occluded, then the shortest aux path, "
              f"among the trials with K·H <= {compute_cap}.", "",
-             "| trial | aux path (m) | % occluded | K·H | " + " | ".join(keys) + " |",
+             "| trial | aux path (m) | % occluded | K·H | " + " | ".join(LABELS[k] for k in keys) + " |",
              "|---" * (4 + len(keys)) + "|"]
     for r in sorted(pareto, key=lambda r: (r["compute"], r["number"])):
         mark = " (best)" if r["number"] == best["number"] else ""
@@ -103,4 +104,5 @@ def write_outputs(ctx, study):
     write_atomic(ctx.out / "best.json", json.dumps(best_doc, indent=2, sort_keys=True) + "\n")
     write_atomic(ctx.out / "recheck.json", dump({**meta, **check}))
     write_atomic(ctx.out / "recheck.md", recheck_markdown(check))
+    shutil.rmtree(ctx.out / "work", ignore_errors=True)
     return best, check

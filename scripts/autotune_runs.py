@@ -14,6 +14,10 @@ import tempfile
 from scipy import stats
 
 
+UMASK = os.umask(0o022)
+os.umask(UMASK)
+
+
 class InputError(Exception):
     """Bad input: one line naming the flag and the value; the CLI exits 2."""
 
@@ -73,6 +77,7 @@ def write_atomic(path, text):
     path = pathlib.Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     try:
+        os.fchmod(fd, 0o666 & ~UMASK)  # as open() would create it, not mkstemp's 0600
         with os.fdopen(fd, "w") as f:
             f.write(text)
             f.flush()

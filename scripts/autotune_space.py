@@ -20,6 +20,11 @@ SPACE = [
     ("aux_weights/occlusion", False, 0.0, 50.0, False),
 ]
 OBJECTIVES = ("path_length_m", "occluded_percent", "compute")
+# Short names of the searched keys for tables and figures.
+LABELS = {"sampler/samples": "K", "sampler/horizon": "H", "sampler/sigma_mps2": "σ",
+          "sampler/ess_target": "ESS target", "aux_weights/goal": "w goal", "aux_weights/velocity": "w vel",
+          "aux_weights/control": "w ctrl", "aux_weights/terminal": "w term", "aux_weights/obstacle": "w obst",
+          "aux_weights/occlusion": "w occl"}
 
 
 def parse_number(flag, text, integer):

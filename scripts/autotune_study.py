@@ -13,9 +13,11 @@ when told `objectives`, `scalar`, `wall_s`, `control_step_ms` and `git_revision`
 import json
 import pathlib
 import shutil
+import sqlite3
 import sys
 
 import optuna
+import sqlalchemy
 from optuna.trial import TrialState
 
 from autotune_runs import InputError, RunError, run_all, with_params, write_atomic
@@ -38,21 +40,32 @@ def make_sampler(settings, batch_index):
     return optuna.samplers.CmaEsSampler(seed=seed, warn_independent_sampling=False)
 
 
+def sqlite_connection(path):
+    """A connection in write-ahead-log mode, synced at checkpoints: a killed process loses
+    nothing committed (only a power cut may lose the last commits), and a commit costs no fsync,
+    where the default spends one on each of the dozens of commits a trial makes."""
+    connection = sqlite3.connect(path, check_same_thread=False)
+    connection.execute("PRAGMA journal_mode=WAL")
+    connection.execute("PRAGMA synchronous=NORMAL")
+    return connection
+
+
 def open_study(path, settings, flags):
     """Loads the study stored at `path`, checking it was started with the same settings (each
     difference names its flag), or creates it."""
-    storage = f"sqlite:///{path}"
-    if path.exists():
-        study = optuna.load_study(study_name="autotune", storage=storage)
-        stored = study.user_attrs.get("settings", {})
-        for key, value in settings.items():
-            if stored.get(key) != value:
-                raise InputError(f"{flags[key]}: differs from the study in {path} "
-                                 f"(was {json.dumps(stored.get(key))}, got {json.dumps(value)})")
-        return study
-    study = optuna.create_study(study_name="autotune", storage=storage,
+    # One pooled connection: opening and closing one per commit would checkpoint each time.
+    storage = optuna.storages.RDBStorage(f"sqlite:///{path}", engine_kwargs={
+        "creator": lambda: sqlite_connection(path), "poolclass": sqlalchemy.pool.StaticPool})
+    study = optuna.create_study(study_name="autotune", storage=storage, load_if_exists=True,
                                 directions=["minimize"] * (1 if single_objective(settings) else 3))
-    study.set_user_attr("settings", settings)
+    stored = study.user_attrs.get("settings")
+    if stored is None:  # a new study (or one killed before anything was asked)
+        study.set_user_attr("settings", settings)
+        return study
+    for key, value in settings.items():
+        if stored.get(key) != value:
+            raise InputError(f"{flags[key]}: differs from the study in {path} "
+                             f"(was {json.dumps(stored.get(key))}, got {json.dumps(value)})")
     return study
 
 
@@ -168,8 +181,8 @@ def evaluate_batch(study, ctx, evaluator, trials):
                 if step not in t.intermediate_values:
                     value = scalarize(objectives_of(t.params, metrics[t.number]), s["scalarize"], ctx.compute_ref)
                     storage.set_trial_intermediate_value(t._trial_id, step, value)
-                storage.set_trial_user_attr(t._trial_id, "pruned",
-                                            pruner.prune(study, storage.get_trial(t._trial_id)))
+                pruned = bool(pruner.prune(study, storage.get_trial(t._trial_id)))
+                storage.set_trial_user_attr(t._trial_id, "pruned", pruned)
             alive = [t for t in alive if not storage.get_trial(t._trial_id).user_attrs["pruned"]]
     alive_numbers = {t.number for t in alive}
     for t in trials:
