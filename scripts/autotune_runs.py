@@ -11,8 +11,6 @@ import shutil
 import subprocess
 import tempfile
 
-from scipy import stats
-
 
 UMASK = os.umask(0o022)
 os.umask(UMASK)
@@ -119,6 +117,7 @@ def run_all(binary, jobs, runs):
 def summary(xs):
     """Mean and 95% Student-t interval over `xs`, as the project's tables report them (no
     interval below two values)."""
+    from scipy import stats  # imported here: bad input is refused without it
     n = len(xs)
     mean = sum(xs) / n
     if n < 2:

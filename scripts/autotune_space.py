@@ -1,8 +1,6 @@
 """What scripts/autotune searches and how it ranks trials: the search space over
 sightline.controller/1 keys, the objectives, the scalarization of the single-objective
 samplers, the Pareto set and the rule that picks best.json from it."""
-import optuna
-
 from autotune_runs import InputError, config_error
 
 # key, integer, low, high, log scale: the defaults (K 1024, H 30, sigma 1, ESS target 0.3 and
@@ -35,7 +33,8 @@ def parse_number(flag, text, integer):
 
 
 def parse_ranges(binary, texts):
-    """The search space as {key: distribution}, with each `--range KEY=LO:HI` applied. A range
+    """The search space as {key: (integer, low, high, log)}, with each `--range KEY=LO:HI`
+    applied. A range
     must name a key of SPACE, hold numbers with LO <= HI that the configuration reader accepts
     (checked by the CLI itself), and LO > 0 on a log scale."""
     space = {key: (integer, lo, hi, log) for key, integer, lo, hi, log in SPACE}
@@ -59,6 +58,12 @@ def parse_ranges(binary, texts):
             if err:
                 raise InputError(f"{flag}: {err}")
         space[key] = (integer, lo, hi, log)
+    return space
+
+
+def distributions(space):
+    """The space as Optuna distributions (imported here: bad input is refused without it)."""
+    import optuna
     return {key: (optuna.distributions.IntDistribution(lo, hi, log=log) if integer
                   else optuna.distributions.FloatDistribution(lo, hi, log=log))
             for key, (integer, lo, hi, log) in space.items()}
@@ -68,16 +73,16 @@ def base_params(base_doc, space):
     """The base configuration's values of the searched keys, or None when one lies outside its
     range (a fixed temperature, a per-axis sigma, a narrowed --range)."""
     params = {}
-    for key, dist in space.items():
+    for key, (integer, lo, hi, _) in space.items():
         section, name = key.split("/")
         value = base_doc[section][name]
         if isinstance(value, list):
             if len(set(value)) != 1:
                 return None
             value = value[0]
-        if not dist.low <= value <= dist.high:
+        if not lo <= value <= hi:
             return None
-        params[key] = int(value) if isinstance(dist, optuna.distributions.IntDistribution) else float(value)
+        params[key] = int(value) if integer else float(value)
     return params
 
 

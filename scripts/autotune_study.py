@@ -210,8 +210,17 @@ def evaluate_batch(study, ctx, evaluator, trials):
 def search(ctx):
     """Runs (or resumes) the study until --trials trials are told; returns the study."""
     s = ctx.settings
-    study = open_study(ctx.out / "study.db", s, ctx.flags)
-    study.pruner = pruner_of(s) or optuna.pruners.NopPruner()
+
+    def load():
+        # Reloaded for every batch, so each batch's sampler reads the earlier trials from the
+        # database, as a resumed search does: trials cached in memory list their parameters in
+        # the order they were suggested, trials read back in the database's order, and NSGA-II
+        # draws its random numbers parameter by parameter in that order.
+        study = open_study(ctx.out / "study.db", s, ctx.flags)
+        study.pruner = pruner_of(s) or optuna.pruners.NopPruner()
+        return study
+
+    study = load()
     revisions = {t.user_attrs["git_revision"] for t in finished(study) if "git_revision" in t.user_attrs}
     ctx.revision = next(iter(revisions)) if revisions else None
     evaluator = Evaluator(ctx, ctx.out / "work")
@@ -219,6 +228,7 @@ def search(ctx):
     if pending:
         evaluate_batch(study, ctx, evaluator, pending)
     while True:
+        study = load()
         done = finished(study)
         if len(done) >= ctx.trials:
             break
