@@ -18,8 +18,8 @@ METRIC_LABELS = {"path_length_m": "aux path (m)", "occluded_percent": "% occlude
 def trial_rows(study):
     rows = []
     for t in finished(study):
-        row = {"number": t.number, "batch": t.user_attrs["batch"], "state": t.state.name.lower(),
-               "params": t.params}
+        row = {"number": t.number, "batch": t.user_attrs["batch"], "base": t.user_attrs["base"],
+               "state": t.state.name.lower(), "params": t.params}
         if t.state == TrialState.COMPLETE:
             row.update(t.user_attrs["objectives"])
             row.update({k: t.user_attrs[k] for k in ("scalar", "wall_s", "control_step_ms")})
@@ -31,16 +31,22 @@ def dump(doc):
     return json.dumps(doc, indent=2, sort_keys=True) + "\n"
 
 
-def pareto_markdown(pareto, best, settings, compute_cap):
-    keys = list(pareto[0]["params"]) if pareto else []
+def pareto_markdown(pareto, best, base, settings, compute_cap):
+    keys = [k for k in LABELS if k in best["params"]]
     lines = [f"# Autotune: Pareto set ({settings['sampler']}, {len(settings['scenarios'])} scenario(s), "
              f"seeds 1..{settings['seeds']})", "",
-             f"best.json is trial {best['number']}: the lowest % occluded, then the shortest aux path, "
-             f"among the trials with K·H <= {compute_cap}.", "",
+             f"best.json is trial {best['number']}: " + (
+                 f"the lowest % occluded, then the shortest aux path, among the trials with K·H <= {compute_cap}."
+                 if best["compute"] <= compute_cap else
+                 f"no trial has K·H <= {compute_cap}, so the one with the least compute."), "",
              "| trial | aux path (m) | % occluded | K·H | " + " | ".join(LABELS[k] for k in keys) + " |",
              "|---" * (4 + len(keys)) + "|"]
-    for r in sorted(pareto, key=lambda r: (r["compute"], r["number"])):
+    rows = sorted(pareto, key=lambda r: (r["compute"], r["number"]))
+    if base is not None and base not in pareto:
+        rows.append(base)  # for comparison
+    for r in rows:
         mark = " (best)" if r["number"] == best["number"] else ""
+        mark += " (base configuration)" if r.get("base") else ""
         values = " | ".join(f"{r['params'][k]:.4g}" for k in keys)
         lines.append(f"| {r['number']}{mark} | {r['path_length_m']:.3f} | {r['occluded_percent']:.2f} | "
                      f"{r['compute']} | {values} |")
@@ -100,7 +106,8 @@ def write_outputs(ctx, study):
     write_atomic(ctx.out / "pareto.json", dump({**meta, "compute_cap": ctx.compute_cap, "best": best["number"],
                                                 "pareto": [r["number"] for r in pareto],
                                                 "trials": pareto}))
-    write_atomic(ctx.out / "pareto.md", pareto_markdown(pareto, best, s, ctx.compute_cap))
+    base = next((r for r in complete if r["base"]), None)
+    write_atomic(ctx.out / "pareto.md", pareto_markdown(pareto, best, base, s, ctx.compute_cap))
     write_atomic(ctx.out / "best.json", json.dumps(best_doc, indent=2, sort_keys=True) + "\n")
     write_atomic(ctx.out / "recheck.json", dump({**meta, **check}))
     write_atomic(ctx.out / "recheck.md", recheck_markdown(check))

@@ -3,9 +3,10 @@ sampler reseeded per batch (seed + batch index), results told in trial-number or
 same settings give the same trials for any --jobs, and a killed search resumed from its SQLite
 study asks the same trials as one never interrupted.
 
-A trial carries user attributes `batch` and `batch_size` (set once the whole batch is asked),
-`pruned` (the pruning decision, kept so a resumed batch decides as the first attempt did), and
-when told `objectives`, `scalar`, `wall_s`, `control_step_ms` and `git_revision`. On resume:
+A trial carries user attributes `base` (it is the base configuration), `batch` and `batch_size`
+(set once the whole batch is asked), `pruned` (the pruning decision, kept so a resumed batch
+decides as the first attempt did), and when told `objectives`, `scalar`, `wall_s`,
+`control_step_ms` and `git_revision`. On resume:
 - if the last batch was fully asked, its trials still running are evaluated again with their
   stored parameters under their own numbers and told;
 - if the kill came while it was being asked, its trials are failed (`abandoned`) and the batch
@@ -113,8 +114,9 @@ def ask_batch(study, settings, space, batch_index, size, base):
         study.sampler = optuna.samplers.PartialFixedSampler(base, sampler) if first else sampler
         numbers.append(study.ask(space).number)
     study.sampler = sampler
-    for n in numbers:
+    for i, n in enumerate(numbers):
         trial_id = study._storage.get_trial_id_from_study_id_trial_number(study._study_id, n)
+        study._storage.set_trial_user_attr(trial_id, "base", batch_index == 0 and i == 0 and base is not None)
         study._storage.set_trial_user_attr(trial_id, "batch", batch_index)
         study._storage.set_trial_user_attr(trial_id, "batch_size", size)
     return [study._storage.get_trial(study._storage.get_trial_id_from_study_id_trial_number(study._study_id, n))
