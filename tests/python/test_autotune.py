@@ -63,13 +63,14 @@ def test_jobs_give_identical_trials(scenario, reference, tmp_path):
 
 
 def test_single_objective_with_pruning_is_the_same_for_any_jobs(scenario, tmp_path):
-    runs = [study(autotune(scenario, tmp_path / f"tpe{j}", "--sampler", "tpe", "--trials", "9", "--jobs", str(j)))
+    runs = [study(autotune(scenario, tmp_path / f"tpe{j}", "--sampler", "tpe", "--jobs", str(j)))
             for j in (1, 2)]
     assert runs[0] == runs[1]
     trials, _ = runs[0]
     # The first batch is never pruned (the median needs completed trials); every told trial has
     # its scalarization.
     assert all(t["state"] == "complete" for t in trials[:3])
+    assert any(t["state"] == "pruned" for t in trials), "no trial pruned: the test no longer covers pruning"
     assert all(t["scalar"] is not None for t in trials if t["state"] == "complete")
 
 
