@@ -58,6 +58,15 @@ def parse_ranges(binary, texts):
             if err:
                 raise InputError(f"{flag}: {err}")
         space[key] = (integer, lo, hi, log)
+    # Keys the reader checks together (K * H has a ceiling): every upper bound at once, which is
+    # the worst case, so no trial of the space is refused mid-search.
+    doc = {"schema": "sightline.controller/1"}
+    for key, (_, _, hi, _) in space.items():
+        section, name = key.split("/")
+        doc.setdefault(section, {})[name] = hi
+    err = config_error(binary, doc)
+    if err:
+        raise InputError(f"--range: the upper bounds together: {err}")
     return space
 
 

@@ -151,6 +151,7 @@ def test_best_json_is_a_controller_file_and_rechecked_on_fresh_seeds(reference):
     (["--range", "sampler/horizon=0:8"], "/sampler/horizon"),
     (["--range", "sampler/horizon=a:8"], "--range"),
     (["--range", "aux_weights/goal=0:1"], "log scale"),
+    (["--range", "sampler/samples=64:100000", "--range", "sampler/horizon=10:5000"], "samples * horizon"),
     (["--config", "/nonexistent/c.json"], "--config"),
     (["--bogus"], "--bogus"),
 ])
