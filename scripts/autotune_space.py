@@ -1,6 +1,8 @@
 """What scripts/autotune searches and how it ranks trials: the search space over
 sightline.controller/1 keys, the objectives, the scalarization of the single-objective
 samplers, the Pareto set and the rule that picks best.json from it."""
+import math
+
 from autotune_runs import InputError, config_error
 
 # key, integer, low, high, log scale: the defaults (K 1024, H 30, sigma 1, ESS target 0.3 and
@@ -27,9 +29,12 @@ LABELS = {"sampler/samples": "K", "sampler/horizon": "H", "sampler/sigma_mps2": 
 
 def parse_number(flag, text, integer):
     try:
-        return int(text) if integer else float(text)
+        value = int(text) if integer else float(text)
     except ValueError:
-        raise InputError(f"{flag}: not {'an integer' if integer else 'a number'} (got '{text}')") from None
+        value = None
+    if value is None or not math.isfinite(value):
+        raise InputError(f"{flag}: not {'an integer' if integer else 'a finite number'} (got '{text}')")
+    return value
 
 
 def parse_ranges(binary, texts):
