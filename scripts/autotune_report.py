@@ -58,7 +58,7 @@ def recheck(ctx, best):
     and the paired difference best - base (negative: best.json is lower), with 95% intervals."""
     s = ctx.settings
     seeds = list(range(s["seeds"] + 1, s["seeds"] + 1 + ctx.recheck_seeds))
-    evaluator = Evaluator(ctx, ctx.out / "work")
+    evaluator = Evaluator(ctx)
     done = evaluator.run({"base": evaluator.runs("recheck-base", {}, seeds),
                           "best": evaluator.runs("recheck-best", best["params"], seeds)})
     for name in ("recheck-base", "recheck-best"):

@@ -12,7 +12,7 @@ decides as the first attempt did), and when told `objectives`, `scalar`, `wall_s
 - if the kill came while it was being asked, its trials are failed (`abandoned`) and the batch
   is asked again: the samplers ignore failed trials, so it is asked as it was the first time."""
 import json
-import pathlib
+import os
 import shutil
 import sqlite3
 import sys
@@ -126,9 +126,10 @@ def ask_batch(study, settings, space, batch_index, size, base):
 class Evaluator:
     """Runs trials' configurations on every scenario and search seed through the CLI."""
 
-    def __init__(self, ctx, work_dir):
+    def __init__(self, ctx):
         self.ctx = ctx
-        self.work = pathlib.Path(work_dir)
+        # Per process: the runs of a killed search may still be finishing when it resumes.
+        self.work = ctx.out / "work" / str(os.getpid())
 
     def config_path(self, name, params):
         path = self.work / name / "config.json"
@@ -225,7 +226,7 @@ def search(ctx):
     study = load()
     revisions = {t.user_attrs["git_revision"] for t in finished(study) if "git_revision" in t.user_attrs}
     ctx.revision = next(iter(revisions)) if revisions else None
-    evaluator = Evaluator(ctx, ctx.out / "work")
+    evaluator = Evaluator(ctx)
     pending = recover(study, ctx.space)
     if pending:
         evaluate_batch(study, ctx, evaluator, pending)
@@ -240,5 +241,4 @@ def search(ctx):
         evaluate_batch(study, ctx, evaluator, ask_batch(study, s, ctx.space, batch_index, size, base))
         if not ctx.quiet:
             print(f"autotune: {len(finished(study))}/{ctx.trials} trials (batch {batch_index})", file=sys.stderr)
-    shutil.rmtree(ctx.out / "work", ignore_errors=True)
     return study

@@ -3,6 +3,7 @@ bad input refused with one line and nothing written, and a best.json the CLI rea
 a 60-step copy of s1 and K <= 32, H <= 8 so the whole file takes seconds."""
 import json
 import os
+import shutil
 import signal
 import sqlite3
 import subprocess
@@ -95,6 +96,21 @@ def test_killed_search_resumes_to_the_same_study(scenario, reference, tmp_path):
     assert 3 <= completed(out / "study.db") < 9 and not (out / "trials.json").exists()
     autotune(scenario, out, "--jobs", "1")
     assert study(out) == study(reference)
+
+
+def test_kill_while_telling_reruns_the_untold_trials(scenario, reference, tmp_path):
+    out = tmp_path / "telling"
+    shutil.copytree(reference, out)
+    (out / "trials.json").unlink()
+    # What a kill after trial 6 was told leaves: trials 7 and 8 still running, with their
+    # parameters and batch.
+    with sqlite3.connect(out / "study.db") as c:
+        ids = "SELECT trial_id FROM trials WHERE number IN (7, 8)"
+        c.execute(f"DELETE FROM trial_values WHERE trial_id IN ({ids})")
+        c.execute("UPDATE trials SET state = 'RUNNING', datetime_complete = NULL WHERE number IN (7, 8)")
+    autotune(scenario, out, "--jobs", "1")
+    assert study(out) == study(reference)
+    assert [t["number"] for t in json.loads((out / "trials.json").read_text())["trials"]] == list(range(9))
 
 
 def test_kill_while_asking_abandons_and_reasks_the_batch(scenario, reference, tmp_path):
