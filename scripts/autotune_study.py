@@ -90,12 +90,12 @@ def recover(study, space):
     running = [t for t in trials if t.state == TrialState.RUNNING]
     if not running:
         return []
-    batch = running[0].user_attrs.get("batch")
+    # ask_batch writes `batch_size` last: a batch whose every trial has it was asked whole.
+    batch, size = running[0].user_attrs.get("batch"), running[0].user_attrs.get("batch_size")
     members = [t for t in trials if t.user_attrs.get("batch") == batch and not t.user_attrs.get("abandoned")]
-    fully_asked = (batch is not None
-                   and all(t.user_attrs.get("batch") == batch and len(t.params) == len(space)
-                           and not t.user_attrs.get("abandoned") for t in running)
-                   and len(members) == running[0].user_attrs["batch_size"])
+    fully_asked = (size is not None and len(members) == size
+                   and all(t.user_attrs.get("batch") == batch and t.user_attrs.get("batch_size") == size
+                           and len(t.params) == len(space) and not t.user_attrs.get("abandoned") for t in running))
     if fully_asked:
         return running
     for t in running:
