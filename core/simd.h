@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #if defined(__AVX512F__) || defined(__AVX2__)
 #include <immintrin.h>
@@ -45,6 +46,11 @@ struct BitsOf<PackD> {
 };
 template <class D>
 using Bits = typename BitsOf<D>::type;
+
+/// The result type of comparing two T: bool for scalars, a signed integer pack for packs. Masks
+/// combine with | and &, and `mask ? a : b` selects lane by lane in both.
+template <class T>
+using Mask = decltype(std::declval<T>() < std::declval<T>());
 
 /// All lanes equal to s (the scalar itself for scalar T).
 template <class T, class S>

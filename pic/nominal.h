@@ -35,7 +35,8 @@ inline void shift_nominal(std::vector<Vec3>& nominal) {
 
 /// What both samplers share: the validated configuration and the nominal sequence, with the
 /// Sampler accessors over them. Starts from a zero nominal.
-class NominalSampler : public Sampler {
+template <class Problem>
+class NominalSampler : public BasicSampler<Problem> {
  public:
   explicit NominalSampler(const PicConfig& config) : config_(config) {
     config_.validate();

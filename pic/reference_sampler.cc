@@ -1,113 +1,11 @@
-// Scalar reference MPPI sampler: plain loops, one thread, every sample rolled out by
-// scalar_rollout (pic/scalar_rollout.h). The fast kernel (pic/fast_sampler.cc) performs the same
-// IEEE operations per sample in the same order, so rollout costs agree bitwise and only the order
-// of the sums over samples differs.
-#include <algorithm>
-#include <vector>
-
-#include "core/error.h"
-#include "pic/nominal.h"
-#include "pic/sampler.h"
-#include "pic/scalar_rollout.h"
-#include "pic/weights.h"
+// The reference sampler of the UAV model.
+#include "pic/double_integrator_model.h"
+#include "pic/model_reference_sampler.h"
 
 namespace sightline::pic {
-namespace {
-
-class ReferenceSampler final : public NominalSampler {
- public:
-  explicit ReferenceSampler(const PicConfig& config) : NominalSampler(config) {
-    const std::size_t k = static_cast<std::size_t>(config_.samples);
-    const std::size_t h = static_cast<std::size_t>(config_.horizon);
-    eps_.assign(k * h * 3, 0.0);
-    state_cost_.assign(k, 0.0);
-    is_sum_.assign(k, 0.0);
-    cost_.assign(k, 0.0);
-    weights_.assign(k, 0.0);
-    delta_.assign(3 * h, 0.0);
-  }
-
-  IterationStats iterate(const PicProblem& problem, const NoiseKey& key) override {
-    validate_problem(problem);
-    rollouts(problem, key);
-    const int k_count = config_.samples;
-    const int h = config_.horizon;
-    double min_cost = 0, max_cost = 0;
-    for (int k = 0; k < k_count; ++k) {
-      cost_[k] = state_cost_[k] + config_.importance_sampling_scale * is_sum_[k];
-      min_cost = k == 0 ? cost_[k] : std::min(min_cost, cost_[k]);
-      max_cost = k == 0 ? cost_[k] : std::max(max_cost, cost_[k]);
-    }
-    double temperature = config_.lambda;
-    if (config_.adaptive_ess_fraction > 0.0) {
-      temperature = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda,
-                                 [&](double lam) {
-                                   const WeightSums s = sums(lam);
-                                   return s.z * s.z / s.sum_sq;
-                                 });
-    }
-    const WeightSums s = sums(temperature);
-    for (int k = 0; k < k_count; ++k) {
-      weights_[k] = exp_weight(cost_[k], s.min_cost, temperature) / s.z;
-    }
-    std::fill(delta_.begin(), delta_.end(), 0.0);
-    for (int k = 0; k < k_count; ++k) {
-      for (int t = 0; t < h; ++t) {
-        for (int i = 0; i < 3; ++i) {
-          delta_[i * h + t] += weights_[k] * eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i];
-        }
-      }
-    }
-    apply_update(config_, delta_.data(), nominal_);
-    return stats_from_sums(s, temperature, k_count);
-  }
-
-  std::span<const double> weights() const override { return weights_; }
-  std::span<const double> costs() const override { return cost_; }
-
- private:
-  static double exp_weight(double cost, double min_cost, double temperature) {
-    return noise::exp_nonpositive<double>(-((cost - min_cost) / temperature));
-  }
-
-  // Samples, rolls out and costs every sample: fills eps_, state_cost_ and is_sum_.
-  void rollouts(const PicProblem& problem, const NoiseKey& key) {
-    const noise::Stream stream = noise::make_stream(key);
-    const std::size_t h = static_cast<std::size_t>(config_.horizon);
-    for (int k = 0; k < config_.samples; ++k) {
-      const SampleRollout r = scalar_rollout(config_, nominal_, problem, stream, k, false, &eps_[k * h * 3]);
-      state_cost_[k] = r.state_cost;
-      is_sum_[k] = r.is_sum;
-    }
-  }
-
-  // Sums over the samples at temperature T, in sample order.
-  WeightSums sums(double temperature) const {
-    WeightSums s;
-    s.min_cost = cost_[0];
-    for (int k = 1; k < config_.samples; ++k) s.min_cost = std::min(s.min_cost, cost_[k]);
-    for (int k = 0; k < config_.samples; ++k) {
-      const double e = exp_weight(cost_[k], s.min_cost, temperature);
-      s.sum_cost += cost_[k];
-      s.z += e;
-      s.sum_sq += e * e;
-      s.sum_e_delta += e * (cost_[k] - s.min_cost);
-    }
-    return s;
-  }
-
-  std::vector<double> eps_;         // [k][t][axis], clamped noise
-  std::vector<double> state_cost_;  // C_k
-  std::vector<double> is_sum_;      // G_k = sum_t u_nom_t^T Sigma^-1 eps_t
-  std::vector<double> cost_;        // S_k = C_k + gamma * G_k
-  std::vector<double> weights_;
-  std::vector<double> delta_;       // [axis][t]
-};
-
-}  // namespace
 
 std::unique_ptr<Sampler> make_reference_sampler(const PicConfig& config) {
-  return std::make_unique<ReferenceSampler>(config);
+  return make_reference_sampler(config, DoubleIntegratorModel{});
 }
 
 }  // namespace sightline::pic

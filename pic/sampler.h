@@ -9,13 +9,15 @@
 
 namespace sightline::pic {
 
-/// Common interface so the closed loop, tests and benchmarks can use either implementation.
-class Sampler {
+/// Common interface so the closed loop, tests and benchmarks can use either implementation, for
+/// any rollout model (pic/model.h) planning for a Problem.
+template <class Problem>
+class BasicSampler {
  public:
-  virtual ~Sampler() = default;
+  virtual ~BasicSampler() = default;
   /// One MPPI iteration: sample K noise sequences (Philox keyed by `key`), roll out, cost,
   /// weights, weighted update of the nominal sequence. Does not shift.
-  virtual IterationStats iterate(const PicProblem& problem, const NoiseKey& key) = 0;
+  virtual IterationStats iterate(const Problem& problem, const NoiseKey& key) = 0;
   /// The first control of the nominal sequence (what the UAV applies now).
   virtual Vec3 first_control() const = 0;
   /// Warm start: drop the first control, repeat the last.
@@ -30,6 +32,9 @@ class Sampler {
   /// term at the temperature used.
   virtual std::span<const double> costs() const { return {}; }
 };
+
+/// The sampler of the UAV model (pic/double_integrator_model.h), the one the closed loop uses.
+using Sampler = BasicSampler<PicProblem>;
 
 /// Fast kernel: SIMD lanes over samples, oneTBB parallel_for over fixed sample blocks inside a
 /// task_arena of `threads` threads. Bitwise identical results for any thread count.

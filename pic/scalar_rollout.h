@@ -1,8 +1,6 @@
-// One sample's scalar rollout: the reference sampler's arithmetic, written once, with each cost
-// term also summed on its own. The reference sampler (pic/reference_sampler.cc) is this function
-// over every sample; the diagnostics re-roll samples with it; the fast kernel
-// (pic/fast_sampler.cc) performs the same IEEE operations per sample in the same order, so the
-// three agree bitwise on every sample's cost (tested).
+// One sample's scalar rollout of the UAV model (pic/double_integrator_model.h) with each cost
+// term also summed on its own, for the diagnostics. It is the reference sampler's rollout
+// (pic/model_rollout.h), so it agrees bitwise with both samplers on every sample's cost (tested).
 #pragma once
 
 #include <vector>
@@ -34,7 +32,7 @@ struct SampleRollout {
 };
 
 /// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the plant's model
-/// (core/dynamics.h). Fills `p` when keep_positions; writes the clamped noise to eps[3 t + axis]
+/// (pic/double_integrator_model.h). Fills `p` when keep_positions; writes the clamped noise to eps[3 t + axis]
 /// when eps is given.
 SampleRollout scalar_rollout(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
                              const noise::Stream& stream, int k, bool keep_positions, double* eps = nullptr);

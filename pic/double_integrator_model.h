@@ -1,0 +1,165 @@
+// The UAV planning model of the paper as a rollout model (pic/model.h): the plant's double
+// integrator with its speed clamp (core/dynamics.h) among spherical obstacles, moving at constant
+// velocity, with an optional occlusion term towards a view target. Weights and margins come from
+// PicConfig (CostWeights, obstacle_margin_m, max_speed).
+#pragma once
+
+#include <algorithm>
+#include <vector>
+
+#include "core/dynamics.h"
+#include "pic/config.h"
+#include "pic/model.h"
+
+namespace sightline::pic {
+
+/// w |p - goal|^2: the running goal term at the step's goal, and the terminal term at the last one.
+template <class T>
+inline T goal_cost(double w, const T p[3], const double goal[3]) {
+  return w * squared_distance(p, goal);
+}
+
+/// w |v - goal velocity|^2.
+template <class T>
+inline T velocity_cost(double w, const T v[3], const double goal_velocity[3]) {
+  return w * squared_distance(v, goal_velocity);
+}
+
+/// w |u|^2.
+template <class T>
+inline T control_cost(double w, const T u[3]) {
+  return w * squared_norm(u);
+}
+
+/// w where p lies strictly inside any of the n spheres (centers[3 j ..], squared radii r2[j]).
+template <class T>
+inline T obstacle_cost(double w, const T p[3], const double* centers, const double* r2, int n) {
+  simd::Mask<T> inside{};
+  for (int j = 0; j < n; ++j) inside = inside | (squared_distance(p, centers + 3 * j) < r2[j]);
+  return weight_where<T>(inside, w);
+}
+
+/// w where the segment from p to the target passes strictly inside any of the n spheres: the
+/// point of the segment nearest each center, p + f (target - p) with f clamped to [0, 1].
+template <class T>
+inline T occlusion_cost(double w, const T p[3], const double target[3], const double* centers, const double* r2,
+                        int n) {
+  const T sx = target[0] - p[0], sy = target[1] - p[1], sz = target[2] - p[2];
+  const T ss = sx * sx + sy * sy + sz * sz;
+  simd::Mask<T> blocked{};
+  for (int j = 0; j < n; ++j) {
+    const double* c = centers + 3 * j;
+    const T wx = c[0] - p[0], wy = c[1] - p[1], wz = c[2] - p[2];
+    T f = ss > 0.0 ? (wx * sx + wy * sy + wz * sz) / ss : simd::splat<T>(0.0);
+    f = f < 0.0 ? simd::splat<T>(0.0) : f;
+    f = f > 1.0 ? simd::splat<T>(1.0) : f;
+    const T dx = wx - f * sx, dy = wy - f * sy, dz = wz - f * sz;
+    blocked = blocked | (dx * dx + dy * dy + dz * dz < r2[j]);
+  }
+  return weight_where<T>(blocked, w);
+}
+
+class DoubleIntegratorModel {
+ public:
+  using Problem = PicProblem;
+  static constexpr int kControlDim = 3;
+  enum Term { kGoal, kVelocity, kControl, kObstacle, kOcclusion, kTerminal, kTermCount };
+
+  template <class T>
+  struct State {
+    T p[3];
+    T v[3];
+  };
+
+  void validate(const Problem& problem) const { validate_problem(problem); }
+
+  // Tables per step t (time (t + 1) dt): the moving goal, the predicted obstacle centers, the
+  // predicted view target; they grow only, so steady-state iterations do not allocate.
+  void prepare(const PicConfig& config, const Problem& problem) {
+    const int h = config.horizon;
+    dt_ = config.dt;
+    max_speed_ = config.max_speed;
+    w_ = config.weights;
+    occlusion_ = problem.has_view_target && w_.occlusion > 0.0;
+    horizon_ = h;
+    obstacles_ = static_cast<int>(problem.obstacles.size());
+    for (int i = 0; i < 3; ++i) {
+      start_p_[i] = problem.start.p[i];
+      start_v_[i] = problem.start.v[i];
+      goal_velocity_[i] = problem.goal_velocity[i];
+    }
+    grow(goal_, 3 * h);
+    grow(target_, 3 * h);
+    grow(centers_, 3 * h * obstacles_);
+    grow(radius_sq_, obstacles_);
+    for (int j = 0; j < obstacles_; ++j) {
+      const double r = problem.obstacles[j].radius + config.obstacle_margin_m;
+      radius_sq_[j] = r * r;
+    }
+    for (int t = 0; t < h; ++t) {
+      const double time_s = static_cast<double>(t + 1) * dt_;
+      for (int i = 0; i < 3; ++i) {
+        goal_[3 * t + i] = problem.goal[i] + problem.goal_velocity[i] * time_s;
+        if (occlusion_) target_[3 * t + i] = problem.view_target.p[i] + problem.view_target.v[i] * time_s;
+        for (int j = 0; j < obstacles_; ++j) {
+          const Obstacle& o = problem.obstacles[j];
+          centers_[(t * obstacles_ + j) * 3 + i] = o.center[i] + o.velocity[i] * time_s;
+        }
+      }
+    }
+  }
+
+  template <class T>
+  State<T> start() const {
+    State<T> s;
+    for (int i = 0; i < 3; ++i) {
+      s.p[i] = simd::splat<T>(start_p_[i]);
+      s.v[i] = simd::splat<T>(start_v_[i]);
+    }
+    return s;
+  }
+
+  template <class T>
+  void step(State<T>& s, const T u[3]) const {
+    step_model(s.p, s.v, u, dt_, max_speed_);
+  }
+
+  template <class T, class Add>
+  void running_cost(const State<T>& s, const T u[3], int t, Add&& add) const {
+    const double* centers = centers_.data() + 3 * t * obstacles_;
+    add(kGoal, goal_cost(w_.goal, s.p, goal_.data() + 3 * t));
+    add(kVelocity, velocity_cost(w_.velocity, s.v, goal_velocity_));
+    add(kControl, control_cost(w_.control, u));
+    add(kObstacle, obstacle_cost(w_.obstacle, s.p, centers, radius_sq_.data(), obstacles_));
+    if (occlusion_) {
+      add(kOcclusion, occlusion_cost(w_.occlusion, s.p, target_.data() + 3 * t, centers, radius_sq_.data(),
+                                     obstacles_));
+    }
+  }
+
+  template <class T, class Add>
+  void terminal_cost(const State<T>& s, Add&& add) const {
+    add(kTerminal, goal_cost(w_.terminal, s.p, goal_.data() + 3 * (horizon_ - 1)));
+  }
+
+ private:
+  static void grow(std::vector<double>& table, int size) {
+    if (table.size() < static_cast<std::size_t>(size)) table.resize(size);
+  }
+
+  double dt_ = 0.1;
+  double max_speed_ = 0.0;
+  CostWeights w_;
+  bool occlusion_ = false;
+  int horizon_ = 1;
+  int obstacles_ = 0;
+  double start_p_[3] = {}, start_v_[3] = {}, goal_velocity_[3] = {};
+  std::vector<double> goal_;       // [t][axis]
+  std::vector<double> target_;     // [t][axis], predicted view target
+  std::vector<double> centers_;    // [t][obstacle][axis], predicted
+  std::vector<double> radius_sq_;  // inflated by the margin
+};
+
+static_assert(RolloutModel<DoubleIntegratorModel>);
+
+}  // namespace sightline::pic

@@ -1,0 +1,62 @@
+// The rollout model: what the samplers roll out and cost, written once as templates over the
+// lane type T (double for the scalar reference, simd::PackD for the SIMD kernel). Because both
+// samplers instantiate the same source, they perform the same IEEE operations per sample and
+// agree bitwise on every sample's cost.
+//
+// A model M provides
+//   using Problem = ...;                      what one iteration plans for (start, goal, world)
+//   static constexpr int kControlDim = 3;     controls per step (the samplers support 3)
+//   static constexpr int kTermCount;          running and terminal cost terms, numbered 0..
+//   template <class T> struct State;          the rollout state of one lane type
+//   void validate(const Problem&) const;      throws InputError naming the bad field
+//   void prepare(const PicConfig&, const Problem&);   per-iteration tables (no lane data)
+//   template <class T> State<T> start() const;        the prepared problem's start, splat
+//   template <class T> void step(State<T>&, const T u[3]) const;   u already clamped to the box
+//   template <class T, class Add> void running_cost(const State<T>&, const T u[3], int t, Add&&) const;
+//   template <class T, class Add> void terminal_cost(const State<T>&, Add&&) const;
+// The cost functions call add(term, value) once per term, in a fixed order; the samplers add the
+// values to the sample's cost in that order (the diagnostics also keep them per term). Terms
+// that select a constant (an obstacle hit) add zero when not selected: costs never start from
+// -0, so adding +0 changes nothing.
+#pragma once
+
+#include <concepts>
+
+#include "core/simd.h"
+#include "pic/config.h"
+
+namespace sightline::pic {
+
+template <class M>
+concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, const typename M::Problem& problem,
+                                typename M::template State<double> state, const double* u) {
+  { M::kControlDim } -> std::convertible_to<int>;
+  { M::kTermCount } -> std::convertible_to<int>;
+  cm.validate(problem);
+  model.prepare(config, problem);
+  { cm.template start<double>() } -> std::same_as<typename M::template State<double>>;
+  cm.step(state, u);
+  cm.running_cost(state, u, 0, [](int, double) {});
+  cm.terminal_cost(state, [](int, double) {});
+};
+
+/// |a - b|^2 over three axes, b given per axis in memory (a table row).
+template <class T>
+inline T squared_distance(const T a[3], const double b[3]) {
+  const T dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+/// |a|^2 over three axes.
+template <class T>
+inline T squared_norm(const T a[3]) {
+  return a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+}
+
+/// `weight` in the lanes where `hit` is set, zero elsewhere.
+template <class T>
+inline T weight_where(simd::Mask<T> hit, double weight) {
+  return hit ? simd::splat<T>(weight) : simd::splat<T>(0.0);
+}
+
+}  // namespace sightline::pic

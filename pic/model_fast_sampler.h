@@ -1,0 +1,391 @@
+// Fast MPPI kernel of any rollout model (pic/model.h): samples in SIMD lanes, sample -> roll out
+// -> cost fused per pack of samples with the whole rollout state in registers, oneTBB over fixed
+// blocks of samples.
+//
+// Reproducibility: the noise of (sample, step) is a pure function of the key (pic/normal.h); a
+// sample's rollout and cost do not depend on which thread runs it; the sums over samples run in
+// a fixed order: each block of 64 samples reduces its weights and weighted noise relative to its
+// own minimum cost (pack lanes, then pack order), and the block records are rescaled to the
+// global minimum and added in block order on one thread (the weights too: each block keeps its
+// own exponentials, weights() scales them). So the results are bitwise identical
+// for any thread count.
+// Per sample the arithmetic is the reference's (pic/model_rollout.h), operation by operation: the
+// model's step and costs are the same templates instantiated for packs.
+//
+// Choices, measured on the 2-core AVX-512 machine (K = 4096, H = 50, one thread, CPU time):
+// - The clamped noise is kept for the weighted update rather than drawn again: generating it
+//   costs ~34 ns per pack of 8 sample-steps, the update pass over the kept noise ~5 ns. With a
+//   fixed temperature the block's own partial sums need only the block's costs, so the noise
+//   lives in a per-thread block scratch (3 * H * 64 doubles) and the iteration is one parallel
+//   pass; the adaptive temperature needs every cost first and keeps all 3 * H * K doubles.
+// - Normals are generated for all steps of a pack group first, then the rollout consumes them:
+//   the generation loop has independent iterations. With the inlined generator, fused
+//   multiply-adds and step pairs (three Box-Muller pairs per two steps, none wasted) this took
+//   one thread from 79 to 140 M sample-steps/s over a step-by-step loop calling the generator.
+// - Two packs per group beat one (~9% CPU time).
+// - A cache line written on one core and next touched on the other costs a transfer of about
+//   250 ns here (a 500 ns ping-pong round trip), so the calling thread does not touch the
+//   blocks' per-sample arrays between passes and affinity_partitioner sends each block back to
+//   the thread that ran it last (the gain was within this host's noise).
+// - The math is our own (pic/normal.h) rather than SLEEF or Highway's: the reference must draw
+//   bitwise the same noise, and one template for scalar and packs guarantees it.
+#pragma once
+
+#include <tbb/cache_aligned_allocator.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "core/dynamics.h"
+#include "core/error.h"
+#include "pic/model.h"
+#include "pic/nominal.h"
+#include "pic/normal.h"
+#include "pic/sampler.h"
+#include "pic/weights.h"
+
+// Packs are passed by value between inline functions only, so the AVX-512 argument ABI note does
+// not apply.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace sightline::pic {
+
+template <RolloutModel Model>
+class FastSampler final : public NominalSampler<typename Model::Problem> {
+  static_assert(Model::kControlDim == 3, "the samplers draw three normals per step");
+  using Problem = typename Model::Problem;
+  using NominalSampler<Problem>::config_;
+  using NominalSampler<Problem>::nominal_;
+  using PackD = simd::PackD;
+  using PackU = simd::PackU;
+  template <class T>
+  using AlignedVector = std::vector<T, tbb::cache_aligned_allocator<T>>;
+
+  static constexpr int kLanes = simd::kLanes;
+  /// Samples per parallel task: 8 packs, a few tens of microseconds of work.
+  static constexpr int kPacksPerBlock = 8;
+  static constexpr int kBlockSamples = kPacksPerBlock * kLanes;
+  /// Doubles before the per-row sums in a block record (see reduce_block).
+  static constexpr int kRecordHeader = 5;
+  static constexpr PackD kLaneOffsets = {0, 1, 2, 3, 4, 5, 6, 7};
+  /// Packs rolled out together: two independent dependency chains keep the FP units busy.
+  static constexpr int kPacksPerGroup = 2;
+
+ public:
+  FastSampler(const PicConfig& config, Model model, int threads)
+      : NominalSampler<Problem>(config), model_(std::move(model)) {
+    SIGHTLINE_CHECK(threads >= 1, "pic sampler: threads: must be >= 1 (got ", threads, ")");
+    arena_.initialize(threads);
+    const int h = config_.horizon;
+    packs_ = (config_.samples + kLanes - 1) / kLanes;
+    padded_ = packs_ * kLanes;
+    blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
+    adaptive_ = config_.adaptive_ess_fraction > 0.0;
+    if (adaptive_) {
+      // The temperature needs every cost first, so the noise of all samples is kept.
+      eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0.0);
+    } else {
+      scratch_size_ = static_cast<std::size_t>(3) * h * kBlockSamples;
+      scratch_.assign(static_cast<std::size_t>(threads) * scratch_size_, 0.0);
+    }
+    record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
+    partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
+    block_scale_.assign(blocks_, 0.0);
+    cost_.assign(padded_, 0.0);
+    weights_.assign(padded_, 0.0);
+    block_weights_.assign(padded_, 0.0);
+    nominal_soa_.assign(3 * h, 0.0);
+    is_coef_.assign(3 * h, 0.0);
+    delta_.assign(3 * h, 0.0);
+  }
+
+  IterationStats iterate(const Problem& problem, const NoiseKey& key) override {
+    model_.validate(problem);
+    model_.prepare(config_, problem);
+    prepare_nominal();
+    const noise::Stream stream = noise::make_stream(key);
+    if (!adaptive_) {
+      // One parallel pass: a block rolls out into its thread's scratch (L2-resident) and reduces
+      // it at once, so the noise never goes to memory and the threads meet once per iteration.
+      const double temperature = config_.lambda;
+      for_blocks([&](int b) {
+        const int slot = tbb::this_task_arena::current_thread_index();
+        double* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
+        rollout_block(stream, b, eps, kBlockSamples);
+        reduce_block(b, eps, kBlockSamples, temperature);
+      });
+      return finish(temperature);
+    }
+    for_blocks([&](int b) {
+      rollout_block(stream, b, eps_.data() + b * kBlockSamples, padded_);
+    });
+    double min_cost = cost_[0], max_cost = cost_[0];
+    for (int k = 1; k < config_.samples; ++k) {
+      min_cost = std::min(min_cost, cost_[k]);
+      max_cost = std::max(max_cost, cost_[k]);
+    }
+    const double temperature =
+        adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda, [&](double lam) {
+          const WeightSums s = sums(lam, min_cost);
+          return s.z * s.z / s.sum_sq;
+        });
+    for_blocks([&](int b) {
+      reduce_block(b, eps_.data() + b * kBlockSamples, padded_, temperature);
+    });
+    return finish(temperature);
+  }
+
+  // The weights are scaled here, on demand, not in finish: finish writing every sample's weight
+  // would pull each block's lines into the calling thread's cache, and the next iteration's
+  // worker thread would have to fetch them back (a cross-core transfer per cache line).
+  std::span<const double> weights() const override {
+    if (weights_stale_) {
+      for (int b = 0; b < blocks_; ++b) {
+        const int end = std::min(padded_, (b + 1) * kBlockSamples);
+        for (int k = b * kBlockSamples; k < end; ++k) weights_[k] = block_weights_[k] * block_scale_[b];
+      }
+      weights_stale_ = false;
+    }
+    return {weights_.data(), static_cast<std::size_t>(config_.samples)};
+  }
+  std::span<const double> costs() const override {
+    return {cost_.data(), static_cast<std::size_t>(config_.samples)};
+  }
+
+ private:
+  // Runs f(block) for every block in the arena; blocks are independent, so any schedule gives
+  // the same results.
+  template <class F>
+  void for_blocks(F&& f) {
+    arena_.execute([&] {
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, blocks_, 1),
+          [&](const tbb::blocked_range<int>& r) {
+            for (int b = r.begin(); b != r.end(); ++b) f(b);
+          },
+          affinity_);
+    });
+  }
+
+  // Per-iteration tables shared read-only by all tasks (the model keeps its own): the nominal
+  // and importance-sampling coefficients axis-major.
+  void prepare_nominal() {
+    const int h = config_.horizon;
+    for (int t = 0; t < h; ++t) {
+      for (int i = 0; i < 3; ++i) {
+        nominal_soa_[i * h + t] = nominal_[t][i];
+        is_coef_[i * h + t] = nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]);
+      }
+    }
+  }
+
+  // Rolls out one block; its clamped noise goes to eps[(3 t + axis) * stride + j], j the sample's
+  // place in the block, and its total costs S_k to cost_.
+  void rollout_block(const noise::Stream& stream, int block, double* eps, int stride) {
+    const int first = block * kPacksPerBlock;
+    const int last = std::min(first + kPacksPerBlock, packs_);
+    int pack = first;
+    for (; pack + kPacksPerGroup <= last; pack += kPacksPerGroup) {
+      rollout_packs<kPacksPerGroup>(stream, pack, eps + (pack - first) * kLanes, stride);
+    }
+    for (; pack < last; ++pack) rollout_packs<1>(stream, pack, eps + (pack - first) * kLanes, stride);
+  }
+
+  // Rolls out N packs of samples starting at pack `first_pack`, fused with their noise and cost.
+  // eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are `stride` apart.
+  template <int N>
+  void rollout_packs(const noise::Stream& stream, int first_pack, double* eps, int stride) {
+    const int h = config_.horizon;
+    const double a = config_.max_accel;
+    const double sigma[3] = {config_.sigma[0], config_.sigma[1], config_.sigma[2]};
+    const Model& model = model_;
+    typename Model::template State<PackD> state[N];
+    PackD cost[N], is_sum[N];
+    PackU index[N];
+    for (int n = 0; n < N; ++n) {
+      state[n] = model.template start<PackD>();
+      cost[n] = simd::splat<PackD>(0.0);
+      is_sum[n] = simd::splat<PackD>(0.0);
+      for (int l = 0; l < kLanes; ++l) index[n][l] = static_cast<std::uint64_t>((first_pack + n) * kLanes + l);
+    }
+    // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
+    // loop has no dependency between iterations, so it runs at full throughput.
+    for (int g = 0; 2 * g < h; ++g) {
+      for (int n = 0; n < N; ++n) {
+        PackD z[6];
+        noise::normals_step_pair<PackD>(stream, index[n], static_cast<std::uint32_t>(g), z);
+        const int steps = std::min(2, h - 2 * g);
+        for (int s = 0; s < steps; ++s) {
+          double* eps_t = eps + static_cast<std::size_t>(3 * (2 * g + s)) * stride + n * kLanes;
+          for (int i = 0; i < 3; ++i) simd::store(eps_t + i * stride, z[3 * s + i]);
+        }
+      }
+    }
+    // Then the rollout, replacing each normal by the clamped noise it produced.
+    for (int t = 0; t < h; ++t) {
+      double* eps_t = eps + static_cast<std::size_t>(3 * t) * stride;
+      for (int n = 0; n < N; ++n) {
+        PackD u[3], e[3];
+        for (int i = 0; i < 3; ++i) {
+          double* slot = eps_t + i * stride + n * kLanes;
+          const double nom = nominal_soa_[i * h + t];
+          u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
+          e[i] = u[i] - nom;
+          simd::store(slot, e[i]);
+        }
+        model.step(state[n], u);
+        PackD c = cost[n];
+        model.running_cost(state[n], u, t, [&c](int, PackD term) { c = c + term; });
+        cost[n] = c;
+        is_sum[n] = is_sum[n] + (is_coef_[t] * e[0] + is_coef_[h + t] * e[1] + is_coef_[2 * h + t] * e[2]);
+      }
+    }
+    for (int n = 0; n < N; ++n) {
+      PackD c = cost[n];
+      model.terminal_cost(state[n], [&c](int, PackD term) { c = c + term; });
+      simd::store(cost_.data() + (first_pack + n) * kLanes, c + config_.importance_sampling_scale * is_sum[n]);
+    }
+  }
+
+  // Sums over the first K samples at temperature T: full packs lane-wise, then the tail.
+  WeightSums sums(double temperature, double min_cost) const {
+    const int full = config_.samples / kLanes;
+    PackD sum_cost = simd::splat<PackD>(0.0), z = sum_cost, sum_sq = sum_cost, sum_e_delta = sum_cost;
+    for (int pk = 0; pk < full; ++pk) {
+      const PackD c = simd::load(cost_.data() + pk * kLanes);
+      const PackD d = c - min_cost;
+      const PackD e = noise::exp_nonpositive<PackD>(-(d / temperature));
+      sum_cost += c;
+      z += e;
+      sum_sq += e * e;
+      sum_e_delta += e * d;
+    }
+    WeightSums s;
+    s.min_cost = min_cost;
+    s.sum_cost = simd::reduce_add(sum_cost);
+    s.z = simd::reduce_add(z);
+    s.sum_sq = simd::reduce_add(sum_sq);
+    s.sum_e_delta = simd::reduce_add(sum_e_delta);
+    for (int k = full * kLanes; k < config_.samples; ++k) {
+      const double d = cost_[k] - min_cost;
+      const double e = noise::exp_nonpositive<double>(-(d / temperature));
+      s.sum_cost += cost_[k];
+      s.z += e;
+      s.sum_sq += e * e;
+      s.sum_e_delta += e * d;
+    }
+    return s;
+  }
+
+  // The block's partial sums relative to its own minimum cost m_b: with e'_k = exp(-(S_k - m_b) / T)
+  // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
+  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps.
+  void reduce_block(int block, const double* eps, int stride, double temperature) {
+    const int h = config_.horizon;
+    const int first = block * kPacksPerBlock;
+    const int packs = std::min(kPacksPerBlock, packs_ - first);
+    const int k_begin = first * kLanes;
+    const int k_end = std::min(config_.samples, (first + packs) * kLanes);
+    double m = cost_[k_begin];
+    for (int k = k_begin + 1; k < k_end; ++k) m = std::min(m, cost_[k]);
+    const PackD zero = simd::splat<PackD>(0.0);
+    PackD e[kPacksPerBlock];
+    PackD sum_cost = zero, z = zero, sum_sq = zero, sum_e_delta = zero;
+    for (int j = 0; j < packs; ++j) {
+      const int k0 = (first + j) * kLanes;
+      const PackD c = simd::load(cost_.data() + k0);
+      const auto real = kLaneOffsets + static_cast<double>(k0) < static_cast<double>(config_.samples);
+      const PackD d = real ? c - m : zero;
+      const PackD ej = real ? noise::exp_nonpositive<PackD>(-(d / temperature)) : zero;
+      sum_cost += real ? c : zero;
+      z += ej;
+      sum_sq += ej * ej;
+      sum_e_delta += ej * d;
+      e[j] = ej;
+      simd::store(block_weights_.data() + k0, ej);  // rescaled to w_k in weights()
+    }
+    double* record = partials_.data() + static_cast<std::size_t>(block) * record_;
+    record[0] = m;
+    record[1] = simd::reduce_add(sum_cost);
+    record[2] = simd::reduce_add(z);
+    record[3] = simd::reduce_add(sum_sq);
+    record[4] = simd::reduce_add(sum_e_delta);
+    for (int r = 0; r < 3 * h; ++r) {
+      const double* row = eps + static_cast<std::size_t>(r) * stride;
+      PackD acc = e[0] * simd::load(row);
+      for (int j = 1; j < packs; ++j) acc += e[j] * simd::load(row + j * kLanes);
+      record[kRecordHeader + r] = simd::reduce_add(acc);
+    }
+  }
+
+  // Combines the block records in block order relative to the global minimum m (a block's sums
+  // scale by f_b = exp(-(m_b - m) / T)), then the weights (zero in padding lanes), the update and
+  // the iteration's statistics.
+  IterationStats finish(double temperature) {
+    const int h = config_.horizon;
+    double min_cost = partials_[0];
+    for (int b = 1; b < blocks_; ++b) min_cost = std::min(min_cost, partials_[b * record_]);
+    WeightSums s;
+    s.min_cost = min_cost;
+    std::fill(delta_.begin(), delta_.end(), 0.0);
+    for (int b = 0; b < blocks_; ++b) {
+      const double* record = partials_.data() + static_cast<std::size_t>(b) * record_;
+      s.sum_cost += record[1];
+      const double gap = record[0] - min_cost;
+      const double f = noise::exp_nonpositive<double>(-(gap / temperature));
+      block_scale_[b] = f;  // divided by Z below
+      if (f == 0.0) continue;  // every weight of the block underflows; keeps 0 * inf out
+      s.z += f * record[2];
+      s.sum_sq += (f * f) * record[3];
+      s.sum_e_delta += f * (record[4] + gap * record[2]);
+      for (int t = 0; t < h; ++t) {
+        for (int i = 0; i < 3; ++i) delta_[i * h + t] += f * record[kRecordHeader + 3 * t + i];
+      }
+    }
+    for (double& d : delta_) d /= s.z;
+    // w_k = e'_k f_b / Z, formed in weights().
+    for (double& f : block_scale_) f /= s.z;
+    weights_stale_ = true;
+    apply_update(config_, delta_.data(), nominal_);
+    return stats_from_sums(s, temperature, config_.samples);
+  }
+
+  Model model_;
+  tbb::task_arena arena_;
+  bool adaptive_ = false;
+  int packs_ = 0;   // ceil(K / kLanes)
+  int padded_ = 0;  // packs_ * kLanes
+  int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
+  int record_ = 0;  // doubles per block record in partials_
+  std::size_t scratch_size_ = 0;      // doubles per thread in scratch_
+  AlignedVector<double> eps_;         // adaptive only: [t][axis][padded sample], clamped noise
+  AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
+  AlignedVector<double> partials_;    // per block: see reduce_block
+  std::vector<double> block_scale_;   // per block: f_b / Z of finish
+  AlignedVector<double> cost_;        // S_k = C_k + gamma * G_k
+  AlignedVector<double> block_weights_;  // e'_k, relative to the block's minimum
+  mutable AlignedVector<double> weights_;  // w_k, formed by weights() when stale
+  mutable bool weights_stale_ = false;
+  tbb::affinity_partitioner affinity_;  // a block goes back to the thread whose cache holds its costs
+  std::vector<double> nominal_soa_;   // [axis][t]
+  std::vector<double> is_coef_;       // [axis][t]: u_nom / sigma^2
+  std::vector<double> delta_;         // [axis][t]
+};
+
+/// The fast sampler of `model` on `threads` threads; bitwise identical results for any count.
+template <RolloutModel Model>
+std::unique_ptr<BasicSampler<typename Model::Problem>> make_fast_sampler(const PicConfig& config, Model model,
+                                                                         int threads) {
+  return std::make_unique<FastSampler<Model>>(config, std::move(model), threads);
+}
+
+}  // namespace sightline::pic
+
+#pragma GCC diagnostic pop
