@@ -13,24 +13,6 @@
 
 namespace sightline::pic {
 
-/// w |p - goal|^2: the running goal term at the step's goal, and the terminal term at the last one.
-template <class T>
-inline T goal_cost(double w, const T p[3], const double goal[3]) {
-  return w * squared_distance(p, goal);
-}
-
-/// w |v - goal velocity|^2.
-template <class T>
-inline T velocity_cost(double w, const T v[3], const double goal_velocity[3]) {
-  return w * squared_distance(v, goal_velocity);
-}
-
-/// w |u|^2.
-template <class T>
-inline T control_cost(double w, const T u[3]) {
-  return w * squared_norm(u);
-}
-
 /// w where p lies strictly inside any of the n spheres (centers[3 j ..], squared radii r2[j]).
 template <class T>
 inline T obstacle_cost(double w, const T p[3], const double* centers, const double* r2, int n) {

@@ -53,6 +53,24 @@ inline T squared_norm(const T a[3]) {
   return a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
 }
 
+/// w |p - goal|^2 (a running term at the step's goal, or a terminal one).
+template <class T>
+inline T goal_cost(double w, const T p[3], const double goal[3]) {
+  return w * squared_distance(p, goal);
+}
+
+/// w |v - goal velocity|^2.
+template <class T>
+inline T velocity_cost(double w, const T v[3], const double goal_velocity[3]) {
+  return w * squared_distance(v, goal_velocity);
+}
+
+/// w |u|^2.
+template <class T>
+inline T control_cost(double w, const T u[3]) {
+  return w * squared_norm(u);
+}
+
 /// `weight` in the lanes where `hit` is set, zero elsewhere.
 template <class T>
 inline T weight_where(simd::Mask<T> hit, double weight) {

@@ -1,0 +1,182 @@
+// A second rollout model (pic/model.h), and the example of adding one: a point mass with
+// quadratic air drag, v <- v + (u - c |v| v) dt, p <- p + v dt, flying to a goal inside a room
+// (an axis-aligned box it is penalised for leaving, by the squared distance outside) among
+// axis-aligned box obstacles. This header is all a model needs: make_fast_sampler(config,
+// DragBoxModel(params), threads) (pic/model_fast_sampler.h) and make_reference_sampler(config,
+// DragBoxModel(params)) (pic/model_reference_sampler.h) give its samplers. From PicConfig it uses the samplers' settings (K, H, dt, sigma, the acceleration
+// box, temperature, gamma); its own weights are DragBoxParams.
+#pragma once
+
+#include <cmath>
+#include <utility>
+#include <vector>
+
+#include "core/error.h"
+#include "core/types.h"
+#include "pic/config.h"
+#include "pic/model.h"
+
+namespace sightline::pic {
+
+/// An axis-aligned box [lo, hi].
+struct AxisBox {
+  Vec3 lo = Vec3::Zero();
+  Vec3 hi = Vec3::Zero();
+};
+
+/// What one iteration of the drag model plans for.
+struct BoxWorldProblem {
+  UavState start;
+  Vec3 goal = Vec3::Zero();
+  AxisBox room;                  ///< the flight volume
+  std::vector<AxisBox> obstacles;
+};
+
+struct DragBoxParams {
+  double drag = 0.2;         ///< c, 1/m: drag deceleration c |v|^2
+  double goal = 1.0;         ///< |p - goal|^2 per step
+  double control = 0.01;     ///< |u|^2 per step
+  double wall = 100.0;       ///< per m^2 of squared distance outside the room, per step
+  double obstacle = 1000.0;  ///< per step inside an obstacle box
+  double terminal = 10.0;    ///< |p_H - goal|^2 once
+  double stop = 1.0;         ///< |v_H|^2 once: arrive at rest
+};
+
+/// One step of the drag dynamics with an already clamped u (semi-implicit Euler).
+template <class T>
+inline void drag_step(T p[3], T v[3], const T u[3], double drag, double dt) {
+  const T speed = simd::sqrt(squared_norm(v));
+  for (int i = 0; i < 3; ++i) v[i] = v[i] + (u[i] - drag * speed * v[i]) * dt;
+  for (int i = 0; i < 3; ++i) p[i] = p[i] + v[i] * dt;
+}
+
+/// w times the squared distance from p to the box [lo, hi] (zero inside).
+template <class T>
+inline T wall_cost(double w, const T p[3], const double lo[3], const double hi[3]) {
+  T outside_sq = simd::splat<T>(0.0);
+  for (int i = 0; i < 3; ++i) {
+    T below = lo[i] - p[i];
+    below = below > 0.0 ? below : simd::splat<T>(0.0);
+    T above = p[i] - hi[i];
+    above = above > 0.0 ? above : simd::splat<T>(0.0);
+    outside_sq = outside_sq + (below * below + above * above);
+  }
+  return w * outside_sq;
+}
+
+/// w where p lies strictly inside any of the n boxes (lo[3 j ..], hi[3 j ..]).
+template <class T>
+inline T box_hit_cost(double w, const T p[3], const double* lo, const double* hi, int n) {
+  simd::Mask<T> hit{};
+  for (int j = 0; j < n; ++j) {
+    const double* a = lo + 3 * j;
+    const double* b = hi + 3 * j;
+    hit = hit | ((p[0] > a[0]) & (p[0] < b[0]) & (p[1] > a[1]) & (p[1] < b[1]) & (p[2] > a[2]) & (p[2] < b[2]));
+  }
+  return weight_where<T>(hit, w);
+}
+
+class DragBoxModel {
+ public:
+  using Problem = BoxWorldProblem;
+  static constexpr int kControlDim = 3;
+  enum Term { kGoal, kControl, kWall, kObstacle, kTerminal, kStop, kTermCount };
+
+  template <class T>
+  struct State {
+    T p[3];
+    T v[3];
+  };
+
+  /// Throws InputError naming the parameter when one is negative or not finite.
+  explicit DragBoxModel(const DragBoxParams& params = {}) : params_(params) {
+    const std::pair<const char*, double> fields[] = {
+        {"drag", params.drag},         {"goal", params.goal},         {"control", params.control},
+        {"wall", params.wall},         {"obstacle", params.obstacle}, {"terminal", params.terminal},
+        {"stop", params.stop}};
+    for (const auto& [name, value] : fields) {
+      SIGHTLINE_CHECK(std::isfinite(value) && value >= 0.0, "drag box model: ", name,
+                      ": must be finite and >= 0 (got ", value, ")");
+    }
+  }
+
+  /// Throws InputError naming the field when a coordinate is not finite or a box is empty.
+  void validate(const Problem& problem) const {
+    check_finite(problem.start.p, "start.p");
+    check_finite(problem.start.v, "start.v");
+    check_finite(problem.goal, "goal");
+    check_box(problem.room, "room");
+    for (std::size_t j = 0; j < problem.obstacles.size(); ++j) {
+      check_box(problem.obstacles[j], concat("obstacles[", j, "]").c_str());
+    }
+  }
+
+  void prepare(const PicConfig& config, const Problem& problem) {
+    dt_ = config.dt;
+    obstacles_ = static_cast<int>(problem.obstacles.size());
+    lo_.resize(3 * obstacles_);
+    hi_.resize(3 * obstacles_);
+    for (int i = 0; i < 3; ++i) {
+      start_p_[i] = problem.start.p[i];
+      start_v_[i] = problem.start.v[i];
+      goal_[i] = problem.goal[i];
+      room_lo_[i] = problem.room.lo[i];
+      room_hi_[i] = problem.room.hi[i];
+      for (int j = 0; j < obstacles_; ++j) {
+        lo_[3 * j + i] = problem.obstacles[j].lo[i];
+        hi_[3 * j + i] = problem.obstacles[j].hi[i];
+      }
+    }
+  }
+
+  template <class T>
+  State<T> start() const {
+    State<T> s;
+    for (int i = 0; i < 3; ++i) {
+      s.p[i] = simd::splat<T>(start_p_[i]);
+      s.v[i] = simd::splat<T>(start_v_[i]);
+    }
+    return s;
+  }
+
+  template <class T>
+  void step(State<T>& s, const T u[3]) const {
+    drag_step(s.p, s.v, u, params_.drag, dt_);
+  }
+
+  template <class T, class Add>
+  void running_cost(const State<T>& s, const T u[3], int /*t*/, Add&& add) const {
+    add(kGoal, goal_cost(params_.goal, s.p, goal_));
+    add(kControl, control_cost(params_.control, u));
+    add(kWall, wall_cost(params_.wall, s.p, room_lo_, room_hi_));
+    add(kObstacle, box_hit_cost(params_.obstacle, s.p, lo_.data(), hi_.data(), obstacles_));
+  }
+
+  template <class T, class Add>
+  void terminal_cost(const State<T>& s, Add&& add) const {
+    add(kTerminal, goal_cost(params_.terminal, s.p, goal_));
+    add(kStop, params_.stop * squared_norm(s.v));
+  }
+
+ private:
+  static void check_finite(const Vec3& x, const char* field) {
+    SIGHTLINE_CHECK(x.allFinite(), "box world problem: ", field, ": must be finite (got ", x.transpose(), ")");
+  }
+  static void check_box(const AxisBox& box, const char* field) {
+    check_finite(box.lo, field);
+    check_finite(box.hi, field);
+    SIGHTLINE_CHECK((box.lo.array() < box.hi.array()).all(), "box world problem: ", field,
+                    ": lo must be below hi on every axis (got lo ", box.lo.transpose(), ", hi ",
+                    box.hi.transpose(), ")");
+  }
+
+  DragBoxParams params_;
+  double dt_ = 0.1;
+  int obstacles_ = 0;
+  double start_p_[3] = {}, start_v_[3] = {}, goal_[3] = {}, room_lo_[3] = {}, room_hi_[3] = {};
+  std::vector<double> lo_, hi_;  // [obstacle][axis]
+};
+
+static_assert(RolloutModel<DragBoxModel>);
+
+}  // namespace sightline::pic
