@@ -197,6 +197,11 @@ if(SIGHTLINE_BUILD_TESTS)
   add_test(NAME install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh
            ${PROJECT_BINARY_DIR} "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
   set_tests_properties(install PROPERTIES TIMEOUT 900 LABELS shell)
+  if(TARGET sightline_bench)
+    # scripts/bench on two small benchmarks: the JSON record, the compare.py table, bad input.
+    add_test(NAME bench_script COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench/bench_script_test.sh ${PROJECT_BINARY_DIR})
+    set_tests_properties(bench_script PROPERTIES TIMEOUT 300 LABELS shell)
+  endif()
 endif()
 
 # The replay page's viewer (viewer/): three.js bundled by esbuild from the committed lock file,
