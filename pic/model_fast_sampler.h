@@ -12,23 +12,8 @@
 // Per sample the arithmetic is the reference's (pic/model_rollout.h), operation by operation: the
 // model's step and costs are the same templates instantiated for packs.
 //
-// Choices, measured on the 2-core AVX-512 machine (K = 4096, H = 50, one thread, CPU time):
-// - The clamped noise is kept for the weighted update rather than drawn again: generating it
-//   costs ~34 ns per pack of 8 sample-steps, the update pass over the kept noise ~5 ns. With a
-//   fixed temperature the block's own partial sums need only the block's costs, so the noise
-//   lives in a per-thread block scratch (3 * H * 64 doubles) and the iteration is one parallel
-//   pass; the adaptive temperature needs every cost first and keeps all 3 * H * K doubles.
-// - Normals are generated for all steps of a pack group first, then the rollout consumes them:
-//   the generation loop has independent iterations. With the inlined generator, fused
-//   multiply-adds and step pairs (three Box-Muller pairs per two steps, none wasted) this took
-//   one thread from 79 to 140 M sample-steps/s over a step-by-step loop calling the generator.
-// - Two packs per group beat one (~9% CPU time).
-// - A cache line written on one core and next touched on the other costs a transfer of about
-//   250 ns here (a 500 ns ping-pong round trip), so the calling thread does not touch the
-//   blocks' per-sample arrays between passes and affinity_partitioner sends each block back to
-//   the thread that ran it last (the gain was within this host's noise).
-// - The math is our own (pic/normal.h) rather than SLEEF or Highway's: the reference must draw
-//   bitwise the same noise, and one template for scalar and packs guarantees it.
+// The design choices behind the block size, the kept noise and the generation order, with the
+// measurements that made them, are in bench/README.md.
 #pragma once
 
 #include <tbb/cache_aligned_allocator.h>
