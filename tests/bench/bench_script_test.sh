@@ -41,4 +41,15 @@ for bad in "--repetitions 1" "--repetitions x" "--out /nonexistent/dir/x.json" "
   check '[ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q "^scripts/bench: " "$tmp/err"' "$bad: not one error line: $(cat "$tmp/err")"
   check '[ ! -e "$tmp/bad.json" ]' "$bad: wrote a record"
 done
+# scripts/bench_ab: a binary against itself gives one row per benchmark with a ratio.
+bin="$SIGHTLINE_BUILD_DIR/bin/sightline_bench"
+"$root/scripts/bench_ab" "$bin" "$bin" --filter "$filter" --rounds 2 --min-time 0.05 >"$tmp/ab.log"
+check 'grep -Eq "^BM_PicIteration/K:256/H:20/threads:1/real_time +[0-9.e+]+ +[0-9.e+]+ +[0-9]+\.[0-9]{3}$" "$tmp/ab.log"' \
+  "bench_ab: no ratio row: $(cat "$tmp/ab.log")"
+for bad in "--rounds 0" "--filter NoSuchBenchmark"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$root/scripts/bench_ab" "$bin" "$bin" --filter "$filter" $bad >/dev/null 2>"$tmp/err" || rc=$?
+  check '[ "$rc" -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ]' "bench_ab $bad: exit $rc, $(cat "$tmp/err")"
+done
 echo "bench script: ok"
