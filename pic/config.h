@@ -9,7 +9,8 @@
 
 namespace sightline::pic {
 
-/// Weights of the running and terminal costs.
+/// Weights of the running and terminal costs of the UAV model (pic/double_integrator_model.h;
+/// another rollout model brings its own, as pic/drag_box_model.h does).
 struct CostWeights {
   double goal = 1.0;          ///< |p - goal|^2 per step
   double velocity = 0.1;      ///< |v|^2 per step
