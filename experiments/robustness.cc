@@ -57,7 +57,8 @@ std::string pm(const json& mean, const json& interval) {
 }
 
 std::string effect_text(const Summary& e) {
-  std::string out = (e.mean >= 0 ? "+" : "") + fixed_digits(e.mean);
+  std::string out = e.mean >= 0 ? "+" : "";
+  out += fixed_digits(e.mean);
   if (e.n >= 2) out += " [" + fixed_digits(e.ci95_low) + ", " + fixed_digits(e.ci95_high) + "]";
   return out;
 }
