@@ -222,7 +222,8 @@ ScenarioFamily parse_family(const json& block_in, const Scenario& s,
       f.parameters.emplace_back(name, r.number(value, root + "/parameters/" + pointer_token(name)));
   }
   for (const auto& [name, value] : overrides) {
-    auto it = std::find_if(f.parameters.begin(), f.parameters.end(), [&](const auto& p) { return p.first == name; });
+    auto it = f.parameters.begin();
+    while (it != f.parameters.end() && it->first != name) ++it;
     if (it == f.parameters.end()) {
       std::string list;
       for (const auto& p : f.parameters) list += (list.empty() ? "" : ", ") + p.first;
