@@ -1,6 +1,8 @@
 #include "experiments/simulation.h"
 
 #include <Random123/philox.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -98,11 +100,13 @@ struct ClosedLoop::Impl {
   std::vector<double> aux_temperature;  // every aux iteration's temperature, in step order
   double aux_ess_sum = 0;
   DiagnosticsCollector* diagnostics = nullptr;
+  tbb::task_arena arena;  // the UAVs' plans of one step run in it side by side
 
   Impl(const Scenario& family, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
       : drawn(instantiate(family, sd)), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
     const Scenario& s = scenario;
     SIGHTLINE_CHECK(threads >= 1, "--threads: must be at least 1 (got ", threads, ")");
+    arena.initialize(threads);
     config.pic.validate();
     const int n = 1 + static_cast<int>(s.aux.size());
     uavs.resize(n);
@@ -155,11 +159,16 @@ struct ClosedLoop::Impl {
       traj.obstacle_centers[o].push_back(scenario.obstacles[o].center_at(k * scenario.dt));
   }
 
+  struct Reach {
+    Vec3 u = Vec3::Zero();
+    pic::IterationStats stats;
+  };
+
   // Task 4's desired acceleration toward `goal` for UAV i: PIC (warm-started) or PID.
   // Both laws get the same information: the goal and how fast it moves (an aux UAV's viewpoint
-  // moves with the main UAV; a waypoint is still).
-  Vec3 reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
-    if (spec.reach == ReachLaw::kPid) return pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity);
+  // moves with the main UAV; a waypoint is still). Touches UAV i's own sampler or PID only.
+  Reach reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
+    if (spec.reach == ReachLaw::kPid) return {pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity), {}};
     pic::PicProblem problem;
     problem.start = uavs[i];
     problem.goal = goal;
@@ -173,14 +182,12 @@ struct ClosedLoop::Impl {
     if (diagnostics) diagnostics->before_iterate(*pic[i]);
     const pic::IterationStats stats = pic[i]->iterate(problem, key);
     if (diagnostics) diagnostics->after_iterate(*pic[i], problem, key, stats);
-    if (i > 0) {
-      aux_temperature.push_back(stats.lambda);
-      aux_ess_sum += stats.effective_sample_size;
-    }
     const Vec3 u = pic[i]->first_control();
     pic[i]->shift();
-    return u;
+    return {u, stats};
   }
+
+
 
   thc::ThcInput thc_input(int i, const std::vector<Obstacle>& obstacles) const {
     thc::ThcInput in;
@@ -222,15 +229,11 @@ struct ClosedLoop::Impl {
     const Vec3 to_wp = wps[waypoint] - uavs[0].p;
     if (Vec3(to_wp.x(), to_wp.y(), 0.0).norm() > scenario.main.waypoint_tolerance_m)
       heading = thc::horizontal_heading(to_wp, heading);
-    {
-      const Vec3 u4 = reach(0, wps[waypoint], Vec3::Zero(), obstacles);
-      const thc::ThcOutput out = thc[0].step(thc_input(0, obstacles), u4, scenario.dt);
-      accel[0] = out.accel + scenario.main.operator_noise_mps2 * operator_noise(seed, k);
-      if (diagnostics) diagnostics->record(k, 0, wps[waypoint], out);
-    }
-
-    // Aux UAVs: best viewpoints of the main UAV's current task, then THC.
-    const std::vector<Vec3> goals =
+    // Goals: the main UAV's waypoint; the aux UAVs' best viewpoints of its current task.
+    std::vector<Vec3> goal(n), goal_velocity(n, uavs[0].v);
+    goal[0] = wps[waypoint];
+    goal_velocity[0] = Vec3::Zero();
+    const std::vector<Vec3> views =
         thc::viewpoints_for(scenario.main_task_at(k), n - 1, uavs[0].p, heading,
                             scenario.viewpoint_distance_m, config.viewpoints);
     // A viewpoint near or beyond the world's walls (the main UAV near a wall) is not flown to:
@@ -238,13 +241,28 @@ struct ClosedLoop::Impl {
     const double wall_zone_m = config.uav_radius_m + config.thc.collision_buffer_m;
     const Vec3 lo = scenario.world_min + Vec3::Constant(wall_zone_m);
     const Vec3 hi = scenario.world_max - Vec3::Constant(wall_zone_m);
-    for (int i = 1; i < n; ++i) {
-      const Vec3 goal = goals[i - 1].cwiseMax(lo).cwiseMin(hi);
-      const Vec3 u4 = reach(i, goal, uavs[0].v, obstacles);
-      const thc::ThcOutput out = thc[i].step(thc_input(i, obstacles), u4, scenario.dt);
+    for (int i = 1; i < n; ++i) goal[i] = views[i - 1].cwiseMax(lo).cwiseMin(hi);
+
+    // Task 4 for every UAV, then THC (the main UAV adds its operator's noise). Each UAV plans
+    // from this step's states alone, so the samplers run side by side in one arena (a sampler's
+    // result does not depend on its threads); the diagnostics hooks want them one at a time,
+    // each followed by its THC step.
+    std::vector<Reach> u4(n);
+    auto plan = [&](int i) { u4[i] = reach(i, goal[i], goal_velocity[i], obstacles); };
+    const bool side_by_side = spec.reach == ReachLaw::kPic && diagnostics == nullptr && arena.max_concurrency() > 1;
+    if (side_by_side) arena.execute([&] { tbb::parallel_for(0, n, plan, tbb::simple_partitioner()); });
+    for (int i = 0; i < n; ++i) {
+      if (!side_by_side) plan(i);
+      const thc::ThcOutput out = thc[i].step(thc_input(i, obstacles), u4[i].u, scenario.dt);
       accel[i] = out.accel;
-      if (diagnostics) diagnostics->record(k, i, goal, out);
+      if (i == 0) accel[0] += scenario.main.operator_noise_mps2 * operator_noise(seed, k);
+      if (diagnostics) diagnostics->record(k, i, goal[i], out);
     }
+    if (spec.reach == ReachLaw::kPic)
+      for (int i = 1; i < n; ++i) {
+        aux_temperature.push_back(u4[i].stats.lambda);
+        aux_ess_sum += u4[i].stats.effective_sample_size;
+      }
 
     for (int i = 0; i < n; ++i) uavs[i] = step_double_integrator(uavs[i], accel[i], scenario.dt, bounds(i));
     ++k;
