@@ -48,10 +48,7 @@ class DoubleIntegratorModel {
   enum Term { kGoal, kVelocity, kControl, kObstacle, kOcclusion, kTerminal, kTermCount };
 
   template <class T>
-  struct State {
-    T p[3];
-    T v[3];
-  };
+  using State = PointMassState<T>;
 
   void validate(const Problem& problem) const { validate_problem(problem); }
 
@@ -93,12 +90,7 @@ class DoubleIntegratorModel {
 
   template <class T>
   State<T> start() const {
-    State<T> s;
-    for (int i = 0; i < 3; ++i) {
-      s.p[i] = simd::splat<T>(start_p_[i]);
-      s.v[i] = simd::splat<T>(start_v_[i]);
-    }
-    return s;
+    return splat_state<T>(start_p_, start_v_);
   }
 
   template <class T>

@@ -83,10 +83,7 @@ class DragBoxModel {
   enum Term { kGoal, kControl, kWall, kObstacle, kTerminal, kStop, kTermCount };
 
   template <class T>
-  struct State {
-    T p[3];
-    T v[3];
-  };
+  using State = PointMassState<T>;
 
   /// Throws InputError naming the parameter when one is negative or not finite.
   explicit DragBoxModel(const DragBoxParams& params = {}) : params_(params) {
@@ -131,12 +128,7 @@ class DragBoxModel {
 
   template <class T>
   State<T> start() const {
-    State<T> s;
-    for (int i = 0; i < 3; ++i) {
-      s.p[i] = simd::splat<T>(start_p_[i]);
-      s.v[i] = simd::splat<T>(start_v_[i]);
-    }
-    return s;
+    return splat_state<T>(start_p_, start_v_);
   }
 
   template <class T>

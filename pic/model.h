@@ -41,6 +41,24 @@ concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, c
 };
 
 /// |a - b|^2 over three axes, b given per axis in memory (a table row).
+/// A point mass's rollout state (position, velocity), one lane type: what both in-tree models roll.
+template <class T>
+struct PointMassState {
+  T p[3];
+  T v[3];
+};
+
+/// Every lane of a point-mass state at (p, v).
+template <class T>
+inline PointMassState<T> splat_state(const double p[3], const double v[3]) {
+  PointMassState<T> s;
+  for (int i = 0; i < 3; ++i) {
+    s.p[i] = simd::splat<T>(p[i]);
+    s.v[i] = simd::splat<T>(v[i]);
+  }
+  return s;
+}
+
 template <class T>
 inline T squared_distance(const T a[3], const double b[3]) {
   const T dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];

@@ -63,7 +63,10 @@ TEST(Memory, OneIterationAtLargeKAndHNeedsNoKTimesHArray) {
   // two threads' scratch (0.3 MB) and the threads themselves.
   EXPECT_GE(fixed_mb, 0.0);
   EXPECT_LT(fixed_mb, 10.0) << "a " << noise_array_mb << " MB noise array would be K x H";
-  EXPECT_GT(adaptive_mb, noise_array_mb) << "the measurement must see the adaptive path's K x H array";
+  // Most of the array, not all: pages the allocator kept resident from the first measurement
+  // count in `before` (measured 149.96 MB against the array's 150 MB), and 80% is still 12 times
+  // the fixed path's bound.
+  EXPECT_GT(adaptive_mb, 0.8 * noise_array_mb) << "the measurement must see the adaptive path's K x H array";
 }
 
 }  // namespace
