@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "iterations.h"
 #include "pic/benchmark_problem.h"
 #include "pic/drag_box_model.h"
 #include "pic/model_fast_sampler.h"
@@ -26,29 +27,18 @@ BoxWorldProblem drag_box_benchmark_problem() {
   return p;
 }
 
-void run_iterations(benchmark::State& state, BasicSampler<BoxWorldProblem>& sampler, int samples, int horizon) {
-  const BoxWorldProblem problem = drag_box_benchmark_problem();
-  std::uint64_t control_step = 0;
-  for (auto _ : state) {
-    const IterationStats stats = sampler.iterate(problem, NoiseKey{1, 0, control_step++});
-    benchmark::DoNotOptimize(stats);
-    sampler.shift();
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * samples * horizon);
-}
-
 void BM_DragBoxIteration(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   auto sampler = make_fast_sampler(benchmark_config(samples, horizon), DragBoxModel(), static_cast<int>(state.range(2)));
-  run_iterations(state, *sampler, samples, horizon);
+  run_iterations(state, *sampler, drag_box_benchmark_problem(), samples, horizon);
 }
 
 void BM_DragBoxIterationScalar(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   auto sampler = make_reference_sampler(benchmark_config(samples, horizon), DragBoxModel());
-  run_iterations(state, *sampler, samples, horizon);
+  run_iterations(state, *sampler, drag_box_benchmark_problem(), samples, horizon);
 }
 
 BENCHMARK(BM_DragBoxIteration)

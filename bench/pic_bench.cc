@@ -8,36 +8,26 @@
 #include <cstdint>
 #include <memory>
 
+#include "iterations.h"
 #include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
 
 namespace sightline::pic {
 namespace {
 
-void run_iterations(benchmark::State& state, Sampler& sampler, int samples, int horizon) {
-  const PicProblem problem = benchmark_problem();
-  std::uint64_t control_step = 0;
-  for (auto _ : state) {
-    const IterationStats stats = sampler.iterate(problem, NoiseKey{1, 0, control_step++});
-    benchmark::DoNotOptimize(stats);
-    sampler.shift();
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * samples * horizon);
-}
-
 void BM_PicIteration(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
   auto sampler = make_fast_sampler(benchmark_config(samples, horizon), threads);
-  run_iterations(state, *sampler, samples, horizon);
+  run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
 void BM_PicIterationScalar(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   auto sampler = make_reference_sampler(benchmark_config(samples, horizon));
-  run_iterations(state, *sampler, samples, horizon);
+  run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
 // The machine's ceiling for BM_PicIteration/threads:2: one independent 1-thread sampler per
@@ -49,7 +39,7 @@ void BM_PicIterationIndependent(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   auto sampler = make_fast_sampler(benchmark_config(samples, horizon), 1);
-  run_iterations(state, *sampler, samples, horizon);
+  run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
 BENCHMARK(BM_PicIteration)
