@@ -15,20 +15,34 @@
 namespace sightline::pic {
 namespace {
 
-void BM_PicIteration(benchmark::State& state) {
+PicConfig config_in(Precision precision, int samples, int horizon) {
+  PicConfig c = benchmark_config(samples, horizon);
+  c.precision = precision;
+  return c;
+}
+
+template <Precision P>
+void BM_PicIterationIn(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
-  auto sampler = make_fast_sampler(benchmark_config(samples, horizon), threads);
+  auto sampler = make_fast_sampler(config_in(P, samples, horizon), threads);
   run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
-void BM_PicIterationScalar(benchmark::State& state) {
+template <Precision P>
+void BM_PicIterationScalarIn(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
-  auto sampler = make_reference_sampler(benchmark_config(samples, horizon));
+  auto sampler = make_reference_sampler(config_in(P, samples, horizon));
   run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
+
+void BM_PicIteration(benchmark::State& state) { BM_PicIterationIn<Precision::kDouble>(state); }
+void BM_PicIterationScalar(benchmark::State& state) { BM_PicIterationScalarIn<Precision::kDouble>(state); }
+// The same iteration with float rollouts (16 lanes per AVX-512 register; weights in double).
+void BM_PicIterationFloat(benchmark::State& state) { BM_PicIterationIn<Precision::kFloat>(state); }
+void BM_PicIterationFloatScalar(benchmark::State& state) { BM_PicIterationScalarIn<Precision::kFloat>(state); }
 
 // The machine's ceiling for BM_PicIteration/threads:2: one independent 1-thread sampler per
 // benchmark thread, nothing shared, items summed over threads. The 2-thread sampler's
@@ -58,6 +72,18 @@ BENCHMARK(BM_PicIterationIndependent)
 BENCHMARK(BM_PicIterationScalar)
     ->ArgNames({"K", "H"})
     ->ArgsProduct({{256, 1024, 4096, 16384}, {20, 50}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_PicIterationFloat)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{1024, 4096, 16384}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_PicIterationFloatScalar)
+    ->ArgNames({"K", "H"})
+    ->ArgsProduct({{4096}, {50}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 

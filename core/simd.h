@@ -1,7 +1,8 @@
-// SIMD packs for the rollouts (sampler and plant share their arithmetic): GCC vector extensions over kLanes doubles, with the few operations
-// that need intrinsics (sqrt, 32x32->64 multiply) written per instruction set.
+// SIMD packs for the rollouts (sampler and plant share their arithmetic): GCC vector extensions
+// over kLanes doubles or kFloatLanes floats (one AVX-512 register each), with the few operations
+// that need intrinsics (sqrt, fma, 32x32->64 multiply) written per instruction set.
 //
-// The packs and plain double/uint64_t share one spelling for +, -, *, /, comparisons, shifts and
+// The packs and plain double/float/uint64_t/uint32_t share one spelling for +, -, *, /, comparisons, shifts and
 // `cond ? a : b`, so the math in pic/normal.h and core/dynamics.h is written once as a template and gives the same
 // IEEE operations, hence bitwise the same results, lane by lane and in scalar code.
 #pragma once
@@ -33,7 +34,14 @@ using PackD = double __attribute__((vector_size(8 * kLanes)));
 using PackU = std::uint64_t __attribute__((vector_size(8 * kLanes)));
 using PackI = std::int64_t __attribute__((vector_size(8 * kLanes)));
 
-/// The unsigned integer type of the same shape as D (uint64_t for double, PackU for PackD).
+/// Float lanes: twice as many per register.
+inline constexpr int kFloatLanes = 2 * kLanes;
+using PackF = float __attribute__((vector_size(4 * kFloatLanes)));
+using PackU32 = std::uint32_t __attribute__((vector_size(4 * kFloatLanes)));
+using PackI32 = std::int32_t __attribute__((vector_size(4 * kFloatLanes)));
+
+/// The unsigned integer type of the same shape as D (uint64_t for double, PackU for PackD,
+/// uint32_t for float, PackU32 for PackF).
 template <class D>
 struct BitsOf;
 template <>
@@ -44,8 +52,37 @@ template <>
 struct BitsOf<PackD> {
   using type = PackU;
 };
+template <>
+struct BitsOf<float> {
+  using type = std::uint32_t;
+};
+template <>
+struct BitsOf<PackF> {
+  using type = PackU32;
+};
 template <class D>
 using Bits = typename BitsOf<D>::type;
+
+/// The element type of a pack (the type itself for a scalar).
+template <class T>
+struct ElementOf {
+  using type = T;
+};
+template <class T>
+  requires requires(T x) { x[0]; }
+struct ElementOf<T> {
+  using type = std::remove_cvref_t<decltype(std::declval<T>()[0])>;
+};
+template <class T>
+using Element = typename ElementOf<T>::type;
+
+/// Lanes of T: 1 for a scalar.
+template <class T>
+inline constexpr int lanes_of = static_cast<int>(sizeof(T) / sizeof(Element<T>));
+
+/// The pack of E (PackD for double, PackF for float).
+template <class E>
+using PackOf = std::conditional_t<std::is_same_v<E, float>, PackF, PackD>;
 
 /// The result type of comparing two T: bool for scalars, a signed integer pack for packs. Masks
 /// combine with | and &, and `mask ? a : b` selects lane by lane in both.
@@ -59,7 +96,7 @@ inline T splat(S s) {
     return static_cast<T>(s);
   } else {
     T r;
-    for (int i = 0; i < kLanes; ++i) r[i] = s;
+    for (int i = 0; i < lanes_of<T>; ++i) r[i] = static_cast<Element<T>>(s);
     return r;
   }
 }
@@ -93,6 +130,16 @@ inline PackD sqrt(PackD x) {
 #endif
 }
 
+inline float sqrt(float x) { return std::sqrt(x); }
+inline PackF sqrt(PackF x) {
+#if defined(__AVX512F__)
+  return _mm512_mask_sqrt_ps(x, 0xFFFF, x);
+#else
+  for (int i = 0; i < kFloatLanes; ++i) x[i] = std::sqrt(x[i]);
+  return x;
+#endif
+}
+
 /// a * b + c with a single rounding (IEEE fused multiply-add), the same in scalar and packed code.
 inline double fma(double a, double b, double c) { return std::fma(a, b, c); }
 inline PackD fma(PackD a, PackD b, PackD c) {
@@ -117,10 +164,22 @@ inline PackD fma(PackD a, PackD b, PackD c) {
   return c;
 #endif
 }
+inline float fma(float a, float b, float c) { return std::fma(a, b, c); }
+inline PackF fma(PackF a, PackF b, PackF c) {
+#if defined(__AVX512F__)
+  return _mm512_fmadd_ps(a, b, c);
+#else
+  for (int i = 0; i < kFloatLanes; ++i) c[i] = std::fma(a[i], b[i], c[i]);
+  return c;
+#endif
+}
 /// Overloads with broadcast scalars.
 inline PackD fma(PackD a, double b, double c) { return fma(a, splat<PackD>(b), splat<PackD>(c)); }
 inline PackD fma(PackD a, PackD b, double c) { return fma(a, b, splat<PackD>(c)); }
 inline PackD fma(PackD a, double b, PackD c) { return fma(a, splat<PackD>(b), c); }
+inline PackF fma(PackF a, float b, float c) { return fma(a, splat<PackF>(b), splat<PackF>(c)); }
+inline PackF fma(PackF a, PackF b, float c) { return fma(a, b, splat<PackF>(c)); }
+inline PackF fma(PackF a, float b, PackF c) { return fma(a, splat<PackF>(b), c); }
 
 /// (a mod 2^32) * m as a 64-bit product, lane by lane (the Philox multiply).
 inline std::uint64_t mul32(std::uint64_t a, std::uint32_t m) {
@@ -154,6 +213,47 @@ inline PackD load(const double* p) {
   return r;
 }
 inline void store(double* p, PackD x) { std::memcpy(p, &x, sizeof x); }
+inline PackF load(const float* p) {
+  PackF r;
+  std::memcpy(&r, p, sizeof r);
+  return r;
+}
+inline void store(float* p, PackF x) { std::memcpy(p, &x, sizeof x); }
+
+/// kLanes elements at p as doubles (exact: float widens without rounding).
+inline PackD load_as_double(const double* p) { return load(p); }
+inline PackD load_as_double(const float* p) {
+  using Float8 = float __attribute__((vector_size(4 * kLanes)));
+  Float8 x;
+  std::memcpy(&x, p, sizeof x);
+  return __builtin_convertvector(x, PackD);
+}
+/// Stores the lanes of x as doubles (exact).
+inline void store_as_double(double* p, PackD x) { store(p, x); }
+inline void store_as_double(double* p, PackF x) {
+  using Double16 = double __attribute__((vector_size(8 * kFloatLanes)));
+  const Double16 wide = __builtin_convertvector(x, Double16);
+  std::memcpy(p, &wide, sizeof wide);
+}
+
+/// An unsigned 32-bit integer as float, lane by lane (exact below 2^24, IEEE rounding above).
+inline float to_float(std::uint32_t x) { return static_cast<float>(x); }
+inline PackF to_float(PackU32 x) { return __builtin_convertvector(x, PackF); }
+
+/// The low 32 bits of the lanes of lo, then of hi: 16 words from two 8-lane packs.
+inline PackU32 narrow_concat(PackU lo, PackU hi) {
+  using U32x8 = std::uint32_t __attribute__((vector_size(4 * kLanes)));
+  const U32x8 a = __builtin_convertvector(lo, U32x8);
+  const U32x8 b = __builtin_convertvector(hi, U32x8);
+  return __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+}
+/// Lanes [8 half, 8 half + 8) of x widened to 64 bits.
+inline PackU widen_half(PackU32 x, int half) {
+  using U32x8 = std::uint32_t __attribute__((vector_size(4 * kLanes)));
+  const U32x8 part = half == 0 ? __builtin_shufflevector(x, x, 0, 1, 2, 3, 4, 5, 6, 7)
+                               : __builtin_shufflevector(x, x, 8, 9, 10, 11, 12, 13, 14, 15);
+  return __builtin_convertvector(part, PackU);
+}
 
 /// Sum of the lanes in a fixed order (pairwise halves), the same on every run and thread.
 inline double reduce_add(PackD x) {
@@ -168,6 +268,11 @@ inline bool any(bool x) { return x; }
 inline bool any(PackI x) {
   std::int64_t r = 0;
   for (int i = 0; i < kLanes; ++i) r |= x[i];
+  return r != 0;
+}
+inline bool any(PackI32 x) {
+  std::int32_t r = 0;
+  for (int i = 0; i < kFloatLanes; ++i) r |= x[i];
   return r != 0;
 }
 

@@ -73,7 +73,7 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
   for (int k = 0; k < config.samples; ++k) {
     const pic::SampleRollout r = pic::scalar_rollout(config, nominal, problem, stream, k, false);
     const double wk = weights[k];
-    d.weighted_cost += wk * (r.state_cost + config.importance_sampling_scale * r.is_sum);
+    d.weighted_cost += wk * r.total;
     add_weighted(d.weighted_terms, r.terms, wk);
     clamped += r.clamped;
   }

@@ -32,6 +32,14 @@ void check_finite(const Vec3& v, const char* field) {
 
 }  // namespace
 
+const char* to_string(Precision precision) { return precision == Precision::kFloat ? "float" : "double"; }
+
+std::optional<Precision> parse_precision(std::string_view name) {
+  for (Precision p : {Precision::kDouble, Precision::kFloat})
+    if (name == to_string(p)) return p;
+  return std::nullopt;
+}
+
 void PicConfig::validate() const {
   SIGHTLINE_CHECK(samples >= 1, kSource, ": samples: must be >= 1 (got ", samples, ")");
   SIGHTLINE_CHECK(samples <= kMaxSamples, kSource, ": samples: must be <= ", kMaxSamples, " (got ",

@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include "core/types.h"
@@ -19,6 +21,19 @@ struct CostWeights {
   double obstacle = 1000.0;   ///< per step inside an inflated obstacle
   double occlusion = 0.0;     ///< per step the segment rollout -> target passes an obstacle (Task 4 of THC)
 };
+
+/// The arithmetic of the rollouts (noise, dynamics, costs): double, or float in twice the lanes
+/// per register. The weights, the sums over samples and the update are in double for both.
+enum class Precision { kDouble, kFloat };
+
+/// "double" or "float".
+const char* to_string(Precision precision);
+/// The precision named `name` ("double" or "float"), nullopt for any other name.
+std::optional<Precision> parse_precision(std::string_view name);
+
+/// The precision whose rollouts are in E.
+template <class E>
+inline constexpr Precision kPrecisionOf = sizeof(E) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
 
 /// MPPI settings. Rollouts use the plant's model (core/dynamics.h): the per-axis acceleration box
 /// [-max_accel, max_accel] is applied to every sampled control u = u_nom + eps, and the speed is
@@ -49,6 +64,7 @@ struct PicConfig {
   /// (reported in IterationStats::lambda) instead of using `lambda`.
   double adaptive_ess_fraction = 0.0;
   double smoothing = 0.0;                   ///< in [0,1): exponential smoothing of the nominal update
+  Precision precision = Precision::kDouble; ///< of the rollouts; double reproduces the paper's tables
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
   /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite,
   /// max_speed <= 0 or NaN, negative margin, cost weight or importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).

@@ -1,7 +1,8 @@
 // The UAV planning model of the paper as a rollout model (pic/model.h): the plant's double
 // integrator with its speed clamp (core/dynamics.h) among spherical obstacles, moving at constant
 // velocity, with an optional occlusion term towards a view target. Weights and margins come from
-// PicConfig (CostWeights, obstacle_margin_m, max_speed).
+// PicConfig (CostWeights, obstacle_margin_m, max_speed). E is the precision of the rollouts: the
+// tables are computed in double and rounded to E once per iteration.
 #pragma once
 
 #include <algorithm>
@@ -15,7 +16,8 @@ namespace sightline::pic {
 
 /// w where p lies strictly inside any of the n spheres (centers[3 j ..], squared radii r2[j]).
 template <class T>
-inline T obstacle_cost(double w, const T p[3], const double* centers, const double* r2, int n) {
+inline T obstacle_cost(simd::Element<T> w, const T p[3], const simd::Element<T>* centers,
+                       const simd::Element<T>* r2, int n) {
   simd::Mask<T> inside{};
   for (int j = 0; j < n; ++j) inside = inside | (squared_distance(p, centers + 3 * j) < r2[j]);
   return weight_where<T>(inside, w);
@@ -24,25 +26,38 @@ inline T obstacle_cost(double w, const T p[3], const double* centers, const doub
 /// w where the segment from p to the target passes strictly inside any of the n spheres: the
 /// point of the segment nearest each center, p + f (target - p) with f clamped to [0, 1].
 template <class T>
-inline T occlusion_cost(double w, const T p[3], const double target[3], const double* centers, const double* r2,
-                        int n) {
+inline T occlusion_cost(simd::Element<T> w, const T p[3], const simd::Element<T> target[3],
+                        const simd::Element<T>* centers, const simd::Element<T>* r2, int n) {
+  using E = simd::Element<T>;
   const T sx = target[0] - p[0], sy = target[1] - p[1], sz = target[2] - p[2];
   const T ss = sx * sx + sy * sy + sz * sz;
   simd::Mask<T> blocked{};
   for (int j = 0; j < n; ++j) {
-    const double* c = centers + 3 * j;
+    const E* c = centers + 3 * j;
     const T wx = c[0] - p[0], wy = c[1] - p[1], wz = c[2] - p[2];
-    T f = ss > 0.0 ? (wx * sx + wy * sy + wz * sz) / ss : simd::splat<T>(0.0);
-    f = f < 0.0 ? simd::splat<T>(0.0) : f;
-    f = f > 1.0 ? simd::splat<T>(1.0) : f;
+    T f = ss > E(0) ? (wx * sx + wy * sy + wz * sz) / ss : simd::splat<T>(0);
+    f = f < E(0) ? simd::splat<T>(0) : f;
+    f = f > E(1) ? simd::splat<T>(1) : f;
     const T dx = wx - f * sx, dy = wy - f * sy, dz = wz - f * sz;
     blocked = blocked | (dx * dx + dy * dy + dz * dz < r2[j]);
   }
   return weight_where<T>(blocked, w);
 }
 
+/// The cost weights in the rollouts' precision.
+template <class E>
+struct WeightsOf {
+  E goal, velocity, control, terminal, obstacle, occlusion;
+  explicit WeightsOf(const CostWeights& w = {})
+      : goal(static_cast<E>(w.goal)), velocity(static_cast<E>(w.velocity)), control(static_cast<E>(w.control)),
+        terminal(static_cast<E>(w.terminal)), obstacle(static_cast<E>(w.obstacle)),
+        occlusion(static_cast<E>(w.occlusion)) {}
+};
+
+template <class E = double>
 class DoubleIntegratorModel {
  public:
+  using Scalar = E;
   using Problem = PicProblem;
   static constexpr int kControlDim = 3;
   enum Term { kGoal, kVelocity, kControl, kObstacle, kOcclusion, kTerminal, kTermCount };
@@ -56,16 +71,16 @@ class DoubleIntegratorModel {
   // predicted view target; they grow only, so steady-state iterations do not allocate.
   void prepare(const PicConfig& config, const Problem& problem) {
     const int h = config.horizon;
-    dt_ = config.dt;
-    max_speed_ = config.max_speed;
-    w_ = config.weights;
-    occlusion_ = problem.has_view_target && w_.occlusion > 0.0;
+    dt_ = static_cast<E>(config.dt);
+    max_speed_ = static_cast<E>(config.max_speed);
+    w_ = WeightsOf<E>(config.weights);
+    occlusion_ = problem.has_view_target && config.weights.occlusion > 0.0;
     horizon_ = h;
     obstacles_ = static_cast<int>(problem.obstacles.size());
     for (int i = 0; i < 3; ++i) {
-      start_p_[i] = problem.start.p[i];
-      start_v_[i] = problem.start.v[i];
-      goal_velocity_[i] = problem.goal_velocity[i];
+      start_p_[i] = static_cast<E>(problem.start.p[i]);
+      start_v_[i] = static_cast<E>(problem.start.v[i]);
+      goal_velocity_[i] = static_cast<E>(problem.goal_velocity[i]);
     }
     grow(goal_, 3 * h);
     grow(target_, 3 * h);
@@ -73,16 +88,18 @@ class DoubleIntegratorModel {
     grow(radius_sq_, obstacles_);
     for (int j = 0; j < obstacles_; ++j) {
       const double r = problem.obstacles[j].radius + config.obstacle_margin_m;
-      radius_sq_[j] = r * r;
+      radius_sq_[j] = static_cast<E>(r * r);
     }
     for (int t = 0; t < h; ++t) {
-      const double time_s = static_cast<double>(t + 1) * dt_;
+      const double time_s = static_cast<double>(t + 1) * config.dt;
       for (int i = 0; i < 3; ++i) {
-        goal_[3 * t + i] = problem.goal[i] + problem.goal_velocity[i] * time_s;
-        if (occlusion_) target_[3 * t + i] = problem.view_target.p[i] + problem.view_target.v[i] * time_s;
+        goal_[3 * t + i] = static_cast<E>(problem.goal[i] + problem.goal_velocity[i] * time_s);
+        if (occlusion_) {
+          target_[3 * t + i] = static_cast<E>(problem.view_target.p[i] + problem.view_target.v[i] * time_s);
+        }
         for (int j = 0; j < obstacles_; ++j) {
           const Obstacle& o = problem.obstacles[j];
-          centers_[(t * obstacles_ + j) * 3 + i] = o.center[i] + o.velocity[i] * time_s;
+          centers_[(t * obstacles_ + j) * 3 + i] = static_cast<E>(o.center[i] + o.velocity[i] * time_s);
         }
       }
     }
@@ -100,7 +117,7 @@ class DoubleIntegratorModel {
 
   template <class T, class Add>
   void running_cost(const State<T>& s, const T u[3], int t, Add&& add) const {
-    const double* centers = centers_.data() + 3 * t * obstacles_;
+    const E* centers = centers_.data() + 3 * t * obstacles_;
     add(kGoal, goal_cost(w_.goal, s.p, goal_.data() + 3 * t));
     add(kVelocity, velocity_cost(w_.velocity, s.v, goal_velocity_));
     add(kControl, control_cost(w_.control, u));
@@ -117,23 +134,24 @@ class DoubleIntegratorModel {
   }
 
  private:
-  static void grow(std::vector<double>& table, int size) {
+  static void grow(std::vector<E>& table, int size) {
     if (table.size() < static_cast<std::size_t>(size)) table.resize(size);
   }
 
-  double dt_ = 0.1;
-  double max_speed_ = 0.0;
-  CostWeights w_;
+  E dt_ = E(0.1);
+  E max_speed_ = 0;
+  WeightsOf<E> w_;
   bool occlusion_ = false;
   int horizon_ = 1;
   int obstacles_ = 0;
-  double start_p_[3] = {}, start_v_[3] = {}, goal_velocity_[3] = {};
-  std::vector<double> goal_;       // [t][axis]
-  std::vector<double> target_;     // [t][axis], predicted view target
-  std::vector<double> centers_;    // [t][obstacle][axis], predicted
-  std::vector<double> radius_sq_;  // inflated by the margin
+  E start_p_[3] = {}, start_v_[3] = {}, goal_velocity_[3] = {};
+  std::vector<E> goal_;       // [t][axis]
+  std::vector<E> target_;     // [t][axis], predicted view target
+  std::vector<E> centers_;    // [t][obstacle][axis], predicted
+  std::vector<E> radius_sq_;  // inflated by the margin
 };
 
-static_assert(RolloutModel<DoubleIntegratorModel>);
+static_assert(RolloutModel<DoubleIntegratorModel<double>>);
+static_assert(RolloutModel<DoubleIntegratorModel<float>>);
 
 }  // namespace sightline::pic

@@ -3,8 +3,9 @@
 // (an axis-aligned box it is penalised for leaving, by the squared distance outside) among
 // axis-aligned box obstacles. This header is all a model needs: make_fast_sampler(config,
 // DragBoxModel(params), threads) (pic/model_fast_sampler.h) and make_reference_sampler(config,
-// DragBoxModel(params)) (pic/model_reference_sampler.h) give its samplers. From PicConfig it uses the samplers' settings (K, H, dt, sigma, the acceleration
-// box, temperature, gamma); its own weights are DragBoxParams.
+// DragBoxModel(params)) (pic/model_reference_sampler.h) give its samplers; DragBoxModel<float>
+// gives the single-precision ones. From PicConfig it uses the samplers' settings (K, H, dt,
+// sigma, the acceleration box, temperature, gamma); its own weights are DragBoxParams.
 #pragma once
 
 #include <cmath>
@@ -44,7 +45,7 @@ struct DragBoxParams {
 
 /// One step of the drag dynamics with an already clamped u (semi-implicit Euler).
 template <class T>
-inline void drag_step(T p[3], T v[3], const T u[3], double drag, double dt) {
+inline void drag_step(T p[3], T v[3], const T u[3], simd::Element<T> drag, simd::Element<T> dt) {
   const T speed = simd::sqrt(squared_norm(v));
   for (int i = 0; i < 3; ++i) v[i] = v[i] + (u[i] - drag * speed * v[i]) * dt;
   for (int i = 0; i < 3; ++i) p[i] = p[i] + v[i] * dt;
@@ -52,13 +53,14 @@ inline void drag_step(T p[3], T v[3], const T u[3], double drag, double dt) {
 
 /// w times the squared distance from p to the box [lo, hi] (zero inside).
 template <class T>
-inline T wall_cost(double w, const T p[3], const double lo[3], const double hi[3]) {
-  T outside_sq = simd::splat<T>(0.0);
+inline T wall_cost(simd::Element<T> w, const T p[3], const simd::Element<T> lo[3], const simd::Element<T> hi[3]) {
+  using E = simd::Element<T>;
+  T outside_sq = simd::splat<T>(0);
   for (int i = 0; i < 3; ++i) {
     T below = lo[i] - p[i];
-    below = below > 0.0 ? below : simd::splat<T>(0.0);
+    below = below > E(0) ? below : simd::splat<T>(0);
     T above = p[i] - hi[i];
-    above = above > 0.0 ? above : simd::splat<T>(0.0);
+    above = above > E(0) ? above : simd::splat<T>(0);
     outside_sq = outside_sq + (below * below + above * above);
   }
   return w * outside_sq;
@@ -66,18 +68,21 @@ inline T wall_cost(double w, const T p[3], const double lo[3], const double hi[3
 
 /// w where p lies strictly inside any of the n boxes (lo[3 j ..], hi[3 j ..]).
 template <class T>
-inline T box_hit_cost(double w, const T p[3], const double* lo, const double* hi, int n) {
+inline T box_hit_cost(simd::Element<T> w, const T p[3], const simd::Element<T>* lo, const simd::Element<T>* hi,
+                      int n) {
   simd::Mask<T> hit{};
   for (int j = 0; j < n; ++j) {
-    const double* a = lo + 3 * j;
-    const double* b = hi + 3 * j;
+    const simd::Element<T>* a = lo + 3 * j;
+    const simd::Element<T>* b = hi + 3 * j;
     hit = hit | ((p[0] > a[0]) & (p[0] < b[0]) & (p[1] > a[1]) & (p[1] < b[1]) & (p[2] > a[2]) & (p[2] < b[2]));
   }
   return weight_where<T>(hit, w);
 }
 
+template <class E = double>
 class DragBoxModel {
  public:
+  using Scalar = E;
   using Problem = BoxWorldProblem;
   static constexpr int kControlDim = 3;
   enum Term { kGoal, kControl, kWall, kObstacle, kTerminal, kStop, kTermCount };
@@ -86,7 +91,11 @@ class DragBoxModel {
   using State = PointMassState<T>;
 
   /// Throws InputError naming the parameter when one is negative or not finite.
-  explicit DragBoxModel(const DragBoxParams& params = {}) : params_(params) {
+  explicit DragBoxModel(const DragBoxParams& params = {})
+      : drag_(static_cast<E>(params.drag)), goal_w_(static_cast<E>(params.goal)),
+        control_w_(static_cast<E>(params.control)), wall_w_(static_cast<E>(params.wall)),
+        obstacle_w_(static_cast<E>(params.obstacle)), terminal_w_(static_cast<E>(params.terminal)),
+        stop_w_(static_cast<E>(params.stop)) {
     const std::pair<const char*, double> fields[] = {
         {"drag", params.drag},         {"goal", params.goal},         {"control", params.control},
         {"wall", params.wall},         {"obstacle", params.obstacle}, {"terminal", params.terminal},
@@ -109,19 +118,19 @@ class DragBoxModel {
   }
 
   void prepare(const PicConfig& config, const Problem& problem) {
-    dt_ = config.dt;
+    dt_ = static_cast<E>(config.dt);
     obstacles_ = static_cast<int>(problem.obstacles.size());
     lo_.resize(3 * obstacles_);
     hi_.resize(3 * obstacles_);
     for (int i = 0; i < 3; ++i) {
-      start_p_[i] = problem.start.p[i];
-      start_v_[i] = problem.start.v[i];
-      goal_[i] = problem.goal[i];
-      room_lo_[i] = problem.room.lo[i];
-      room_hi_[i] = problem.room.hi[i];
+      start_p_[i] = static_cast<E>(problem.start.p[i]);
+      start_v_[i] = static_cast<E>(problem.start.v[i]);
+      goal_[i] = static_cast<E>(problem.goal[i]);
+      room_lo_[i] = static_cast<E>(problem.room.lo[i]);
+      room_hi_[i] = static_cast<E>(problem.room.hi[i]);
       for (int j = 0; j < obstacles_; ++j) {
-        lo_[3 * j + i] = problem.obstacles[j].lo[i];
-        hi_[3 * j + i] = problem.obstacles[j].hi[i];
+        lo_[3 * j + i] = static_cast<E>(problem.obstacles[j].lo[i]);
+        hi_[3 * j + i] = static_cast<E>(problem.obstacles[j].hi[i]);
       }
     }
   }
@@ -133,21 +142,21 @@ class DragBoxModel {
 
   template <class T>
   void step(State<T>& s, const T u[3]) const {
-    drag_step(s.p, s.v, u, params_.drag, dt_);
+    drag_step(s.p, s.v, u, drag_, dt_);
   }
 
   template <class T, class Add>
   void running_cost(const State<T>& s, const T u[3], int /*t*/, Add&& add) const {
-    add(kGoal, goal_cost(params_.goal, s.p, goal_));
-    add(kControl, control_cost(params_.control, u));
-    add(kWall, wall_cost(params_.wall, s.p, room_lo_, room_hi_));
-    add(kObstacle, box_hit_cost(params_.obstacle, s.p, lo_.data(), hi_.data(), obstacles_));
+    add(kGoal, goal_cost(goal_w_, s.p, goal_));
+    add(kControl, control_cost(control_w_, u));
+    add(kWall, wall_cost(wall_w_, s.p, room_lo_, room_hi_));
+    add(kObstacle, box_hit_cost(obstacle_w_, s.p, lo_.data(), hi_.data(), obstacles_));
   }
 
   template <class T, class Add>
   void terminal_cost(const State<T>& s, Add&& add) const {
-    add(kTerminal, goal_cost(params_.terminal, s.p, goal_));
-    add(kStop, params_.stop * squared_norm(s.v));
+    add(kTerminal, goal_cost(terminal_w_, s.p, goal_));
+    add(kStop, stop_w_ * squared_norm(s.v));
   }
 
  private:
@@ -162,13 +171,14 @@ class DragBoxModel {
                     box.hi.transpose(), ")");
   }
 
-  DragBoxParams params_;
-  double dt_ = 0.1;
+  E drag_, goal_w_, control_w_, wall_w_, obstacle_w_, terminal_w_, stop_w_;  // DragBoxParams in E
+  E dt_ = E(0.1);
   int obstacles_ = 0;
-  double start_p_[3] = {}, start_v_[3] = {}, goal_[3] = {}, room_lo_[3] = {}, room_hi_[3] = {};
-  std::vector<double> lo_, hi_;  // [obstacle][axis]
+  E start_p_[3] = {}, start_v_[3] = {}, goal_[3] = {}, room_lo_[3] = {}, room_hi_[3] = {};
+  std::vector<E> lo_, hi_;  // [obstacle][axis]
 };
 
-static_assert(RolloutModel<DragBoxModel>);
+static_assert(RolloutModel<DragBoxModel<double>>);
+static_assert(RolloutModel<DragBoxModel<float>>);
 
 }  // namespace sightline::pic

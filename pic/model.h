@@ -1,9 +1,12 @@
 // The rollout model: what the samplers roll out and cost, written once as templates over the
-// lane type T (double for the scalar reference, simd::PackD for the SIMD kernel). Because both
-// samplers instantiate the same source, they perform the same IEEE operations per sample and
-// agree bitwise on every sample's cost.
+// lane type T: for a model of precision E (its Scalar, double or float), T is E for the scalar
+// reference and simd::PackOf<E> (PackD, PackF) for the SIMD kernel. Because both samplers
+// instantiate the same source, they perform the same IEEE operations per sample and agree
+// bitwise on every sample's cost. A model gets single precision by being a class template over
+// E that keeps its tables and constants in E (the in-tree models are).
 //
 // A model M provides
+//   using Scalar = double or float;           the precision of its rollouts
 //   using Problem = ...;                      what one iteration plans for (start, goal, world)
 //   static constexpr int kControlDim = 3;     controls per step (the samplers support 3)
 //   static constexpr int kTermCount;          running and terminal cost terms, numbered 0..
@@ -12,6 +15,8 @@
 //   void prepare(const PicConfig&, const Problem&);   per-iteration tables (no lane data)
 //   template <class T> State<T> start() const;        the prepared problem's start, splat
 //   template <class T> void step(State<T>&, const T u[3]) const;   u already clamped to the box
+// (T's element type is always Scalar; constants mixed with T must be Scalar too, so that the
+// scalar and packed instantiations round alike.)
 //   template <class T, class Add> void running_cost(const State<T>&, const T u[3], int t, Add&&) const;
 //   template <class T, class Add> void terminal_cost(const State<T>&, Add&&) const;
 // The cost functions call add(term, value) once per term, in a fixed order; the samplers add the
@@ -29,18 +34,20 @@ namespace sightline::pic {
 
 template <class M>
 concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, const typename M::Problem& problem,
-                                typename M::template State<double> state, const double* u) {
+                                typename M::template State<typename M::Scalar> state,
+                                const typename M::Scalar* u) {
+  requires std::same_as<typename M::Scalar, double> || std::same_as<typename M::Scalar, float>;
   { M::kControlDim } -> std::convertible_to<int>;
   { M::kTermCount } -> std::convertible_to<int>;
   cm.validate(problem);
   model.prepare(config, problem);
-  { cm.template start<double>() } -> std::same_as<typename M::template State<double>>;
+  { cm.template start<typename M::Scalar>() } -> std::same_as<typename M::template State<typename M::Scalar>>;
   cm.step(state, u);
-  cm.running_cost(state, u, 0, [](int, double) {});
-  cm.terminal_cost(state, [](int, double) {});
+  cm.running_cost(state, u, 0, [](int, typename M::Scalar) {});
+  cm.terminal_cost(state, [](int, typename M::Scalar) {});
 };
 
-/// |a - b|^2 over three axes, b given per axis in memory (a table row).
+
 /// A point mass's rollout state (position, velocity), one lane type: what both in-tree models roll.
 template <class T>
 struct PointMassState {
@@ -50,7 +57,7 @@ struct PointMassState {
 
 /// Every lane of a point-mass state at (p, v).
 template <class T>
-inline PointMassState<T> splat_state(const double p[3], const double v[3]) {
+inline PointMassState<T> splat_state(const simd::Element<T> p[3], const simd::Element<T> v[3]) {
   PointMassState<T> s;
   for (int i = 0; i < 3; ++i) {
     s.p[i] = simd::splat<T>(p[i]);
@@ -59,8 +66,9 @@ inline PointMassState<T> splat_state(const double p[3], const double v[3]) {
   return s;
 }
 
+/// |a - b|^2 over three axes, b given per axis in memory (a table row).
 template <class T>
-inline T squared_distance(const T a[3], const double b[3]) {
+inline T squared_distance(const T a[3], const simd::Element<T> b[3]) {
   const T dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
   return dx * dx + dy * dy + dz * dz;
 }
@@ -73,26 +81,26 @@ inline T squared_norm(const T a[3]) {
 
 /// w |p - goal|^2 (a running term at the step's goal, or a terminal one).
 template <class T>
-inline T goal_cost(double w, const T p[3], const double goal[3]) {
+inline T goal_cost(simd::Element<T> w, const T p[3], const simd::Element<T> goal[3]) {
   return w * squared_distance(p, goal);
 }
 
 /// w |v - goal velocity|^2.
 template <class T>
-inline T velocity_cost(double w, const T v[3], const double goal_velocity[3]) {
+inline T velocity_cost(simd::Element<T> w, const T v[3], const simd::Element<T> goal_velocity[3]) {
   return w * squared_distance(v, goal_velocity);
 }
 
 /// w |u|^2.
 template <class T>
-inline T control_cost(double w, const T u[3]) {
+inline T control_cost(simd::Element<T> w, const T u[3]) {
   return w * squared_norm(u);
 }
 
 /// `weight` in the lanes where `hit` is set, zero elsewhere.
 template <class T>
-inline T weight_where(simd::Mask<T> hit, double weight) {
-  return hit ? simd::splat<T>(weight) : simd::splat<T>(0.0);
+inline T weight_where(simd::Mask<T> hit, simd::Element<T> weight) {
+  return hit ? simd::splat<T>(weight) : simd::splat<T>(0);
 }
 
 }  // namespace sightline::pic

@@ -10,7 +10,9 @@
 // own exponentials, weights() scales them). So the results are bitwise identical
 // for any thread count.
 // Per sample the arithmetic is the reference's (pic/model_rollout.h), operation by operation: the
-// model's step and costs are the same templates instantiated for packs.
+// model's step and costs are the same templates instantiated for packs. The rollouts run in the
+// model's precision (8 double or 16 float lanes per pack); the costs are widened to double, and
+// the weights, the sums over samples and the update are in double for either precision.
 //
 // The design choices behind the block size, the kept noise and the generation order, with the
 // measurements that made them, are in bench/README.md.
@@ -48,15 +50,18 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   using Problem = typename Model::Problem;
   using NominalSampler<Problem>::config_;
   using NominalSampler<Problem>::nominal_;
-  using PackD = simd::PackD;
-  using PackU = simd::PackU;
+  using E = typename Model::Scalar;
+  using Pack = simd::PackOf<E>;  // rollout lanes
+  using PackD = simd::PackD;     // lanes of the double sums
   template <class T>
   using AlignedVector = std::vector<T, tbb::cache_aligned_allocator<T>>;
 
-  static constexpr int kLanes = simd::kLanes;
+  static constexpr int kLanes = simd::lanes_of<Pack>;
+  static constexpr int kDoubleLanes = simd::kLanes;
   /// Samples per parallel task: 8 packs, a few tens of microseconds of work.
   static constexpr int kPacksPerBlock = 8;
   static constexpr int kBlockSamples = kPacksPerBlock * kLanes;
+  static constexpr int kChunksPerBlock = kBlockSamples / kDoubleLanes;
   /// Doubles before the per-row sums in a block record (see reduce_block).
   static constexpr int kRecordHeader = 5;
   static constexpr PackD kLaneOffsets = {0, 1, 2, 3, 4, 5, 6, 7};
@@ -65,7 +70,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
  public:
   FastSampler(const PicConfig& config, Model model, int threads)
-      : NominalSampler<Problem>(config), model_(std::move(model)) {
+      : NominalSampler<Problem>(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
     SIGHTLINE_CHECK(threads >= 1, "pic sampler: threads: must be >= 1 (got ", threads, ")");
     arena_.initialize(threads);
     const int h = config_.horizon;
@@ -75,10 +80,10 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     adaptive_ = config_.adaptive_ess_fraction > 0.0;
     if (adaptive_) {
       // The temperature needs every cost first, so the noise of all samples is kept.
-      eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0.0);
+      eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0);
     } else {
       scratch_size_ = static_cast<std::size_t>(3) * h * kBlockSamples;
-      scratch_.assign(static_cast<std::size_t>(threads) * scratch_size_, 0.0);
+      scratch_.assign(static_cast<std::size_t>(threads) * scratch_size_, 0);
     }
     record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
     partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
@@ -102,7 +107,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       const double temperature = config_.lambda;
       for_blocks([&](int b) {
         const int slot = tbb::this_task_arena::current_thread_index();
-        double* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
+        E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
         rollout_block(stream, b, eps, kBlockSamples);
         reduce_block(b, eps, kBlockSamples, temperature);
       });
@@ -165,15 +170,15 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     const int h = config_.horizon;
     for (int t = 0; t < h; ++t) {
       for (int i = 0; i < 3; ++i) {
-        nominal_soa_[i * h + t] = nominal_[t][i];
-        is_coef_[i * h + t] = nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]);
+        nominal_soa_[i * h + t] = static_cast<E>(nominal_[t][i]);
+        is_coef_[i * h + t] = static_cast<E>(nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]));
       }
     }
   }
 
   // Rolls out one block; its clamped noise goes to eps[(3 t + axis) * stride + j], j the sample's
   // place in the block, and its total costs S_k to cost_.
-  void rollout_block(const noise::Stream& stream, int block, double* eps, int stride) {
+  void rollout_block(const noise::Stream& stream, int block, E* eps, int stride) {
     const int first = block * kPacksPerBlock;
     const int last = std::min(first + kPacksPerBlock, packs_);
     int pack = first;
@@ -186,65 +191,68 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   // Rolls out N packs of samples starting at pack `first_pack`, fused with their noise and cost.
   // eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are `stride` apart.
   template <int N>
-  void rollout_packs(const noise::Stream& stream, int first_pack, double* eps, int stride) {
+  void rollout_packs(const noise::Stream& stream, int first_pack, E* eps, int stride) {
+    using Index = simd::Bits<Pack>;
     const int h = config_.horizon;
-    const double a = config_.max_accel;
-    const double sigma[3] = {config_.sigma[0], config_.sigma[1], config_.sigma[2]};
+    const E a = static_cast<E>(config_.max_accel);
+    const E sigma[3] = {static_cast<E>(config_.sigma[0]), static_cast<E>(config_.sigma[1]),
+                        static_cast<E>(config_.sigma[2])};
     const Model& model = model_;
-    typename Model::template State<PackD> state[N];
-    PackD cost[N], is_sum[N];
-    PackU index[N];
+    typename Model::template State<Pack> state[N];
+    Pack cost[N], is_sum[N];
+    Index index[N];
     for (int n = 0; n < N; ++n) {
-      state[n] = model.template start<PackD>();
-      cost[n] = simd::splat<PackD>(0.0);
-      is_sum[n] = simd::splat<PackD>(0.0);
-      for (int l = 0; l < kLanes; ++l) index[n][l] = static_cast<std::uint64_t>((first_pack + n) * kLanes + l);
+      state[n] = model.template start<Pack>();
+      cost[n] = simd::splat<Pack>(0);
+      is_sum[n] = simd::splat<Pack>(0);
+      for (int l = 0; l < kLanes; ++l) index[n][l] = static_cast<simd::Element<Index>>((first_pack + n) * kLanes + l);
     }
     // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
     // loop has no dependency between iterations, so it runs at full throughput.
     for (int g = 0; 2 * g < h; ++g) {
       for (int n = 0; n < N; ++n) {
-        PackD z[6];
-        noise::normals_step_pair<PackD>(stream, index[n], static_cast<std::uint32_t>(g), z);
+        Pack z[6];
+        noise::normals_step_pair<Pack>(stream, index[n], static_cast<std::uint32_t>(g), z);
         const int steps = std::min(2, h - 2 * g);
         for (int s = 0; s < steps; ++s) {
-          double* eps_t = eps + static_cast<std::size_t>(3 * (2 * g + s)) * stride + n * kLanes;
+          E* eps_t = eps + static_cast<std::size_t>(3 * (2 * g + s)) * stride + n * kLanes;
           for (int i = 0; i < 3; ++i) simd::store(eps_t + i * stride, z[3 * s + i]);
         }
       }
     }
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
-      double* eps_t = eps + static_cast<std::size_t>(3 * t) * stride;
+      E* eps_t = eps + static_cast<std::size_t>(3 * t) * stride;
       for (int n = 0; n < N; ++n) {
-        PackD u[3], e[3];
+        Pack u[3], e[3];
         for (int i = 0; i < 3; ++i) {
-          double* slot = eps_t + i * stride + n * kLanes;
-          const double nom = nominal_soa_[i * h + t];
+          E* slot = eps_t + i * stride + n * kLanes;
+          const E nom = nominal_soa_[i * h + t];
           u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
           e[i] = u[i] - nom;
           simd::store(slot, e[i]);
         }
         model.step(state[n], u);
-        PackD c = cost[n];
-        model.running_cost(state[n], u, t, [&c](int, PackD term) { c = c + term; });
+        Pack c = cost[n];
+        model.running_cost(state[n], u, t, [&c](int, Pack term) { c = c + term; });
         cost[n] = c;
         is_sum[n] = is_sum[n] + (is_coef_[t] * e[0] + is_coef_[h + t] * e[1] + is_coef_[2 * h + t] * e[2]);
       }
     }
+    const E gamma = static_cast<E>(config_.importance_sampling_scale);
     for (int n = 0; n < N; ++n) {
-      PackD c = cost[n];
-      model.terminal_cost(state[n], [&c](int, PackD term) { c = c + term; });
-      simd::store(cost_.data() + (first_pack + n) * kLanes, c + config_.importance_sampling_scale * is_sum[n]);
+      Pack c = cost[n];
+      model.terminal_cost(state[n], [&c](int, Pack term) { c = c + term; });
+      simd::store_as_double(cost_.data() + (first_pack + n) * kLanes, c + gamma * is_sum[n]);
     }
   }
 
   // Sums over the first K samples at temperature T: full packs lane-wise, then the tail.
   WeightSums sums(double temperature, double min_cost) const {
-    const int full = config_.samples / kLanes;
+    const int full = config_.samples / kDoubleLanes;
     PackD sum_cost = simd::splat<PackD>(0.0), z = sum_cost, sum_sq = sum_cost, sum_e_delta = sum_cost;
     for (int pk = 0; pk < full; ++pk) {
-      const PackD c = simd::load(cost_.data() + pk * kLanes);
+      const PackD c = simd::load(cost_.data() + pk * kDoubleLanes);
       const PackD d = c - min_cost;
       const PackD e = noise::exp_nonpositive<PackD>(-(d / temperature));
       sum_cost += c;
@@ -258,7 +266,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     s.z = simd::reduce_add(z);
     s.sum_sq = simd::reduce_add(sum_sq);
     s.sum_e_delta = simd::reduce_add(sum_e_delta);
-    for (int k = full * kLanes; k < config_.samples; ++k) {
+    for (int k = full * kDoubleLanes; k < config_.samples; ++k) {
       const double d = cost_[k] - min_cost;
       const double e = noise::exp_nonpositive<double>(-(d / temperature));
       s.sum_cost += cost_[k];
@@ -271,20 +279,21 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
   // The block's partial sums relative to its own minimum cost m_b: with e'_k = exp(-(S_k - m_b) / T)
   // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
-  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps.
-  void reduce_block(int block, const double* eps, int stride, double temperature) {
+  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps. The
+  // sums run over chunks of kDoubleLanes samples (a pack is one or two chunks).
+  void reduce_block(int block, const E* eps, int stride, double temperature) {
     const int h = config_.horizon;
     const int first = block * kPacksPerBlock;
-    const int packs = std::min(kPacksPerBlock, packs_ - first);
+    const int chunks = std::min(kPacksPerBlock, packs_ - first) * (kLanes / kDoubleLanes);
     const int k_begin = first * kLanes;
-    const int k_end = std::min(config_.samples, (first + packs) * kLanes);
+    const int k_end = std::min(config_.samples, k_begin + chunks * kDoubleLanes);
     double m = cost_[k_begin];
     for (int k = k_begin + 1; k < k_end; ++k) m = std::min(m, cost_[k]);
     const PackD zero = simd::splat<PackD>(0.0);
-    PackD e[kPacksPerBlock];
+    PackD e[kChunksPerBlock];
     PackD sum_cost = zero, z = zero, sum_sq = zero, sum_e_delta = zero;
-    for (int j = 0; j < packs; ++j) {
-      const int k0 = (first + j) * kLanes;
+    for (int j = 0; j < chunks; ++j) {
+      const int k0 = k_begin + j * kDoubleLanes;
       const PackD c = simd::load(cost_.data() + k0);
       const auto real = kLaneOffsets + static_cast<double>(k0) < static_cast<double>(config_.samples);
       const PackD d = real ? c - m : zero;
@@ -303,9 +312,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     record[3] = simd::reduce_add(sum_sq);
     record[4] = simd::reduce_add(sum_e_delta);
     for (int r = 0; r < 3 * h; ++r) {
-      const double* row = eps + static_cast<std::size_t>(r) * stride;
-      PackD acc = e[0] * simd::load(row);
-      for (int j = 1; j < packs; ++j) acc += e[j] * simd::load(row + j * kLanes);
+      const E* row = eps + static_cast<std::size_t>(r) * stride;
+      PackD acc = e[0] * simd::load_as_double(row);
+      for (int j = 1; j < chunks; ++j) acc += e[j] * simd::load_as_double(row + j * kDoubleLanes);
       record[kRecordHeader + r] = simd::reduce_add(acc);
     }
   }
@@ -350,8 +359,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_
   std::size_t scratch_size_ = 0;      // doubles per thread in scratch_
-  AlignedVector<double> eps_;         // adaptive only: [t][axis][padded sample], clamped noise
-  AlignedVector<double> scratch_;     // fixed temperature: per arena slot [t][axis][block sample]
+  AlignedVector<E> eps_;              // adaptive only: [t][axis][padded sample], clamped noise
+  AlignedVector<E> scratch_;          // fixed temperature: per arena slot [t][axis][block sample]
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
   AlignedVector<double> cost_;        // S_k = C_k + gamma * G_k
@@ -359,8 +368,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   mutable AlignedVector<double> weights_;  // w_k, formed by weights() when stale
   mutable bool weights_stale_ = false;
   tbb::affinity_partitioner affinity_;  // a block goes back to the thread whose cache holds its costs
-  std::vector<double> nominal_soa_;   // [axis][t]
-  std::vector<double> is_coef_;       // [axis][t]: u_nom / sigma^2
+  std::vector<E> nominal_soa_;        // [axis][t]
+  std::vector<E> is_coef_;            // [axis][t]: u_nom / sigma^2
   std::vector<double> delta_;         // [axis][t]
 };
 

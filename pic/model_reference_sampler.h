@@ -1,7 +1,8 @@
 // Scalar reference MPPI sampler of any rollout model (pic/model.h): plain loops, one thread,
-// every sample rolled out by rollout_sample (pic/model_rollout.h). The fast kernel
-// (pic/model_fast_sampler.h) performs the same IEEE operations per sample in the same order, so
-// rollout costs agree bitwise and only the order of the sums over samples differs.
+// every sample rolled out by rollout_sample (pic/model_rollout.h) in the model's precision. The
+// fast kernel (pic/model_fast_sampler.h) performs the same IEEE operations per sample in the same
+// order, so rollout costs agree bitwise and only the order of the sums over samples differs. The
+// weights and the update are in double for either precision.
 #pragma once
 
 #include <algorithm>
@@ -26,12 +27,10 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
 
  public:
   ReferenceSampler(const PicConfig& config, Model model)
-      : NominalSampler<Problem>(config), model_(std::move(model)) {
+      : NominalSampler<Problem>(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
     const std::size_t k = static_cast<std::size_t>(config_.samples);
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
-    eps_.assign(k * h * 3, 0.0);
-    state_cost_.assign(k, 0.0);
-    is_sum_.assign(k, 0.0);
+    eps_.assign(k * h * 3, 0);
     cost_.assign(k, 0.0);
     weights_.assign(k, 0.0);
     delta_.assign(3 * h, 0.0);
@@ -45,7 +44,6 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     const int h = config_.horizon;
     double min_cost = 0, max_cost = 0;
     for (int k = 0; k < k_count; ++k) {
-      cost_[k] = state_cost_[k] + config_.importance_sampling_scale * is_sum_[k];
       min_cost = k == 0 ? cost_[k] : std::min(min_cost, cost_[k]);
       max_cost = k == 0 ? cost_[k] : std::max(max_cost, cost_[k]);
     }
@@ -65,7 +63,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     for (int k = 0; k < k_count; ++k) {
       for (int t = 0; t < h; ++t) {
         for (int i = 0; i < 3; ++i) {
-          delta_[i * h + t] += weights_[k] * eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i];
+          delta_[i * h + t] += weights_[k] * static_cast<double>(eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i]);
         }
       }
     }
@@ -81,15 +79,14 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     return noise::exp_nonpositive<double>(-((cost - min_cost) / temperature));
   }
 
-  // Samples, rolls out and costs every sample: fills eps_, state_cost_ and is_sum_.
+  // Samples, rolls out and costs every sample: fills eps_ and cost_.
   void rollouts(const NoiseKey& key) {
     const noise::Stream stream = noise::make_stream(key);
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
     for (int k = 0; k < config_.samples; ++k) {
-      const SampleSums r = rollout_sample(
-          model_, config_, nominal_, stream, k, &eps_[k * h * 3], [](int, double) {}, [](const auto&) {});
-      state_cost_[k] = r.state_cost;
-      is_sum_[k] = r.is_sum;
+      cost_[k] = rollout_sample(
+                     model_, config_, nominal_, stream, k, &eps_[k * h * 3], [](int, auto) {}, [](const auto&) {})
+                     .total;
     }
   }
 
@@ -109,9 +106,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
   }
 
   Model model_;
-  std::vector<double> eps_;         // [k][t][axis], clamped noise
-  std::vector<double> state_cost_;  // C_k
-  std::vector<double> is_sum_;      // G_k = sum_t u_nom_t^T Sigma^-1 eps_t
+  std::vector<typename Model::Scalar> eps_;  // [k][t][axis], clamped noise
   std::vector<double> cost_;        // S_k = C_k + gamma * G_k
   std::vector<double> weights_;
   std::vector<double> delta_;       // [axis][t]

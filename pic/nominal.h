@@ -38,8 +38,11 @@ inline void shift_nominal(std::vector<Vec3>& nominal) {
 template <class Problem>
 class NominalSampler : public BasicSampler<Problem> {
  public:
-  explicit NominalSampler(const PicConfig& config) : config_(config) {
+  /// `model_precision` is the precision of the model's rollouts; the configuration must name it.
+  NominalSampler(const PicConfig& config, Precision model_precision) : config_(config) {
     config_.validate();
+    SIGHTLINE_CHECK(config_.precision == model_precision, "pic sampler: precision: the model rolls out in ",
+                    to_string(model_precision), " but the configuration asks for ", to_string(config_.precision));
     nominal_.assign(static_cast<std::size_t>(config_.horizon), Vec3::Zero());
   }
   Vec3 first_control() const override { return nominal_.front(); }

@@ -3,7 +3,9 @@
 // multiply-adds, < 1 ulp).
 //
 // Every function is a template over the lane type: `double`/`uint64_t` for one sample, or
-// simd::PackD/PackU for kLanes samples. Both spell the same IEEE operations in the same order, so
+// simd::PackD/PackU for kLanes samples; in single precision `float`/`uint32_t` or
+// simd::PackF/PackU32 for kFloatLanes samples, with float kernels of the same design (fdlibm's
+// float coefficients, < 2 ulp of float) fed by the same Philox words. Both spell the same IEEE operations in the same order, so
 // the scalar reference sampler and the SIMD kernel draw bitwise identical noise (tested). The
 // noise of sample k at time step t is a pure function of (key, k, t): thread count, block size
 // and lane width never change it. Steps come in pairs so that three Box-Muller pairs give exactly
@@ -11,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "pic/config.h"
 #include "core/simd.h"
@@ -170,23 +173,116 @@ template <class D>
   return simd::sqrt(-2.0 * log_positive<D>(u));
 }
 
+/// Single precision: natural log for positive normal x (fdlibm's logf reduction with FreeBSD's
+/// degree-8 polynomial, fused multiply-adds).
+template <class F>
+[[gnu::always_inline]] inline F log_positive_float(F x) {
+  using U = simd::Bits<F>;
+  constexpr float kLn2Hi = 6.9313812256e-01f, kLn2Lo = 9.0580006145e-06f;
+  constexpr float kLg1 = 0xaaaaaa.0p-24f, kLg2 = 0xccce13.0p-25f, kLg3 = 0x91e9ee.0p-25f,
+                  kLg4 = 0xf89e26.0p-26f;
+  // Split x = 2^k * m with m in [sqrt(2)/2, sqrt(2)).
+  U ix = simd::bitcast<U>(x) + (0x3F800000u - 0x3F3504F3u);
+  const F k = simd::to_float(ix >> 23) - 127.0f;  // exact: ix >> 23 < 2^9
+  ix = (ix & 0x007FFFFFu) + 0x3F3504F3u;
+  const F f = simd::bitcast<F>(ix) - 1.0f;
+  const F hfsq = 0.5f * f * f;
+  const F s = f / (2.0f + f);
+  const F z = s * s;
+  const F w = z * z;
+  const F r = z * simd::fma(w, kLg3, kLg1) + w * simd::fma(w, kLg4, kLg2);
+  return simd::fma(k, kLn2Hi, (simd::fma(s, hfsq + r, k * kLn2Lo) - hfsq) + f);
+}
+
+/// Single precision: cos and sin of the angle 2*pi*w/2^32, from the word's top 26 bits (fdlibm's
+/// float kernels on [-pi/4, pi/4] after the same exact quadrant reduction).
+template <class F>
+[[gnu::always_inline]] inline void cos_sin_turn32_float(simd::Bits<F> w, F& cos_out, F& sin_out) {
+  using U = simd::Bits<F>;
+  constexpr float kS1 = -1.6666667163e-01f, kS2 = 8.3333337680e-03f, kS3 = -1.9841270114e-04f,
+                  kS4 = 2.7557314297e-06f;
+  constexpr float kC1 = 4.1666667908e-02f, kC2 = -1.3888889225e-03f, kC3 = 2.4801587642e-05f,
+                  kC4 = -2.7557314297e-07f;
+  constexpr float kTwoPiOver2p26 = static_cast<float>(6.283185307179586476925286766559 / 67108864.0);
+  const U n = w + 0x20000000u;  // + 1/8 turn (wraps mod 2^32): nearest quarter turn below
+  const U q = n >> 30;          // quadrant
+  const F r = simd::to_float((n & 0x3FFFFFFFu) >> 6) - 0x1p23f;  // [-2^23, 2^23), exact
+  const F x = r * kTwoPiOver2p26;                                // [-pi/4, pi/4)
+  const F z = x * x;
+  const F v = z * x;
+  const F s = simd::fma(v, simd::fma(z, simd::fma(z, simd::fma(z, kS4, kS3), kS2), kS1), x);
+  const F rc = z * simd::fma(z, simd::fma(z, simd::fma(z, kC4, kC3), kC2), kC1);
+  const F hz = 0.5f * z;
+  const F one_minus_hz = 1.0f - hz;
+  const F c = one_minus_hz + simd::fma(z, rc, (1.0f - one_minus_hz) - hz);
+  const auto odd = (q & 1u) != 0u;
+  const F sin_base = odd ? c : s;
+  const F cos_base = odd ? s : c;
+  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
+  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+}
+
+/// Single precision: the Box-Muller radius for u = (w + 1/2) / 2^32, with w rounded to float
+/// (24 significant bits, so u keeps its relative precision down to 2^-33); normals are bounded by
+/// about 6.8. The largest words round to u = 1, radius 0.
+template <class F>
+[[gnu::always_inline]] inline F box_muller_radius_float(simd::Bits<F> w) {
+  const F u = (simd::to_float(w) + 0.5f) * 0x1p-32f;
+  return simd::sqrt(-2.0f * log_positive_float<F>(u));
+}
+
+/// The Philox words of counter (k, c1, ctr2, ctr3) in the 32-bit lanes of F: one block per
+/// sample, as in double precision (a pack of kFloatLanes runs two 8-lane blocks).
+template <class F>
+[[gnu::always_inline]] inline void philox_words_float(const Stream& stream, simd::Bits<F> k, std::uint32_t c1,
+                                                      simd::Bits<F> out[4]) {
+  if constexpr (std::is_same_v<F, float>) {
+    std::uint64_t c[4] = {k, c1, stream.ctr2, stream.ctr3};
+    philox4x32_10<std::uint64_t>(c, stream.key0, stream.key1);
+    for (int i = 0; i < 4; ++i) out[i] = static_cast<std::uint32_t>(c[i]);
+  } else {
+    using simd::PackU;
+    PackU lo[4] = {simd::widen_half(k, 0), simd::splat<PackU>(c1), simd::splat<PackU>(stream.ctr2),
+                   simd::splat<PackU>(stream.ctr3)};
+    PackU hi[4] = {simd::widen_half(k, 1), lo[1], lo[2], lo[3]};
+    philox4x32_10<PackU>(lo, stream.key0, stream.key1);
+    philox4x32_10<PackU>(hi, stream.key0, stream.key1);
+    for (int i = 0; i < 4; ++i) out[i] = simd::narrow_concat(lo[i], hi[i]);
+  }
+}
+
 /// The six standard normals (three axes, two steps) of sample k at time steps 2g and 2g + 1:
 /// two Philox4x32-10 blocks with counters (k, 2g, ctr2, ctr3) and (k, 2g + 1, ctr2, ctr3), three
-/// Box-Muller pairs from their first six words. z[3 * s + axis] belongs to step 2g + s.
+/// Box-Muller pairs from their first six words. z[3 * s + axis] belongs to step 2g + s. D is a
+/// double or a float lane type; both use the same words.
 template <class D>
 [[gnu::always_inline]] inline void normals_step_pair(const Stream& stream, simd::Bits<D> k,
                                                      std::uint32_t g, D z[6]) {
   using U = simd::Bits<D>;
-  U a[4] = {k, simd::splat<U>(2 * g), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
-  U b[4] = {k, simd::splat<U>(2 * g + 1), simd::splat<U>(stream.ctr2), simd::splat<U>(stream.ctr3)};
-  philox4x32_10<U>(a, stream.key0, stream.key1);
-  philox4x32_10<U>(b, stream.key0, stream.key1);
+  U a[4], b[4];
+  if constexpr (std::is_same_v<simd::Element<D>, float>) {
+    philox_words_float<D>(stream, k, 2 * g, a);
+    philox_words_float<D>(stream, k, 2 * g + 1, b);
+  } else {
+    a[0] = b[0] = k;
+    a[1] = simd::splat<U>(2 * g);
+    b[1] = simd::splat<U>(2 * g + 1);
+    a[2] = b[2] = simd::splat<U>(stream.ctr2);
+    a[3] = b[3] = simd::splat<U>(stream.ctr3);
+    philox4x32_10<U>(a, stream.key0, stream.key1);
+    philox4x32_10<U>(b, stream.key0, stream.key1);
+  }
   const U radius_words[3] = {a[0], a[2], b[0]};
   const U angle_words[3] = {a[1], a[3], b[1]};
   for (int j = 0; j < 3; ++j) {
-    const D r = box_muller_radius<D>(radius_words[j]);
-    D c, s;
-    cos_sin_turn32<D>(angle_words[j], c, s);
+    D r, c, s;
+    if constexpr (std::is_same_v<simd::Element<D>, float>) {
+      r = box_muller_radius_float<D>(radius_words[j]);
+      cos_sin_turn32_float<D>(angle_words[j], c, s);
+    } else {
+      r = box_muller_radius<D>(radius_words[j]);
+      cos_sin_turn32<D>(angle_words[j], c, s);
+    }
     z[2 * j] = r * c;
     z[2 * j + 1] = r * s;
   }

@@ -26,15 +26,15 @@ struct CostTerms {
 struct SampleRollout {
   double state_cost = 0;  ///< C_k, accumulated in the sampler's order
   double is_sum = 0;      ///< G_k
+  double total = 0;       ///< S_k = C_k + gamma G_k, as the sampler computed it
   CostTerms terms;
   int clamped = 0;      ///< sampled control components (step, axis) clamped at the bound
   std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
 };
 
 /// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the plant's model
-/// (pic/double_integrator_model.h). Fills `p` when keep_positions; writes the clamped noise to eps[3 t + axis]
-/// when eps is given.
+/// (pic/double_integrator_model.h) in the configuration's precision. Fills `p` when keep_positions.
 SampleRollout scalar_rollout(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
-                             const noise::Stream& stream, int k, bool keep_positions, double* eps = nullptr);
+                             const noise::Stream& stream, int k, bool keep_positions);
 
 }  // namespace sightline::pic

@@ -100,14 +100,14 @@ TEST(DoubleIntegratorModel, CostsAreTheTermsAtTheStepsPredictedGoalAndObstacles)
   problem.has_view_target = true;
   problem.view_target.p = Vec3(10, 0.3, 0);
   problem.view_target.v = Vec3::Zero();
-  DoubleIntegratorModel model;
+  DoubleIntegratorModel<> model;
   model.prepare(config, problem);
   // Step t = 1 is at time 0.2 s: goal (1.2, 2, 3), obstacle center (0, 0.2, 0).
-  DoubleIntegratorModel::State<double> s{{0.2, 0.4, 0.0}, {2.0, 0.0, 1.0}};
+  DoubleIntegratorModel<>::State<double> s{{0.2, 0.4, 0.0}, {2.0, 0.0, 1.0}};
   const double u[3] = {1.0, -1.0, 2.0};
   std::vector<std::pair<int, double>> terms;
   model.running_cost(s, u, 1, [&](int term, double value) { terms.emplace_back(term, value); });
-  using M = DoubleIntegratorModel;
+  using M = DoubleIntegratorModel<>;
   const std::vector<std::pair<int, double>> expected = {
       {M::kGoal, 2.0 * (1.0 * 1.0 + 1.6 * 1.6 + 3.0 * 3.0)},
       {M::kVelocity, 0.5 * (1.0 + 0.0 + 1.0)},

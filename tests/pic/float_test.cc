@@ -1,0 +1,245 @@
+// Single-precision rollouts: the float kernel against the float reference (bitwise costs),
+// bitwise determinism across thread counts, the float noise against the double noise, and how far
+// the float plan is from the double plan on the benchmark problem.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/error.h"
+#include "pic/benchmark_problem.h"
+#include "pic/drag_box_model.h"
+#include "pic/model_fast_sampler.h"
+#include "pic/model_reference_sampler.h"
+#include "pic/normal.h"
+#include "pic/sampler.h"
+#include "sampler_equality.h"
+
+namespace sightline::pic {
+namespace {
+
+PicConfig float_config(PicConfig c) {
+  c.precision = Precision::kFloat;
+  return c;
+}
+
+// Both samplers iterate from the same nominal every time (the reference's, handed to the fast
+// one), so every iteration's costs must be bitwise equal; the weights, statistics and update are
+// double sums in different orders and agree to rounding.
+template <class Problem>
+void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSampler<Problem>& ref,
+                                        const Problem& problem, int iterations) {
+  for (int it = 0; it < iterations; ++it) {
+    const NoiseKey key{321, 2, static_cast<std::uint64_t>(it)};
+    fast.set_nominal(ref.nominal());
+    const IterationStats fs = fast.iterate(problem, key);
+    const IterationStats rs = ref.iterate(problem, key);
+    testing::expect_close(fs.min_cost, rs.min_cost, 1e-12, "min_cost");
+    testing::expect_close(fs.effective_sample_size, rs.effective_sample_size, 1e-12, "ess");
+    testing::expect_close(fs.lambda, rs.lambda, 1e-12, "lambda");
+    ASSERT_EQ(fast.costs().size(), ref.costs().size());
+    for (std::size_t k = 0; k < ref.costs().size(); ++k) {
+      ASSERT_EQ(fast.costs()[k], ref.costs()[k]) << "iteration " << it << " k=" << k;
+      testing::expect_close(fast.weights()[k], ref.weights()[k], 1e-12, "weight");
+    }
+    for (std::size_t t = 0; t < ref.nominal().size(); ++t) {
+      for (int i = 0; i < 3; ++i) testing::expect_close(fast.nominal()[t][i], ref.nominal()[t][i], 1e-12, "nominal");
+    }
+    fast.shift();
+    ref.shift();
+  }
+  double moved = 0;
+  for (const Vec3& u : ref.nominal()) moved += u.norm();
+  EXPECT_GT(moved, 0.1);
+}
+
+PicProblem moving_problem() {
+  PicProblem p = benchmark_problem();
+  p.start.v = Vec3(0.5, -0.2, 0.1);
+  p.goal_velocity = Vec3(0.3, -0.1, 0.05);
+  p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
+  p.has_view_target = true;
+  p.view_target.p = Vec3(9, 9, 7);
+  p.view_target.v = Vec3(0.4, 0.3, 0.0);
+  return p;
+}
+
+PicConfig every_term_config(int samples, int horizon) {
+  PicConfig c = float_config(benchmark_config(samples, horizon));
+  c.sigma = Vec3(1.0, 0.7, 0.4);
+  c.weights.terminal = 5.0;
+  c.weights.occlusion = 50.0;
+  c.lambda = 20.0;
+  c.smoothing = 0.3;
+  c.max_speed = 1.5;
+  c.importance_sampling_scale = 0.7;
+  return c;
+}
+
+TEST(FloatNoise, ScalarAndPackedPathsAgreeBitwise) {
+  const noise::Stream stream = noise::make_stream({42, 3, 17});
+  for (std::uint32_t g = 0; g < 32; ++g) {
+    for (std::uint32_t k0 = 0; k0 < 2048; k0 += simd::kFloatLanes) {
+      simd::PackU32 k;
+      for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
+      simd::PackF zp[6];
+      noise::normals_step_pair<simd::PackF>(stream, k, g, zp);
+      for (int l = 0; l < simd::kFloatLanes; ++l) {
+        float z[6];
+        noise::normals_step_pair<float>(stream, k0 + static_cast<std::uint32_t>(l), g, z);
+        for (int i = 0; i < 6; ++i) ASSERT_EQ(z[i], zp[i][l]) << "k=" << k0 + l << " g=" << g << " i=" << i;
+      }
+    }
+  }
+}
+
+// The float normals come from the same Philox words as the double ones: they agree to float
+// rounding, relative to max(1, |z|). The largest differences (5.4e-6 here) are near z = 0, where
+// u is near 1 and the word's rounding to 24 bits decides log u.
+TEST(FloatNoise, FollowTheDoubleNormalsOfTheSameWords) {
+  const noise::Stream stream = noise::make_stream({7, 1, 99});
+  double max_rel = 0, max_abs_z = 0;
+  for (std::uint32_t k = 0; k < 20000; ++k) {
+    for (std::uint32_t g = 0; g < 4; ++g) {
+      double zd[6];
+      float zf[6];
+      noise::normals_step_pair(stream, k, g, zd);
+      noise::normals_step_pair<float>(stream, k, g, zf);
+      for (int i = 0; i < 6; ++i) {
+        ASSERT_TRUE(std::isfinite(zf[i]));
+        max_rel = std::max(max_rel, std::abs(zf[i] - zd[i]) / std::max(1.0, std::abs(zd[i])));
+        max_abs_z = std::max(max_abs_z, std::abs(zd[i]));
+      }
+    }
+  }
+  std::printf("float vs double normals: largest difference %.3g (relative to max(1, |z|)), |z| up to %.2f\n",
+              max_rel, max_abs_z);
+  EXPECT_LT(max_rel, 2e-5);
+  EXPECT_GT(max_abs_z, 4.0);  // the comparison reaches the tails
+}
+
+TEST(FloatSampler, EqualsFloatReferenceOnTheBenchmarkProblem) {
+  const PicConfig c = float_config(benchmark_config(1000, 20));
+  auto fast = make_fast_sampler(c, 2);
+  auto ref = make_reference_sampler(c);
+  expect_float_fast_equals_reference(*fast, *ref, benchmark_problem(), 5);
+}
+
+TEST(FloatSampler, EqualsFloatReferenceWithEveryCostTermFewSamplesAndAdaptiveTemperature) {
+  for (const int samples : {203, 5}) {
+    const PicConfig c = every_term_config(samples, 17);
+    auto fast = make_fast_sampler(c, 2);
+    auto ref = make_reference_sampler(c);
+    expect_float_fast_equals_reference(*fast, *ref, moving_problem(), 5);
+  }
+  PicConfig adaptive = every_term_config(700, 12);
+  adaptive.adaptive_ess_fraction = 0.1;
+  auto fast = make_fast_sampler(adaptive, 2);
+  auto ref = make_reference_sampler(adaptive);
+  expect_float_fast_equals_reference(*fast, *ref, moving_problem(), 5);
+}
+
+TEST(FloatSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
+  for (const PicConfig& c : {float_config(benchmark_config(4096, 20)), every_term_config(1111, 13)}) {
+    const PicProblem problem = c.weights.occlusion > 0 ? moving_problem() : benchmark_problem();
+    std::vector<std::unique_ptr<Sampler>> samplers;
+    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c, threads));
+    testing::expect_bitwise_identical(samplers, problem, 4);
+  }
+}
+
+TEST(FloatSampler, DragBoxModelInFloatEqualsItsReference) {
+  PicConfig c = float_config(benchmark_config(515, 16));
+  c.dt = 0.05;
+  BoxWorldProblem problem;
+  problem.start.p = Vec3(0.5, 0.5, 0.5);
+  problem.goal = Vec3(4, 3, 1.5);
+  problem.room = AxisBox{Vec3(0, 0, 0), Vec3(5, 4, 2)};
+  problem.obstacles = {AxisBox{Vec3(1.5, 1, 0), Vec3(2.5, 2, 2)}};
+  auto fast = make_fast_sampler(c, DragBoxModel<float>(), 2);
+  auto ref = make_reference_sampler(c, DragBoxModel<float>());
+  expect_float_fast_equals_reference(*fast, *ref, problem, 4);
+}
+
+TEST(FloatSampler, AModelOfOnePrecisionRefusesAConfigurationOfTheOther) {
+  const PicConfig c = float_config(benchmark_config(64, 8));
+  try {
+    make_fast_sampler(c, DragBoxModel<double>(), 1);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "pic sampler: precision: the model rolls out in double but the configuration asks for float");
+  }
+}
+
+// How far one float iteration moves the plan from the double one, both starting from the same
+// nominal with the same key (the float sampler is handed the double's nominal each time), over
+// 30 iterations of the benchmark problem at its fixed temperature. The bounds are about five times
+// what this test measured: largest control difference 0.0028 m/s^2 (of the 3 m/s^2 box), RMS
+// 1.9e-4. At this temperature a few samples carry the weight, so rounding that reorders two of
+// them moves the update most.
+TEST(FloatSampler, OneIterationStaysCloseToTheDoubleOne) {
+  const PicConfig d = benchmark_config(4096, 50);
+  auto fd = make_fast_sampler(d, 2);
+  auto ff = make_fast_sampler(float_config(d), 2);
+  double max_diff = 0, sum_sq = 0;
+  int n = 0;
+  for (int it = 0; it < 30; ++it) {
+    const NoiseKey key{5, 0, static_cast<std::uint64_t>(it)};
+    ff->set_nominal(fd->nominal());
+    fd->iterate(benchmark_problem(), key);
+    ff->iterate(benchmark_problem(), key);
+    for (int t = 0; t < d.horizon; ++t) {
+      for (int i = 0; i < 3; ++i) {
+        const double diff = std::abs(fd->nominal()[t][i] - ff->nominal()[t][i]);
+        max_diff = std::max(max_diff, diff);
+        sum_sq += diff * diff;
+        ++n;
+      }
+    }
+    fd->shift();
+  }
+  const double rms = std::sqrt(sum_sq / n);
+  std::printf("float vs double, one iteration from the same nominal: max %.4g, rms %.4g m/s^2\n", max_diff, rms);
+  EXPECT_LT(max_diff, 0.015);
+  EXPECT_LT(rms, 1e-3);
+  EXPECT_GT(max_diff, 0.0);  // the two precisions are really different computations
+}
+
+// Left to run on their own (iterate, shift) with the closed loop's adaptive temperature, the
+// float and double plans of the benchmark problem stay together: measured largest difference
+// 1.5e-6 m/s^2 after 30 iterations, RMS 3.7e-7; the bounds are about seven times that.
+TEST(FloatSampler, PlanStaysCloseToTheDoublePlan) {
+  PicConfig d = benchmark_config(4096, 50);
+  d.adaptive_ess_fraction = 0.3;
+  auto fd = make_fast_sampler(d, 2);
+  auto ff = make_fast_sampler(float_config(d), 2);
+  double max_diff = 0, sum_sq = 0;
+  int n = 0;
+  for (int it = 0; it < 30; ++it) {
+    const NoiseKey key{5, 0, static_cast<std::uint64_t>(it)};
+    fd->iterate(benchmark_problem(), key);
+    ff->iterate(benchmark_problem(), key);
+    for (int t = 0; t < d.horizon; ++t) {
+      for (int i = 0; i < 3; ++i) {
+        const double diff = std::abs(fd->nominal()[t][i] - ff->nominal()[t][i]);
+        max_diff = std::max(max_diff, diff);
+        sum_sq += diff * diff;
+        ++n;
+      }
+    }
+    fd->shift();
+    ff->shift();
+  }
+  const double rms = std::sqrt(sum_sq / n);
+  std::printf("float vs double, 30 iterations apart: max %.4g, rms %.4g m/s^2\n", max_diff, rms);
+  EXPECT_LT(max_diff, 1e-5);
+  EXPECT_LT(rms, 3e-6);
+  EXPECT_GT(max_diff, 0.0);
+}
+
+}  // namespace
+}  // namespace sightline::pic
