@@ -186,6 +186,16 @@ if(SIGHTLINE_BUILD_TESTS)
       gtest_discover_tests(sightline_${module}_tests DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
+  # The README's example rollout model, compiled by tests/pic/readme_model_test.cc as written there.
+  file(READ ${PROJECT_SOURCE_DIR}/README.md readme_text)
+  string(REGEX MATCH "```cpp\n(#include \"pic/model.h\"[^`]*)```" readme_model "${readme_text}")
+  if(NOT CMAKE_MATCH_1)
+    message(FATAL_ERROR "README.md: no ```cpp block starting with #include \"pic/model.h\" (Adding a rollout model)")
+  endif()
+  file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/generated/readme_model.h
+       CONTENT "#pragma once\n${CMAKE_MATCH_1}" @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
+  target_include_directories(sightline_pic_tests PRIVATE ${PROJECT_BINARY_DIR}/generated)
   # End-to-end shell tests of the binary: fault injection, and a real single-node Slurm
   # (root and slurm-wlm needed; exit 77 = skipped unless SIGHTLINE_REQUIRE_SLURM=1).
   add_test(NAME faults COMMAND bash ${PROJECT_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)

@@ -266,14 +266,24 @@ inline double reduce_add(PackD x) {
 /// True when any lane of a comparison result is set (the scalar itself for bool).
 inline bool any(bool x) { return x; }
 inline bool any(PackI x) {
+#if defined(__AVX512F__)
+  const __m512i v = reinterpret_cast<__m512i>(x);
+  return _mm512_test_epi64_mask(v, v) != 0;
+#else
   std::int64_t r = 0;
   for (int i = 0; i < kLanes; ++i) r |= x[i];
   return r != 0;
+#endif
 }
 inline bool any(PackI32 x) {
+#if defined(__AVX512F__)
+  const __m512i v = reinterpret_cast<__m512i>(x);
+  return _mm512_test_epi32_mask(v, v) != 0;
+#else
   std::int32_t r = 0;
   for (int i = 0; i < kFloatLanes; ++i) r |= x[i];
   return r != 0;
+#endif
 }
 
 /// Minimum of the lanes.

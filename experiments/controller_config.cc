@@ -151,6 +151,7 @@ json controller_config_json(const ControllerConfig& config) {
     else at[b.key.key] = *b.value;
   }
   doc["sampler"]["sigma_mps2"] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
+  doc["sampler"]["precision"] = pic::to_string(c.pic.precision);
   doc["thc"]["los_margin"] = thc::to_string(c.thc.los_margin);
   return doc;
 }
@@ -167,6 +168,7 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   for (const char* s : kSections) known[""].push_back(s);
   for (const BoundKey& b : keys) known[b.key.section].push_back(b.key.key);
   known["sampler"].push_back("sigma_mps2");
+  known["sampler"].push_back("precision");
   known["thc"].push_back("los_margin");
   const auto check_object = [&](const json& v, const std::string& section) {
     r.object(v, section.empty() ? "" : "/" + section, known[section]);
@@ -198,6 +200,11 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
         for (int i = 0; i < 3; ++i)
           if (!(c.pic.sigma[i] > 0)) r.fail(concat("/sampler/sigma_mps2/", i), "must be > 0", (*v)[i]);
       }
+    }
+    if (const json* v = r.find(*s, "precision")) {
+      const std::optional<pic::Precision> p = pic::parse_precision(r.string(*v, "/sampler/precision"));
+      if (!p) r.fail("/sampler/precision", "unknown precision (expected \"double\" or \"float\")", *v);
+      c.pic.precision = *p;
     }
   }
   if (const json* t = r.find(doc, "thc"))

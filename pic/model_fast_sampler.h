@@ -66,7 +66,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   static constexpr int kRecordHeader = 5;
   static constexpr PackD kLaneOffsets = {0, 1, 2, 3, 4, 5, 6, 7};
   /// Packs rolled out together: two independent dependency chains keep the FP units busy.
-  static constexpr int kPacksPerGroup = 2;
+  static constexpr int kPacksPerGroup = sizeof(E) == 4 ? 1 : 2;
 
  public:
   FastSampler(const PicConfig& config, Model model, int threads)

@@ -48,6 +48,7 @@ struct Options {
   // PIC overrides for run and sweep (unset: ControllerConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
+  std::optional<std::string> pic_precision;
   std::string config_file;  // --config: a sightline.controller/1 file under the flags
   bool allow_mixed_revisions = false;
   std::string write_best;  // tune --write-best: the best cell as a sightline.controller/1 file
@@ -132,6 +133,8 @@ void add_pic_options(CLI::App* app) {
   app->add_option("--ess-target", opts.pic_ess_target,
                   "Adapt the temperature to hold ESS near this fraction of K (default 0.3; 0: off)");
   app->add_option("--smoothing", opts.pic_smoothing, "Exponential smoothing of the nominal update, [0, 1)");
+  app->add_option("--precision", opts.pic_precision,
+                  "Arithmetic of the PIC rollouts: double (default, the paper's tables) or float (twice the lanes)");
 }
 
 ControllerConfig controller_config() {
@@ -166,6 +169,11 @@ ControllerConfig controller_config() {
   if (opts.pic_sigma) c.pic.sigma = Vec3::Constant(*opts.pic_sigma);
   if (opts.pic_ess_target) c.pic.adaptive_ess_fraction = *opts.pic_ess_target;
   if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
+  if (opts.pic_precision) {
+    const std::optional<pic::Precision> p = pic::parse_precision(*opts.pic_precision);
+    SIGHTLINE_CHECK(p.has_value(), "--precision: must be double or float (got ", *opts.pic_precision, ")");
+    c.pic.precision = *p;
+  }
   // Named by the flags that set it (the configuration's own check names its fields).
   const double sample_steps = static_cast<double>(c.pic.samples) * c.pic.horizon;
   if (opts.pic_samples || opts.pic_horizon)

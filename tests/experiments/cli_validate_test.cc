@@ -218,6 +218,27 @@ TEST_F(CliValidate, IntegerFlagsSayWhatIsWrong) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST_F(CliValidate, PrecisionFlagIsCheckedAndRecorded) {
+  const fs::path out = dir_ / "out";
+  const Outcome bad = run({"run", "--scenario", "s1_trees", "--precision", "half", "--out", out.string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err, "--precision: must be double or float (got half)\n");
+  EXPECT_FALSE(fs::exists(out));
+  for (const char* precision : {"float", "double"}) {
+    const fs::path dir = dir_ / precision;
+    ASSERT_EQ(run({"run", "--scenario", "s1_trees", "--samples", "64", "--threads", "1", "--precision", precision,
+                   "--out", dir.string()})
+                  .exit_code,
+              0);
+    const auto metrics = nlohmann::json::parse(read_file(dir / "metrics.json"));
+    EXPECT_EQ(metrics["config"]["sampler"]["precision"], precision);
+  }
+  // The two precisions fly different trajectories.
+  const std::string float_run = read_file(dir_ / "float" / "trajectory.json");
+  EXPECT_FALSE(float_run.empty());
+  EXPECT_NE(float_run, read_file(dir_ / "double" / "trajectory.json"));
+}
+
 // The best cell written by tune is the configuration `run --config` reproduces.
 TEST_F(CliValidate, TuneWritesTheBestCellAsAConfigurationFile) {
   const fs::path best = dir_ / "best.json", tune = dir_ / "tune";

@@ -52,6 +52,17 @@ TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {
   EXPECT_NE(config_hash(c), config_hash(ControllerConfig{}));
 }
 
+TEST(ControllerConfig, PrecisionIsReadWrittenAndHashed) {
+  const ControllerConfig c =
+      load_controller_config(write_file("float.json", with_schema(R"("sampler": {"precision": "float"})")).string());
+  EXPECT_EQ(c.pic.precision, pic::Precision::kFloat);
+  json expected = controller_config_json(ControllerConfig{});
+  EXPECT_EQ(expected["sampler"]["precision"], "double");
+  expected["sampler"]["precision"] = "float";
+  EXPECT_EQ(controller_config_json(c), expected);
+  EXPECT_NE(config_hash(c), config_hash(ControllerConfig{}));
+}
+
 TEST(ControllerConfig, LambdaAloneFixesTheTemperature) {
   const ControllerConfig fixed = load_controller_config(write_file("l.json", with_schema(R"("sampler": {"lambda": 2})")).string());
   EXPECT_EQ(fixed.pic.lambda, 2.0);
@@ -119,6 +130,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "/viewpoints/top_elevation_rad: must be in [-1.5707963267948966, 1.5707963267948966] (got 2)"},
         BadFile{"margin_mode", with_schema(R"("thc": {"los_margin": "pape"})"),
                 "/thc/los_margin: unknown margin mode (expected \"cone_safe\" or \"paper\") (got \"pape\")"},
+        BadFile{"precision", with_schema(R"("sampler": {"precision": "half"})"),
+                "/sampler/precision: unknown precision (expected \"double\" or \"float\") (got \"half\")"},
+        BadFile{"precision_type", with_schema(R"("sampler": {"precision": 32})"),
+                "/sampler/precision: expected a string (got 32)"},
         BadFile{"sigma_short", with_schema(R"("sampler": {"sigma_mps2": [1, 2]})"),
                 "/sampler/sigma_mps2: expected 3 numbers, not 2 (got [1,2])"},
         BadFile{"sigma_axis", with_schema(R"("sampler": {"sigma_mps2": [1, 0, 1]})"),
