@@ -37,9 +37,13 @@ py::array_t<double> view(std::span<const double> data, const py::object& owner) 
 class PySampler {
  public:
   PySampler(int samples, int horizon, double sigma, double lambda, double ess_target, double smoothing,
-            double dt, double max_accel, double obstacle_margin_m, const py::object& seed, int threads)
+            double dt, double max_accel, double obstacle_margin_m, const py::object& seed, int threads,
+            const std::string& precision)
       : seed_(seed_arg(seed)) {
     config_ = pic::benchmark_config(1, 1);
+    const std::optional<pic::Precision> p = pic::parse_precision(precision);
+    SIGHTLINE_CHECK(p.has_value(), "Sampler: precision: must be \"double\" or \"float\" (got \"", precision, "\")");
+    config_.precision = *p;
     config_.dt = dt;
     config_.max_accel = max_accel;
     config_.obstacle_margin_m = obstacle_margin_m;
@@ -148,12 +152,15 @@ void bind_sampler(py::module_& m) {
 Costs and defaults are the benchmark's (BM_PicIteration): |p-goal|^2 + 0.1|v|^2 + 0.01|u|^2 per step,
 1000 per step inside an obstacle inflated by obstacle_margin_m. ess_target > 0 adapts the
 temperature so that ESS is about ess_target*K (lambda then only scales the importance term).
-threads: 0 = every core; results are the same for any thread count.)")
-      .def(py::init<int, int, double, double, double, double, double, double, double, const py::object&, int>(),
+threads: 0 = every core; results are the same for any thread count. precision: "double" or
+"float" (float32 rollouts, twice the lanes; weights and the plan stay float64).)")
+      .def(py::init<int, int, double, double, double, double, double, double, double, const py::object&, int,
+                    const std::string&>(),
            py::kw_only(), py::arg("samples") = d.samples, py::arg("horizon") = d.horizon,
            py::arg("sigma") = d.sigma.x(), py::arg("lambda_") = d.lambda, py::arg("ess_target") = d.adaptive_ess_fraction,
            py::arg("smoothing") = d.smoothing, py::arg("dt") = d.dt, py::arg("max_accel") = d.max_accel,
-           py::arg("obstacle_margin_m") = d.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0)
+           py::arg("obstacle_margin_m") = d.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0,
+           py::arg("precision") = pic::to_string(d.precision))
       .def("iterate", &PySampler::iterate, py::arg("state"), py::arg("goal"), py::arg("obstacles") = py::none(),
            "One iteration: state (6,) = position, velocity; goal (3,); obstacles (n, 4) = centre, radius.\n"
            "Returns the updated nominal plan (H, 3). Does not shift (see shift).")

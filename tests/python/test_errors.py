@@ -121,6 +121,7 @@ def test_bad_seed_and_threads():
 
 def test_sampler_arguments():
     assert py_error(sightline.Sampler, samples=0) == "Sampler: samples: must be at least 1 (got 0)"
+    assert py_error(sightline.Sampler, precision="half") == 'Sampler: precision: must be "double" or "float" (got "half")'
     assert py_error(sightline.Sampler, ess_target=-0.1) == "Sampler: ess_target: must be in [0, 1] (got -0.10000000000000001)"
     assert py_error(sightline.Sampler, dt=0.0) == "pic config: dt: must be > 0 (got 0)"
     s = sightline.Sampler(samples=64, horizon=10)

@@ -86,3 +86,15 @@ def test_seed_keys_the_noise():
     a = iterate_steps(sightline.Sampler(samples=256, horizon=20, seed=1), 1)[0]
     b = iterate_steps(sightline.Sampler(samples=256, horizon=20, seed=2), 1)[0]
     assert not np.array_equal(a, b)
+
+
+def test_float_precision_plans_close_to_double_and_does_not_depend_on_threads():
+    runs = {}
+    for precision, threads in (("double", 2), ("float", 1), ("float", 2)):
+        s = sightline.Sampler(samples=4096, horizon=50, ess_target=0.3, seed=5, threads=threads, precision=precision)
+        runs[(precision, threads)] = (iterate_steps(s, 5), s.costs.copy())
+    (plans_1, costs_1), (plans_2, costs_2) = runs[("float", 1)], runs[("float", 2)]
+    assert all(np.array_equal(a, b) for a, b in zip(plans_1, plans_2)) and np.array_equal(costs_1, costs_2)
+    plans_d, costs_d = runs[("double", 2)]
+    assert not np.array_equal(costs_1, costs_d)  # a different computation, and a close one:
+    assert max(np.abs(a - b).max() for a, b in zip(plans_1, plans_d)) < 1e-4
