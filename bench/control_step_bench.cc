@@ -1,4 +1,5 @@
 // One closed-loop control step for all UAVs (main + two aux): PIC for every UAV, THC, dynamics.
+// items_per_second counts sample-steps of all UAVs; realtime_factor is simulated s per wall s.
 #include <benchmark/benchmark.h>
 
 #include "core/scenario.h"
@@ -6,9 +7,10 @@
 
 namespace {
 
-void BM_ControlStep(benchmark::State& state) {
+void control_steps(benchmark::State& state, sightline::pic::Precision precision) {
   const sightline::Scenario scenario = sightline::load_scenario("s1_trees");
   sightline::ControllerConfig config;
+  config.pic.precision = precision;
   config.pic.samples = static_cast<int>(state.range(0));
   config.pic.horizon = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
@@ -26,12 +28,22 @@ void BM_ControlStep(benchmark::State& state) {
   state.counters["realtime_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * scenario.dt, benchmark::Counter::kIsRate);
 }
+void BM_ControlStep(benchmark::State& state) { control_steps(state, sightline::pic::Precision::kDouble); }
+// The same step with float32 rollouts (README "Float32 rollouts").
+void BM_ControlStepFloat(benchmark::State& state) { control_steps(state, sightline::pic::Precision::kFloat); }
+
 BENCHMARK(BM_ControlStep)
     ->ArgNames({"K", "H", "threads"})
     ->Args({2048, 40, 1})
     ->Args({2048, 40, 2})
     ->Args({1024, 30, 1})
     ->Args({1024, 30, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ControlStepFloat)
+    ->ArgNames({"K", "H", "threads"})
+    ->Args({2048, 40, 1})
+    ->Args({2048, 40, 2})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 

@@ -1,7 +1,6 @@
 #include "experiments/simulation.h"
 
 #include <Random123/philox.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 #include "experiments/diagnostics.h"
 #include "experiments/progress.h"
 #include "pic/sampler.h"
+#include "pic/sampler_group.h"
 
 namespace sightline {
 namespace {
@@ -169,6 +169,17 @@ struct ClosedLoop::Impl {
   // moves with the main UAV; a waypoint is still). Touches UAV i's own sampler or PID only.
   Reach reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
     if (spec.reach == ReachLaw::kPid) return {pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity), {}};
+    const pic::PicProblem problem = pic_problem(i, goal, goal_velocity, obstacles);
+    const pic::NoiseKey key = noise_key(i);
+    if (diagnostics) diagnostics->before_iterate(*pic[i]);
+    const pic::IterationStats stats = pic[i]->iterate(problem, key);
+    if (diagnostics) diagnostics->after_iterate(*pic[i], problem, key, stats);
+    return {take_first_control(i), stats};
+  }
+
+  // What UAV i's sampler plans for this step, and its noise key.
+  pic::PicProblem pic_problem(int i, const Vec3& goal, const Vec3& goal_velocity,
+                              const std::vector<Obstacle>& obstacles) const {
     pic::PicProblem problem;
     problem.start = uavs[i];
     problem.goal = goal;
@@ -178,13 +189,35 @@ struct ClosedLoop::Impl {
       problem.has_view_target = true;
       problem.view_target = uavs[0];
     }
-    const pic::NoiseKey key{seed, static_cast<std::uint32_t>(i), static_cast<std::uint64_t>(k)};
-    if (diagnostics) diagnostics->before_iterate(*pic[i]);
-    const pic::IterationStats stats = pic[i]->iterate(problem, key);
-    if (diagnostics) diagnostics->after_iterate(*pic[i], problem, key, stats);
+    return problem;
+  }
+  pic::NoiseKey noise_key(int i) const {
+    return {seed, static_cast<std::uint32_t>(i), static_cast<std::uint64_t>(k)};
+  }
+  // The control UAV i applies now; its sampler shifts for the next step.
+  Vec3 take_first_control(int i) {
     const Vec3 u = pic[i]->first_control();
     pic[i]->shift();
-    return {u, stats};
+    return u;
+  }
+
+  // Every UAV's PIC iteration of this step in one parallel region of the arena.
+  std::vector<Reach> reach_all(const std::vector<Vec3>& goal, const std::vector<Vec3>& goal_velocity,
+                               const std::vector<Obstacle>& obstacles) {
+    const int n = static_cast<int>(pic.size());
+    std::vector<pic::PicProblem> problems;
+    std::vector<pic::NoiseKey> keys;
+    std::vector<pic::Sampler*> samplers;
+    for (int i = 0; i < n; ++i) {
+      problems.push_back(pic_problem(i, goal[i], goal_velocity[i], obstacles));
+      keys.push_back(noise_key(i));
+      samplers.push_back(pic[i].get());
+    }
+    const std::vector<pic::IterationStats> stats =
+        pic::iterate_together<pic::PicProblem>(samplers, problems, keys, arena);
+    std::vector<Reach> out(n);
+    for (int i = 0; i < n; ++i) out[i] = {take_first_control(i), stats[i]};
+    return out;
   }
 
 
@@ -244,15 +277,13 @@ struct ClosedLoop::Impl {
     for (int i = 1; i < n; ++i) goal[i] = views[i - 1].cwiseMax(lo).cwiseMin(hi);
 
     // Task 4 for every UAV, then THC (the main UAV adds its operator's noise). Each UAV plans
-    // from this step's states alone, so the samplers run side by side in one arena (a sampler's
-    // result does not depend on its threads); the diagnostics hooks want them one at a time,
-    // each followed by its THC step.
-    std::vector<Reach> u4(n);
-    auto plan = [&](int i) { u4[i] = reach(i, goal[i], goal_velocity[i], obstacles); };
-    const bool side_by_side = spec.reach == ReachLaw::kPic && diagnostics == nullptr && arena.max_concurrency() > 1;
-    if (side_by_side) arena.execute([&] { tbb::parallel_for(0, n, plan, tbb::simple_partitioner()); });
+    // from this step's states alone, so all samplers' blocks share one parallel region (a
+    // sampler's result does not depend on its threads); the diagnostics hooks want them one at
+    // a time, each followed by its THC step.
+    const bool together = spec.reach == ReachLaw::kPic && diagnostics == nullptr && arena.max_concurrency() > 1;
+    std::vector<Reach> u4 = together ? reach_all(goal, goal_velocity, obstacles) : std::vector<Reach>(n);
     for (int i = 0; i < n; ++i) {
-      if (!side_by_side) plan(i);
+      if (!together) u4[i] = reach(i, goal[i], goal_velocity[i], obstacles);
       const thc::ThcOutput out = thc[i].step(thc_input(i, obstacles), u4[i].u, scenario.dt);
       accel[i] = out.accel;
       if (i == 0) accel[0] += scenario.main.operator_noise_mps2 * operator_noise(seed, k);

@@ -73,6 +73,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       : NominalSampler<Problem>(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
     SIGHTLINE_CHECK(threads >= 1, "pic sampler: threads: must be >= 1 (got ", threads, ")");
     arena_.initialize(threads);
+    slots_ = threads;
     const int h = config_.horizon;
     packs_ = (config_.samples + kLanes - 1) / kLanes;
     padded_ = packs_ * kLanes;
@@ -97,40 +98,64 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   }
 
   IterationStats iterate(const Problem& problem, const NoiseKey& key) override {
+    int tasks = begin_iteration(problem, key);
+    for (int pass = 0; tasks > 0; ++pass) {
+      arena_.execute([&] {
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, tasks, 1),
+            [&](const tbb::blocked_range<int>& r) {
+              for (int b = r.begin(); b != r.end(); ++b) run_task(pass, b);
+            },
+            affinity_);
+      });
+      tasks = end_pass(pass);
+    }
+    return end_iteration();
+  }
+
+  // The passes: with a fixed temperature one pass, in which a block rolls out into its thread's
+  // scratch (L2-resident) and reduces it at once, so the noise never goes to memory and the
+  // threads meet once per iteration. With the adaptive temperature the noise of every sample is
+  // kept: pass 0 rolls out, the temperature is chosen from all costs, pass 1 reduces.
+  int begin_iteration(const Problem& problem, const NoiseKey& key) override {
     model_.validate(problem);
     model_.prepare(config_, problem);
     prepare_nominal();
-    const noise::Stream stream = noise::make_stream(key);
+    stream_ = noise::make_stream(key);
+    temperature_ = config_.lambda;
+    return blocks_;
+  }
+
+  void run_task(int pass, int b) override {
     if (!adaptive_) {
-      // One parallel pass: a block rolls out into its thread's scratch (L2-resident) and reduces
-      // it at once, so the noise never goes to memory and the threads meet once per iteration.
-      const double temperature = config_.lambda;
-      for_blocks([&](int b) {
-        const int slot = tbb::this_task_arena::current_thread_index();
-        E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
-        rollout_block(stream, b, eps, kBlockSamples);
-        reduce_block(b, eps, kBlockSamples, temperature);
-      });
-      return finish(temperature);
+      const int slot = tbb::this_task_arena::current_thread_index();
+      SIGHTLINE_CHECK(slot >= 0 && slot < slots_, "pic sampler: run from an arena of more threads (slot ", slot,
+                      ") than it was made for (", slots_, ")");
+      E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
+      rollout_block(stream_, b, eps, kBlockSamples);
+      reduce_block(b, eps, kBlockSamples, temperature_);
+    } else if (pass == 0) {
+      rollout_block(stream_, b, eps_.data() + b * kBlockSamples, padded_);
+    } else {
+      reduce_block(b, eps_.data() + b * kBlockSamples, padded_, temperature_);
     }
-    for_blocks([&](int b) {
-      rollout_block(stream, b, eps_.data() + b * kBlockSamples, padded_);
-    });
+  }
+
+  int end_pass(int pass) override {
+    if (!adaptive_ || pass == 1) return 0;
     double min_cost = cost_[0], max_cost = cost_[0];
     for (int k = 1; k < config_.samples; ++k) {
       min_cost = std::min(min_cost, cost_[k]);
       max_cost = std::max(max_cost, cost_[k]);
     }
-    const double temperature =
-        adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda, [&](double lam) {
-          const WeightSums s = sums(lam, min_cost);
-          return s.z * s.z / s.sum_sq;
-        });
-    for_blocks([&](int b) {
-      reduce_block(b, eps_.data() + b * kBlockSamples, padded_, temperature);
+    temperature_ = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda, [&](double lam) {
+      const WeightSums s = sums(lam, min_cost);
+      return s.z * s.z / s.sum_sq;
     });
-    return finish(temperature);
+    return blocks_;
   }
+
+  IterationStats end_iteration() override { return finish(temperature_); }
 
   // The weights are scaled here, on demand, not in finish: finish writing every sample's weight
   // would pull each block's lines into the calling thread's cache, and the next iteration's
@@ -150,20 +175,6 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   }
 
  private:
-  // Runs f(block) for every block in the arena; blocks are independent, so any schedule gives
-  // the same results.
-  template <class F>
-  void for_blocks(F&& f) {
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, blocks_, 1),
-          [&](const tbb::blocked_range<int>& r) {
-            for (int b = r.begin(); b != r.end(); ++b) f(b);
-          },
-          affinity_);
-    });
-  }
-
   // Per-iteration tables shared read-only by all tasks (the model keeps its own): the nominal
   // and importance-sampling coefficients axis-major.
   void prepare_nominal() {
@@ -353,6 +364,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
   Model model_;
   tbb::task_arena arena_;
+  int slots_ = 1;                 // threads of arena_: scratch_ has one slice per slot
+  noise::Stream stream_;          // of the iteration in progress
+  double temperature_ = 1.0;      // of the iteration in progress
   bool adaptive_ = false;
   int packs_ = 0;   // ceil(K / kLanes)
   int padded_ = 0;  // packs_ * kLanes

@@ -55,9 +55,24 @@ class NominalSampler : public BasicSampler<Problem> {
   }
   const PicConfig& config() const override { return config_; }
 
+  // One pass of one task: the whole iterate(), for samplers with no finer split.
+  int begin_iteration(const Problem& problem, const NoiseKey& key) override {
+    pending_problem_ = &problem;
+    pending_key_ = key;
+    return 1;
+  }
+  void run_task(int /*pass*/, int /*task*/) override { pending_stats_ = this->iterate(*pending_problem_, pending_key_); }
+  int end_pass(int /*pass*/) override { return 0; }
+  IterationStats end_iteration() override { return pending_stats_; }
+
  protected:
   PicConfig config_;
   std::vector<Vec3> nominal_;
+
+ private:
+  const Problem* pending_problem_ = nullptr;
+  NoiseKey pending_key_;
+  IterationStats pending_stats_;
 };
 
 }  // namespace sightline::pic

@@ -31,6 +31,17 @@ class BasicSampler {
   /// Total costs S_k of the K samples in the last iterate(), including the importance-sampling
   /// term at the temperature used.
   virtual std::span<const double> costs() const { return {}; }
+
+  /// iterate() in passes, so that several samplers can share one parallel region
+  /// (iterate_together, pic/sampler_group.h): begin_iteration returns the number of independent
+  /// tasks of pass 0; run_task(pass, task) may run on any thread, in any order, concurrently
+  /// with the pass's other tasks; end_pass(pass) (serial) returns the next pass's task count, 0
+  /// when done; end_iteration returns what iterate() would have. `problem` must outlive the
+  /// iteration. The results equal iterate()'s bitwise.
+  virtual int begin_iteration(const Problem& problem, const NoiseKey& key) = 0;
+  virtual void run_task(int pass, int task) = 0;
+  virtual int end_pass(int pass) = 0;
+  virtual IterationStats end_iteration() = 0;
 };
 
 /// The sampler of the UAV model (pic/double_integrator_model.h), the one the closed loop uses.
