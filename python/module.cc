@@ -10,4 +10,5 @@ PYBIND11_MODULE(sightline, m) {
   sightline::python::bind_scenarios(m);
   sightline::python::bind_simulation(m);
   sightline::python::bind_sampler(m);
+  sightline::python::bind_rollout(m);
 }

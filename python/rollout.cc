@@ -1,0 +1,92 @@
+// sightline.benchmark_config and sightline.benchmark_rollout_costs: the benchmark problem's
+// settings and the state cost of given control sequences under sightline's own model, so that
+// another implementation of the same problem (scripts/torch_problem.py) can be checked against it.
+#include <cmath>
+
+#include "bindings.h"
+#include "core/dynamics.h"
+#include "core/error.h"
+#include "pic/benchmark_problem.h"
+#include "pic/double_integrator_model.h"
+
+namespace sightline::python {
+namespace {
+
+using Controls = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+py::dict config_dict(const pic::PicConfig& c) {
+  py::dict weights;
+  weights["goal"] = c.weights.goal;
+  weights["velocity"] = c.weights.velocity;
+  weights["control"] = c.weights.control;
+  weights["terminal"] = c.weights.terminal;
+  weights["obstacle"] = c.weights.obstacle;
+  weights["occlusion"] = c.weights.occlusion;
+  py::dict d;
+  d["dt"] = c.dt;
+  d["lambda"] = c.lambda;
+  d["sigma"] = py::make_tuple(c.sigma.x(), c.sigma.y(), c.sigma.z());
+  d["max_accel"] = c.max_accel;
+  d["max_speed"] = c.max_speed;
+  d["importance_sampling_scale"] = c.importance_sampling_scale;
+  d["obstacle_margin_m"] = c.obstacle_margin_m;
+  d["adaptive_ess_fraction"] = c.adaptive_ess_fraction;
+  d["smoothing"] = c.smoothing;
+  d["weights"] = weights;
+  return d;
+}
+
+// C_k of every sample k: the rollout of controls[k] (clamped per axis to the box, as the samplers
+// clamp u_nom + eps) through the model's step, running and terminal costs, added in the samplers'
+// order (pic/model_rollout.h).
+py::array_t<double> rollout_costs(const py::object& value) {
+  const Controls u = Controls::ensure(value);
+  SIGHTLINE_CHECK(u && u.ndim() == 3 && u.shape(0) >= 1 && u.shape(1) >= 1 && u.shape(2) == 3,
+                  "benchmark_rollout_costs: controls: expected shape (K, H, 3) with K, H >= 1 (got ",
+                  py::repr(value).cast<std::string>(), ")");
+  const auto samples = static_cast<int>(u.shape(0)), horizon = static_cast<int>(u.shape(1));
+  const double* data = u.data();
+  for (py::ssize_t i = 0; i < u.size(); ++i)
+    SIGHTLINE_CHECK(std::isfinite(data[i]), "benchmark_rollout_costs: controls: entry ", i, " is not finite (got ",
+                    data[i], ")");
+  const pic::PicConfig config = pic::benchmark_config(samples, horizon);
+  pic::DoubleIntegratorModel model;
+  model.prepare(config, pic::benchmark_problem());
+  py::array_t<double> out(samples);
+  auto costs = out.mutable_unchecked<1>();
+  py::gil_scoped_release released;
+  for (int k = 0; k < samples; ++k) {
+    auto state = model.start<double>();
+    double cost = 0.0;
+    auto add = [&](int, double term) { cost = cost + term; };
+    for (int t = 0; t < horizon; ++t) {
+      const double* raw = data + (static_cast<std::size_t>(k) * horizon + t) * 3;
+      const double step_u[3] = {clamp_axis(raw[0], config.max_accel), clamp_axis(raw[1], config.max_accel),
+                                clamp_axis(raw[2], config.max_accel)};
+      model.step(state, step_u);
+      model.running_cost(state, step_u, t, add);
+    }
+    model.terminal_cost(state, add);
+    costs(k) = cost;
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_rollout(py::module_& m) {
+  m.def("benchmark_config", [](int samples, int horizon) {
+          const pic::PicConfig config = pic::benchmark_config(samples, horizon);
+          config.validate();
+          return config_dict(config);
+        },
+        py::kw_only(), py::arg("samples") = 1024, py::arg("horizon") = 50,
+        "BM_PicIteration's settings (pic/benchmark_problem.h) as a dict: dt, lambda, sigma, max_accel,\n"
+        "max_speed, obstacle_margin_m, weights {goal, velocity, control, terminal, obstacle, occlusion}, ...");
+  m.def("benchmark_rollout_costs", &rollout_costs, py::arg("controls"),
+        "State costs C_k (K,) of control sequences (K, H, 3) on BM_PicIteration's problem under sightline's\n"
+        "model: each control clamped per axis to the box, then step and running cost, then the terminal cost.\n"
+        "No importance-sampling term (it needs a nominal plan).");
+}
+
+}  // namespace sightline::python

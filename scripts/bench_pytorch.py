@@ -1,0 +1,278 @@
+"""sightline's MPPI kernel against pytorch_mppi's MPPI on the same problem, side by side in one run.
+
+Rounds alternate torch float64, torch float32 and one sightline_bench run of the named benchmarks
+(the order rotates each round); each figure is sample-steps per second (K*H per iteration over
+its time). The report is the median per configuration and sightline/torch in the same precision.
+Run through scripts/bench_pytorch, which sets the build folder.
+"""
+import argparse
+import datetime
+import hashlib
+import importlib.util
+import json
+import os
+import pathlib
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import types
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+BUILD = pathlib.Path(os.environ.get("SIGHTLINE_BUILD_DIR", ROOT / "build")).resolve()
+PROG = "scripts/bench_pytorch"
+
+# The upstream sources this comparison was made with (not part of the repository: --upstream
+# names a folder holding checkouts of both), pinned by commit and by the hash of the files used.
+# arm_pytorch_utilities is imported by pytorch_mppi for one decorator only (handle_batch_input,
+# which MPPI.command's rollout does not call); its package __init__ needs other packages, so only
+# the module that defines the decorator is loaded.
+UPSTREAM = {
+    "pytorch_mppi": {"repository": "UM-ARM-Lab/pytorch_mppi",
+                     "commit": "e04a569cd4215e705f9013145c496fc59cb25ed6",
+                     "file": "src/pytorch_mppi/mppi.py",
+                     "sha256": "c9160a7e3b5bed9818c72c64581a8beb898c4627aa0651a8ec534826044df89a"},
+    "arm_pytorch_utilities": {"repository": "UM-ARM-Lab/arm_pytorch_utilities",
+                              "commit": "6312d5094f71a646041fa2994663a19f052ee857",
+                              "file": "src/arm_pytorch_utilities/tensor_utils.py",
+                              "sha256": "9bafd16a7e3ac55bd1206460e9caa34c4cc2153f92ba0212217bb78ad2a51418"},
+}
+TORCH_CONFIGS = {"torch float64": "float64", "torch float32": "float32"}
+SIGHTLINE = "sightline"
+WARMUP_COMMANDS = 3
+
+
+class BadInput(Exception):
+    pass
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's own prints the usage too)
+        raise BadInput(message)
+
+
+def positive(kind):
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number (got {text!r})")
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be positive (got {text!r})")
+        return value
+    return parse
+
+
+def parse_args(argv):
+    p = Parser(prog=PROG, description=__doc__.splitlines()[0])
+    p.add_argument("--rounds", type=positive(int), default=7, help="interleaved rounds (7)")
+    p.add_argument("--samples", type=positive(int), default=4096, help="K (4096)")
+    p.add_argument("--horizon", type=positive(int), default=50, help="H (50)")
+    p.add_argument("--threads", type=positive(int), default=2,
+                   help="torch.set_num_threads and sightline's threads:N (2)")
+    p.add_argument("--min-time", type=positive(float), default=0.5,
+                   help="seconds each configuration is timed per round (0.5)")
+    p.add_argument("--benchmarks", default="BM_PicIteration/K:{K}/H:{H}/threads:{threads},"
+                   "BM_PicIterationFloat/K:{K}/H:{H}/threads:{threads}",
+                   help="comma-separated sightline_bench names ({K}, {H}, {threads} filled in); "
+                   "a name containing 'Float' is compared with torch float32, any other with float64")
+    p.add_argument("--upstream", type=pathlib.Path,
+                   default=pathlib.Path(os.environ.get("SIGHTLINE_UPSTREAM", BUILD / "upstream")),
+                   help="folder with checkouts pytorch_mppi/ and arm_pytorch_utilities/ "
+                   "($SIGHTLINE_UPSTREAM, else <build>/upstream)")
+    p.add_argument("--out", type=pathlib.Path, default=ROOT / "results" / "bench_pytorch.json")
+    args = p.parse_args(argv)
+    try:
+        args.benchmarks = [n.strip().format(K=args.samples, H=args.horizon, threads=args.threads)
+                           for n in args.benchmarks.split(",") if n.strip()]
+    except (KeyError, IndexError, ValueError) as e:
+        raise BadInput(f"--benchmarks: bad placeholder {e} (got {args.benchmarks!r})")
+    if not args.benchmarks:
+        raise BadInput("--benchmarks: no name given")
+    out_dir = args.out.resolve().parent
+    if not (out_dir.is_dir() and os.access(out_dir, os.W_OK)):
+        raise BadInput(f"--out: {args.out}: its folder is missing or not writable")
+    return args
+
+
+def sha256(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def load_upstream(folder):
+    """pytorch_mppi's MPPI class from the checkouts in `folder`, and what was loaded."""
+    loaded = {}
+    for name, pin in UPSTREAM.items():
+        path = folder / name / pin["file"]
+        if not path.is_file():
+            raise BadInput(f"--upstream: {folder}: no {name}/{pin['file']} "
+                           f"(a checkout of {pin['repository']} at {pin['commit'][:12]})")
+        digest = sha256(path)
+        loaded[name] = dict(pin, path=str(path), sha256=digest, matches_pin=digest == pin["sha256"])
+        if digest != pin["sha256"]:
+            print(f"{PROG}: note: {path} is not the pinned version ({pin['commit'][:12]})", file=sys.stderr)
+    spec = importlib.util.spec_from_file_location("arm_pytorch_utilities.tensor_utils",
+                                                  loaded["arm_pytorch_utilities"]["path"])
+    tensor_utils = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tensor_utils)
+    package = types.ModuleType("arm_pytorch_utilities")
+    package.tensor_utils = tensor_utils
+    package.handle_batch_input = tensor_utils.handle_batch_input
+    sys.modules["arm_pytorch_utilities"] = package
+    sys.modules["arm_pytorch_utilities.tensor_utils"] = tensor_utils
+    sys.path.insert(0, str(folder / "pytorch_mppi" / "src"))
+    from pytorch_mppi import MPPI
+    return MPPI, loaded
+
+
+def available_benchmarks(bench, names):
+    """The reported name of each requested benchmark the binary has (None where it has none)."""
+    listed = subprocess.run([str(bench), "--benchmark_list_tests"], capture_output=True, text=True,
+                            check=True).stdout.split()
+    found = {}
+    for name in names:
+        match = [n for n in listed if n == name or n == name + "/real_time"]
+        found[name] = match[0] if match else None
+    return found
+
+
+def run_sightline(bench, reported, min_time):
+    """items_per_second of each reported name from one sightline_bench run, and its context."""
+    pattern = "^(" + "|".join(re.escape(n) for n in reported) + ")$"
+    done = subprocess.run([str(bench), f"--benchmark_filter={pattern}", f"--benchmark_min_time={min_time}",
+                           "--benchmark_format=json"], capture_output=True, text=True, check=True)
+    report = json.loads(done.stdout)
+    rates = {b["name"]: b["items_per_second"] for b in report["benchmarks"]}
+    missing = [n for n in reported if n not in rates]
+    if missing:
+        raise RuntimeError(f"sightline_bench reported no figure for {missing}")
+    return rates, report["context"]
+
+
+def time_commands(mppi, state, min_time, sample_steps):
+    """Sample-steps per second of back-to-back mppi.command(state) calls for at least min_time."""
+    n = 0
+    start = time.perf_counter()
+    while True:
+        mppi.command(state)
+        n += 1
+        elapsed = time.perf_counter() - start
+        if elapsed >= min_time:
+            return n * sample_steps / elapsed
+
+
+def machine(torch, threads):
+    cpu = ""
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
+            "python": platform.python_version(), "torch": torch.__version__, "torch_threads": threads,
+            "torch_parallel_info": torch.__config__.parallel_info()}
+
+
+def git_revision():
+    done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
+    return done.stdout.strip() if done.returncode == 0 else "unknown"
+
+
+def markdown(medians, ratios, rounds):
+    lines = ["| configuration | median sample-steps/s | sightline / torch (same precision) |",
+             "|---|---:|---:|"]
+    for name, value in medians.items():
+        ratio = next((f"{r['ratio']:.1f}x" for r in ratios if r["sightline"] == name), "")
+        lines.append(f"| {name} | {value / 1e6:.2f} M | {ratio} |")
+    lines.append(f"\n(medians of {rounds} interleaved rounds)")
+    return "\n".join(lines)
+
+
+def run(args):
+    bench = BUILD / "bin" / "sightline_bench"
+    if not os.access(bench, os.X_OK):
+        raise BadInput(f"{bench}: not built (run scripts/setup, or set SIGHTLINE_BUILD_DIR)")
+    sys.path.insert(0, str(BUILD / "python"))
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import sightline
+    except ImportError as e:
+        raise BadInput(f"{BUILD / 'python'}: the sightline module is not built ({e})")
+    import torch
+    from torch_problem import TorchBenchmarkProblem
+
+    mppi_class, upstream = load_upstream(args.upstream)
+    found = available_benchmarks(bench, args.benchmarks)
+    for name, reported in found.items():
+        if reported is None:
+            print(f"{PROG}: note: sightline_bench has no {name}: skipped")
+    reported = {n: r for n, r in found.items() if r is not None}
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(1)
+    sample_steps = args.samples * args.horizon
+
+    controllers = {}
+    for config, dtype_name in TORCH_CONFIGS.items():
+        problem = TorchBenchmarkProblem(sightline, getattr(torch, dtype_name))
+        mppi = problem.mppi(mppi_class, args.samples, args.horizon)
+        for _ in range(WARMUP_COMMANDS):
+            mppi.command(problem.start)
+        controllers[config] = (mppi, problem.start)
+
+    order = list(TORCH_CONFIGS) + ([SIGHTLINE] if reported else [])
+    rounds, context = [], None
+    for r in range(args.rounds):
+        turn = order[r % len(order):] + order[:r % len(order)]
+        rates = {}
+        for config in turn:
+            if config == SIGHTLINE:
+                by_reported, context = run_sightline(bench, list(reported.values()), args.min_time)
+                rates.update({name: by_reported[rep] for name, rep in reported.items()})
+            else:
+                mppi, state = controllers[config]
+                rates[config] = time_commands(mppi, state, args.min_time, sample_steps)
+        rounds.append({"round": r, "order": turn, "items_per_second": rates,
+                       "load_avg": list(os.getloadavg())})
+        print(f"{PROG}: round {r + 1}/{args.rounds}: " +
+              ", ".join(f"{k} {v / 1e6:.2f} M/s" for k, v in rates.items()), file=sys.stderr)
+
+    names = list(TORCH_CONFIGS) + list(reported)
+    medians = {n: statistics.median(rd["items_per_second"][n] for rd in rounds) for n in names}
+    ratios = []
+    for name in reported:
+        torch_config = "torch float32" if "Float" in name else "torch float64"
+        ratios.append({"sightline": name, "torch": torch_config, "ratio": medians[name] / medians[torch_config]})
+
+    record = {
+        "schema": "sightline.bench_pytorch/1",
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "command": [PROG, *sys.argv[1:]],
+        "unit": "items_per_second = sample-steps per second (K*H per MPPI iteration over its time)",
+        "samples": args.samples, "horizon": args.horizon, "threads": args.threads, "rounds": args.rounds,
+        "min_time_s": args.min_time, "problem": sightline.benchmark_config(samples=args.samples, horizon=args.horizon),
+        "machine": machine(torch, args.threads), "sightline_bench_context": context,
+        "sightline_revision": git_revision(), "upstream": upstream,
+        "skipped": [n for n, rep in found.items() if rep is None],
+        "per_round": rounds, "median_items_per_second": medians, "ratios": ratios,
+    }
+    with tempfile.NamedTemporaryFile("w", dir=args.out.resolve().parent, delete=False, suffix=".tmp") as f:
+        json.dump(record, f, indent=1)
+        f.write("\n")
+    os.replace(f.name, args.out)
+    print(markdown(medians, ratios, args.rounds))
+    print(f"{PROG}: wrote {args.out}", file=sys.stderr)
+
+
+def main(argv):
+    try:
+        run(parse_args(argv))
+    except BadInput as e:
+        print(f"{PROG}: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,81 @@
+"""sightline_bench's benchmark problem (BM_PicIteration, pic/benchmark_problem.h) as pytorch_mppi's
+dynamics and running cost, batched over the K samples (no Python loop over samples).
+
+Start, goal, obstacles and every setting are read from the sightline module, so this is the same
+problem by construction where it can be; tests/python/test_torch_problem.py checks the formulas
+against sightline's own rollout cost.
+
+State (K, 6) = position, velocity. Controls reach `dynamics` already clamped to the box, as
+pytorch_mppi's MPPI clamps every sampled control (u_min, u_max) and sightline's samplers do:
+  v <- v + u dt,  p <- p + v dt,
+  cost after the step = goal |p - goal|^2 + velocity |v|^2 + control |u|^2
+                        + obstacle where p is strictly inside a sphere inflated by the margin.
+"""
+import math
+
+import torch
+
+
+class TorchBenchmarkProblem:
+    """The benchmark problem in one torch dtype (float64 or float32)."""
+
+    def __init__(self, sightline, dtype):
+        start, goal, obstacles = sightline.benchmark_problem()
+        c = sightline.benchmark_config()
+        w = c["weights"]
+        # What this problem leaves out must be off in sightline's, or they would differ.
+        unsupported = {"max_speed (speed clamp)": not math.isinf(c["max_speed"]),
+                       "weights.terminal": w["terminal"] != 0.0, "weights.occlusion": w["occlusion"] != 0.0,
+                       "adaptive_ess_fraction": c["adaptive_ess_fraction"] != 0.0,
+                       "smoothing": c["smoothing"] != 0.0,
+                       # pytorch_mppi weighs the importance term by lambda, sightline by gamma
+                       "importance_sampling_scale != lambda": c["importance_sampling_scale"] != c["lambda"]}
+        bad = [name for name, on in unsupported.items() if on]
+        if bad:
+            raise ValueError("torch_problem: sightline's benchmark uses what this copy lacks: " + ", ".join(bad))
+        self.dtype = dtype
+        self.dt = c["dt"]
+        self.lambda_ = c["lambda"]
+        self.max_accel = c["max_accel"]
+        self.sigma = torch.tensor(c["sigma"], dtype=dtype)
+        self.w_goal, self.w_velocity = w["goal"], w["velocity"]
+        self.w_control, self.w_obstacle = w["control"], w["obstacle"]
+        self.start = torch.tensor(start, dtype=dtype)
+        self.goal = torch.tensor(goal, dtype=dtype)
+        self.centers = torch.tensor(obstacles[:, :3], dtype=dtype)
+        self.radius_sq = torch.tensor((obstacles[:, 3] + c["obstacle_margin_m"]) ** 2, dtype=dtype)
+
+    def dynamics(self, state, u):
+        v = state[:, 3:] + u * self.dt
+        p = state[:, :3] + v * self.dt
+        return torch.cat((p, v), dim=1)
+
+    def running_cost(self, state, u):
+        p, v = state[:, :3], state[:, 3:]
+        cost = self.w_goal * (p - self.goal).square().sum(dim=1)
+        cost = cost + self.w_velocity * v.square().sum(dim=1)
+        cost = cost + self.w_control * u.square().sum(dim=1)
+        inside = ((p.unsqueeze(1) - self.centers).square().sum(dim=2) < self.radius_sq).any(dim=1)
+        return cost + self.w_obstacle * inside.to(self.dtype)
+
+    def clamp(self, u):
+        return torch.clamp(u, -self.max_accel, self.max_accel)
+
+    def state_costs(self, controls):
+        """C_k (K,) of control sequences (K, H, 3): clamped, then rolled out step by step as
+        pytorch_mppi rolls out its samples (dynamics, then the running cost of the new state)."""
+        u = self.clamp(controls.to(self.dtype))
+        state = self.start.expand(u.shape[0], -1)
+        cost = torch.zeros(u.shape[0], dtype=self.dtype)
+        for t in range(u.shape[1]):
+            state = self.dynamics(state, u[:, t])
+            cost = cost + self.running_cost(state, u[:, t])
+        return cost
+
+    def mppi(self, mppi_class, samples, horizon):
+        """pytorch_mppi's MPPI on this problem: K, H, lambda, noise covariance diag(sigma^2), the
+        acceleration box, a zero initial plan (sightline's), no terminal cost."""
+        bound = torch.full((3,), self.max_accel, dtype=self.dtype)
+        return mppi_class(self.dynamics, self.running_cost, nx=6, noise_sigma=torch.diag(self.sigma ** 2),
+                          num_samples=samples, horizon=horizon, device="cpu", lambda_=self.lambda_,
+                          u_min=-bound, u_max=bound, U_init=torch.zeros(horizon, 3, dtype=self.dtype))
