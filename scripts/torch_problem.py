@@ -16,6 +16,12 @@ import math
 import torch
 
 
+def squared_norm(a):
+    """|a|^2 over the last axis (of size 3), spelled out by column: torch's reduction over a
+    size-3 axis (a.square().sum(-1)) took 2.8 times as long for the whole running cost."""
+    return a[..., 0] * a[..., 0] + a[..., 1] * a[..., 1] + a[..., 2] * a[..., 2]
+
+
 class TorchBenchmarkProblem:
     """The benchmark problem in one torch dtype (float64 or float32)."""
 
@@ -52,10 +58,9 @@ class TorchBenchmarkProblem:
 
     def running_cost(self, state, u):
         p, v = state[:, :3], state[:, 3:]
-        cost = self.w_goal * (p - self.goal).square().sum(dim=1)
-        cost = cost + self.w_velocity * v.square().sum(dim=1)
-        cost = cost + self.w_control * u.square().sum(dim=1)
-        inside = ((p.unsqueeze(1) - self.centers).square().sum(dim=2) < self.radius_sq).any(dim=1)
+        cost = self.w_goal * squared_norm(p - self.goal) + self.w_velocity * squared_norm(v)
+        cost = cost + self.w_control * squared_norm(u)
+        inside = (squared_norm(p.unsqueeze(1) - self.centers) < self.radius_sq).any(dim=1)  # (K, obstacles)
         return cost + self.w_obstacle * inside.to(self.dtype)
 
     def clamp(self, u):
