@@ -10,6 +10,7 @@ import datetime
 import hashlib
 import importlib.util
 import json
+import math
 import os
 import pathlib
 import platform
@@ -164,6 +165,25 @@ def time_commands(mppi, state, min_time, sample_steps):
             return n * sample_steps / elapsed
 
 
+def finite_json(value):
+    """`value` with infinities as strings, which JSON can hold."""
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    return str(value) if isinstance(value, float) and math.isinf(value) else value
+
+
+def check_same_problem(sightline, torch, problem):
+    """Largest relative difference between the torch problem's state costs and sightline's
+    rollout of the same random controls (what tests/python/test_torch_problem.py checks in full)."""
+    import numpy as np
+    controls = 2.0 * np.random.default_rng(1).standard_normal((64, 50, 3))
+    expected = sightline.benchmark_rollout_costs(controls)
+    got = problem.state_costs(torch.from_numpy(controls)).double().numpy()
+    return float(np.max(np.abs(got - expected) / np.abs(expected)))
+
+
 def machine(torch, threads):
     cpu = ""
     try:
@@ -213,9 +233,13 @@ def run(args):
     torch.manual_seed(1)
     sample_steps = args.samples * args.horizon
 
-    controllers = {}
+    controllers, agreement = {}, {}
     for config, dtype_name in TORCH_CONFIGS.items():
         problem = TorchBenchmarkProblem(sightline, getattr(torch, dtype_name))
+        agreement[config] = check_same_problem(sightline, torch, problem)
+        if agreement[config] > (1e-9 if dtype_name == "float64" else 1e-5):
+            raise RuntimeError(f"{config}: the torch problem's costs differ from sightline's by "
+                               f"{agreement[config]:.3g} (relative)")
         mppi = problem.mppi(mppi_class, args.samples, args.horizon)
         for _ in range(WARMUP_COMMANDS):
             mppi.command(problem.start)
@@ -251,7 +275,9 @@ def run(args):
         "command": [PROG, *sys.argv[1:]],
         "unit": "items_per_second = sample-steps per second (K*H per MPPI iteration over its time)",
         "samples": args.samples, "horizon": args.horizon, "threads": args.threads, "rounds": args.rounds,
-        "min_time_s": args.min_time, "problem": sightline.benchmark_config(samples=args.samples, horizon=args.horizon),
+        "min_time_s": args.min_time,
+        "problem": finite_json(sightline.benchmark_config(samples=args.samples, horizon=args.horizon)),
+        "problem_check_max_relative_difference": agreement,
         "machine": machine(torch, args.threads), "sightline_bench_context": context,
         "sightline_revision": git_revision(), "upstream": upstream,
         "skipped": [n for n, rep in found.items() if rep is None],
