@@ -41,7 +41,7 @@ UPSTREAM = {
                               "file": "src/arm_pytorch_utilities/tensor_utils.py",
                               "sha256": "9bafd16a7e3ac55bd1206460e9caa34c4cc2153f92ba0212217bb78ad2a51418"},
 }
-TORCH_CONFIGS = {"torch float64": "float64", "torch float32": "float32"}
+TORCH_DTYPES = ("float64", "float32")
 SIGHTLINE = "sightline"
 WARMUP_COMMANDS = 3
 
@@ -67,19 +67,35 @@ def positive(kind):
     return parse
 
 
+def thread_list(text):
+    counts = [positive(int)(t) for t in text.split(",")]
+    return list(dict.fromkeys(counts))
+
+
+def torch_config(dtype_name, threads):
+    return f"torch {dtype_name}/threads:{threads}"
+
+
+def torch_peer(name, default_threads):
+    """The torch configuration a sightline_bench name is compared with: same precision, same threads."""
+    found = re.search(r"threads:(\d+)", name)
+    return torch_config("float32" if "Float" in name else "float64", int(found.group(1)) if found else default_threads)
+
+
 def parse_args(argv):
     p = Parser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("--rounds", type=positive(int), default=7, help="interleaved rounds (7)")
     p.add_argument("--samples", type=positive(int), default=4096, help="K (4096)")
     p.add_argument("--horizon", type=positive(int), default=50, help="H (50)")
-    p.add_argument("--threads", type=positive(int), default=2,
-                   help="torch.set_num_threads and sightline's threads:N (2)")
+    p.add_argument("--threads", type=thread_list, default=[2],
+                   help="comma-separated thread counts: torch.set_num_threads and sightline's threads:N (2)")
     p.add_argument("--min-time", type=positive(float), default=0.5,
                    help="seconds each configuration is timed per round (0.5)")
     p.add_argument("--benchmarks", default="BM_PicIteration/K:{K}/H:{H}/threads:{threads},"
                    "BM_PicIterationFloat/K:{K}/H:{H}/threads:{threads}",
-                   help="comma-separated sightline_bench names ({K}, {H}, {threads} filled in); "
-                   "a name containing 'Float' is compared with torch float32, any other with float64")
+                   help="comma-separated sightline_bench names ({K}, {H} filled in, {threads} by each "
+                   "--threads); a name containing 'Float' is compared with torch float32, any other with "
+                   "float64, at the name's threads:N")
     p.add_argument("--upstream", type=pathlib.Path,
                    default=pathlib.Path(os.environ.get("SIGHTLINE_UPSTREAM", BUILD / "upstream")),
                    help="folder with checkouts pytorch_mppi/ and arm_pytorch_utilities/ "
@@ -87,8 +103,9 @@ def parse_args(argv):
     p.add_argument("--out", type=pathlib.Path, default=ROOT / "results" / "bench_pytorch.json")
     args = p.parse_args(argv)
     try:
-        args.benchmarks = [n.strip().format(K=args.samples, H=args.horizon, threads=args.threads)
-                           for n in args.benchmarks.split(",") if n.strip()]
+        names = [n.strip().format(K=args.samples, H=args.horizon, threads=t)
+                 for n in args.benchmarks.split(",") if n.strip() for t in args.threads]
+        args.benchmarks = list(dict.fromkeys(names))
     except (KeyError, IndexError, ValueError) as e:
         raise BadInput(f"--benchmarks: bad placeholder {e} (got {args.benchmarks!r})")
     if not args.benchmarks:
@@ -184,14 +201,15 @@ def check_same_problem(sightline, torch, problem):
     return float(np.max(np.abs(got - expected) / np.abs(expected)))
 
 
-def machine(torch, threads):
+def machine(torch, default_threads):
     cpu = ""
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
     return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
-            "python": platform.python_version(), "torch": torch.__version__, "torch_threads": threads,
+            "python": platform.python_version(), "torch": torch.__version__,
+            "torch_default_threads": default_threads,
             "torch_parallel_info": torch.__config__.parallel_info()}
 
 
@@ -201,11 +219,11 @@ def git_revision():
 
 
 def markdown(medians, ratios, rounds):
-    lines = ["| configuration | median sample-steps/s | sightline / torch (same precision) |",
-             "|---|---:|---:|"]
+    lines = ["| configuration | median sample-steps/s | sightline / torch (same precision, threads) |",
+             "|---|---:|---|"]
     for name, value in medians.items():
-        ratio = next((f"{r['ratio']:.1f}x" for r in ratios if r["sightline"] == name), "")
-        lines.append(f"| {name} | {value / 1e6:.2f} M | {ratio} |")
+        ratio = next((f"{r['ratio']:.1f}x {r['torch']}" for r in ratios if r["sightline"] == name), "")
+        lines.append(f"| {name} | {value / 1e6:.3g} M | {ratio} |")
     lines.append(f"\n(medians of {rounds} interleaved rounds)")
     return "\n".join(lines)
 
@@ -229,23 +247,25 @@ def run(args):
         if reported is None:
             print(f"{PROG}: note: sightline_bench has no {name}: skipped")
     reported = {n: r for n, r in found.items() if r is not None}
-    torch.set_num_threads(args.threads)
+    default_threads = torch.get_num_threads()
     torch.manual_seed(1)
     sample_steps = args.samples * args.horizon
 
     controllers, agreement = {}, {}
-    for config, dtype_name in TORCH_CONFIGS.items():
+    for dtype_name in TORCH_DTYPES:
         problem = TorchBenchmarkProblem(sightline, getattr(torch, dtype_name))
-        agreement[config] = check_same_problem(sightline, torch, problem)
-        if agreement[config] > (1e-9 if dtype_name == "float64" else 1e-5):
-            raise RuntimeError(f"{config}: the torch problem's costs differ from sightline's by "
-                               f"{agreement[config]:.3g} (relative)")
-        mppi = problem.mppi(mppi_class, args.samples, args.horizon)
-        for _ in range(WARMUP_COMMANDS):
-            mppi.command(problem.start)
-        controllers[config] = (mppi, problem.start)
+        agreement[dtype_name] = check_same_problem(sightline, torch, problem)
+        if agreement[dtype_name] > (1e-9 if dtype_name == "float64" else 1e-5):
+            raise RuntimeError(f"torch {dtype_name}: the torch problem's costs differ from sightline's by "
+                               f"{agreement[dtype_name]:.3g} (relative)")
+        for threads in args.threads:
+            torch.set_num_threads(threads)
+            mppi = problem.mppi(mppi_class, args.samples, args.horizon)
+            for _ in range(WARMUP_COMMANDS):
+                mppi.command(problem.start)
+            controllers[torch_config(dtype_name, threads)] = (mppi, problem.start, threads)
 
-    order = list(TORCH_CONFIGS) + ([SIGHTLINE] if reported else [])
+    order = list(controllers) + ([SIGHTLINE] if reported else [])
     rounds, context = [], None
     for r in range(args.rounds):
         turn = order[r % len(order):] + order[:r % len(order)]
@@ -255,19 +275,21 @@ def run(args):
                 by_reported, context = run_sightline(bench, list(reported.values()), args.min_time)
                 rates.update({name: by_reported[rep] for name, rep in reported.items()})
             else:
-                mppi, state = controllers[config]
+                mppi, state, threads = controllers[config]
+                torch.set_num_threads(threads)
                 rates[config] = time_commands(mppi, state, args.min_time, sample_steps)
         rounds.append({"round": r, "order": turn, "items_per_second": rates,
                        "load_avg": list(os.getloadavg())})
         print(f"{PROG}: round {r + 1}/{args.rounds}: " +
               ", ".join(f"{k} {v / 1e6:.2f} M/s" for k, v in rates.items()), file=sys.stderr)
 
-    names = list(TORCH_CONFIGS) + list(reported)
+    names = list(controllers) + list(reported)
     medians = {n: statistics.median(rd["items_per_second"][n] for rd in rounds) for n in names}
     ratios = []
     for name in reported:
-        torch_config = "torch float32" if "Float" in name else "torch float64"
-        ratios.append({"sightline": name, "torch": torch_config, "ratio": medians[name] / medians[torch_config]})
+        peer = torch_peer(name, args.threads[0])
+        if peer in medians:
+            ratios.append({"sightline": name, "torch": peer, "ratio": medians[name] / medians[peer]})
 
     record = {
         "schema": "sightline.bench_pytorch/1",
@@ -278,7 +300,7 @@ def run(args):
         "min_time_s": args.min_time,
         "problem": finite_json(sightline.benchmark_config(samples=args.samples, horizon=args.horizon)),
         "problem_check_max_relative_difference": agreement,
-        "machine": machine(torch, args.threads), "sightline_bench_context": context,
+        "machine": machine(torch, default_threads), "sightline_bench_context": context,
         "sightline_revision": git_revision(), "upstream": upstream,
         "skipped": [n for n, rep in found.items() if rep is None],
         "per_round": rounds, "median_items_per_second": medians, "ratios": ratios,
