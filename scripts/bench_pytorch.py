@@ -170,6 +170,16 @@ def run_sightline(bench, reported, min_time):
     return rates, report["context"]
 
 
+def cpu_seconds():
+    """(CPU seconds the whole host has been busy, CPU seconds this process and its finished
+    children have used): their difference over a round is the load other programs put on it."""
+    with open("/proc/stat") as f:
+        fields = [int(x) for x in f.readline().split()[1:]]
+    idle = fields[3] + fields[4]  # idle, iowait
+    own = os.times()
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK"), own.user + own.system + own.children_user + own.children_system
+
+
 def time_commands(mppi, state, min_time, sample_steps):
     """Sample-steps per second of back-to-back mppi.command(state) calls for at least min_time."""
     n = 0
@@ -218,13 +228,14 @@ def git_revision():
     return done.stdout.strip() if done.returncode == 0 else "unknown"
 
 
-def markdown(medians, ratios, rounds):
+def markdown(medians, ratios, rounds, others):
     lines = ["| configuration | median sample-steps/s | sightline / torch (same precision, threads) |",
              "|---|---:|---|"]
     for name, value in medians.items():
         ratio = next((f"{r['ratio']:.1f}x {r['torch']}" for r in ratios if r["sightline"] == name), "")
         lines.append(f"| {name} | {value / 1e6:.3g} M | {ratio} |")
-    lines.append(f"\n(medians of {rounds} interleaved rounds)")
+    lines.append(f"\n(medians of {rounds} interleaved rounds; other programs kept a median {others:.2f} of "
+                 f"{os.cpu_count()} cores busy)")
     return "\n".join(lines)
 
 
@@ -270,6 +281,7 @@ def run(args):
     for r in range(args.rounds):
         turn = order[r % len(order):] + order[:r % len(order)]
         rates = {}
+        busy_before, own_before, wall_before = *cpu_seconds(), time.perf_counter()
         for config in turn:
             if config == SIGHTLINE:
                 by_reported, context = run_sightline(bench, list(reported.values()), args.min_time)
@@ -278,9 +290,11 @@ def run(args):
                 mppi, state, threads = controllers[config]
                 torch.set_num_threads(threads)
                 rates[config] = time_commands(mppi, state, args.min_time, sample_steps)
-        rounds.append({"round": r, "order": turn, "items_per_second": rates,
-                       "load_avg": list(os.getloadavg())})
-        print(f"{PROG}: round {r + 1}/{args.rounds}: " +
+        busy, own = cpu_seconds()
+        others = max(0.0, (busy - busy_before) - (own - own_before)) / (time.perf_counter() - wall_before)
+        rounds.append({"round": r, "order": turn, "items_per_second": rates, "load_avg": list(os.getloadavg()),
+                       "other_programs_cores": others})
+        print(f"{PROG}: round {r + 1}/{args.rounds} (other programs used {others:.2f} cores): " +
               ", ".join(f"{k} {v / 1e6:.2f} M/s" for k, v in rates.items()), file=sys.stderr)
 
     names = list(controllers) + list(reported)
@@ -304,12 +318,13 @@ def run(args):
         "sightline_revision": git_revision(), "upstream": upstream,
         "skipped": [n for n, rep in found.items() if rep is None],
         "per_round": rounds, "median_items_per_second": medians, "ratios": ratios,
+        "median_other_programs_cores": statistics.median(rd["other_programs_cores"] for rd in rounds),
     }
     with tempfile.NamedTemporaryFile("w", dir=args.out.resolve().parent, delete=False, suffix=".tmp") as f:
         json.dump(record, f, indent=1)
         f.write("\n")
     os.replace(f.name, args.out)
-    print(markdown(medians, ratios, args.rounds))
+    print(markdown(medians, ratios, args.rounds, record["median_other_programs_cores"]))
     print(f"{PROG}: wrote {args.out}", file=sys.stderr)
 
 
