@@ -44,6 +44,9 @@ UPSTREAM = {
 TORCH_DTYPES = ("float64", "float32")
 SIGHTLINE = "sightline"
 WARMUP_COMMANDS = 3
+# A round counts as quiet when other programs kept less than this many cores busy over it; the
+# quiet rounds are summarized on their own too (torch's OpenMP threads suffer most from load).
+QUIET_CORES = 0.1
 
 
 class BadInput(Exception):
@@ -228,14 +231,26 @@ def git_revision():
     return done.stdout.strip() if done.returncode == 0 else "unknown"
 
 
-def markdown(medians, ratios, rounds, others):
+def summarize(rounds, names, reported, default_threads):
+    """Medians over `rounds` of every configuration, and sightline over torch in the same precision."""
+    medians = {n: statistics.median(rd["items_per_second"][n] for rd in rounds) for n in names}
+    ratios = []
+    for name in reported:
+        peer = torch_peer(name, default_threads)
+        if peer in medians:
+            ratios.append({"sightline": name, "torch": peer, "ratio": medians[name] / medians[peer]})
+    return {"rounds": len(rounds), "median_items_per_second": medians, "ratios": ratios,
+            "median_other_programs_cores": statistics.median(rd["other_programs_cores"] for rd in rounds)}
+
+
+def markdown(summary, of_what):
     lines = ["| configuration | median sample-steps/s | sightline / torch (same precision, threads) |",
              "|---|---:|---|"]
-    for name, value in medians.items():
-        ratio = next((f"{r['ratio']:.1f}x {r['torch']}" for r in ratios if r["sightline"] == name), "")
+    for name, value in summary["median_items_per_second"].items():
+        ratio = next((f"{r['ratio']:.1f}x {r['torch']}" for r in summary["ratios"] if r["sightline"] == name), "")
         lines.append(f"| {name} | {value / 1e6:.3g} M | {ratio} |")
-    lines.append(f"\n(medians of {rounds} interleaved rounds; other programs kept a median {others:.2f} of "
-                 f"{os.cpu_count()} cores busy)")
+    lines.append(f"\n(medians of {summary['rounds']} interleaved {of_what}; other programs kept a median "
+                 f"{summary['median_other_programs_cores']:.2f} of {os.cpu_count()} cores busy)\n")
     return "\n".join(lines)
 
 
@@ -298,12 +313,10 @@ def run(args):
               ", ".join(f"{k} {v / 1e6:.2f} M/s" for k, v in rates.items()), file=sys.stderr)
 
     names = list(controllers) + list(reported)
-    medians = {n: statistics.median(rd["items_per_second"][n] for rd in rounds) for n in names}
-    ratios = []
-    for name in reported:
-        peer = torch_peer(name, args.threads[0])
-        if peer in medians:
-            ratios.append({"sightline": name, "torch": peer, "ratio": medians[name] / medians[peer]})
+    summaries = {"all": summarize(rounds, names, reported, args.threads[0])}
+    quiet = [rd for rd in rounds if rd["other_programs_cores"] < QUIET_CORES]
+    if quiet:
+        summaries["quiet"] = summarize(quiet, names, reported, args.threads[0])
 
     record = {
         "schema": "sightline.bench_pytorch/1",
@@ -317,14 +330,15 @@ def run(args):
         "machine": machine(torch, default_threads), "sightline_bench_context": context,
         "sightline_revision": git_revision(), "upstream": upstream,
         "skipped": [n for n, rep in found.items() if rep is None],
-        "per_round": rounds, "median_items_per_second": medians, "ratios": ratios,
-        "median_other_programs_cores": statistics.median(rd["other_programs_cores"] for rd in rounds),
+        "per_round": rounds, "quiet_rounds": f"other programs below {QUIET_CORES} cores",
+        "summary": summaries,
     }
     with tempfile.NamedTemporaryFile("w", dir=args.out.resolve().parent, delete=False, suffix=".tmp") as f:
         json.dump(record, f, indent=1)
         f.write("\n")
     os.replace(f.name, args.out)
-    print(markdown(medians, ratios, args.rounds, record["median_other_programs_cores"]))
+    for kind, summary in summaries.items():
+        print(markdown(summary, "rounds" if kind == "all" else f"quiet rounds (other programs < {QUIET_CORES} cores)"))
     print(f"{PROG}: wrote {args.out}", file=sys.stderr)
 
 
