@@ -81,6 +81,9 @@ sightline_library(core)
 target_link_libraries(sightline_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 sightline_library(pic)
 target_link_libraries(sightline_pic PUBLIC sightline_core PRIVATE TBB::tbb)
+# The samplers are templates a user instantiates with a model of their own: the kernel and the
+# reference agree bitwise only without FMA contraction, so users' code gets the flag too.
+target_compile_options(sightline_pic INTERFACE -ffp-contract=off)
 sightline_library(thc)
 target_link_libraries(sightline_thc PUBLIC sightline_core)
 sightline_library(experiments)

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 #include <utility>
 
@@ -88,6 +89,17 @@ using PackOf = std::conditional_t<std::is_same_v<E, float>, PackF, PackD>;
 /// combine with | and &, and `mask ? a : b` selects lane by lane in both.
 template <class T>
 using Mask = decltype(std::declval<T>() < std::declval<T>());
+
+/// x in precision E (double or float), rounded to nearest; a double beyond float's range becomes
+/// +-infinity, as IEEE would round it (a plain cast of it would be undefined behaviour).
+template <class E>
+inline E narrow(double x) {
+  if constexpr (std::is_same_v<E, float>) {
+    if (x > static_cast<double>(std::numeric_limits<float>::max())) return std::numeric_limits<float>::infinity();
+    if (x < -static_cast<double>(std::numeric_limits<float>::max())) return -std::numeric_limits<float>::infinity();
+  }
+  return static_cast<E>(x);
+}
 
 /// All lanes equal to s (the scalar itself for scalar T).
 template <class T, class S>

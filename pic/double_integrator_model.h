@@ -49,9 +49,9 @@ template <class E>
 struct WeightsOf {
   E goal, velocity, control, terminal, obstacle, occlusion;
   explicit WeightsOf(const CostWeights& w = {})
-      : goal(static_cast<E>(w.goal)), velocity(static_cast<E>(w.velocity)), control(static_cast<E>(w.control)),
-        terminal(static_cast<E>(w.terminal)), obstacle(static_cast<E>(w.obstacle)),
-        occlusion(static_cast<E>(w.occlusion)) {}
+      : goal(simd::narrow<E>(w.goal)), velocity(simd::narrow<E>(w.velocity)), control(simd::narrow<E>(w.control)),
+        terminal(simd::narrow<E>(w.terminal)), obstacle(simd::narrow<E>(w.obstacle)),
+        occlusion(simd::narrow<E>(w.occlusion)) {}
 };
 
 template <class E = double>
@@ -71,16 +71,16 @@ class DoubleIntegratorModel {
   // predicted view target; they grow only, so steady-state iterations do not allocate.
   void prepare(const PicConfig& config, const Problem& problem) {
     const int h = config.horizon;
-    dt_ = static_cast<E>(config.dt);
-    max_speed_ = static_cast<E>(config.max_speed);
+    dt_ = simd::narrow<E>(config.dt);
+    max_speed_ = simd::narrow<E>(config.max_speed);
     w_ = WeightsOf<E>(config.weights);
     occlusion_ = problem.has_view_target && config.weights.occlusion > 0.0;
     horizon_ = h;
     obstacles_ = static_cast<int>(problem.obstacles.size());
     for (int i = 0; i < 3; ++i) {
-      start_p_[i] = static_cast<E>(problem.start.p[i]);
-      start_v_[i] = static_cast<E>(problem.start.v[i]);
-      goal_velocity_[i] = static_cast<E>(problem.goal_velocity[i]);
+      start_p_[i] = simd::narrow<E>(problem.start.p[i]);
+      start_v_[i] = simd::narrow<E>(problem.start.v[i]);
+      goal_velocity_[i] = simd::narrow<E>(problem.goal_velocity[i]);
     }
     grow(goal_, 3 * h);
     grow(target_, 3 * h);
@@ -88,18 +88,18 @@ class DoubleIntegratorModel {
     grow(radius_sq_, obstacles_);
     for (int j = 0; j < obstacles_; ++j) {
       const double r = problem.obstacles[j].radius + config.obstacle_margin_m;
-      radius_sq_[j] = static_cast<E>(r * r);
+      radius_sq_[j] = simd::narrow<E>(r * r);
     }
     for (int t = 0; t < h; ++t) {
       const double time_s = static_cast<double>(t + 1) * config.dt;
       for (int i = 0; i < 3; ++i) {
-        goal_[3 * t + i] = static_cast<E>(problem.goal[i] + problem.goal_velocity[i] * time_s);
+        goal_[3 * t + i] = simd::narrow<E>(problem.goal[i] + problem.goal_velocity[i] * time_s);
         if (occlusion_) {
-          target_[3 * t + i] = static_cast<E>(problem.view_target.p[i] + problem.view_target.v[i] * time_s);
+          target_[3 * t + i] = simd::narrow<E>(problem.view_target.p[i] + problem.view_target.v[i] * time_s);
         }
         for (int j = 0; j < obstacles_; ++j) {
           const Obstacle& o = problem.obstacles[j];
-          centers_[(t * obstacles_ + j) * 3 + i] = static_cast<E>(o.center[i] + o.velocity[i] * time_s);
+          centers_[(t * obstacles_ + j) * 3 + i] = simd::narrow<E>(o.center[i] + o.velocity[i] * time_s);
         }
       }
     }

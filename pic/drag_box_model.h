@@ -92,10 +92,10 @@ class DragBoxModel {
 
   /// Throws InputError naming the parameter when one is negative or not finite.
   explicit DragBoxModel(const DragBoxParams& params = {})
-      : drag_(static_cast<E>(params.drag)), goal_w_(static_cast<E>(params.goal)),
-        control_w_(static_cast<E>(params.control)), wall_w_(static_cast<E>(params.wall)),
-        obstacle_w_(static_cast<E>(params.obstacle)), terminal_w_(static_cast<E>(params.terminal)),
-        stop_w_(static_cast<E>(params.stop)) {
+      : drag_(simd::narrow<E>(params.drag)), goal_w_(simd::narrow<E>(params.goal)),
+        control_w_(simd::narrow<E>(params.control)), wall_w_(simd::narrow<E>(params.wall)),
+        obstacle_w_(simd::narrow<E>(params.obstacle)), terminal_w_(simd::narrow<E>(params.terminal)),
+        stop_w_(simd::narrow<E>(params.stop)) {
     const std::pair<const char*, double> fields[] = {
         {"drag", params.drag},         {"goal", params.goal},         {"control", params.control},
         {"wall", params.wall},         {"obstacle", params.obstacle}, {"terminal", params.terminal},
@@ -118,19 +118,19 @@ class DragBoxModel {
   }
 
   void prepare(const PicConfig& config, const Problem& problem) {
-    dt_ = static_cast<E>(config.dt);
+    dt_ = simd::narrow<E>(config.dt);
     obstacles_ = static_cast<int>(problem.obstacles.size());
     lo_.resize(3 * obstacles_);
     hi_.resize(3 * obstacles_);
     for (int i = 0; i < 3; ++i) {
-      start_p_[i] = static_cast<E>(problem.start.p[i]);
-      start_v_[i] = static_cast<E>(problem.start.v[i]);
-      goal_[i] = static_cast<E>(problem.goal[i]);
-      room_lo_[i] = static_cast<E>(problem.room.lo[i]);
-      room_hi_[i] = static_cast<E>(problem.room.hi[i]);
+      start_p_[i] = simd::narrow<E>(problem.start.p[i]);
+      start_v_[i] = simd::narrow<E>(problem.start.v[i]);
+      goal_[i] = simd::narrow<E>(problem.goal[i]);
+      room_lo_[i] = simd::narrow<E>(problem.room.lo[i]);
+      room_hi_[i] = simd::narrow<E>(problem.room.hi[i]);
       for (int j = 0; j < obstacles_; ++j) {
-        lo_[3 * j + i] = static_cast<E>(problem.obstacles[j].lo[i]);
-        hi_[3 * j + i] = static_cast<E>(problem.obstacles[j].hi[i]);
+        lo_[3 * j + i] = simd::narrow<E>(problem.obstacles[j].lo[i]);
+        hi_[3 * j + i] = simd::narrow<E>(problem.obstacles[j].hi[i]);
       }
     }
   }

@@ -47,7 +47,6 @@ concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, c
   cm.terminal_cost(state, [](int, typename M::Scalar) {});
 };
 
-
 /// A point mass's rollout state (position, velocity), one lane type: what both in-tree models roll.
 template <class T>
 struct PointMassState {

@@ -4,7 +4,7 @@
 //
 // Reproducibility: the noise of (sample, step) is a pure function of the key (pic/normal.h); a
 // sample's rollout and cost do not depend on which thread runs it; the sums over samples run in
-// a fixed order: each block of 64 samples reduces its weights and weighted noise relative to its
+// a fixed order: each block of samples (8 packs) reduces its weights and weighted noise relative to its
 // own minimum cost (pack lanes, then pack order), and the block records are rescaled to the
 // global minimum and added in block order on one thread (the weights too: each block keeps its
 // own exponentials, weights() scales them). So the results are bitwise identical
@@ -126,11 +126,12 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     return blocks_;
   }
 
+  int max_threads() const override { return slots_; }
+
   void run_task(int pass, int b) override {
     if (!adaptive_) {
       const int slot = tbb::this_task_arena::current_thread_index();
-      SIGHTLINE_CHECK(slot >= 0 && slot < slots_, "pic sampler: run from an arena of more threads (slot ", slot,
-                      ") than it was made for (", slots_, ")");
+      SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
       E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
       rollout_block(stream_, b, eps, kBlockSamples);
       reduce_block(b, eps, kBlockSamples, temperature_);
@@ -181,8 +182,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     const int h = config_.horizon;
     for (int t = 0; t < h; ++t) {
       for (int i = 0; i < 3; ++i) {
-        nominal_soa_[i * h + t] = static_cast<E>(nominal_[t][i]);
-        is_coef_[i * h + t] = static_cast<E>(nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]));
+        nominal_soa_[i * h + t] = simd::narrow<E>(nominal_[t][i]);
+        is_coef_[i * h + t] = simd::narrow<E>(nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]));
       }
     }
   }
@@ -205,9 +206,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   void rollout_packs(const noise::Stream& stream, int first_pack, E* eps, int stride) {
     using Index = simd::Bits<Pack>;
     const int h = config_.horizon;
-    const E a = static_cast<E>(config_.max_accel);
-    const E sigma[3] = {static_cast<E>(config_.sigma[0]), static_cast<E>(config_.sigma[1]),
-                        static_cast<E>(config_.sigma[2])};
+    const E a = simd::narrow<E>(config_.max_accel);
+    const E sigma[3] = {simd::narrow<E>(config_.sigma[0]), simd::narrow<E>(config_.sigma[1]),
+                        simd::narrow<E>(config_.sigma[2])};
     const Model& model = model_;
     typename Model::template State<Pack> state[N];
     Pack cost[N], is_sum[N];
@@ -250,7 +251,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
         is_sum[n] = is_sum[n] + (is_coef_[t] * e[0] + is_coef_[h + t] * e[1] + is_coef_[2 * h + t] * e[2]);
       }
     }
-    const E gamma = static_cast<E>(config_.importance_sampling_scale);
+    const E gamma = simd::narrow<E>(config_.importance_sampling_scale);
     for (int n = 0; n < N; ++n) {
       Pack c = cost[n];
       model.terminal_cost(state[n], [&c](int, Pack term) { c = c + term; });
@@ -372,7 +373,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_
-  std::size_t scratch_size_ = 0;      // doubles per thread in scratch_
+  std::size_t scratch_size_ = 0;      // elements per thread in scratch_
   AlignedVector<E> eps_;              // adaptive only: [t][axis][padded sample], clamped noise
   AlignedVector<E> scratch_;          // fixed temperature: per arena slot [t][axis][block sample]
   AlignedVector<double> partials_;    // per block: see reduce_block

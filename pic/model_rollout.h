@@ -32,11 +32,11 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
                           OnState&& on_state) {
   static_assert(Model::kControlDim == 3, "the samplers draw three normals per step");
   using E = typename Model::Scalar;
-  const E a = static_cast<E>(config.max_accel);
+  const E a = simd::narrow<E>(config.max_accel);
   const double sig2[3] = {config.sigma[0] * config.sigma[0], config.sigma[1] * config.sigma[1],
                           config.sigma[2] * config.sigma[2]};
-  const E sigma[3] = {static_cast<E>(config.sigma[0]), static_cast<E>(config.sigma[1]),
-                      static_cast<E>(config.sigma[2])};
+  const E sigma[3] = {simd::narrow<E>(config.sigma[0]), simd::narrow<E>(config.sigma[1]),
+                      simd::narrow<E>(config.sigma[2])};
   SampleSums out;
   auto state = model.template start<E>();
   on_state(state);
@@ -55,12 +55,12 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
     const E* z = z_pair + 3 * (t % 2);
     E u[3], e[3], is_coef[3];
     for (int i = 0; i < 3; ++i) {
-      const E nom = static_cast<E>(nominal[t][i]);
+      const E nom = simd::narrow<E>(nominal[t][i]);
       const E raw = nom + sigma[i] * z[i];
       if (raw < -a || raw > a) ++out.clamped;
       u[i] = clamp_axis(raw, a);
       e[i] = u[i] - nom;
-      is_coef[i] = static_cast<E>(nominal[t][i] / sig2[i]);
+      is_coef[i] = simd::narrow<E>(nominal[t][i] / sig2[i]);
       if (eps != nullptr) eps[3 * t + i] = e[i];
     }
     model.step(state, u);
@@ -71,7 +71,7 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
   model.terminal_cost(state, add);
   out.state_cost = cost;
   out.is_sum = is_sum;
-  out.total = cost + static_cast<E>(config.importance_sampling_scale) * is_sum;
+  out.total = cost + simd::narrow<E>(config.importance_sampling_scale) * is_sum;
   return out;
 }
 

@@ -1,6 +1,7 @@
 // Operations on the nominal control sequence shared by both samplers.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "core/error.h"
@@ -56,6 +57,7 @@ class NominalSampler : public BasicSampler<Problem> {
   const PicConfig& config() const override { return config_; }
 
   // One pass of one task: the whole iterate(), for samplers with no finer split.
+  int max_threads() const override { return std::numeric_limits<int>::max(); }
   int begin_iteration(const Problem& problem, const NoiseKey& key) override {
     pending_problem_ = &problem;
     pending_key_ = key;

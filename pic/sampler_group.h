@@ -18,8 +18,9 @@
 
 namespace sightline::pic {
 
-/// One iteration of samplers[i] on problems[i] with keys[i], in `arena`. A sampler made for
-/// fewer threads than the arena has refuses to run its tasks there (InputError).
+/// One iteration of samplers[i] on problems[i] with keys[i], in `arena`. Every sampler must allow
+/// the arena's threads (max_threads(): a fast sampler keeps scratch per thread of the count it
+/// was made for); otherwise InvariantError before any work.
 template <class Problem>
 std::vector<IterationStats> iterate_together(std::span<BasicSampler<Problem>* const> samplers,
                                              std::span<const Problem> problems, std::span<const NoiseKey> keys,
@@ -27,6 +28,10 @@ std::vector<IterationStats> iterate_together(std::span<BasicSampler<Problem>* co
   const std::size_t n = samplers.size();
   SIGHTLINE_CHECK(problems.size() == n && keys.size() == n, "iterate_together: ", n, " samplers but ",
                   problems.size(), " problems and ", keys.size(), " keys");
+  for (std::size_t i = 0; i < n; ++i) {
+    SIGHTLINE_ASSERT(arena.max_concurrency() <= samplers[i]->max_threads(), "sampler ", i, " allows ",
+                     samplers[i]->max_threads(), " threads, the arena has ", arena.max_concurrency());
+  }
   std::vector<int> tasks(n);
   for (std::size_t i = 0; i < n; ++i) tasks[i] = samplers[i]->begin_iteration(problems[i], keys[i]);
   std::vector<int> first(n + 1);  // the pass's flat task range of sampler i: [first[i], first[i + 1])

@@ -24,7 +24,8 @@ SampleRollout scalar_rollout_in(const PicConfig& config, const std::vector<Vec3>
   out.is_sum = sums.is_sum;
   out.total = sums.total;
   out.clamped = sums.clamped;
-  out.terms.importance = config.importance_sampling_scale * out.is_sum;
+  // In the rollouts' precision, as the sampler's total: the terms add up to it.
+  out.terms.importance = simd::narrow<E>(config.importance_sampling_scale) * simd::narrow<E>(out.is_sum);
   return out;
 }
 
