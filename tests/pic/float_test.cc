@@ -57,28 +57,7 @@ void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSample
   EXPECT_GT(moved, 0.1);
 }
 
-PicProblem moving_problem() {
-  PicProblem p = benchmark_problem();
-  p.start.v = Vec3(0.5, -0.2, 0.1);
-  p.goal_velocity = Vec3(0.3, -0.1, 0.05);
-  p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
-  p.has_view_target = true;
-  p.view_target.p = Vec3(9, 9, 7);
-  p.view_target.v = Vec3(0.4, 0.3, 0.0);
-  return p;
-}
-
-PicConfig every_term_config(int samples, int horizon) {
-  PicConfig c = float_config(benchmark_config(samples, horizon));
-  c.sigma = Vec3(1.0, 0.7, 0.4);
-  c.weights.terminal = 5.0;
-  c.weights.occlusion = 50.0;
-  c.lambda = 20.0;
-  c.smoothing = 0.3;
-  c.max_speed = 1.5;
-  c.importance_sampling_scale = 0.7;
-  return c;
-}
+PicConfig every_term_config(int samples, int horizon) { return float_config(testing::rich_config(samples, horizon)); }
 
 TEST(FloatNoise, ScalarAndPackedPathsAgreeBitwise) {
   const noise::Stream stream = noise::make_stream({42, 3, 17});
@@ -134,18 +113,18 @@ TEST(FloatSampler, EqualsFloatReferenceWithEveryCostTermFewSamplesAndAdaptiveTem
     const PicConfig c = every_term_config(samples, 17);
     auto fast = make_fast_sampler(c, 2);
     auto ref = make_reference_sampler(c);
-    expect_float_fast_equals_reference(*fast, *ref, moving_problem(), 5);
+    expect_float_fast_equals_reference(*fast, *ref, testing::rich_problem(), 5);
   }
   PicConfig adaptive = every_term_config(700, 12);
   adaptive.adaptive_ess_fraction = 0.1;
   auto fast = make_fast_sampler(adaptive, 2);
   auto ref = make_reference_sampler(adaptive);
-  expect_float_fast_equals_reference(*fast, *ref, moving_problem(), 5);
+  expect_float_fast_equals_reference(*fast, *ref, testing::rich_problem(), 5);
 }
 
 TEST(FloatSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
   for (const PicConfig& c : {float_config(benchmark_config(4096, 20)), every_term_config(1111, 13)}) {
-    const PicProblem problem = c.weights.occlusion > 0 ? moving_problem() : benchmark_problem();
+    const PicProblem problem = c.weights.occlusion > 0 ? testing::rich_problem() : benchmark_problem();
     std::vector<std::unique_ptr<Sampler>> samplers;
     for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c, threads));
     testing::expect_bitwise_identical(samplers, problem, 4);
@@ -176,58 +155,28 @@ TEST(FloatSampler, AModelOfOnePrecisionRefusesAConfigurationOfTheOther) {
   }
 }
 
-// How far one float iteration moves the plan from the double one, both starting from the same
-// nominal with the same key (the float sampler is handed the double's nominal each time), over
-// 30 iterations of the benchmark problem at its fixed temperature. The bounds are about five times
-// what this test measured: largest control difference 0.0028 m/s^2 (of the 3 m/s^2 box), RMS
-// 1.9e-4. At this temperature a few samples carry the weight, so rounding that reorders two of
-// them moves the update most.
-TEST(FloatSampler, OneIterationStaysCloseToTheDoubleOne) {
-  const PicConfig d = benchmark_config(4096, 50);
+// The float and double plans of the benchmark problem (K 4096, H 50) over 30 iterations with the
+// same keys: the largest and RMS difference of the nominal controls, m/s^2. With `synced` the
+// float sampler starts every iteration from the double's nominal (one iteration's difference);
+// otherwise both run on their own (iterate, shift).
+struct PlanGap {
+  double max = 0, rms = 0;
+};
+PlanGap float_double_gap(const PicConfig& d, bool synced) {
   auto fd = make_fast_sampler(d, 2);
   auto ff = make_fast_sampler(float_config(d), 2);
-  double max_diff = 0, sum_sq = 0;
+  double sum_sq = 0;
   int n = 0;
+  PlanGap gap;
   for (int it = 0; it < 30; ++it) {
     const NoiseKey key{5, 0, static_cast<std::uint64_t>(it)};
-    ff->set_nominal(fd->nominal());
+    if (synced) ff->set_nominal(fd->nominal());
     fd->iterate(benchmark_problem(), key);
     ff->iterate(benchmark_problem(), key);
     for (int t = 0; t < d.horizon; ++t) {
       for (int i = 0; i < 3; ++i) {
         const double diff = std::abs(fd->nominal()[t][i] - ff->nominal()[t][i]);
-        max_diff = std::max(max_diff, diff);
-        sum_sq += diff * diff;
-        ++n;
-      }
-    }
-    fd->shift();
-  }
-  const double rms = std::sqrt(sum_sq / n);
-  std::printf("float vs double, one iteration from the same nominal: max %.4g, rms %.4g m/s^2\n", max_diff, rms);
-  EXPECT_LT(max_diff, 0.015);
-  EXPECT_LT(rms, 1e-3);
-  EXPECT_GT(max_diff, 0.0);  // the two precisions are really different computations
-}
-
-// Left to run on their own (iterate, shift) with the closed loop's adaptive temperature, the
-// float and double plans of the benchmark problem stay together: measured largest difference
-// 1.5e-6 m/s^2 after 30 iterations, RMS 3.7e-7; the bounds are about seven times that.
-TEST(FloatSampler, PlanStaysCloseToTheDoublePlan) {
-  PicConfig d = benchmark_config(4096, 50);
-  d.adaptive_ess_fraction = 0.3;
-  auto fd = make_fast_sampler(d, 2);
-  auto ff = make_fast_sampler(float_config(d), 2);
-  double max_diff = 0, sum_sq = 0;
-  int n = 0;
-  for (int it = 0; it < 30; ++it) {
-    const NoiseKey key{5, 0, static_cast<std::uint64_t>(it)};
-    fd->iterate(benchmark_problem(), key);
-    ff->iterate(benchmark_problem(), key);
-    for (int t = 0; t < d.horizon; ++t) {
-      for (int i = 0; i < 3; ++i) {
-        const double diff = std::abs(fd->nominal()[t][i] - ff->nominal()[t][i]);
-        max_diff = std::max(max_diff, diff);
+        gap.max = std::max(gap.max, diff);
         sum_sq += diff * diff;
         ++n;
       }
@@ -235,11 +184,33 @@ TEST(FloatSampler, PlanStaysCloseToTheDoublePlan) {
     fd->shift();
     ff->shift();
   }
-  const double rms = std::sqrt(sum_sq / n);
-  std::printf("float vs double, 30 iterations apart: max %.4g, rms %.4g m/s^2\n", max_diff, rms);
-  EXPECT_LT(max_diff, 1e-5);
-  EXPECT_LT(rms, 3e-6);
-  EXPECT_GT(max_diff, 0.0);
+  gap.rms = std::sqrt(sum_sq / n);
+  return gap;
+}
+
+// One float iteration from the double's nominal, at the benchmark's fixed temperature. The bounds
+// are about five times what this test measured: largest control difference 0.0028 m/s^2 (of the
+// 3 m/s^2 box), RMS 1.9e-4. At this temperature a few samples carry the weight, so rounding that
+// reorders two of them moves the update most.
+TEST(FloatSampler, OneIterationStaysCloseToTheDoubleOne) {
+  const PlanGap gap = float_double_gap(benchmark_config(4096, 50), true);
+  std::printf("float vs double, one iteration from the same nominal: max %.4g, rms %.4g m/s^2\n", gap.max, gap.rms);
+  EXPECT_LT(gap.max, 0.015);
+  EXPECT_LT(gap.rms, 1e-3);
+  EXPECT_GT(gap.max, 0.0);  // the two precisions are really different computations
+}
+
+// Left to run on their own with the closed loop's adaptive temperature, the float and double
+// plans stay together: measured largest difference 1.5e-6 m/s^2 after 30 iterations, RMS 3.7e-7;
+// the bounds are about seven times that.
+TEST(FloatSampler, PlanStaysCloseToTheDoublePlan) {
+  PicConfig d = benchmark_config(4096, 50);
+  d.adaptive_ess_fraction = 0.3;
+  const PlanGap gap = float_double_gap(d, false);
+  std::printf("float vs double, 30 iterations apart: max %.4g, rms %.4g m/s^2\n", gap.max, gap.rms);
+  EXPECT_LT(gap.max, 1e-5);
+  EXPECT_LT(gap.rms, 3e-6);
+  EXPECT_GT(gap.max, 0.0);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Checks shared by the sampler tests of any rollout model: the fast kernel against the scalar
-// reference, and bitwise equality across thread counts.
+// reference, and bitwise equality across thread counts; and the UAV model's problem and
+// configuration that switch every cost term on.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,9 +11,35 @@
 #include <memory>
 #include <vector>
 
+#include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
 
 namespace sightline::pic::testing {
+
+// A problem that switches every cost term on: moving obstacles, an occlusion target, a
+// moving goal.
+inline PicProblem rich_problem() {
+  PicProblem p = benchmark_problem();
+  p.start.v = Vec3(0.5, -0.2, 0.1);
+  p.goal_velocity = Vec3(0.3, -0.1, 0.05);
+  p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
+  p.has_view_target = true;
+  p.view_target.p = Vec3(9, 9, 7);
+  p.view_target.v = Vec3(0.4, 0.3, 0.0);
+  return p;
+}
+
+inline PicConfig rich_config(int samples, int horizon) {
+  PicConfig c = benchmark_config(samples, horizon);
+  c.sigma = Vec3(1.0, 0.7, 0.4);
+  c.weights.terminal = 5.0;
+  c.weights.occlusion = 50.0;
+  c.lambda = 20.0;
+  c.smoothing = 0.3;
+  c.max_speed = 1.5;  // the plant's speed clamp bites in many rollouts
+  c.importance_sampling_scale = 0.7;
+  return c;
+}
 
 // |a - b| <= tol * max(|a|, |b|, 1).
 inline void expect_close(double a, double b, double tol, const char* what) {

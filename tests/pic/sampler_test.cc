@@ -10,6 +10,7 @@
 
 #include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
+#include "sampler_equality.h"
 
 namespace sightline::pic {
 namespace {
@@ -37,30 +38,8 @@ void expect_stats_equal(const IterationStats& a, const IterationStats& b) {
   EXPECT_EQ(a.lambda, b.lambda);
 }
 
-// A problem that switches every cost term on: moving obstacles, an occlusion target, a
-// moving goal.
-PicProblem rich_problem() {
-  PicProblem p = benchmark_problem();
-  p.start.v = Vec3(0.5, -0.2, 0.1);
-  p.goal_velocity = Vec3(0.3, -0.1, 0.05);
-  p.obstacles.push_back(Obstacle{Vec3(5, 4, 4.5), 1.0, Vec3(-0.3, 0.2, 0.0)});
-  p.has_view_target = true;
-  p.view_target.p = Vec3(9, 9, 7);
-  p.view_target.v = Vec3(0.4, 0.3, 0.0);
-  return p;
-}
-
-PicConfig rich_config(int samples, int horizon) {
-  PicConfig c = benchmark_config(samples, horizon);
-  c.sigma = Vec3(1.0, 0.7, 0.4);
-  c.weights.terminal = 5.0;
-  c.weights.occlusion = 50.0;
-  c.lambda = 20.0;
-  c.smoothing = 0.3;
-  c.max_speed = 1.5;  // the plant's speed clamp bites in many rollouts
-  c.importance_sampling_scale = 0.7;
-  return c;
-}
+using testing::rich_config;
+using testing::rich_problem;
 
 // Iterates both samplers side by side (with a shift in between) and compares everything.
 void compare_fast_to_reference(const PicConfig& config, const PicProblem& problem, int threads) {
