@@ -131,6 +131,16 @@ template <class D>
   return (x < -708.0) ? simd::splat<D>(0.0) : result;
 }
 
+/// cos and sin of theta = q*pi/2 + x from c = cos x, s = sin x and the quadrant q (low two bits).
+template <class D>
+[[gnu::always_inline]] inline void quadrant_cos_sin(simd::Bits<D> q, D c, D s, D& cos_out, D& sin_out) {
+  const auto odd = (q & 1u) != 0u;
+  const D sin_base = odd ? c : s;
+  const D cos_base = odd ? s : c;
+  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
+  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+}
+
 /// cos and sin of the angle 2*pi*w/2^32 for a 32-bit word w (fdlibm kernels on [-pi/4, pi/4]
 /// after an exact quadrant reduction in integer arithmetic).
 template <class D>
@@ -157,12 +167,7 @@ template <class D>
   const D hz = 0.5 * z;
   const D one_minus_hz = 1.0 - hz;
   const D c = one_minus_hz + simd::fma(z, rc, (1.0 - one_minus_hz) - hz);
-  // theta = q*pi/2 + x.
-  const auto odd = (q & 1u) != 0u;
-  const D sin_base = odd ? c : s;
-  const D cos_base = odd ? s : c;
-  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
-  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+  quadrant_cos_sin<D>(q, c, s, cos_out, sin_out);
 }
 
 /// Box-Muller radius sqrt(-2 log u) for u = (w + 1/2) / 2^32, w a 32-bit word; u is never 0,
@@ -215,11 +220,7 @@ template <class F>
   const F hz = 0.5f * z;
   const F one_minus_hz = 1.0f - hz;
   const F c = one_minus_hz + simd::fma(z, rc, (1.0f - one_minus_hz) - hz);
-  const auto odd = (q & 1u) != 0u;
-  const F sin_base = odd ? c : s;
-  const F cos_base = odd ? s : c;
-  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
-  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+  quadrant_cos_sin<F>(q, c, s, cos_out, sin_out);
 }
 
 /// Single precision: the Box-Muller radius for u = (w + 1/2) / 2^32, with w rounded to float
