@@ -61,6 +61,7 @@ void expect_fast_equals_reference(BasicSampler<Problem>& fast, BasicSampler<Prob
     expect_close(fs.min_cost, rs.min_cost, 1e-12, "min_cost");
     expect_close(fs.mean_cost, rs.mean_cost, 1e-12, "mean_cost");
     expect_close(fs.effective_sample_size, rs.effective_sample_size, 1e-12, "ess");
+    expect_close(fs.weight_entropy, rs.weight_entropy, 1e-12, "entropy");
     expect_close(fs.lambda, rs.lambda, 1e-12, "lambda");
     ASSERT_EQ(fast.costs().size(), ref.costs().size());
     for (std::size_t k = 0; k < ref.costs().size(); ++k) {

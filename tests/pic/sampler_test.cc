@@ -17,58 +17,16 @@ namespace {
 
 // |a - b| <= tol * max(|a|, |b|, 1): relative for quantities of size >= 1 (costs, ESS), and
 // 1e-12 m/s^2 absolute for controls, whose scale is max_accel.
-void expect_close(double a, double b, double tol, const char* what) {
-  const double scale = std::max({std::abs(a), std::abs(b), 1.0});
-  EXPECT_LE(std::abs(a - b), tol * scale) << what << ": " << a << " vs " << b;
-}
-
-void expect_stats_close(const IterationStats& a, const IterationStats& b, double tol) {
-  expect_close(a.min_cost, b.min_cost, tol, "min_cost");
-  expect_close(a.mean_cost, b.mean_cost, tol, "mean_cost");
-  expect_close(a.effective_sample_size, b.effective_sample_size, tol, "ess");
-  expect_close(a.weight_entropy, b.weight_entropy, tol, "entropy");
-  expect_close(a.lambda, b.lambda, tol, "lambda");
-}
-
-void expect_stats_equal(const IterationStats& a, const IterationStats& b) {
-  EXPECT_EQ(a.min_cost, b.min_cost);
-  EXPECT_EQ(a.mean_cost, b.mean_cost);
-  EXPECT_EQ(a.effective_sample_size, b.effective_sample_size);
-  EXPECT_EQ(a.weight_entropy, b.weight_entropy);
-  EXPECT_EQ(a.lambda, b.lambda);
-}
+using testing::expect_close;
 
 using testing::rich_config;
 using testing::rich_problem;
 
-// Iterates both samplers side by side (with a shift in between) and compares everything.
+// Iterates both samplers side by side (tests/pic/sampler_equality.h) and compares everything.
 void compare_fast_to_reference(const PicConfig& config, const PicProblem& problem, int threads) {
   auto fast = make_fast_sampler(config, threads);
   auto ref = make_reference_sampler(config);
-  for (int it = 0; it < 6; ++it) {
-    const NoiseKey key{123, 1, static_cast<std::uint64_t>(it)};
-    const IterationStats fs = fast->iterate(problem, key);
-    const IterationStats rs = ref->iterate(problem, key);
-    expect_stats_close(fs, rs, 1e-12);
-    ASSERT_EQ(fast->costs().size(), ref->costs().size());
-    for (std::size_t k = 0; k < ref->costs().size(); ++k) {
-      if (it == 0) {
-        // Same nominal, same per-sample arithmetic: bitwise equal rollout costs.
-        ASSERT_EQ(fast->costs()[k], ref->costs()[k]) << "k=" << k;
-      }
-      expect_close(fast->costs()[k], ref->costs()[k], 1e-12, "cost");
-      expect_close(fast->weights()[k], ref->weights()[k], 1e-12, "weight");
-    }
-    for (int t = 0; t < config.horizon; ++t) {
-      for (int i = 0; i < 3; ++i) expect_close(fast->nominal()[t][i], ref->nominal()[t][i], 1e-12, "nominal");
-    }
-    fast->shift();
-    ref->shift();
-  }
-  // The iterations did move the nominal (the comparison is not between two zero sequences).
-  double moved = 0;
-  for (const Vec3& u : ref->nominal()) moved += u.norm();
-  EXPECT_GT(moved, 0.1);
+  testing::expect_fast_equals_reference(*fast, *ref, problem, 6);
 }
 
 TEST(FastSampler, EqualsReferenceOnTheBenchmarkProblem) {
@@ -92,22 +50,7 @@ TEST(FastSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
     const PicProblem problem = config.weights.occlusion > 0 ? rich_problem() : benchmark_problem();
     std::vector<std::unique_ptr<Sampler>> samplers;
     for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(config, threads));
-    for (int it = 0; it < 4; ++it) {
-      const NoiseKey key{77, 0, static_cast<std::uint64_t>(it)};
-      const IterationStats s1 = samplers[0]->iterate(problem, key);
-      for (std::size_t j = 1; j < samplers.size(); ++j) {
-        expect_stats_equal(s1, samplers[j]->iterate(problem, key));
-        for (int t = 0; t < config.horizon; ++t) {
-          for (int i = 0; i < 3; ++i) {
-            EXPECT_EQ(samplers[0]->nominal()[t][i], samplers[j]->nominal()[t][i]) << "t=" << t;
-          }
-        }
-        const auto w0 = samplers[0]->weights(), wj = samplers[j]->weights();
-        ASSERT_EQ(w0.size(), wj.size());
-        for (std::size_t k = 0; k < w0.size(); ++k) EXPECT_EQ(w0[k], wj[k]) << "k=" << k;
-      }
-      for (auto& s : samplers) s->shift();
-    }
+    testing::expect_bitwise_identical(samplers, problem, 4);
   }
 }
 
