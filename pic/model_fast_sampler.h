@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -65,8 +66,11 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   /// Doubles before the per-row sums in a block record (see reduce_block).
   static constexpr int kRecordHeader = 5;
   static constexpr PackD kLaneOffsets = {0, 1, 2, 3, 4, 5, 6, 7};
-  /// Packs rolled out together: two independent dependency chains keep the FP units busy.
-  static constexpr int kPacksPerGroup = sizeof(E) == 4 ? 1 : 2;
+  /// Packs rolled out together: the samples of one float pack of noise (two double packs, whose
+  /// two independent dependency chains keep the FP units busy, or one float pack).
+  static constexpr int kPacksPerGroup = simd::kFloatLanes / kLanes;
+  static constexpr int kGroupSamples = simd::kFloatLanes;
+  static_assert(kPacksPerBlock % kPacksPerGroup == 0);
 
  public:
   FastSampler(const PicConfig& config, Model model, int threads)
@@ -75,7 +79,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     arena_.initialize(threads);
     slots_ = threads;
     const int h = config_.horizon;
-    packs_ = (config_.samples + kLanes - 1) / kLanes;
+    // Whole noise groups: the padding samples are rolled out and weighted zero.
+    packs_ = (config_.samples + kGroupSamples - 1) / kGroupSamples * kPacksPerGroup;
     padded_ = packs_ * kLanes;
     blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
     adaptive_ = config_.adaptive_ess_fraction > 0.0;
@@ -193,18 +198,16 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   void rollout_block(const noise::Stream& stream, int block, E* eps, int stride) {
     const int first = block * kPacksPerBlock;
     const int last = std::min(first + kPacksPerBlock, packs_);
-    int pack = first;
-    for (; pack + kPacksPerGroup <= last; pack += kPacksPerGroup) {
-      rollout_packs<kPacksPerGroup>(stream, pack, eps + (pack - first) * kLanes, stride);
+    for (int pack = first; pack < last; pack += kPacksPerGroup) {
+      rollout_group(stream, pack, eps + (pack - first) * kLanes, stride);
     }
-    for (; pack < last; ++pack) rollout_packs<1>(stream, pack, eps + (pack - first) * kLanes, stride);
   }
 
-  // Rolls out N packs of samples starting at pack `first_pack`, fused with their noise and cost.
-  // eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are `stride` apart.
-  template <int N>
-  void rollout_packs(const noise::Stream& stream, int first_pack, E* eps, int stride) {
-    using Index = simd::Bits<Pack>;
+  // Rolls out the kPacksPerGroup packs of samples starting at pack `first_pack`, fused with their
+  // noise and cost. eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are
+  // `stride` apart.
+  void rollout_group(const noise::Stream& stream, int first_pack, E* eps, int stride) {
+    constexpr int N = kPacksPerGroup;
     const int h = config_.horizon;
     const E a = simd::narrow<E>(config_.max_accel);
     const E sigma[3] = {simd::narrow<E>(config_.sigma[0]), simd::narrow<E>(config_.sigma[1]),
@@ -212,23 +215,28 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     const Model& model = model_;
     typename Model::template State<Pack> state[N];
     Pack cost[N], is_sum[N];
-    Index index[N];
     for (int n = 0; n < N; ++n) {
       state[n] = model.template start<Pack>();
       cost[n] = simd::splat<Pack>(0);
       is_sum[n] = simd::splat<Pack>(0);
-      for (int l = 0; l < kLanes; ++l) index[n][l] = static_cast<simd::Element<Index>>((first_pack + n) * kLanes + l);
     }
+    simd::PackU32 index;
+    for (int l = 0; l < kGroupSamples; ++l) index[l] = static_cast<std::uint32_t>(first_pack * kLanes + l);
     // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
-    // loop has no dependency between iterations, so it runs at full throughput.
-    for (int g = 0; 2 * g < h; ++g) {
-      for (int n = 0; n < N; ++n) {
-        Pack z[6];
-        noise::normals_step_pair<Pack>(stream, index[n], static_cast<std::uint32_t>(g), z);
-        const int steps = std::min(2, h - 2 * g);
-        for (int s = 0; s < steps; ++s) {
-          E* eps_t = eps + static_cast<std::size_t>(3 * (2 * g + s)) * stride + n * kLanes;
-          for (int i = 0; i < 3; ++i) simd::store(eps_t + i * stride, z[3 * s + i]);
+    // loop has no dependency between iterations, so it runs at full throughput. The float normals
+    // of the group's samples are stored in the rollouts' precision (exact).
+    for (int q = 0; noise::kStepsPerDraw * q < h; ++q) {
+      simd::PackF z[noise::kNormalsPerDraw];
+      noise::normals_step_quad<simd::PackF>(stream, index, static_cast<std::uint32_t>(q), z);
+      const int steps = std::min(noise::kStepsPerDraw, h - noise::kStepsPerDraw * q);
+      for (int s = 0; s < steps; ++s) {
+        E* eps_t = eps + static_cast<std::size_t>(3 * (noise::kStepsPerDraw * q + s)) * stride;
+        for (int i = 0; i < 3; ++i) {
+          if constexpr (std::is_same_v<E, float>) {
+            simd::store(eps_t + i * stride, z[3 * s + i]);
+          } else {
+            simd::store_as_double(eps_t + i * stride, z[3 * s + i]);
+          }
         }
       }
     }
@@ -262,11 +270,12 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   // Sums over the first K samples at temperature T: full packs lane-wise, then the tail.
   WeightSums sums(double temperature, double min_cost) const {
     const int full = config_.samples / kDoubleLanes;
+    const double rate = 1.0 / temperature;
     PackD sum_cost = simd::splat<PackD>(0.0), z = sum_cost, sum_sq = sum_cost, sum_e_delta = sum_cost;
     for (int pk = 0; pk < full; ++pk) {
       const PackD c = simd::load(cost_.data() + pk * kDoubleLanes);
       const PackD d = c - min_cost;
-      const PackD e = noise::exp_nonpositive<PackD>(-(d / temperature));
+      const PackD e = noise::exp_nonpositive<PackD>(-(d * rate));
       sum_cost += c;
       z += e;
       sum_sq += e * e;
@@ -280,7 +289,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     s.sum_e_delta = simd::reduce_add(sum_e_delta);
     for (int k = full * kDoubleLanes; k < config_.samples; ++k) {
       const double d = cost_[k] - min_cost;
-      const double e = noise::exp_nonpositive<double>(-(d / temperature));
+      const double e = noise::exp_nonpositive<double>(-(d * rate));
       s.sum_cost += cost_[k];
       s.z += e;
       s.sum_sq += e * e;
@@ -302,6 +311,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     double m = cost_[k_begin];
     for (int k = k_begin + 1; k < k_end; ++k) m = std::min(m, cost_[k]);
     const PackD zero = simd::splat<PackD>(0.0);
+    const double rate = 1.0 / temperature;
     PackD e[kChunksPerBlock];
     PackD sum_cost = zero, z = zero, sum_sq = zero, sum_e_delta = zero;
     for (int j = 0; j < chunks; ++j) {
@@ -309,7 +319,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       const PackD c = simd::load(cost_.data() + k0);
       const auto real = kLaneOffsets + static_cast<double>(k0) < static_cast<double>(config_.samples);
       const PackD d = real ? c - m : zero;
-      const PackD ej = real ? noise::exp_nonpositive<PackD>(-(d / temperature)) : zero;
+      const PackD ej = real ? noise::exp_nonpositive<PackD>(-(d * rate)) : zero;
       sum_cost += real ? c : zero;
       z += ej;
       sum_sq += ej * ej;
@@ -345,7 +355,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       const double* record = partials_.data() + static_cast<std::size_t>(b) * record_;
       s.sum_cost += record[1];
       const double gap = record[0] - min_cost;
-      const double f = noise::exp_nonpositive<double>(-(gap / temperature));
+      const double f = noise::exp_nonpositive<double>(-(gap * (1.0 / temperature)));
       block_scale_[b] = f;  // divided by Z below
       if (f == 0.0) continue;  // every weight of the block underflows; keeps 0 * inf out
       s.z += f * record[2];
@@ -369,7 +379,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   noise::Stream stream_;          // of the iteration in progress
   double temperature_ = 1.0;      // of the iteration in progress
   bool adaptive_ = false;
-  int packs_ = 0;   // ceil(K / kLanes)
+  int packs_ = 0;   // ceil(K / kGroupSamples) * kPacksPerGroup
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_

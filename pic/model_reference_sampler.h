@@ -76,7 +76,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
 
  private:
   static double exp_weight(double cost, double min_cost, double temperature) {
-    return noise::exp_nonpositive<double>(-((cost - min_cost) / temperature));
+    return noise::exp_nonpositive<double>(-((cost - min_cost) * (1.0 / temperature)));
   }
 
   // Samples, rolls out and costs every sample: fills eps_ and cost_.

@@ -46,17 +46,17 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
     cost = cost + value;
     on_term(term, value);
   };
-  E z_pair[6];
+  float z_draw[noise::kNormalsPerDraw];
   for (int t = 0; t < config.horizon; ++t) {
-    if (t % 2 == 0) {
-      noise::normals_step_pair<E>(stream, static_cast<simd::Bits<E>>(k), static_cast<std::uint32_t>(t / 2),
-                                  z_pair);
+    if (t % noise::kStepsPerDraw == 0) {
+      noise::normals_step_quad<float>(stream, static_cast<std::uint32_t>(k),
+                                      static_cast<std::uint32_t>(t / noise::kStepsPerDraw), z_draw);
     }
-    const E* z = z_pair + 3 * (t % 2);
+    const float* z = z_draw + 3 * (t % noise::kStepsPerDraw);
     E u[3], e[3], is_coef[3];
     for (int i = 0; i < 3; ++i) {
       const E nom = simd::narrow<E>(nominal[t][i]);
-      const E raw = nom + sigma[i] * z[i];
+      const E raw = nom + sigma[i] * E(z[i]);  // float normals widen exactly
       if (raw < -a || raw > a) ++out.clamped;
       u[i] = clamp_axis(raw, a);
       e[i] = u[i] - nom;

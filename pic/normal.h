@@ -1,15 +1,14 @@
 // The sampler's noise: Philox4x32-10 (Random123) keyed by (seed, UAV, control step), turned into
-// normals by Box-Muller with our own log, sin and cos (fdlibm/musl kernels with fused
-// multiply-adds, < 1 ulp).
+// standard normals by Box-Muller in single precision with our own log, sin and cos (fdlibm's float
+// kernels with fused multiply-adds, < 2 ulp of float), for either precision of the rollouts: the
+// double rollouts widen the same float normals, so both precisions draw the same noise.
 //
-// Every function is a template over the lane type: `double`/`uint64_t` for one sample, or
-// simd::PackD/PackU for kLanes samples; in single precision `float`/`uint32_t` or
-// simd::PackF/PackU32 for kFloatLanes samples, with float kernels of the same design (fdlibm's
-// float coefficients, < 2 ulp of float) fed by the same Philox words. Both spell the same IEEE operations in the same order, so
-// the scalar reference sampler and the SIMD kernel draw bitwise identical noise (tested). The
-// noise of sample k at time step t is a pure function of (key, k, t): thread count, block size
-// and lane width never change it. Steps come in pairs so that three Box-Muller pairs give exactly
-// the six normals of two steps.
+// Every function is a template over the lane type: `float`/`uint32_t` for one sample, or
+// simd::PackF/PackU32 for kFloatLanes samples. Both spell the same IEEE operations in the same
+// order, so the scalar reference sampler and the SIMD kernel draw bitwise identical noise
+// (tested). The noise of sample k at time step t is a pure function of (key, k, t): thread count,
+// block size and lane width never change it. Steps come in fours, so that three Philox blocks
+// (twelve words) give exactly the six Box-Muller pairs of four steps' twelve normals.
 #pragma once
 
 #include <cstdint>
@@ -75,37 +74,6 @@ template <class U>
   for (int i = 0; i < 4; ++i) c[i] &= 0xFFFFFFFFu;
 }
 
-/// Exact conversion of an integer below 2^52 to double (no int64 -> double instruction needed).
-template <class D>
-inline D u52_to_double(simd::Bits<D> w) {
-  return simd::bitcast<D>(w | 0x4330000000000000ull) - 0x1p52;
-}
-
-/// Natural log for positive normal x (musl's log with fused multiply-adds, < 1 ulp).
-template <class D>
-[[gnu::always_inline]] inline D log_positive(D x) {
-  using U = simd::Bits<D>;
-  constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
-  constexpr double kLg1 = 6.666666666666735130e-01, kLg2 = 3.999999999940941908e-01,
-                   kLg3 = 2.857142874366239149e-01, kLg4 = 2.222219843214978396e-01,
-                   kLg5 = 1.818357216161805012e-01, kLg6 = 1.531383769920937332e-01,
-                   kLg7 = 1.479819860511658591e-01;
-  // Split x = 2^k * m with m in [sqrt(2)/2, sqrt(2)).
-  U ix = simd::bitcast<U>(x) + ((0x3FF00000ull - 0x3FE6A09Eull) << 32);
-  const U biased_k = ix >> 52;  // k + 1023, in [1, 2046]
-  const D k = u52_to_double<D>(biased_k) - 1023.0;
-  ix = (ix & 0x000FFFFFFFFFFFFFull) + (0x3FE6A09Eull << 32);
-  const D f = simd::bitcast<D>(ix) - 1.0;
-  const D hfsq = 0.5 * f * f;
-  const D s = f / (2.0 + f);
-  const D z = s * s;
-  const D w = z * z;
-  const D t1 = w * simd::fma(w, simd::fma(w, kLg6, kLg4), kLg2);
-  const D t2 = z * simd::fma(w, simd::fma(w, simd::fma(w, kLg7, kLg5), kLg3), kLg1);
-  const D r = t2 + t1;
-  return simd::fma(k, kLn2Hi, (simd::fma(s, hfsq + r, k * kLn2Lo) - hfsq) + f);
-}
-
 /// exp(x) for x <= 0; 0 below -708 (where the result would be subnormal). Degree-13 Taylor
 /// polynomial after reduction by multiples of ln 2, < 2 ulp.
 template <class D>
@@ -141,47 +109,10 @@ template <class D>
   cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
 }
 
-/// cos and sin of the angle 2*pi*w/2^32 for a 32-bit word w (fdlibm kernels on [-pi/4, pi/4]
-/// after an exact quadrant reduction in integer arithmetic).
-template <class D>
-[[gnu::always_inline]] inline void cos_sin_turn32(simd::Bits<D> w, D& cos_out, D& sin_out) {
-  using U = simd::Bits<D>;
-  constexpr double kS1 = -1.66666666666666324348e-01, kS2 = 8.33333333332248946124e-03,
-                   kS3 = -1.98412698298579493134e-04, kS4 = 2.75573137070700676789e-06,
-                   kS5 = -2.50507602534068634195e-08, kS6 = 1.58969099521155010221e-10;
-  constexpr double kC1 = 4.16666666666666019037e-02, kC2 = -1.38888888888741095749e-03,
-                   kC3 = 2.48015872894767294178e-05, kC4 = -2.75573143513906633035e-07,
-                   kC5 = 2.08757232129817482790e-09, kC6 = -1.13596475577881948265e-11;
-  constexpr double kTwoPiOver2p32 = 6.283185307179586476925286766559 / 4294967296.0;
-  const U n = w + 0x20000000u;           // + 1/8 turn: nearest quarter turn below
-  const U q = (n >> 30) & 3u;            // quadrant
-  const D r = u52_to_double<D>(n & 0x3FFFFFFFu) - 0x1p29;  // [-2^29, 2^29), exact
-  const D x = r * kTwoPiOver2p32;                          // [-pi/4, pi/4)
-  const D z = x * x;
-  const D v = z * x;
-  const D rs = simd::fma(z, simd::fma(z, simd::fma(z, simd::fma(z, kS6, kS5), kS4), kS3), kS2);
-  const D s = simd::fma(v, simd::fma(z, rs, kS1), x);
-  const D zz = z * z;
-  const D rc = simd::fma(zz * zz, simd::fma(z, simd::fma(z, kC6, kC5), kC4),
-                         z * simd::fma(z, simd::fma(z, kC3, kC2), kC1));
-  const D hz = 0.5 * z;
-  const D one_minus_hz = 1.0 - hz;
-  const D c = one_minus_hz + simd::fma(z, rc, (1.0 - one_minus_hz) - hz);
-  quadrant_cos_sin<D>(q, c, s, cos_out, sin_out);
-}
-
-/// Box-Muller radius sqrt(-2 log u) for u = (w + 1/2) / 2^32, w a 32-bit word; u is never 0,
-/// so normals are bounded by about 6.7.
-template <class D>
-[[gnu::always_inline]] inline D box_muller_radius(simd::Bits<D> w) {
-  const D u = (u52_to_double<D>(w) + 0.5) * 0x1p-32;
-  return simd::sqrt(-2.0 * log_positive<D>(u));
-}
-
-/// Single precision: natural log for positive normal x (fdlibm's logf reduction with FreeBSD's
-/// degree-8 polynomial, fused multiply-adds).
+/// Natural log for positive normal float x (fdlibm's logf reduction with FreeBSD's degree-8
+/// polynomial, fused multiply-adds).
 template <class F>
-[[gnu::always_inline]] inline F log_positive_float(F x) {
+[[gnu::always_inline]] inline F log_positive(F x) {
   using U = simd::Bits<F>;
   constexpr float kLn2Hi = 6.9313812256e-01f, kLn2Lo = 9.0580006145e-06f;
   constexpr float kLg1 = 0xaaaaaa.0p-24f, kLg2 = 0xccce13.0p-25f, kLg3 = 0x91e9ee.0p-25f,
@@ -199,10 +130,10 @@ template <class F>
   return simd::fma(k, kLn2Hi, (simd::fma(s, hfsq + r, k * kLn2Lo) - hfsq) + f);
 }
 
-/// Single precision: cos and sin of the angle 2*pi*w/2^32, from the word's top 26 bits (fdlibm's
-/// float kernels on [-pi/4, pi/4] after the same exact quadrant reduction).
+/// cos and sin of the angle 2*pi*w/2^32 in float, from the word's top 26 bits (fdlibm's float
+/// kernels on [-pi/4, pi/4] after an exact quadrant reduction in integer arithmetic).
 template <class F>
-[[gnu::always_inline]] inline void cos_sin_turn32_float(simd::Bits<F> w, F& cos_out, F& sin_out) {
+[[gnu::always_inline]] inline void cos_sin_turn32(simd::Bits<F> w, F& cos_out, F& sin_out) {
   using U = simd::Bits<F>;
   constexpr float kS1 = -1.6666667163e-01f, kS2 = 8.3333337680e-03f, kS3 = -1.9841270114e-04f,
                   kS4 = 2.7557314297e-06f;
@@ -223,19 +154,21 @@ template <class F>
   quadrant_cos_sin<F>(q, c, s, cos_out, sin_out);
 }
 
-/// Single precision: the Box-Muller radius for u = (w + 1/2) / 2^32, with w rounded to float
-/// (24 significant bits, so u keeps its relative precision down to 2^-33); normals are bounded by
-/// about 6.8. The largest words round to u = 1, radius 0.
+/// The Box-Muller radius sqrt(-2 log u) for u = (w + 1/2) / 2^32, with w rounded to float (24
+/// significant bits, so u keeps its relative precision down to 2^-33): u is never 0, so normals
+/// are bounded by about 6.8. Near u = 1 the spacing of float is 2^-24, so radii below about 3.5e-4
+/// (probability 6e-8) take a few discrete values, 0 among them.
 template <class F>
-[[gnu::always_inline]] inline F box_muller_radius_float(simd::Bits<F> w) {
+[[gnu::always_inline]] inline F box_muller_radius(simd::Bits<F> w) {
   const F u = (simd::to_float(w) + 0.5f) * 0x1p-32f;
-  return simd::sqrt(-2.0f * log_positive_float<F>(u));
+  return simd::sqrt(-2.0f * log_positive<F>(u));
 }
 
-/// The Philox words of counter (k, c1, ctr2, ctr3) in the 32-bit lanes of F: one block per
-/// sample, as in double precision (a pack of kFloatLanes runs two 8-lane blocks).
+/// The Philox words of counter (k, c1, ctr2, ctr3) in the 32-bit lanes of F, one block per sample:
+/// the 32x32 -> 64-bit multiplies need 64-bit lanes, so a pack of kFloatLanes runs two 8-lane
+/// blocks.
 template <class F>
-[[gnu::always_inline]] inline void philox_words_float(const Stream& stream, simd::Bits<F> k, std::uint32_t c1,
+[[gnu::always_inline]] inline void philox_words(const Stream& stream, simd::Bits<F> k, std::uint32_t c1,
                                                       simd::Bits<F> out[4]) {
   if constexpr (std::is_same_v<F, float>) {
     std::uint64_t c[4] = {k, c1, stream.ctr2, stream.ctr3};
@@ -252,54 +185,30 @@ template <class F>
   }
 }
 
-/// The six standard normals (three axes, two steps) of sample k at time steps 2g and 2g + 1:
-/// two Philox4x32-10 blocks with counters (k, 2g, ctr2, ctr3) and (k, 2g + 1, ctr2, ctr3), three
-/// Box-Muller pairs from their first six words. z[3 * s + axis] belongs to step 2g + s. D is a
-/// double or a float lane type; both use the same words.
-template <class D>
-[[gnu::always_inline]] inline void normals_step_pair(const Stream& stream, simd::Bits<D> k,
-                                                     std::uint32_t g, D z[6]) {
-  using U = simd::Bits<D>;
-  U a[4], b[4];
-  if constexpr (std::is_same_v<simd::Element<D>, float>) {
-    philox_words_float<D>(stream, k, 2 * g, a);
-    philox_words_float<D>(stream, k, 2 * g + 1, b);
-  } else {
-    a[0] = b[0] = k;
-    a[1] = simd::splat<U>(2 * g);
-    b[1] = simd::splat<U>(2 * g + 1);
-    a[2] = b[2] = simd::splat<U>(stream.ctr2);
-    a[3] = b[3] = simd::splat<U>(stream.ctr3);
-    philox4x32_10<U>(a, stream.key0, stream.key1);
-    philox4x32_10<U>(b, stream.key0, stream.key1);
-  }
-  const U radius_words[3] = {a[0], a[2], b[0]};
-  const U angle_words[3] = {a[1], a[3], b[1]};
-  for (int j = 0; j < 3; ++j) {
-    D r, c, s;
-    if constexpr (std::is_same_v<simd::Element<D>, float>) {
-      r = box_muller_radius_float<D>(radius_words[j]);
-      cos_sin_turn32_float<D>(angle_words[j], c, s);
-    } else {
-      r = box_muller_radius<D>(radius_words[j]);
-      cos_sin_turn32<D>(angle_words[j], c, s);
+/// Time steps per noise draw, and the normals of one draw (three axes per step).
+inline constexpr int kStepsPerDraw = 4;
+inline constexpr int kNormalsPerDraw = 3 * kStepsPerDraw;
+
+/// The twelve standard normals of sample k at time steps 4q .. 4q + 3: three Philox4x32-10 blocks
+/// with counters (k, 3q + b, ctr2, ctr3), b = 0, 1, 2. The words (x0, x1, x2, x3) of block b make
+/// the Box-Muller pairs 2b (radius word x0, angle word x1) and 2b + 1 (x2, x3); pair j gives
+/// z[2j] = r cos and z[2j + 1] = r sin, and z[3 s + axis] belongs to step 4q + s. F is float (one
+/// sample) or simd::PackF (kFloatLanes samples).
+template <class F>
+[[gnu::always_inline]] inline void normals_step_quad(const Stream& stream, simd::Bits<F> k, std::uint32_t q,
+                                                     F z[kNormalsPerDraw]) {
+  static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
+  for (std::uint32_t b = 0; b < 3; ++b) {
+    simd::Bits<F> w[4];
+    philox_words<F>(stream, k, 3 * q + b, w);
+    for (int j = 0; j < 2; ++j) {
+      const F r = box_muller_radius<F>(w[2 * j]);
+      F c, s;
+      cos_sin_turn32<F>(w[2 * j + 1], c, s);
+      z[4 * b + 2 * j] = r * c;
+      z[4 * b + 2 * j + 1] = r * s;
     }
-    z[2 * j] = r * c;
-    z[2 * j + 1] = r * s;
   }
-}
-
-/// Scalar: the normals of sample k at steps 2g and 2g + 1.
-inline void normals_step_pair(const Stream& stream, std::uint32_t k, std::uint32_t g, double z[6]) {
-  normals_step_pair<double>(stream, std::uint64_t{k}, g, z);
-}
-
-/// Packed: the normals of samples k0 .. k0 + kLanes - 1 at steps 2g and 2g + 1.
-inline void normals_step_pair_pack(const Stream& stream, std::uint32_t k0, std::uint32_t g,
-                                   simd::PackD z[6]) {
-  simd::PackU k;
-  for (int i = 0; i < simd::kLanes; ++i) k[i] = k0 + static_cast<std::uint64_t>(i);
-  normals_step_pair<simd::PackD>(stream, k, g, z);
 }
 
 }  // namespace sightline::pic::noise

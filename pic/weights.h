@@ -6,6 +6,8 @@
 //   e_k = exp(-(S_k - min S) / T),   w_k = e_k / Z,   Z = sum e_k.
 // T is PicConfig::lambda, or chosen each iteration for an ESS target. gamma does not move with T,
 // so for fixed costs ESS(T) is monotone and any target in [1, K] is reachable.
+// Both samplers form the exponent as -(S_k - min S) * (1 / T): one division per temperature, not
+// per sample and bisection step.
 // ESS = 1 / sum w_k^2 = Z^2 / sum e_k^2 and the entropy -sum w log w = log Z + sum e_k d_k / (T Z)
 // with d_k = S_k - min S, so no per-sample log is needed.
 #pragma once
@@ -38,8 +40,9 @@ inline IterationStats stats_from_sums(const WeightSums& s, double lambda, int sa
 
 /// Bisection steps on log(lambda) of the adaptive temperature and its bracket relative to the
 /// spread D = max S - min S of the costs: [D * 1e-12, D * 1e3]. At D * 1e3 every weight is within
-/// 0.1% of uniform; 40 steps leave a relative width of 1e-11.
-inline constexpr int kAdaptiveSteps = 40;
+/// 0.1% of uniform; 24 steps leave a relative width of 2.1e-6 (ln 1e15 / 2^24), far inside the
+/// ESS's change from one iteration to the next.
+inline constexpr int kAdaptiveSteps = 24;
 inline constexpr double kAdaptiveLow = 1e-12;
 inline constexpr double kAdaptiveHigh = 1e3;
 

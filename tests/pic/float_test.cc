@@ -1,6 +1,6 @@
 // Single-precision rollouts: the float kernel against the float reference (bitwise costs),
-// bitwise determinism across thread counts, the float noise against the double noise, and how far
-// the float plan is from the double plan on the benchmark problem.
+// bitwise determinism across thread counts, and how far the float plan is from the double plan on
+// the benchmark problem (both precisions draw the same normals).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -58,48 +58,6 @@ void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSample
 }
 
 PicConfig every_term_config(int samples, int horizon) { return float_config(testing::rich_config(samples, horizon)); }
-
-TEST(FloatNoise, ScalarAndPackedPathsAgreeBitwise) {
-  const noise::Stream stream = noise::make_stream({42, 3, 17});
-  for (std::uint32_t g = 0; g < 32; ++g) {
-    for (std::uint32_t k0 = 0; k0 < 2048; k0 += simd::kFloatLanes) {
-      simd::PackU32 k;
-      for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
-      simd::PackF zp[6];
-      noise::normals_step_pair<simd::PackF>(stream, k, g, zp);
-      for (int l = 0; l < simd::kFloatLanes; ++l) {
-        float z[6];
-        noise::normals_step_pair<float>(stream, k0 + static_cast<std::uint32_t>(l), g, z);
-        for (int i = 0; i < 6; ++i) ASSERT_EQ(z[i], zp[i][l]) << "k=" << k0 + l << " g=" << g << " i=" << i;
-      }
-    }
-  }
-}
-
-// The float normals come from the same Philox words as the double ones: they agree to float
-// rounding, relative to max(1, |z|). The largest differences (5.4e-6 here) are near z = 0, where
-// u is near 1 and the word's rounding to 24 bits decides log u.
-TEST(FloatNoise, FollowTheDoubleNormalsOfTheSameWords) {
-  const noise::Stream stream = noise::make_stream({7, 1, 99});
-  double max_rel = 0, max_abs_z = 0;
-  for (std::uint32_t k = 0; k < 20000; ++k) {
-    for (std::uint32_t g = 0; g < 4; ++g) {
-      double zd[6];
-      float zf[6];
-      noise::normals_step_pair(stream, k, g, zd);
-      noise::normals_step_pair<float>(stream, k, g, zf);
-      for (int i = 0; i < 6; ++i) {
-        ASSERT_TRUE(std::isfinite(zf[i]));
-        max_rel = std::max(max_rel, std::abs(zf[i] - zd[i]) / std::max(1.0, std::abs(zd[i])));
-        max_abs_z = std::max(max_abs_z, std::abs(zd[i]));
-      }
-    }
-  }
-  std::printf("float vs double normals: largest difference %.3g (relative to max(1, |z|)), |z| up to %.2f\n",
-              max_rel, max_abs_z);
-  EXPECT_LT(max_rel, 2e-5);
-  EXPECT_GT(max_abs_z, 4.0);  // the comparison reaches the tails
-}
 
 TEST(FloatSampler, EqualsFloatReferenceOnTheBenchmarkProblem) {
   const PicConfig c = float_config(benchmark_config(1000, 20));
@@ -195,8 +153,9 @@ PlanGap float_double_gap(const PicConfig& d, bool synced) {
 TEST(FloatSampler, OneIterationStaysCloseToTheDoubleOne) {
   const PlanGap gap = float_double_gap(benchmark_config(4096, 50), true);
   std::printf("float vs double, one iteration from the same nominal: max %.4g, rms %.4g m/s^2\n", gap.max, gap.rms);
-  EXPECT_LT(gap.max, 0.015);
-  EXPECT_LT(gap.rms, 1e-3);
+  // Both draw the same normals, so only the rollouts' rounding differs (measured 2.5e-7, 4.6e-8).
+  EXPECT_LT(gap.max, 2.5e-6);
+  EXPECT_LT(gap.rms, 5e-7);
   EXPECT_GT(gap.max, 0.0);  // the two precisions are really different computations
 }
 

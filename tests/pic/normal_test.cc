@@ -1,12 +1,15 @@
 // The shared noise generator: Philox against Random123, scalar path against SIMD path (bitwise),
-// the math kernels against the C library, and the moments of the normals.
+// the normals against Box-Muller of Random123's words in double with the C library, the math
+// kernels against the C library, and the moments of the normals.
 #include "pic/normal.h"
 
 #include <Random123/philox.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 namespace sightline::pic {
 namespace {
@@ -47,17 +50,24 @@ TEST(NoiseStream, KeyDependsOnSeedUavAndStep) {
   EXPECT_EQ(big.ctr3, 3u);
 }
 
+// The normals of four steps, one sample at a time or kFloatLanes at once.
+void draw(const noise::Stream& stream, std::uint32_t k, std::uint32_t q, float z[noise::kNormalsPerDraw]) {
+  noise::normals_step_quad<float>(stream, k, q, z);
+}
+
 TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
   const noise::Stream stream = noise::make_stream({42, 3, 17});
-  for (std::uint32_t t = 0; t < 64; ++t) {
-    for (std::uint32_t k0 = 0; k0 < 4096; k0 += simd::kLanes) {
-      simd::PackD zp[6];
-      noise::normals_step_pair_pack(stream, k0, t, zp);
-      for (int lane = 0; lane < simd::kLanes; ++lane) {
-        double z[6];
-        noise::normals_step_pair(stream, k0 + lane, t, z);
-        for (int i = 0; i < 6; ++i) {
-          ASSERT_EQ(z[i], zp[i][lane]) << "k=" << k0 + lane << " t=" << t << " axis " << i;
+  for (std::uint32_t q = 0; q < 16; ++q) {
+    for (std::uint32_t k0 = 0; k0 < 4096; k0 += simd::kFloatLanes) {
+      simd::PackU32 k;
+      for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
+      simd::PackF zp[noise::kNormalsPerDraw];
+      noise::normals_step_quad<simd::PackF>(stream, k, q, zp);
+      for (int l = 0; l < simd::kFloatLanes; ++l) {
+        float z[noise::kNormalsPerDraw];
+        draw(stream, k0 + static_cast<std::uint32_t>(l), q, z);
+        for (int i = 0; i < noise::kNormalsPerDraw; ++i) {
+          ASSERT_EQ(z[i], zp[i][l]) << "k=" << k0 + l << " q=" << q << " i=" << i;
         }
       }
     }
@@ -66,37 +76,77 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
 
 TEST(Normals, DependOnlyOnSampleAndStep) {
   const noise::Stream stream = noise::make_stream({9, 0, 0});
-  double a[6], b[6], c[6], d[6];
-  noise::normals_step_pair(stream, 10, 3, a);
-  noise::normals_step_pair(stream, 10, 3, b);
-  noise::normals_step_pair(stream, 11, 3, c);
-  noise::normals_step_pair(stream, 10, 4, d);
-  for (int i = 0; i < 6; ++i) {
+  float a[noise::kNormalsPerDraw], b[noise::kNormalsPerDraw], c[noise::kNormalsPerDraw],
+      d[noise::kNormalsPerDraw];
+  draw(stream, 10, 3, a);
+  draw(stream, 10, 3, b);
+  draw(stream, 11, 3, c);
+  draw(stream, 10, 4, d);
+  for (int i = 0; i < noise::kNormalsPerDraw; ++i) {
     EXPECT_EQ(a[i], b[i]);
     EXPECT_NE(a[i], c[i]);
     EXPECT_NE(a[i], d[i]);
   }
 }
 
+// Every one of the draw's twelve Philox words (blocks 3q, 3q + 1, 3q + 2, from Random123 itself)
+// makes one normal, through Box-Muller computed here in double with the C library: the float
+// normals agree to float rounding, relative to max(1, |z|). The largest differences are near
+// z = 0, where u is near 1 and the word's rounding to 24 bits decides log u.
+TEST(Normals, AreBoxMullerOfTheDrawsPhiloxWords) {
+  const NoiseKey key{7, 1, 99};
+  const noise::Stream stream = noise::make_stream(key);
+  r123::Philox4x32 philox;
+  const r123::Philox4x32::key_type philox_key = {{stream.key0, stream.key1}};
+  double max_rel = 0, max_abs_z = 0;
+  for (std::uint32_t k = 0; k < 20000; ++k) {
+    for (std::uint32_t q = 0; q < 3; ++q) {
+      float z[noise::kNormalsPerDraw];
+      draw(stream, k, q, z);
+      for (std::uint32_t b = 0; b < 3; ++b) {
+        const auto w = philox({{k, 3 * q + b, stream.ctr2, stream.ctr3}}, philox_key);
+        for (int j = 0; j < 2; ++j) {
+          const double u = (w.v[2 * j] + 0.5) / 4294967296.0;
+          const double r = std::sqrt(-2.0 * std::log(u));
+          const double angle = 6.283185307179586476925286766559 * (w.v[2 * j + 1] / 4294967296.0);
+          const double expected[2] = {r * std::cos(angle), r * std::sin(angle)};
+          for (int e = 0; e < 2; ++e) {
+            const float got = z[4 * b + 2 * j + e];
+            ASSERT_TRUE(std::isfinite(got));
+            max_rel = std::max(max_rel, std::abs(got - expected[e]) / std::max(1.0, std::abs(expected[e])));
+            max_abs_z = std::max(max_abs_z, std::abs(expected[e]));
+          }
+        }
+      }
+    }
+  }
+  std::printf("normals against Box-Muller in double: largest difference %.3g (relative to max(1, |z|)), |z| up to %.2f\n",
+              max_rel, max_abs_z);
+  EXPECT_LT(max_rel, 2e-5);
+  EXPECT_GT(max_abs_z, 4.0);  // the comparison reaches the tails
+}
+
 TEST(Normals, HaveZeroMeanUnitVarianceAndNoCorrelation) {
-  // Axes 0/1 share a Box-Muller pair, axis 2 comes from another; odd steps mix pairs again.
+  // Axes 0/1 share a Box-Muller pair, axis 2 comes from another; later steps of a draw mix pairs
+  // and blocks again.
   const noise::Stream stream = noise::make_stream({7, 1, 99});
   const int n = 400000;
   double sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0}, sum4[3] = {0, 0, 0};
   double cross01 = 0, cross02 = 0, max_abs = 0;
   for (int k = 0; k < n / 8; ++k) {
     for (std::uint32_t t = 0; t < 8; ++t) {
-      double pair[6];
-      noise::normals_step_pair(stream, static_cast<std::uint32_t>(k), t / 2, pair);
-      const double* z = pair + 3 * (t % 2);
+      float draw_z[noise::kNormalsPerDraw];
+      draw(stream, static_cast<std::uint32_t>(k), t / noise::kStepsPerDraw, draw_z);
+      const float* z = draw_z + 3 * (t % noise::kStepsPerDraw);
       for (int i = 0; i < 3; ++i) {
-        sum[i] += z[i];
-        sum_sq[i] += z[i] * z[i];
-        sum4[i] += z[i] * z[i] * z[i] * z[i];
-        max_abs = std::max(max_abs, std::abs(z[i]));
+        const double x = z[i];
+        sum[i] += x;
+        sum_sq[i] += x * x;
+        sum4[i] += x * x * x * x;
+        max_abs = std::max(max_abs, std::abs(x));
       }
-      cross01 += z[0] * z[1];
-      cross02 += z[0] * z[2];
+      cross01 += double{z[0]} * z[1];
+      cross02 += double{z[0]} * z[2];
     }
   }
   // Standard errors: mean 1/sqrt(n) = 0.0016, variance sqrt(2/n) = 0.0022, 4th moment ~0.015.
@@ -113,14 +163,28 @@ TEST(Normals, HaveZeroMeanUnitVarianceAndNoCorrelation) {
   EXPECT_LT(max_abs, 6.8);  // u >= 2^-33 bounds the radius
 }
 
-TEST(MathKernels, LogMatchesLibmWithinAnUlp) {
+TEST(MathKernels, LogMatchesLibmWithinTwoFloatUlps) {
   for (int i = 1; i <= 200000; ++i) {
-    const double x = i / 200001.0;
-    EXPECT_NEAR(noise::log_positive<double>(x), std::log(x), 2.3e-16 * std::abs(std::log(x)))
-        << x;
+    const float x = static_cast<float>(i) / 200001.0f;
+    const double expected = std::log(static_cast<double>(x));
+    const double ulp = std::nextafter(static_cast<float>(std::abs(expected)), INFINITY) -
+                       static_cast<float>(std::abs(expected));
+    EXPECT_NEAR(noise::log_positive<float>(x), expected, 2 * ulp) << x;
   }
-  EXPECT_NEAR(noise::log_positive<double>(0x1p-33), std::log(0x1p-33), 1e-14);
-  EXPECT_EQ(noise::log_positive<double>(1.0), 0.0);
+  EXPECT_NEAR(noise::log_positive<float>(0x1p-33f), std::log(0x1p-33), 4e-6);
+  EXPECT_EQ(noise::log_positive<float>(1.0f), 0.0f);
+}
+
+TEST(MathKernels, CosSinMatchLibm) {
+  for (std::uint64_t w = 0; w < (std::uint64_t{1} << 32); w += 65537) {
+    float c, s;
+    noise::cos_sin_turn32<float>(static_cast<std::uint32_t>(w), c, s);
+    // The kernel reads the word's top 26 bits: the angle of the word cut to 2^-26 turn.
+    const std::uint64_t w26 = (w >> 6) << 6;
+    const double angle = 6.283185307179586476925286766559 * (static_cast<double>(w26) / 4294967296.0);
+    EXPECT_NEAR(c, std::cos(angle), 1.2e-7) << w;  // 2 float ulps near 1
+    EXPECT_NEAR(s, std::sin(angle), 1.2e-7) << w;
+  }
 }
 
 TEST(MathKernels, ExpMatchesLibmWithinTwoUlps) {
@@ -133,16 +197,6 @@ TEST(MathKernels, ExpMatchesLibmWithinTwoUlps) {
   EXPECT_EQ(noise::exp_nonpositive<double>(-0.0), 1.0);
   EXPECT_EQ(noise::exp_nonpositive<double>(-710.0), 0.0);
   EXPECT_EQ(noise::exp_nonpositive<double>(-INFINITY), 0.0);
-}
-
-TEST(MathKernels, CosSinMatchLibm) {
-  for (std::uint64_t w = 0; w < (std::uint64_t{1} << 32); w += 65537) {
-    double c, s;
-    noise::cos_sin_turn32<double>(w, c, s);
-    const double angle = 6.283185307179586476925286766559 * (static_cast<double>(w) / 4294967296.0);
-    EXPECT_NEAR(c, std::cos(angle), 2e-15) << w;  // the test's own angle rounds by 1 ulp of 2 pi
-    EXPECT_NEAR(s, std::sin(angle), 2e-15) << w;
-  }
 }
 
 TEST(MathKernels, PackedExpEqualsScalar) {
