@@ -50,28 +50,44 @@ inline Stream make_stream(const NoiseKey& key) {
   return s;
 }
 
-/// Philox4x32 with 10 rounds (Random123's philox4x32, bitwise). Each lane of c holds one 32-bit
-/// word in the low half of a 64-bit integer; the outputs are reduced to 32 bits.
-template <class U>
-[[gnu::always_inline]] inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
+/// Philox4x32 with 10 rounds (Random123's philox4x32, bitwise) of N independent blocks, round by
+/// round, so that the blocks' dependency chains (a multiply, a shift and an xor per round)
+/// overlap. Each lane of c[n] holds one 32-bit word in the low half of a 64-bit integer; the
+/// outputs are reduced to 32 bits.
+template <int N, class U>
+[[gnu::always_inline]] inline void philox4x32_10(U (&c)[N][4], std::uint32_t key0, std::uint32_t key1) {
   constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
   constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
 #pragma GCC unroll 10
   for (int round = 0; round < 10; ++round) {
-    // Upper halves of the lanes may hold garbage between rounds: mul32 only reads the low 32
-    // bits, and the outputs are masked at the end.
-    const U p0 = simd::mul32(c[0], kM0);
-    const U p1 = simd::mul32(c[2], kM1);
-    const U n0 = (p1 >> 32) ^ c[1] ^ key0;
-    const U n2 = (p0 >> 32) ^ c[3] ^ key1;
-    c[0] = n0;
-    c[1] = p1;
-    c[2] = n2;
-    c[3] = p0;
+#pragma GCC unroll 8
+    for (int n = 0; n < N; ++n) {
+      // Upper halves of the lanes may hold garbage between rounds: mul32 only reads the low 32
+      // bits, and the outputs are masked at the end.
+      const U p0 = simd::mul32(c[n][0], kM0);
+      const U p1 = simd::mul32(c[n][2], kM1);
+      const U n0 = (p1 >> 32) ^ c[n][1] ^ key0;
+      const U n2 = (p0 >> 32) ^ c[n][3] ^ key1;
+      c[n][0] = n0;
+      c[n][1] = p1;
+      c[n][2] = n2;
+      c[n][3] = p0;
+    }
     key0 += kW0;
     key1 += kW1;
   }
-  for (int i = 0; i < 4; ++i) c[i] &= 0xFFFFFFFFu;
+#pragma GCC unroll 8
+  for (int n = 0; n < N; ++n) {
+    for (int i = 0; i < 4; ++i) c[n][i] &= 0xFFFFFFFFu;
+  }
+}
+
+/// One Philox4x32-10 block.
+template <class U>
+[[gnu::always_inline]] inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
+  U blocks[1][4] = {{c[0], c[1], c[2], c[3]}};
+  philox4x32_10<1>(blocks, key0, key1);
+  for (int i = 0; i < 4; ++i) c[i] = blocks[0][i];
 }
 
 /// exp(x) for x <= 0; 0 below -708 (where the result would be subnormal). Degree-13 Taylor
@@ -164,24 +180,40 @@ template <class F>
   return simd::sqrt(-2.0f * log_positive<F>(u));
 }
 
-/// The Philox words of counter (k, c1, ctr2, ctr3) in the 32-bit lanes of F, one block per sample:
-/// the 32x32 -> 64-bit multiplies need 64-bit lanes, so a pack of kFloatLanes runs two 8-lane
-/// blocks.
-template <class F>
+/// The Philox words of counters (k, c1 + b, ctr2, ctr3), b = 0 .. B - 1, in the 32-bit lanes of
+/// F, one set of blocks per sample: the 32x32 -> 64-bit multiplies need 64-bit lanes, so a pack
+/// of kFloatLanes runs two 8-lane blocks per counter, and all 2 B of them run interleaved.
+template <int B, class F>
 [[gnu::always_inline]] inline void philox_words(const Stream& stream, simd::Bits<F> k, std::uint32_t c1,
-                                                      simd::Bits<F> out[4]) {
+                                                simd::Bits<F> out[B][4]) {
   if constexpr (std::is_same_v<F, float>) {
-    std::uint64_t c[4] = {k, c1, stream.ctr2, stream.ctr3};
-    philox4x32_10<std::uint64_t>(c, stream.key0, stream.key1);
-    for (int i = 0; i < 4; ++i) out[i] = static_cast<std::uint32_t>(c[i]);
+    std::uint64_t c[B][4];
+    for (int b = 0; b < B; ++b) {
+      c[b][0] = k;
+      c[b][1] = c1 + static_cast<std::uint32_t>(b);
+      c[b][2] = stream.ctr2;
+      c[b][3] = stream.ctr3;
+    }
+    philox4x32_10<B>(c, stream.key0, stream.key1);
+    for (int b = 0; b < B; ++b) {
+      for (int i = 0; i < 4; ++i) out[b][i] = static_cast<std::uint32_t>(c[b][i]);
+    }
   } else {
     using simd::PackU;
-    PackU lo[4] = {simd::widen_half(k, 0), simd::splat<PackU>(c1), simd::splat<PackU>(stream.ctr2),
-                   simd::splat<PackU>(stream.ctr3)};
-    PackU hi[4] = {simd::widen_half(k, 1), lo[1], lo[2], lo[3]};
-    philox4x32_10<PackU>(lo, stream.key0, stream.key1);
-    philox4x32_10<PackU>(hi, stream.key0, stream.key1);
-    for (int i = 0; i < 4; ++i) out[i] = simd::narrow_concat(lo[i], hi[i]);
+    PackU c[2 * B][4];  // [2 b + half]
+    const PackU k_half[2] = {simd::widen_half(k, 0), simd::widen_half(k, 1)};
+#pragma GCC unroll 8
+    for (int b = 0; b < 2 * B; ++b) {
+      c[b][0] = k_half[b % 2];
+      c[b][1] = simd::splat<PackU>(c1 + static_cast<std::uint32_t>(b / 2));
+      c[b][2] = simd::splat<PackU>(stream.ctr2);
+      c[b][3] = simd::splat<PackU>(stream.ctr3);
+    }
+    philox4x32_10<2 * B>(c, stream.key0, stream.key1);
+#pragma GCC unroll 8
+    for (int b = 0; b < B; ++b) {
+      for (int i = 0; i < 4; ++i) out[b][i] = simd::narrow_concat(c[2 * b][i], c[2 * b + 1][i]);
+    }
   }
 }
 
@@ -198,9 +230,12 @@ template <class F>
 [[gnu::always_inline]] inline void normals_step_quad(const Stream& stream, simd::Bits<F> k, std::uint32_t q,
                                                      F z[kNormalsPerDraw]) {
   static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
-  for (std::uint32_t b = 0; b < 3; ++b) {
-    simd::Bits<F> w[4];
-    philox_words<F>(stream, k, 3 * q + b, w);
+  simd::Bits<F> words[3][4];
+  philox_words<3, F>(stream, k, 3 * q, words);
+#pragma GCC unroll 3
+  for (int b = 0; b < 3; ++b) {
+    const simd::Bits<F>* w = words[b];
+#pragma GCC unroll 2
     for (int j = 0; j < 2; ++j) {
       const F r = box_muller_radius<F>(w[2 * j]);
       F c, s;
