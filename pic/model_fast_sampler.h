@@ -70,6 +70,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   /// two independent dependency chains keep the FP units busy, or one float pack).
   static constexpr int kPacksPerGroup = simd::kFloatLanes / kLanes;
   static constexpr int kGroupSamples = simd::kFloatLanes;
+  static constexpr int kGroupsPerBlock = kPacksPerBlock / kPacksPerGroup;
+  static constexpr int kChunksPerGroup = kGroupSamples / kDoubleLanes;
   static_assert(kPacksPerBlock % kPacksPerGroup == 0);
 
  public:
@@ -84,6 +86,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     padded_ = packs_ * kLanes;
     blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
     adaptive_ = config_.adaptive_ess_fraction > 0.0;
+    group_size_ = static_cast<std::size_t>(3) * h * kGroupSamples;
     if (adaptive_) {
       // The temperature needs every cost first, so the noise of all samples is kept.
       eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0);
@@ -138,12 +141,12 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       const int slot = tbb::this_task_arena::current_thread_index();
       SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
       E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
-      rollout_block(stream_, b, eps, kBlockSamples);
-      reduce_block(b, eps, kBlockSamples, temperature_);
+      rollout_block(stream_, b, eps);
+      reduce_block(b, eps, temperature_);
     } else if (pass == 0) {
-      rollout_block(stream_, b, eps_.data() + b * kBlockSamples, padded_);
+      rollout_block(stream_, b, eps_.data() + b * kGroupsPerBlock * group_size_);
     } else {
-      reduce_block(b, eps_.data() + b * kBlockSamples, padded_, temperature_);
+      reduce_block(b, eps_.data() + b * kGroupsPerBlock * group_size_, temperature_);
     }
   }
 
@@ -193,20 +196,21 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     }
   }
 
-  // Rolls out one block; its clamped noise goes to eps[(3 t + axis) * stride + j], j the sample's
-  // place in the block, and its total costs S_k to cost_.
-  void rollout_block(const noise::Stream& stream, int block, E* eps, int stride) {
+  // Rolls out one block; the clamped noise of its g-th group goes to eps[g * group_size_ ..]
+  // (see rollout_group), and its total costs S_k to cost_.
+  void rollout_block(const noise::Stream& stream, int block, E* eps) {
     const int first = block * kPacksPerBlock;
     const int last = std::min(first + kPacksPerBlock, packs_);
     for (int pack = first; pack < last; pack += kPacksPerGroup) {
-      rollout_group(stream, pack, eps + (pack - first) * kLanes, stride);
+      rollout_group(stream, pack, eps + (pack - first) / kPacksPerGroup * group_size_);
     }
   }
 
   // Rolls out the kPacksPerGroup packs of samples starting at pack `first_pack`, fused with their
-  // noise and cost. eps points at the first pack's slot of step 0, axis 0; rows (3 t + axis) are
-  // `stride` apart.
-  void rollout_group(const noise::Stream& stream, int first_pack, E* eps, int stride) {
+  // noise and cost. The group's clamped noise goes to eps[(3 t + axis) * kGroupSamples + j], j the
+  // sample's place in the group: contiguous rows, so the group's noise stays in L1 between the
+  // two loops (rows a block apart would fall into a few cache sets).
+  void rollout_group(const noise::Stream& stream, int first_pack, E* eps) {
     constexpr int N = kPacksPerGroup;
     const int h = config_.horizon;
     const E a = simd::narrow<E>(config_.max_accel);
@@ -230,23 +234,23 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       noise::normals_step_quad<simd::PackF>(stream, index, static_cast<std::uint32_t>(q), z);
       const int steps = std::min(noise::kStepsPerDraw, h - noise::kStepsPerDraw * q);
       for (int s = 0; s < steps; ++s) {
-        E* eps_t = eps + static_cast<std::size_t>(3 * (noise::kStepsPerDraw * q + s)) * stride;
+        E* eps_t = eps + static_cast<std::size_t>(3 * (noise::kStepsPerDraw * q + s)) * kGroupSamples;
         for (int i = 0; i < 3; ++i) {
           if constexpr (std::is_same_v<E, float>) {
-            simd::store(eps_t + i * stride, z[3 * s + i]);
+            simd::store(eps_t + i * kGroupSamples, z[3 * s + i]);
           } else {
-            simd::store_as_double(eps_t + i * stride, z[3 * s + i]);
+            simd::store_as_double(eps_t + i * kGroupSamples, z[3 * s + i]);
           }
         }
       }
     }
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
-      E* eps_t = eps + static_cast<std::size_t>(3 * t) * stride;
+      E* eps_t = eps + static_cast<std::size_t>(3 * t) * kGroupSamples;
       for (int n = 0; n < N; ++n) {
         Pack u[3], e[3];
         for (int i = 0; i < 3; ++i) {
-          E* slot = eps_t + i * stride + n * kLanes;
+          E* slot = eps_t + i * kGroupSamples + n * kLanes;
           const E nom = nominal_soa_[i * h + t];
           u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
           e[i] = u[i] - nom;
@@ -302,7 +306,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
   // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps. The
   // sums run over chunks of kDoubleLanes samples (a pack is one or two chunks).
-  void reduce_block(int block, const E* eps, int stride, double temperature) {
+  void reduce_block(int block, const E* eps, double temperature) {
     const int h = config_.horizon;
     const int first = block * kPacksPerBlock;
     const int chunks = std::min(kPacksPerBlock, packs_ - first) * (kLanes / kDoubleLanes);
@@ -334,9 +338,11 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     record[3] = simd::reduce_add(sum_sq);
     record[4] = simd::reduce_add(sum_e_delta);
     for (int r = 0; r < 3 * h; ++r) {
-      const E* row = eps + static_cast<std::size_t>(r) * stride;
+      const E* row = eps + static_cast<std::size_t>(r) * kGroupSamples;
       PackD acc = e[0] * simd::load_as_double(row);
-      for (int j = 1; j < chunks; ++j) acc += e[j] * simd::load_as_double(row + j * kDoubleLanes);
+      for (int j = 1; j < chunks; ++j) {
+        acc += e[j] * simd::load_as_double(row + j / kChunksPerGroup * group_size_ + j % kChunksPerGroup * kDoubleLanes);
+      }
       record[kRecordHeader + r] = simd::reduce_add(acc);
     }
   }
@@ -383,9 +389,10 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_
+  std::size_t group_size_ = 0;        // elements of a group's clamped noise: 3 * H * kGroupSamples
   std::size_t scratch_size_ = 0;      // elements per thread in scratch_
-  AlignedVector<E> eps_;              // adaptive only: [t][axis][padded sample], clamped noise
-  AlignedVector<E> scratch_;          // fixed temperature: per arena slot [t][axis][block sample]
+  AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
+  AlignedVector<E> scratch_;          // fixed temperature: per arena slot, the block's groups as in eps_
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
   AlignedVector<double> cost_;        // S_k = C_k + gamma * G_k
