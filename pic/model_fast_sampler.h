@@ -157,10 +157,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       min_cost = std::min(min_cost, cost_[k]);
       max_cost = std::max(max_cost, cost_[k]);
     }
-    temperature_ = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda, [&](double lam) {
-      const WeightSums s = sums(lam, min_cost);
-      return s.z * s.z / s.sum_sq;
-    });
+    temperature_ = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda,
+                                [&](double lam) { return sums(lam, min_cost); });
     return blocks_;
   }
 
@@ -275,7 +273,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   WeightSums sums(double temperature, double min_cost) const {
     const int full = config_.samples / kDoubleLanes;
     const double rate = 1.0 / temperature;
-    PackD sum_cost = simd::splat<PackD>(0.0), z = sum_cost, sum_sq = sum_cost, sum_e_delta = sum_cost;
+    PackD sum_cost = simd::splat<PackD>(0.0), z = sum_cost, sum_sq = sum_cost, sum_e_delta = sum_cost,
+          sum_sq_delta = sum_cost;
     for (int pk = 0; pk < full; ++pk) {
       const PackD c = simd::load(cost_.data() + pk * kDoubleLanes);
       const PackD d = c - min_cost;
@@ -284,6 +283,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       z += e;
       sum_sq += e * e;
       sum_e_delta += e * d;
+      sum_sq_delta += e * e * d;
     }
     WeightSums s;
     s.min_cost = min_cost;
@@ -291,6 +291,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     s.z = simd::reduce_add(z);
     s.sum_sq = simd::reduce_add(sum_sq);
     s.sum_e_delta = simd::reduce_add(sum_e_delta);
+    s.sum_sq_delta = simd::reduce_add(sum_sq_delta);
     for (int k = full * kDoubleLanes; k < config_.samples; ++k) {
       const double d = cost_[k] - min_cost;
       const double e = noise::exp_nonpositive<double>(-(d * rate));
@@ -298,6 +299,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       s.z += e;
       s.sum_sq += e * e;
       s.sum_e_delta += e * d;
+      s.sum_sq_delta += e * e * d;
     }
     return s;
   }

@@ -50,10 +50,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     double temperature = config_.lambda;
     if (config_.adaptive_ess_fraction > 0.0) {
       temperature = adapt_lambda(max_cost - min_cost, ess_target(config_), config_.lambda,
-                                 [&](double lam) {
-                                   const WeightSums s = sums(lam);
-                                   return s.z * s.z / s.sum_sq;
-                                 });
+                                 [&](double lam) { return sums(lam); });
     }
     const WeightSums s = sums(temperature);
     for (int k = 0; k < k_count; ++k) {
@@ -101,6 +98,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
       s.z += e;
       s.sum_sq += e * e;
       s.sum_e_delta += e * (cost_[k] - s.min_cost);
+      s.sum_sq_delta += e * e * (cost_[k] - s.min_cost);
     }
     return s;
   }

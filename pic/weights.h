@@ -7,7 +7,7 @@
 // T is PicConfig::lambda, or chosen each iteration for an ESS target. gamma does not move with T,
 // so for fixed costs ESS(T) is monotone and any target in [1, K] is reachable.
 // Both samplers form the exponent as -(S_k - min S) * (1 / T): one division per temperature, not
-// per sample and bisection step.
+// per sample and search step.
 // ESS = 1 / sum w_k^2 = Z^2 / sum e_k^2 and the entropy -sum w log w = log Z + sum e_k d_k / (T Z)
 // with d_k = S_k - min S, so no per-sample log is needed.
 #pragma once
@@ -25,6 +25,7 @@ struct WeightSums {
   double z = 0;             ///< sum e
   double sum_sq = 0;        ///< sum e^2
   double sum_e_delta = 0;   ///< sum e * (S - min S)
+  double sum_sq_delta = 0;  ///< sum e^2 * (S - min S), for the adaptive temperature's slope only
 };
 
 /// Diagnostics of one iteration from its sums.
@@ -38,33 +39,62 @@ inline IterationStats stats_from_sums(const WeightSums& s, double lambda, int sa
   return st;
 }
 
-/// Bisection steps on log(lambda) of the adaptive temperature and its bracket relative to the
-/// spread D = max S - min S of the costs: [D * 1e-12, D * 1e3]. At D * 1e3 every weight is within
-/// 0.1% of uniform; 24 steps leave a relative width of 2.1e-6 (ln 1e15 / 2^24), far inside the
-/// ESS's change from one iteration to the next.
-inline constexpr int kAdaptiveSteps = 24;
+/// The adaptive temperature's bracket relative to the spread D = max S - min S of the costs,
+/// [D * 1e-12, D * 1e3] (at D * 1e3 every weight is within 0.1% of uniform), and the step in
+/// log(lambda) below which its search has converged.
 inline constexpr double kAdaptiveLow = 1e-12;
 inline constexpr double kAdaptiveHigh = 1e3;
+inline constexpr double kAdaptiveTolerance = 1e-9;
+/// A bound on the search's evaluations: bisection alone would reach the tolerance in 36.
+inline constexpr int kAdaptiveMaxEvaluations = 64;
 
-/// Temperature whose ESS is closest from above to target_ess: ESS grows monotonically with the
-/// temperature for fixed costs (log ESS = 2 log Z(1/lambda) - log Z(2/lambda)), so bisection on
-/// log(lambda) converges; the upper end of the bracket is returned. `ess_at(lambda)` evaluates the
-/// ESS over the costs already computed. Deterministic: a fixed number of steps, a fixed bracket.
-/// When all costs are equal (D == 0) every temperature gives ESS = K and `fallback` is returned.
-template <class EssAt>
-double adapt_lambda(double cost_spread, double target_ess, double fallback, EssAt&& ess_at) {
+/// log ESS at temperature lambda and its derivative with respect to x = log(lambda), from the
+/// sums at lambda (with sum_sq_delta): with r = 1 / lambda, d = S - min S and Q = sum e^2,
+///   log ESS = 2 log Z - log Q,   d log ESS / dx = 2 r (sum e d / Z - sum e^2 d / Q).
+struct LogEss {
+  double value = 0;
+  double slope = 0;
+};
+inline LogEss log_ess(const WeightSums& s, double lambda) {
+  return {2.0 * std::log(s.z) - std::log(s.sum_sq),
+          (2.0 / lambda) * (s.sum_e_delta / s.z - s.sum_sq_delta / s.sum_sq)};
+}
+
+/// Temperature whose ESS equals target_ess. For fixed costs log ESS is a smooth increasing
+/// function of x = log(lambda) (log_ess gives it and its slope), so Newton's method on x
+/// converges quadratically; it is safeguarded by the bracket, which every evaluation narrows, and
+/// a step that would leave the bracket bisects it instead. The search ends after a Newton step
+/// shorter than kAdaptiveTolerance (the root is then exact to rounding, whatever path led there)
+/// or when the bracket is narrower than that; if the target lies outside the bracket, the nearer
+/// end is returned. `sums_at(lambda)` gives the WeightSums (with sum_sq_delta) over the costs
+/// already computed. Deterministic: the same costs give the same temperature. When all costs are
+/// equal (D == 0) every temperature gives ESS = K and `fallback` is returned.
+template <class SumsAt>
+double adapt_lambda(double cost_spread, double target_ess, double fallback, SumsAt&& sums_at) {
   if (!(cost_spread > 0.0) || !std::isfinite(cost_spread)) return fallback;
-  double log_lo = std::log(cost_spread * kAdaptiveLow);
-  double log_hi = std::log(cost_spread * kAdaptiveHigh);
-  for (int i = 0; i < kAdaptiveSteps; ++i) {
-    const double log_mid = 0.5 * (log_lo + log_hi);
-    if (ess_at(std::exp(log_mid)) < target_ess) {
-      log_lo = log_mid;
+  const double log_target = std::log(target_ess);
+  double lo = std::log(cost_spread * kAdaptiveLow);
+  double hi = std::log(cost_spread * kAdaptiveHigh);
+  double x = 0.5 * (lo + hi);
+  for (int i = 0; i < kAdaptiveMaxEvaluations; ++i) {
+    const double lambda = std::exp(x);
+    const LogEss g = log_ess(sums_at(lambda), lambda);
+    const double f = g.value - log_target;
+    if (f < 0.0) {
+      lo = x;
     } else {
-      log_hi = log_mid;
+      hi = x;
+    }
+    const double newton = x - f / g.slope;  // NaN or infinite where the slope vanishes
+    if (newton >= lo && newton <= hi) {
+      if (std::abs(newton - x) < kAdaptiveTolerance) return std::exp(newton);
+      x = newton;
+    } else {
+      if (hi - lo < kAdaptiveTolerance) break;
+      x = 0.5 * (lo + hi);
     }
   }
-  return std::exp(log_hi);
+  return std::exp(hi);
 }
 
 /// The ESS target of a configuration: fraction * K, at least 1.
