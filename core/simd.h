@@ -101,15 +101,20 @@ inline E narrow(double x) {
   return static_cast<E>(x);
 }
 
-/// All lanes equal to s (the scalar itself for scalar T).
+template <class T, std::size_t... I>
+inline T splat_lanes(Element<T> s, std::index_sequence<I...>) {
+  return T{((void)I, s)...};
+}
+
+/// All lanes equal to s (the scalar itself for scalar T). A brace list of equal lanes, which GCC
+/// compiles to one broadcast; a loop storing the lanes one by one could become a masked insert
+/// per lane where the result feeds a lane-wise select.
 template <class T, class S>
 inline T splat(S s) {
   if constexpr (std::is_arithmetic_v<T>) {
     return static_cast<T>(s);
   } else {
-    T r;
-    for (int i = 0; i < lanes_of<T>; ++i) r[i] = static_cast<Element<T>>(s);
-    return r;
+    return splat_lanes<T>(static_cast<Element<T>>(s), std::make_index_sequence<lanes_of<T>>{});
   }
 }
 
