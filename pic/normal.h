@@ -52,10 +52,10 @@ inline Stream make_stream(const NoiseKey& key) {
 
 /// Philox4x32 with 10 rounds (Random123's philox4x32, bitwise) of N independent blocks, round by
 /// round, so that the blocks' dependency chains (a multiply, a shift and an xor per round)
-/// overlap. Each lane of c[n] holds one 32-bit word in the low half of a 64-bit integer; the
-/// outputs are reduced to 32 bits.
+/// overlap. Each lane of c[n] holds one 32-bit word in the low half of a 64-bit integer; on
+/// return the words are in the low halves and the upper halves hold garbage.
 template <int N, class U>
-[[gnu::always_inline]] inline void philox4x32_10(U (&c)[N][4], std::uint32_t key0, std::uint32_t key1) {
+[[gnu::always_inline]] inline void philox4x32_10_low(U (&c)[N][4], std::uint32_t key0, std::uint32_t key1) {
   constexpr std::uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
   constexpr std::uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
 #pragma GCC unroll 10
@@ -76,18 +76,14 @@ template <int N, class U>
     key0 += kW0;
     key1 += kW1;
   }
-#pragma GCC unroll 8
-  for (int n = 0; n < N; ++n) {
-    for (int i = 0; i < 4; ++i) c[n][i] &= 0xFFFFFFFFu;
-  }
 }
 
-/// One Philox4x32-10 block.
+/// One Philox4x32-10 block, its outputs reduced to 32 bits.
 template <class U>
 [[gnu::always_inline]] inline void philox4x32_10(U c[4], std::uint32_t key0, std::uint32_t key1) {
   U blocks[1][4] = {{c[0], c[1], c[2], c[3]}};
-  philox4x32_10<1>(blocks, key0, key1);
-  for (int i = 0; i < 4; ++i) c[i] = blocks[0][i];
+  philox4x32_10_low<1>(blocks, key0, key1);
+  for (int i = 0; i < 4; ++i) c[i] = blocks[0][i] & 0xFFFFFFFFu;
 }
 
 /// exp(x) for x <= 0; 0 below -708 (where the result would be subnormal). Degree-13 Taylor
@@ -194,9 +190,9 @@ template <int B, class F>
       c[b][2] = stream.ctr2;
       c[b][3] = stream.ctr3;
     }
-    philox4x32_10<B>(c, stream.key0, stream.key1);
+    philox4x32_10_low<B>(c, stream.key0, stream.key1);
     for (int b = 0; b < B; ++b) {
-      for (int i = 0; i < 4; ++i) out[b][i] = static_cast<std::uint32_t>(c[b][i]);
+      for (int i = 0; i < 4; ++i) out[b][i] = static_cast<std::uint32_t>(c[b][i]);  // the low halves
     }
   } else {
     using simd::PackU;
@@ -209,10 +205,10 @@ template <int B, class F>
       c[b][2] = simd::splat<PackU>(stream.ctr2);
       c[b][3] = simd::splat<PackU>(stream.ctr3);
     }
-    philox4x32_10<2 * B>(c, stream.key0, stream.key1);
+    philox4x32_10_low<2 * B>(c, stream.key0, stream.key1);
 #pragma GCC unroll 8
     for (int b = 0; b < B; ++b) {
-      for (int i = 0; i < 4; ++i) out[b][i] = simd::narrow_concat(c[2 * b][i], c[2 * b + 1][i]);
+      for (int i = 0; i < 4; ++i) out[b][i] = simd::narrow_concat(c[2 * b][i], c[2 * b + 1][i]);  // the low halves
     }
   }
 }
