@@ -223,34 +223,28 @@ inline PackU mul32(PackU a, std::uint32_t m) {
 #endif
 }
 
-/// Loads/stores kLanes doubles; p need not be aligned.
-inline PackD load(const double* p) {
-  PackD r;
-  std::memcpy(&r, p, sizeof r);
-  return r;
-}
-inline void store(double* p, PackD x) { std::memcpy(p, &x, sizeof x); }
-inline PackF load(const float* p) {
-  PackF r;
-  std::memcpy(&r, p, sizeof r);
-  return r;
-}
-inline void store(float* p, PackF x) { std::memcpy(p, &x, sizeof x); }
+/// Loads/stores of packs at element pointers that need not be aligned. They access the memory
+/// as vectors of the element type (not as bytes, as memcpy would), so the compiler knows that a
+/// store of floats cannot change a pointer or an int and keeps those in registers.
+using UnalignedPackD = double __attribute__((vector_size(8 * kLanes), aligned(alignof(double))));
+using UnalignedPackF = float __attribute__((vector_size(4 * kFloatLanes), aligned(alignof(float))));
+using UnalignedFloat8 = float __attribute__((vector_size(4 * kLanes), aligned(alignof(float))));
+using UnalignedDouble16 = double __attribute__((vector_size(8 * kFloatLanes), aligned(alignof(double))));
+
+inline PackD load(const double* p) { return *reinterpret_cast<const UnalignedPackD*>(p); }
+inline void store(double* p, PackD x) { *reinterpret_cast<UnalignedPackD*>(p) = x; }
+inline PackF load(const float* p) { return *reinterpret_cast<const UnalignedPackF*>(p); }
+inline void store(float* p, PackF x) { *reinterpret_cast<UnalignedPackF*>(p) = x; }
 
 /// kLanes elements at p as doubles (exact: float widens without rounding).
 inline PackD load_as_double(const double* p) { return load(p); }
 inline PackD load_as_double(const float* p) {
-  using Float8 = float __attribute__((vector_size(4 * kLanes)));
-  Float8 x;
-  std::memcpy(&x, p, sizeof x);
-  return __builtin_convertvector(x, PackD);
+  return __builtin_convertvector(*reinterpret_cast<const UnalignedFloat8*>(p), PackD);
 }
 /// Stores the lanes of x as doubles (exact).
 inline void store_as_double(double* p, PackD x) { store(p, x); }
 inline void store_as_double(double* p, PackF x) {
-  using Double16 = double __attribute__((vector_size(8 * kFloatLanes)));
-  const Double16 wide = __builtin_convertvector(x, Double16);
-  std::memcpy(p, &wide, sizeof wide);
+  *reinterpret_cast<UnalignedDouble16*>(p) = __builtin_convertvector(x, UnalignedDouble16);
 }
 
 /// An unsigned 32-bit integer as float, lane by lane (exact below 2^24, IEEE rounding above).
