@@ -228,10 +228,8 @@ template <class F>
   static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
   simd::Bits<F> words[3][4];
   philox_words<3, F>(stream, k, 3 * q, words);
-#pragma GCC unroll 3
   for (int b = 0; b < 3; ++b) {
     const simd::Bits<F>* w = words[b];
-#pragma GCC unroll 2
     for (int j = 0; j < 2; ++j) {
       const F r = box_muller_radius<F>(w[2 * j]);
       F c, s;
