@@ -228,15 +228,22 @@ template <class F>
   static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
   simd::Bits<F> words[3][4];
   philox_words<3, F>(stream, k, 3 * q, words);
-  for (int b = 0; b < 3; ++b) {
-    const simd::Bits<F>* w = words[b];
-    for (int j = 0; j < 2; ++j) {
-      const F r = box_muller_radius<F>(w[2 * j]);
-      F c, s;
-      cos_sin_turn32<F>(w[2 * j + 1], c, s);
-      z[4 * b + 2 * j] = r * c;
-      z[4 * b + 2 * j + 1] = r * s;
-    }
+  // Pair p uses words[p / 2][2 (p % 2)] and [.. + 1] and gives z[2 p], z[2 p + 1].
+  const auto pair = [&](int p) {
+    const simd::Bits<F>* w = words[p / 2] + 2 * (p % 2);
+    const F r = box_muller_radius<F>(w[0]);
+    F c, s;
+    cos_sin_turn32<F>(w[1], c, s);
+    z[2 * p] = r * c;
+    z[2 * p + 1] = r * s;
+  };
+  // Unrolled, the six pairs' temporaries would be live beside the twelve words: the packs run
+  // faster rolled (fewer spills), the scalar reference unrolled.
+  if constexpr (std::is_same_v<F, float>) {
+#pragma GCC unroll 6
+    for (int p = 0; p < 6; ++p) pair(p);
+  } else {
+    for (int p = 0; p < 6; ++p) pair(p);
   }
 }
 
