@@ -63,7 +63,7 @@ template <int N, class U>
 #pragma GCC unroll 8
     for (int n = 0; n < N; ++n) {
       // Upper halves of the lanes may hold garbage between rounds: mul32 only reads the low 32
-      // bits, and the outputs are masked at the end.
+      // bits, and the callers take the low halves of the outputs.
       const U p0 = simd::mul32(c[n][0], kM0);
       const U p1 = simd::mul32(c[n][2], kM1);
       const U n0 = (p1 >> 32) ^ c[n][1] ^ key0;

@@ -44,14 +44,14 @@ double spread(const std::vector<double>& c) {
 TEST(LogEss, SlopeMatchesFiniteDifferences) {
   const std::vector<double> c = costs(3000, 1);
   for (double temperature : {0.05, 0.5, 3.0, 20.0, 400.0}) {
-    const LogEss g = log_ess(sums_of(c, temperature), temperature);
+    const WeightSums s = sums_of(c, temperature);
+    const LogEss g = log_ess(s, temperature);
     const double h = 1e-5;  // in log(lambda)
     const double up = log_ess(sums_of(c, temperature * std::exp(h)), temperature * std::exp(h)).value;
     const double down = log_ess(sums_of(c, temperature * std::exp(-h)), temperature * std::exp(-h)).value;
     const double central = (up - down) / (2 * h);
     EXPECT_NEAR(g.slope, central, 1e-6 * std::max(1.0, std::abs(central))) << "T " << temperature;
-    EXPECT_NEAR(std::exp(g.value), sums_of(c, temperature).z * sums_of(c, temperature).z / sums_of(c, temperature).sum_sq,
-                1e-9 * std::exp(g.value));
+    EXPECT_NEAR(std::exp(g.value), s.z * s.z / s.sum_sq, 1e-9 * std::exp(g.value));
     EXPECT_GE(g.slope, 0.0);  // ESS grows with the temperature
   }
 }
