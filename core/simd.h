@@ -63,6 +63,10 @@ struct BitsOf<PackF> {
 };
 template <class D>
 using Bits = typename BitsOf<D>::type;
+/// The signed integers of the same width as D's lanes.
+template <class D>
+using SignedBits = std::conditional_t<std::is_same_v<D, float>, std::int32_t,
+                                      std::conditional_t<std::is_same_v<D, PackF>, PackI32, void>>;
 
 /// The element type of a pack (the type itself for a scalar).
 template <class T>
@@ -250,13 +254,16 @@ inline void store_as_double(double* p, PackF x) {
 /// An unsigned 32-bit integer as float, lane by lane (exact below 2^24, IEEE rounding above).
 inline float to_float(std::uint32_t x) { return static_cast<float>(x); }
 inline PackF to_float(PackU32 x) { return __builtin_convertvector(x, PackF); }
+/// A signed 32-bit integer as float, lane by lane (exact below 2^24 in magnitude).
+inline float to_float(std::int32_t x) { return static_cast<float>(x); }
+inline PackF to_float(PackI32 x) { return __builtin_convertvector(x, PackF); }
 
 /// The low 32 bits of the lanes of lo, then of hi: 16 words from two 8-lane packs.
 inline PackU32 narrow_concat(PackU lo, PackU hi) {
-  using U32x8 = std::uint32_t __attribute__((vector_size(4 * kLanes)));
-  const U32x8 a = __builtin_convertvector(lo, U32x8);
-  const U32x8 b = __builtin_convertvector(hi, U32x8);
-  return __builtin_shufflevector(a, b, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  // The even 32-bit words of the two packs (little-endian: the low halves), in one permute.
+  const PackU32 a = bitcast<PackU32>(lo);
+  const PackU32 b = bitcast<PackU32>(hi);
+  return __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
 }
 /// Lanes [8 half, 8 half + 8) of x widened to 64 bits.
 inline PackU widen_half(PackU32 x, int half) {

@@ -114,11 +114,14 @@ template <class D>
 /// cos and sin of theta = q*pi/2 + x from c = cos x, s = sin x and the quadrant q (low two bits).
 template <class D>
 [[gnu::always_inline]] inline void quadrant_cos_sin(simd::Bits<D> q, D c, D s, D& cos_out, D& sin_out) {
+  using U = simd::Bits<D>;
   const auto odd = (q & 1u) != 0u;
   const D sin_base = odd ? c : s;
   const D cos_base = odd ? s : c;
-  sin_out = ((q & 2u) != 0u) ? -sin_base : sin_base;
-  cos_out = (((q + 1u) & 2u) != 0u) ? -cos_base : cos_base;
+  // Negation flips the sign bit: sin is negative in quadrants 2 and 3, cos in 1 and 2.
+  constexpr std::uint32_t kSign = 0x80000000u;
+  sin_out = simd::bitcast<D>(simd::bitcast<U>(sin_base) ^ ((q << 30) & kSign));
+  cos_out = simd::bitcast<D>(simd::bitcast<U>(cos_base) ^ (((q + 1u) << 30) & kSign));
 }
 
 /// Natural log for positive normal float x (fdlibm's logf reduction with FreeBSD's degree-8
@@ -152,9 +155,10 @@ template <class F>
   constexpr float kC1 = 4.1666667908e-02f, kC2 = -1.3888889225e-03f, kC3 = 2.4801587642e-05f,
                   kC4 = -2.7557314297e-07f;
   constexpr float kTwoPiOver2p26 = static_cast<float>(6.283185307179586476925286766559 / 67108864.0);
-  const U n = w + 0x20000000u;  // + 1/8 turn (wraps mod 2^32): nearest quarter turn below
-  const U q = n >> 30;          // quadrant
-  const F r = simd::to_float((n & 0x3FFFFFFFu) >> 6) - 0x1p23f;  // [-2^23, 2^23), exact
+  const U q = (w + 0x20000000u) >> 30;  // the nearest quarter turn (+ 1/8 turn, mod 2^32)
+  // The offset from that quarter turn, in units of 2^-32 turns: w mod 2^30 as a signed 30-bit
+  // number; its top 24 bits give [-2^23, 2^23), exact in float.
+  const F r = simd::to_float(simd::bitcast<simd::SignedBits<F>>(w << 2) >> 8);
   const F x = r * kTwoPiOver2p26;                                // [-pi/4, pi/4)
   const F z = x * x;
   const F v = z * x;
