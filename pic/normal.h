@@ -124,9 +124,10 @@ template <class D>
   cos_out = simd::bitcast<D>(simd::bitcast<U>(cos_base) ^ (((q + 1u) << 30) & kSign));
 }
 
-/// Natural log for positive normal float x (fdlibm's logf reduction with FreeBSD's degree-8
-/// polynomial, fused multiply-adds).
-template <class F>
+/// Natural log of x * 2^kScale for positive normal float x (fdlibm's logf reduction with
+/// FreeBSD's degree-8 polynomial, fused multiply-adds). kScale only shifts the exponent k, so the
+/// result is bitwise log_positive(x * 2^kScale) wherever that product is a normal float.
+template <class F, int kScale = 0>
 [[gnu::always_inline]] inline F log_positive(F x) {
   using U = simd::Bits<F>;
   constexpr float kLn2Hi = 6.9313812256e-01f, kLn2Lo = 9.0580006145e-06f;
@@ -134,7 +135,7 @@ template <class F>
                   kLg4 = 0xf89e26.0p-26f;
   // Split x = 2^k * m with m in [sqrt(2)/2, sqrt(2)).
   U ix = simd::bitcast<U>(x) + (0x3F800000u - 0x3F3504F3u);
-  const F k = simd::to_float(ix >> 23) - 127.0f;  // exact: ix >> 23 < 2^9
+  const F k = simd::to_float(ix >> 23) - static_cast<float>(127 - kScale);  // exact: ix >> 23 < 2^9
   ix = (ix & 0x007FFFFFu) + 0x3F3504F3u;
   const F f = simd::bitcast<F>(ix) - 1.0f;
   const F hfsq = 0.5f * f * f;
@@ -176,8 +177,8 @@ template <class F>
 /// (probability 6e-8) take a few discrete values, 0 among them.
 template <class F>
 [[gnu::always_inline]] inline F box_muller_radius(simd::Bits<F> w) {
-  const F u = (simd::to_float(w) + 0.5f) * 0x1p-32f;
-  return simd::sqrt(-2.0f * log_positive<F>(u));
+  const F u_2p32 = simd::to_float(w) + 0.5f;  // u * 2^32
+  return simd::sqrt(-2.0f * log_positive<F, -32>(u_2p32));
 }
 
 /// The Philox words of counters (k, c1 + b, ctr2, ctr3), b = 0 .. B - 1, in the 32-bit lanes of

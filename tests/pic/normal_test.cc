@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -173,6 +174,16 @@ TEST(MathKernels, LogMatchesLibmWithinTwoFloatUlps) {
   }
   EXPECT_NEAR(noise::log_positive<float>(0x1p-33f), std::log(0x1p-33), 4e-6);
   EXPECT_EQ(noise::log_positive<float>(1.0f), 0.0f);
+}
+
+TEST(MathKernels, ScaledLogIsTheLogOfTheScaledArgumentBitwise) {
+  // The Box-Muller radius takes log(v 2^-32) as log_positive<float, -32>(v), v in [0.5, 2^32].
+  for (std::uint64_t w = 0; w < (std::uint64_t{1} << 32); w += 104729) {
+    const float v = static_cast<float>(w) + 0.5f;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(noise::log_positive<float, -32>(v)),
+              std::bit_cast<std::uint32_t>(noise::log_positive<float>(v * 0x1p-32f)))
+        << v;
+  }
 }
 
 TEST(MathKernels, CosSinMatchLibm) {
