@@ -1,7 +1,8 @@
 // The sampler's noise: Philox4x32-10 (Random123) keyed by (seed, UAV, control step), turned into
-// standard normals by Box-Muller in single precision with our own log, sin and cos (fdlibm's float
-// kernels with fused multiply-adds, < 2 ulp of float), for either precision of the rollouts: the
-// double rollouts widen the same float normals, so both precisions draw the same noise.
+// standard normals by Box-Muller in single precision with our own log (a polynomial, no division)
+// and sin and cos (fdlibm's float kernels), all with fused multiply-adds and within 2 ulp of float,
+// for either precision of the rollouts: the double rollouts widen the same float normals, so both
+// precisions draw the same noise.
 //
 // Every function is a template over the lane type: `float`/`uint32_t` for one sample, or
 // simd::PackF/PackU32 for kFloatLanes samples. Both spell the same IEEE operations in the same
@@ -124,26 +125,27 @@ template <class D>
   cos_out = simd::bitcast<D>(simd::bitcast<U>(cos_base) ^ (((q + 1u) << 30) & kSign));
 }
 
-/// Natural log of x * 2^kScale for positive normal float x (fdlibm's logf reduction with
-/// FreeBSD's degree-8 polynomial, fused multiply-adds). kScale only shifts the exponent k, so the
+/// Natural log of x * 2^kScale for positive normal float x, without a division: x = 2^n (1 + r)
+/// with 1 + r in [2/3, 4/3), log x = n ln2 + r + r^2 P(r), P of degree 7 fitted for the least
+/// largest relative error of log1p on that interval (scripts/fit_log_polynomial.py prints the
+/// coefficients). Within 1.2 ulp of float on [2^-33, 1] (tested). kScale only shifts n, so the
 /// result is bitwise log_positive(x * 2^kScale) wherever that product is a normal float.
 template <class F, int kScale = 0>
 [[gnu::always_inline]] inline F log_positive(F x) {
   using U = simd::Bits<F>;
-  constexpr float kLn2Hi = 6.9313812256e-01f, kLn2Lo = 9.0580006145e-06f;
-  constexpr float kLg1 = 0xaaaaaa.0p-24f, kLg2 = 0xccce13.0p-25f, kLg3 = 0x91e9ee.0p-25f,
-                  kLg4 = 0xf89e26.0p-26f;
-  // Split x = 2^k * m with m in [sqrt(2)/2, sqrt(2)).
-  U ix = simd::bitcast<U>(x) + (0x3F800000u - 0x3F3504F3u);
-  const F k = simd::to_float(ix >> 23) - static_cast<float>(127 - kScale);  // exact: ix >> 23 < 2^9
-  ix = (ix & 0x007FFFFFu) + 0x3F3504F3u;
-  const F f = simd::bitcast<F>(ix) - 1.0f;
-  const F hfsq = 0.5f * f * f;
-  const F s = f / (2.0f + f);
-  const F z = s * s;
-  const F w = z * z;
-  const F r = z * simd::fma(w, kLg3, kLg1) + w * simd::fma(w, kLg4, kLg2);
-  return simd::fma(k, kLn2Hi, (simd::fma(s, hfsq + r, k * kLn2Lo) - hfsq) + f);
+  constexpr std::uint32_t kTwoThirds = 0x3F2AAAABu;  // the bits of 2/3 rounded up
+  constexpr float kP[8] = {-0x1.ffffd6p-2f, 0x1.5554fcp-2f,  -0x1.00145p-2f,  0x1.99d3a8p-3f,
+                           -0x1.503884p-3f, 0x1.1ea94cp-3f, -0x1.3b0e5cp-3f, 0x1.1f243cp-3f};
+  constexpr float kLn2 = 0x1.62e43p-1f;
+  const U shifted = simd::bitcast<U>(x) - kTwoThirds;
+  const F n = simd::to_float(simd::bitcast<simd::SignedBits<F>>(shifted) >> 23) + static_cast<float>(kScale);
+  const F r = simd::bitcast<F>((shifted & 0x007FFFFFu) + kTwoThirds) - 1.0f;  // exact
+  const F r2 = r * r;
+  // P by pairs in r, then Horner in r^2: four independent fused multiply-adds first.
+  const F p01 = simd::fma(r, kP[1], kP[0]), p23 = simd::fma(r, kP[3], kP[2]);
+  const F p45 = simd::fma(r, kP[5], kP[4]), p67 = simd::fma(r, kP[7], kP[6]);
+  const F p = simd::fma(r2, simd::fma(r2, simd::fma(r2, p67, p45), p23), p01);
+  return simd::fma(r2, p, simd::fma(n, kLn2, r));
 }
 
 /// cos and sin of the angle 2*pi*w/2^32 in float, from the word's top 26 bits (fdlibm's float

@@ -164,15 +164,19 @@ TEST(Normals, HaveZeroMeanUnitVarianceAndNoCorrelation) {
   EXPECT_LT(max_abs, 6.8);  // u >= 2^-33 bounds the radius
 }
 
-TEST(MathKernels, LogMatchesLibmWithinTwoFloatUlps) {
-  for (int i = 1; i <= 200000; ++i) {
-    const float x = static_cast<float>(i) / 200001.0f;
+TEST(MathKernels, LogMatchesLibmWithinOnePointTwoFloatUlpsOnTheBoxMullerDomain) {
+  // Every 61st float of [2^-33, 1], the range of the Box-Muller uniform, and a grid of (0, 1).
+  const auto expect_close = [](float x) {
     const double expected = std::log(static_cast<double>(x));
-    const double ulp = std::nextafter(static_cast<float>(std::abs(expected)), INFINITY) -
-                       static_cast<float>(std::abs(expected));
-    EXPECT_NEAR(noise::log_positive<float>(x), expected, 2 * ulp) << x;
+    const float magnitude = static_cast<float>(std::abs(expected));
+    const double ulp = std::nextafter(magnitude, INFINITY) - magnitude;
+    ASSERT_NEAR(noise::log_positive<float>(x), expected, 1.2 * ulp) << std::hexfloat << x;
+  };
+  for (std::uint32_t bits = std::bit_cast<std::uint32_t>(0x1p-33f); bits <= std::bit_cast<std::uint32_t>(1.0f);
+       bits += 61) {
+    expect_close(std::bit_cast<float>(bits));
   }
-  EXPECT_NEAR(noise::log_positive<float>(0x1p-33f), std::log(0x1p-33), 4e-6);
+  for (int i = 1; i <= 200000; ++i) expect_close(static_cast<float>(i) / 200001.0f);
   EXPECT_EQ(noise::log_positive<float>(1.0f), 0.0f);
 }
 
