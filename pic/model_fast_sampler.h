@@ -245,6 +245,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
       E* eps_t = eps + static_cast<std::size_t>(3 * t) * kGroupSamples;
+      // Unrolled, the packs' states stay in registers; as a loop they went to memory each step.
 #pragma GCC unroll 2
       for (int n = 0; n < N; ++n) {
         Pack u[3], e[3];

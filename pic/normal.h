@@ -133,7 +133,7 @@ template <class D>
 template <class F, int kScale = 0>
 [[gnu::always_inline]] inline F log_positive(F x) {
   using U = simd::Bits<F>;
-  constexpr std::uint32_t kTwoThirds = 0x3F2AAAABu;  // the bits of 2/3 rounded up
+  constexpr std::uint32_t kTwoThirds = 0x3F2AAAABu;  // the bits of 2/3 rounded to float
   constexpr float kP[8] = {-0x1.ffffd6p-2f, 0x1.5554fcp-2f,  -0x1.00145p-2f,  0x1.99d3a8p-3f,
                            -0x1.503884p-3f, 0x1.1ea94cp-3f, -0x1.3b0e5cp-3f, 0x1.1f243cp-3f};
   constexpr float kLn2 = 0x1.62e43p-1f;

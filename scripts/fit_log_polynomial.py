@@ -9,6 +9,8 @@ each rounding. Prints them as C++ hex float literals, P's constant term first.
 
   scripts/fit_log_polynomial.py
 """
+import argparse
+
 import numpy as np
 
 DEGREE = 7
@@ -17,6 +19,7 @@ LAWSON_STEPS = 300
 
 
 def main():
+    argparse.ArgumentParser(description=__doc__.split("\n")[0]).parse_args()
     lo, hi = 2.0 / 3.0 - 1.0, 4.0 / 3.0 - 1.0
     r = np.cos(np.pi * (np.arange(NODES) + 0.5) / NODES) * (hi - lo) / 2 + (hi + lo) / 2
     # (log1p(r) - r) / r^2 in double: the smallest node is ~1e-4, where the cancellation costs
