@@ -347,7 +347,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       for (int j = 1; j < chunks; ++j) {
         acc += e[j] * simd::load_as_double(row + j / kChunksPerGroup * group_size_ + j % kChunksPerGroup * kDoubleLanes);
       }
-      record[kRecordHeader + r] = simd::reduce_add(acc);
+      record[kRecordHeader + r % 3 * h + r / 3] = simd::reduce_add(acc);  // [axis][t], as delta_
     }
   }
 
@@ -371,9 +371,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       s.z += f * record[2];
       s.sum_sq += (f * f) * record[3];
       s.sum_e_delta += f * (record[4] + gap * record[2]);
-      for (int t = 0; t < h; ++t) {
-        for (int i = 0; i < 3; ++i) delta_[i * h + t] += f * record[kRecordHeader + 3 * t + i];
-      }
+      const double* sums = record + kRecordHeader;
+      for (int r = 0; r < 3 * h; ++r) delta_[r] += f * sums[r];  // contiguous: vectorized
     }
     for (double& d : delta_) d /= s.z;
     // w_k = e'_k f_b / Z, formed in weights().

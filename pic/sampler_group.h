@@ -1,8 +1,9 @@
 // Several samplers' iterations in one parallel region: every pass's tasks of all samplers form
-// one parallel loop, and the serial work between passes (the adaptive temperature) runs for the
-// samplers side by side. A closed-loop step plans all its UAVs this way, so no core waits for one
-// UAV's sampler while another's blocks are left. Each sampler's results equal its own iterate()
-// bitwise, for any thread count (its tasks are independent and its sums run in a fixed order).
+// one parallel loop, and the serial work between passes (the adaptive temperature) and after the
+// last one (the update) runs for the samplers side by side. A closed-loop step plans all its UAVs
+// this way, so no core waits for one UAV's sampler while another's blocks are left. Each
+// sampler's results equal its own iterate() bitwise, for any thread count (its tasks are
+// independent and its sums run in a fixed order).
 #pragma once
 
 #include <tbb/parallel_for.h>
@@ -35,6 +36,7 @@ std::vector<IterationStats> iterate_together(std::span<BasicSampler<Problem>* co
   std::vector<int> tasks(n);
   for (std::size_t i = 0; i < n; ++i) tasks[i] = samplers[i]->begin_iteration(problems[i], keys[i]);
   std::vector<int> first(n + 1);  // the pass's flat task range of sampler i: [first[i], first[i + 1])
+  std::vector<IterationStats> stats(n);
   arena.execute([&] {
     for (int pass = 0;; ++pass) {
       first[0] = 0;
@@ -54,9 +56,8 @@ std::vector<IterationStats> iterate_together(std::span<BasicSampler<Problem>* co
         tasks[i] = tasks[i] > 0 ? samplers[i]->end_pass(pass) : 0;
       });
     }
+    tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) { stats[i] = samplers[i]->end_iteration(); });
   });
-  std::vector<IterationStats> stats(n);
-  for (std::size_t i = 0; i < n; ++i) stats[i] = samplers[i]->end_iteration();
   return stats;
 }
 
