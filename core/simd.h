@@ -243,7 +243,12 @@ inline void store(float* p, PackF x) { *reinterpret_cast<UnalignedPackF*>(p) = x
 /// kLanes elements at p as doubles (exact: float widens without rounding).
 inline PackD load_as_double(const double* p) { return load(p); }
 inline PackD load_as_double(const float* p) {
+#if defined(__AVX512F__)
+  // One vcvtps2pd of the whole load; GCC 12 splits the generic conversion into 128-bit halves.
+  return reinterpret_cast<PackD>(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+#else
   return __builtin_convertvector(*reinterpret_cast<const UnalignedFloat8*>(p), PackD);
+#endif
 }
 /// Stores the lanes of x as doubles (exact).
 inline void store_as_double(double* p, PackD x) { store(p, x); }
@@ -275,10 +280,12 @@ inline PackU widen_half(PackU32 x, int half) {
 
 /// Sum of the lanes in a fixed order (pairwise halves), the same on every run and thread.
 inline double reduce_add(PackD x) {
-  double a[kLanes];
-  std::memcpy(a, &x, sizeof a);
-  double s0 = a[0] + a[4], s1 = a[1] + a[5], s2 = a[2] + a[6], s3 = a[3] + a[7];
-  return (s0 + s2) + (s1 + s3);
+  // (s0 + s2) + (s1 + s3) with s_i = x_i + x_{i+4}, as halves of vectors rather than lane by lane.
+  using Double4 = double __attribute__((vector_size(32)));
+  using Double2 = double __attribute__((vector_size(16)));
+  const Double4 s = __builtin_shufflevector(x, x, 0, 1, 2, 3) + __builtin_shufflevector(x, x, 4, 5, 6, 7);
+  const Double2 t = __builtin_shufflevector(s, s, 0, 1) + __builtin_shufflevector(s, s, 2, 3);
+  return t[0] + t[1];
 }
 
 /// True when any lane of a comparison result is set (the scalar itself for bool).
