@@ -63,7 +63,7 @@ struct BitsOf<PackF> {
 };
 template <class D>
 using Bits = typename BitsOf<D>::type;
-/// The signed integers of the same width as D's lanes.
+/// The signed integers of the width of D's lanes, for float and PackF (void for the others).
 template <class D>
 using SignedBits = std::conditional_t<std::is_same_v<D, float>, std::int32_t,
                                       std::conditional_t<std::is_same_v<D, PackF>, PackI32, void>>;
@@ -245,7 +245,8 @@ inline PackD load_as_double(const double* p) { return load(p); }
 inline PackD load_as_double(const float* p) {
 #if defined(__AVX512F__)
   // One vcvtps2pd of the whole load; GCC 12 splits the generic conversion into 128-bit halves.
-  return reinterpret_cast<PackD>(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+  // (The masked form, as for sqrt, avoids GCC 12's false -Wuninitialized.)
+  return reinterpret_cast<PackD>(_mm512_maskz_cvtps_pd(0xFF, _mm256_loadu_ps(p)));
 #else
   return __builtin_convertvector(*reinterpret_cast<const UnalignedFloat8*>(p), PackD);
 #endif
@@ -266,6 +267,7 @@ inline PackF to_float(PackI32 x) { return __builtin_convertvector(x, PackF); }
 /// The low 32 bits of the lanes of lo, then of hi: 16 words from two 8-lane packs.
 inline PackU32 narrow_concat(PackU lo, PackU hi) {
   // The even 32-bit words of the two packs (little-endian: the low halves), in one permute.
+  static_assert(std::endian::native == std::endian::little, "the low half of a 64-bit lane is its even word");
   const PackU32 a = bitcast<PackU32>(lo);
   const PackU32 b = bitcast<PackU32>(hi);
   return __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);

@@ -308,8 +308,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
   // The block's partial sums relative to its own minimum cost m_b: with e'_k = exp(-(S_k - m_b) / T)
   // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
-  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps. The
-  // sums run over chunks of kDoubleLanes samples (a pack is one or two chunks).
+  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps,
+  // stored axis-major (axis h + t, as delta_). The sums run over chunks of kDoubleLanes samples
+  // (a pack is one or two chunks).
   void reduce_block(int block, const E* eps, double temperature) {
     const int h = config_.horizon;
     const int first = block * kPacksPerBlock;

@@ -36,9 +36,11 @@ class BasicSampler {
   /// (iterate_together, pic/sampler_group.h): begin_iteration returns the number of independent
   /// tasks of pass 0; run_task(pass, task) runs on a thread of a oneTBB arena of at most
   /// max_threads() threads (it may keep scratch per arena slot), in any order, concurrently with
-  /// the pass's other tasks; end_pass(pass) (serial) returns the next pass's task count, 0 when
-  /// done; end_iteration returns what iterate() would have. `problem` must outlive the
-  /// iteration. The results equal iterate()'s bitwise.
+  /// the pass's other tasks; end_pass(pass) (serial within the sampler) returns the next pass's
+  /// task count, 0 when done; end_iteration returns what iterate() would have. end_pass and
+  /// end_iteration may run on an arena thread while other samplers run theirs, so samplers must
+  /// not share mutable state. `problem` must outlive the iteration. The results equal
+  /// iterate()'s bitwise.
   virtual int max_threads() const = 0;
   virtual int begin_iteration(const Problem& problem, const NoiseKey& key) = 0;
   virtual void run_task(int pass, int task) = 0;

@@ -39,8 +39,15 @@ def main():
             lawson = lawson * error
             lawson /= lawson.sum()
         fixed.append(float(np.float32(coef[0])))
-    print(f"largest relative error of the fit (before float evaluation): {error.max():.3e}")
-    print(", ".join(f"{c.hex()}f".replace("0000p", "p").replace("000p", "p") for c in fixed))
+    rounded = np.abs(weight * (powers @ np.array(fixed) - g)).max()
+    print(f"largest relative error of the rounded fit on the nodes (before float evaluation): {rounded:.3e}")
+    print(", ".join(literal(c) for c in fixed))
+
+
+def literal(c):
+    """c as a C++ hex float literal without trailing zeros, e.g. -0x1.00145p-2f."""
+    mantissa, exponent = c.hex().split("p")
+    return f"{mantissa.rstrip('0').rstrip('.')}p{exponent}f"
 
 
 if __name__ == "__main__":

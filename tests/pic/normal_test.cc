@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <vector>
 
 namespace sightline::pic {
 namespace {
@@ -68,7 +69,8 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
         float z[noise::kNormalsPerDraw];
         draw(stream, k0 + static_cast<std::uint32_t>(l), q, z);
         for (int i = 0; i < noise::kNormalsPerDraw; ++i) {
-          ASSERT_EQ(z[i], zp[i][l]) << "k=" << k0 + l << " q=" << q << " i=" << i;
+          ASSERT_EQ(std::bit_cast<std::uint32_t>(z[i]), std::bit_cast<std::uint32_t>(zp[i][l]))
+              << "k=" << k0 + l << " q=" << q << " i=" << i;
         }
       }
     }
@@ -168,8 +170,9 @@ TEST(MathKernels, LogMatchesLibmWithinOnePointTwoFloatUlpsOnTheBoxMullerDomain) 
   // Every 61st float of [2^-33, 1], the range of the Box-Muller uniform, and a grid of (0, 1).
   const auto expect_close = [](float x) {
     const double expected = std::log(static_cast<double>(x));
+    // The float spacing at |expected| (the smaller one where a power of two sits in between).
     const float magnitude = static_cast<float>(std::abs(expected));
-    const double ulp = std::nextafter(magnitude, INFINITY) - magnitude;
+    const double ulp = std::min(std::nextafter(magnitude, INFINITY) - magnitude, magnitude - std::nextafter(magnitude, 0.0f));
     ASSERT_NEAR(noise::log_positive<float>(x), expected, 1.2 * ulp) << std::hexfloat << x;
   };
   for (std::uint32_t bits = std::bit_cast<std::uint32_t>(0x1p-33f); bits <= std::bit_cast<std::uint32_t>(1.0f);
@@ -182,11 +185,43 @@ TEST(MathKernels, LogMatchesLibmWithinOnePointTwoFloatUlpsOnTheBoxMullerDomain) 
 
 TEST(MathKernels, ScaledLogIsTheLogOfTheScaledArgumentBitwise) {
   // The Box-Muller radius takes log(v 2^-32) as log_positive<float, -32>(v), v in [0.5, 2^32].
-  for (std::uint64_t w = 0; w < (std::uint64_t{1} << 32); w += 104729) {
+  const auto expect_equal = [](std::uint64_t w) {
     const float v = static_cast<float>(w) + 0.5f;
     ASSERT_EQ(std::bit_cast<std::uint32_t>(noise::log_positive<float, -32>(v)),
               std::bit_cast<std::uint32_t>(noise::log_positive<float>(v * 0x1p-32f)))
         << v;
+  };
+  for (std::uint64_t w = 0; w < (std::uint64_t{1} << 32); w += 104729) expect_equal(w);
+  expect_equal(0xFFFFFFFFu);  // v = 2^32, where the log is 0 through n = 32
+}
+
+// The packed log and angle kernels against the scalar ones on words where the reductions switch
+// (quarter turns, the 1/8-turn offset, the ends of the range) and on a stride through all words.
+TEST(MathKernels, PackedLogAndCosSinEqualTheScalarOnesBitwise) {
+  std::vector<std::uint32_t> words = {0u,          1u,          2u,          63u,         64u,
+                                      0x1FFFFFFFu, 0x20000000u, 0x20000001u, 0x3FFFFFFFu, 0x40000000u,
+                                      0x7FFFFFFFu, 0x80000000u, 0xBFFFFFFFu, 0xDFFFFFFFu, 0xE0000000u,
+                                      0xFFFFFF7Fu, 0xFFFFFF80u, 0xFFFFFFBFu, 0xFFFFFFC0u, 0xFFFFFFFFu};
+  for (std::uint64_t w = 12345; w < (std::uint64_t{1} << 32); w += 999983) words.push_back(static_cast<std::uint32_t>(w));
+  while (words.size() % simd::kFloatLanes != 0) words.push_back(words.size());
+  for (std::size_t i = 0; i < words.size(); i += simd::kFloatLanes) {
+    simd::PackU32 w;
+    simd::PackF v;
+    for (int l = 0; l < simd::kFloatLanes; ++l) {
+      w[l] = words[i + l];
+      v[l] = static_cast<float>(words[i + l]) + 0.5f;  // the radius' argument u 2^32
+    }
+    simd::PackF cp, sp;
+    noise::cos_sin_turn32<simd::PackF>(w, cp, sp);
+    const simd::PackF lp = noise::log_positive<simd::PackF, -32>(v);
+    for (int l = 0; l < simd::kFloatLanes; ++l) {
+      float c, s;
+      noise::cos_sin_turn32<float>(w[l], c, s);
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(cp[l]), std::bit_cast<std::uint32_t>(c)) << w[l];
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(sp[l]), std::bit_cast<std::uint32_t>(s)) << w[l];
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(lp[l]), std::bit_cast<std::uint32_t>(noise::log_positive<float, -32>(v[l])))
+          << w[l];
+    }
   }
 }
 

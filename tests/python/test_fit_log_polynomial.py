@@ -1,6 +1,8 @@
-"""scripts/fit_log_polynomial.py prints exactly the coefficients pic/normal.h's log uses."""
+"""scripts/fit_log_polynomial.py prints the coefficients pic/normal.h's log uses."""
 import re
 import subprocess
+
+import numpy as np
 
 from conftest import ROOT
 
@@ -18,8 +20,12 @@ def test_the_fit_gives_the_coefficients_in_the_source():
     source = (ROOT / "pic" / "normal.h").read_text()
     table = re.search(r"constexpr float kP\[8\] = \{([^}]*)\}", source)
     assert table, "pic/normal.h: no kP[8] table in log_positive"
-    assert len(fitted) == 8
-    assert fitted == hex_floats(table.group(1))
+    source_coefficients = hex_floats(table.group(1))
+    assert len(fitted) == len(source_coefficients) == 8
+    # Bitwise here; another LAPACK may round a refitted coefficient the other way, so one float
+    # ulp is allowed.
+    for fit, used in zip(np.float32(fitted), np.float32(source_coefficients)):
+        assert abs(int(fit.view(np.int32)) - int(used.view(np.int32))) <= 1, (fit, used)
 
 
 def test_an_unknown_argument_is_refused_with_exit_2():
