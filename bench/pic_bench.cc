@@ -5,11 +5,14 @@
 //       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "iterations.h"
 #include "pic/benchmark_problem.h"
+#include "pic/normal.h"
 #include "pic/sampler.h"
 
 namespace sightline::pic {
@@ -56,6 +59,35 @@ void BM_PicIterationIndependent(benchmark::State& state) {
   run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
+// The kernel's noise alone: the three normals per sample-step of one iteration's K samples,
+// drawn per group of simd::kFloatLanes samples as the fast kernel draws them (Philox4x32-10 and
+// Box-Muller, pic/normal.h) and stored to one group's noise rows, for either precision (both
+// draw the same float normals). items_per_second = sample-steps per second, so the noise's share
+// of an iteration is BM_PicIteration's items_per_second over this one's (one thread each).
+void BM_NoiseDraw(benchmark::State& state) {
+  const int samples = static_cast<int>(state.range(0));
+  const int horizon = static_cast<int>(state.range(1));
+  constexpr int kGroup = simd::kFloatLanes;
+  std::vector<float> rows(static_cast<std::size_t>(3) * horizon * kGroup);
+  std::uint64_t control_step = 0;
+  for (auto _ : state) {
+    const noise::Stream stream = noise::make_stream(NoiseKey{1, 0, control_step++});
+    for (int first = 0; first < samples; first += kGroup) {
+      simd::PackU32 index;
+      for (int l = 0; l < kGroup; ++l) index[l] = static_cast<std::uint32_t>(first + l);
+      for (int q = 0; noise::kStepsPerDraw * q < horizon; ++q) {
+        simd::PackF z[noise::kNormalsPerDraw];
+        noise::normals_step_quad<simd::PackF>(stream, index, static_cast<std::uint32_t>(q), z);
+        const int steps = std::min(noise::kStepsPerDraw, horizon - noise::kStepsPerDraw * q);
+        float* row = rows.data() + static_cast<std::size_t>(3 * noise::kStepsPerDraw * q) * kGroup;
+        for (int n = 0; n < 3 * steps; ++n) simd::store(row + n * kGroup, z[n]);
+      }
+      benchmark::ClobberMemory();  // every group's stores happen, as the kernel's do
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * samples * horizon);
+}
+
 BENCHMARK(BM_PicIteration)
     ->ArgNames({"K", "H", "threads"})
     ->ArgsProduct({{256, 1024, 4096, 16384}, {20, 50}, {1, 2}})
@@ -78,6 +110,12 @@ BENCHMARK(BM_PicIterationScalar)
 BENCHMARK(BM_PicIterationFloat)
     ->ArgNames({"K", "H", "threads"})
     ->ArgsProduct({{1024, 4096, 16384}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_NoiseDraw)
+    ->ArgNames({"K", "H"})
+    ->ArgsProduct({{4096}, {50}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
