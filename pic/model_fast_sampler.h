@@ -92,7 +92,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0);
     } else {
       scratch_size_ = static_cast<std::size_t>(3) * h * kBlockSamples;
-      scratch_.assign(static_cast<std::size_t>(threads) * scratch_size_, 0);
+      scratch_.resize(threads);  // each allocated by its thread on first use (run_task)
     }
     record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
     partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
@@ -140,7 +140,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     if (!adaptive_) {
       const int slot = tbb::this_task_arena::current_thread_index();
       SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
-      E* eps = scratch_.data() + static_cast<std::size_t>(slot) * scratch_size_;
+      AlignedVector<E>& scratch = scratch_[slot].eps;
+      if (scratch.empty()) scratch.assign(scratch_size_, 0);  // allocated and first written here
+      E* eps = scratch.data();
       rollout_block(stream_, b, eps);
       reduce_block(b, eps, temperature_);
     } else if (pass == 0) {
@@ -385,7 +387,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
   Model model_;
   tbb::task_arena arena_;
-  int slots_ = 1;                 // threads of arena_: scratch_ has one slice per slot
+  int slots_ = 1;                 // threads of arena_: scratch_ has one entry per slot
   noise::Stream stream_;          // of the iteration in progress
   double temperature_ = 1.0;      // of the iteration in progress
   bool adaptive_ = false;
@@ -394,9 +396,15 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_
   std::size_t group_size_ = 0;        // elements of a group's clamped noise: 3 * H * kGroupSamples
-  std::size_t scratch_size_ = 0;      // elements per thread in scratch_
+  std::size_t scratch_size_ = 0;      // elements of a slot's scratch
   AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
-  AlignedVector<E> scratch_;          // fixed temperature: per arena slot, the block's groups as in eps_
+  // Fixed temperature: per arena slot, the block's groups as in eps_. Each thread allocates and
+  // first writes its own: where the other thread had first written it, this VM ran that
+  // thread's blocks 10-70% slower (bench/README.md, "The block scratch's first touch").
+  struct alignas(128) SlotScratch {
+    AlignedVector<E> eps;
+  };
+  std::vector<SlotScratch> scratch_;
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
   AlignedVector<double> cost_;        // S_k = C_k + gamma * G_k
