@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <type_traits>
 #include <utility>
@@ -73,6 +74,13 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   static constexpr int kGroupsPerBlock = kPacksPerBlock / kPacksPerGroup;
   static constexpr int kChunksPerGroup = kGroupSamples / kDoubleLanes;
   static_assert(kPacksPerBlock % kPacksPerGroup == 0);
+  struct FreeDeleter {
+    void operator()(E* p) const { std::free(p); }
+  };
+  /// One arena slot's block scratch (see scratch_), a line apart from the next slot's pointer.
+  struct alignas(128) SlotScratch {
+    std::unique_ptr<E[], FreeDeleter> eps;
+  };
 
  public:
   FastSampler(const PicConfig& config, Model model, int threads)
@@ -140,9 +148,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     if (!adaptive_) {
       const int slot = tbb::this_task_arena::current_thread_index();
       SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
-      AlignedVector<E>& scratch = scratch_[slot].eps;
-      if (scratch.empty()) scratch.assign(scratch_size_, 0);  // allocated and first written here
-      E* eps = scratch.data();
+      E* eps = scratch_[slot].eps.get();
+      if (eps == nullptr) eps = allocate_scratch(scratch_[slot]);
       rollout_block(stream_, b, eps);
       reduce_block(b, eps, temperature_);
     } else if (pass == 0) {
@@ -184,6 +191,18 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   }
 
  private:
+  // The calling thread's scratch, from the C allocator (glibc serves each thread from an arena
+  // of its own) and first written here.
+  E* allocate_scratch(SlotScratch& slot) {
+    constexpr std::size_t kAlign = 4096;
+    const std::size_t bytes = (scratch_size_ * sizeof(E) + kAlign - 1) / kAlign * kAlign;
+    E* p = static_cast<E*>(std::aligned_alloc(kAlign, bytes));
+    SIGHTLINE_CHECK(p != nullptr, "pic sampler: out of memory for a thread's scratch (", bytes, " bytes)");
+    std::fill(p, p + scratch_size_, E(0));
+    slot.eps.reset(p);
+    return p;
+  }
+
   // Per-iteration tables shared read-only by all tasks (the model keeps its own): the nominal
   // and importance-sampling coefficients axis-major.
   void prepare_nominal() {
@@ -400,10 +419,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
   // Fixed temperature: per arena slot, the block's groups as in eps_. Each thread allocates and
   // first writes its own: where the other thread had first written it, this VM ran that
-  // thread's blocks 10-70% slower (bench/README.md, "The block scratch's first touch").
-  struct alignas(128) SlotScratch {
-    AlignedVector<E> eps;
-  };
+  // thread's blocks 10-70% slower (bench/README.md, "The 2-thread pass, block by block").
   std::vector<SlotScratch> scratch_;
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
