@@ -61,14 +61,16 @@ void BM_PicIterationIndependent(benchmark::State& state) {
 
 // The kernel's noise alone: the three normals per sample-step of one iteration's K samples,
 // drawn per group of simd::kFloatLanes samples as the fast kernel draws them (Philox4x32-10 and
-// Box-Muller, pic/normal.h) and stored to one group's noise rows, for either precision (both
-// draw the same float normals). items_per_second = sample-steps per second, so the noise's share
-// of an iteration is BM_PicIteration's items_per_second over this one's (one thread each).
+// Box-Muller, pic/normal.h) and stored as floats to one group's noise rows (L1-resident, as a
+// group's are in the kernel; the double kernel also widens them). Both precisions draw these
+// normals. items_per_second = sample-steps per second, so the noise's share of an iteration is
+// BM_PicIteration's items_per_second over this one's (one thread each).
 void BM_NoiseDraw(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   constexpr int kGroup = simd::kFloatLanes;
   std::vector<float> rows(static_cast<std::size_t>(3) * horizon * kGroup);
+  benchmark::DoNotOptimize(rows.data());  // the rows escape, so their stores cannot be dropped
   std::uint64_t control_step = 0;
   for (auto _ : state) {
     const noise::Stream stream = noise::make_stream(NoiseKey{1, 0, control_step++});

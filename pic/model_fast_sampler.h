@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <new>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -191,13 +192,14 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   }
 
  private:
-  // The calling thread's scratch, from the C allocator (glibc serves each thread from an arena
-  // of its own) and first written here.
+  // The calling thread's scratch, from the C allocator and first written here: glibc serves a
+  // thread from an arena of its own while threads are few, and from fresh pages above its mmap
+  // threshold. (The first iteration pays for it.)
   E* allocate_scratch(SlotScratch& slot) {
     constexpr std::size_t kAlign = 4096;
     const std::size_t bytes = (scratch_size_ * sizeof(E) + kAlign - 1) / kAlign * kAlign;
     E* p = static_cast<E*>(std::aligned_alloc(kAlign, bytes));
-    SIGHTLINE_CHECK(p != nullptr, "pic sampler: out of memory for a thread's scratch (", bytes, " bytes)");
+    if (p == nullptr) throw std::bad_alloc();
     std::fill(p, p + scratch_size_, E(0));
     slot.eps.reset(p);
     return p;
@@ -417,9 +419,10 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   std::size_t group_size_ = 0;        // elements of a group's clamped noise: 3 * H * kGroupSamples
   std::size_t scratch_size_ = 0;      // elements of a slot's scratch
   AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
-  // Fixed temperature: per arena slot, the block's groups as in eps_. Each thread allocates and
-  // first writes its own: where the other thread had first written it, this VM ran that
-  // thread's blocks 10-70% slower (bench/README.md, "The 2-thread pass, block by block").
+  // Fixed temperature: per arena slot, the block's groups as in eps_. The thread that first runs
+  // a block in a slot allocates that slot's scratch (a later thread in the slot reuses it): with
+  // the calling thread's zeroed memory, the worker's blocks ran 10-70% slower on a VM host
+  // (bench/README.md, "The 2-thread pass, block by block").
   std::vector<SlotScratch> scratch_;
   AlignedVector<double> partials_;    // per block: see reduce_block
   std::vector<double> block_scale_;   // per block: f_b / Z of finish
