@@ -5,7 +5,6 @@
 //       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -60,10 +59,10 @@ void BM_PicIterationIndependent(benchmark::State& state) {
 }
 
 // The kernel's noise alone: the three normals per sample-step of one iteration's K samples,
-// drawn per group of simd::kFloatLanes samples as the fast kernel draws them (Philox4x32-10 and
-// Box-Muller, pic/normal.h) and stored as floats to one group's noise rows (L1-resident, as a
-// group's are in the kernel; the double kernel also widens them). Both precisions draw these
-// normals. items_per_second = sample-steps per second, so the noise's share of an iteration is
+// drawn per group of simd::kFloatLanes samples by the fast kernel's own code
+// (noise::normals_group_rows: Philox4x32-10 and Box-Muller) and stored as floats to one group's
+// rows (L1-resident, as a group's are in the kernel; the double kernel also widens them). Both
+// precisions draw these normals. items_per_second = sample-steps per second, so the noise's share of an iteration is
 // BM_PicIteration's items_per_second over this one's (one thread each).
 void BM_NoiseDraw(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
@@ -77,13 +76,7 @@ void BM_NoiseDraw(benchmark::State& state) {
     for (int first = 0; first < samples; first += kGroup) {
       simd::PackU32 index;
       for (int l = 0; l < kGroup; ++l) index[l] = static_cast<std::uint32_t>(first + l);
-      for (int q = 0; noise::kStepsPerDraw * q < horizon; ++q) {
-        simd::PackF z[noise::kNormalsPerDraw];
-        noise::normals_step_quad<simd::PackF>(stream, index, static_cast<std::uint32_t>(q), z);
-        const int steps = std::min(noise::kStepsPerDraw, horizon - noise::kStepsPerDraw * q);
-        float* row = rows.data() + static_cast<std::size_t>(3 * noise::kStepsPerDraw * q) * kGroup;
-        for (int n = 0; n < 3 * steps; ++n) simd::store(row + n * kGroup, z[n]);
-      }
+      noise::normals_group_rows<float>(stream, index, horizon, rows.data());
       benchmark::ClobberMemory();  // every group's stores happen, as the kernel's do
     }
   }

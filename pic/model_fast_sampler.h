@@ -248,23 +248,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     simd::PackU32 index;
     for (int l = 0; l < kGroupSamples; ++l) index[l] = static_cast<std::uint32_t>(first_pack * kLanes + l);
     // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
-    // loop has no dependency between iterations, so it runs at full throughput. The float normals
-    // of the group's samples are stored in the rollouts' precision (exact).
-    for (int q = 0; noise::kStepsPerDraw * q < h; ++q) {
-      simd::PackF z[noise::kNormalsPerDraw];
-      noise::normals_step_quad<simd::PackF>(stream, index, static_cast<std::uint32_t>(q), z);
-      const int steps = std::min(noise::kStepsPerDraw, h - noise::kStepsPerDraw * q);
-      for (int s = 0; s < steps; ++s) {
-        E* eps_t = eps + static_cast<std::size_t>(3 * (noise::kStepsPerDraw * q + s)) * kGroupSamples;
-        for (int i = 0; i < 3; ++i) {
-          if constexpr (std::is_same_v<E, float>) {
-            simd::store(eps_t + i * kGroupSamples, z[3 * s + i]);
-          } else {
-            simd::store_as_double(eps_t + i * kGroupSamples, z[3 * s + i]);
-          }
-        }
-      }
-    }
+    // loop has no dependency between iterations, so it runs at full throughput.
+    noise::normals_group_rows<E>(stream, index, h, eps);
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
       E* eps_t = eps + static_cast<std::size_t>(3 * t) * kGroupSamples;

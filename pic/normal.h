@@ -12,6 +12,7 @@
 // (twelve words) give exactly the six Box-Muller pairs of four steps' twelve normals.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 
@@ -251,6 +252,27 @@ template <class F>
     for (int p = 0; p < 6; ++p) pair(p);
   } else {
     for (int p = 0; p < 6; ++p) pair(p);
+  }
+}
+
+/// The normals of the kFloatLanes samples k at steps 0 .. h - 1, as the fast kernel draws a
+/// group's noise: rows[(3 t + axis) * kFloatLanes + lane], in E (float, or double widened
+/// exactly).
+template <class E>
+[[gnu::always_inline]] inline void normals_group_rows(const Stream& stream, simd::PackU32 k, int h, E* rows) {
+  constexpr int kRow = simd::kFloatLanes;
+  for (int q = 0; kStepsPerDraw * q < h; ++q) {
+    simd::PackF z[kNormalsPerDraw];
+    normals_step_quad<simd::PackF>(stream, k, static_cast<std::uint32_t>(q), z);
+    const int steps = std::min(kStepsPerDraw, h - kStepsPerDraw * q);
+    for (int n = 0; n < 3 * steps; ++n) {
+      E* row = rows + static_cast<std::size_t>(3 * kStepsPerDraw * q + n) * kRow;
+      if constexpr (std::is_same_v<E, float>) {
+        simd::store(row, z[n]);
+      } else {
+        simd::store_as_double(row, z[n]);
+      }
+    }
   }
 }
 
