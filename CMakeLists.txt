@@ -14,7 +14,42 @@ option(SIGHTLINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(SIGHTLINE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SIGHTLINE_BUILD_BENCH "Build sightline_bench (Google Benchmark)" ON)
 option(SIGHTLINE_FUZZ "Build the libFuzzer targets (clang; every library with ASan+UBSan and coverage)" OFF)
-option(SIGHTLINE_BUILD_PYTHON "Build the Python module (pybind11; never under SIGHTLINE_SANITIZE or SIGHTLINE_FUZZ)" ON)
+
+# The Python module and the replay viewer need tools the libraries do not (pybind11; node and
+# npm): each is on by default when its tools are found, and a configure line says what was left
+# out. Set to ON, a missing tool is an error (scripts/setup does so), never a silent skip.
+set(SIGHTLINE_PYTHON /usr/bin/python3 CACHE FILEPATH
+    "Interpreter the Python module is built for (Debian's python3, which has numpy)")
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE ${SIGHTLINE_PYTHON})
+find_package(pybind11 2.10 CONFIG QUIET)
+find_program(NPM_EXECUTABLE npm)
+find_program(NODE_EXECUTABLE node)
+set(python_found OFF)
+set(viewer_found OFF)
+if(pybind11_FOUND)
+  set(python_found ON)
+endif()
+if(NPM_EXECUTABLE AND NODE_EXECUTABLE)
+  set(viewer_found ON)
+endif()
+option(SIGHTLINE_BUILD_PYTHON "Build the Python module (pybind11; never under SIGHTLINE_SANITIZE or SIGHTLINE_FUZZ)"
+       ${python_found})
+option(SIGHTLINE_BUILD_VIEWER "Bundle the replay viewer with npm (node and npm)" ${viewer_found})
+if(SIGHTLINE_SANITIZE OR SIGHTLINE_FUZZ)
+  set(SIGHTLINE_BUILD_PYTHON OFF)
+elseif(SIGHTLINE_BUILD_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "SIGHTLINE_BUILD_PYTHON=ON needs pybind11 for ${SIGHTLINE_PYTHON} (Debian: pybind11-dev python3-dev)")
+elseif(NOT SIGHTLINE_BUILD_PYTHON)
+  message(STATUS "sightline: the Python module is left out (pybind11 not found or the option off; "
+                 "install pybind11-dev and configure with -DSIGHTLINE_BUILD_PYTHON=ON)")
+endif()
+if(SIGHTLINE_BUILD_VIEWER AND NOT viewer_found)
+  message(FATAL_ERROR "SIGHTLINE_BUILD_VIEWER=ON needs node and npm (Debian: nodejs npm)")
+elseif(NOT SIGHTLINE_BUILD_VIEWER)
+  message(STATUS "sightline: the replay viewer is left out, so `sightline replay` cannot write pages (node or npm "
+                 "not found, or the option off; install nodejs npm and configure with -DSIGHTLINE_BUILD_VIEWER=ON)")
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -92,13 +127,13 @@ target_link_libraries(sightline_experiments PUBLIC sightline_thc sightline_pic s
 target_include_directories(sightline_experiments PRIVATE ${RANDOM123_INCLUDE_DIR})
 
 # Built-in scenarios: installed to <prefix>/share/sightline/scenarios and found there relative
-# to the binary that holds the loader (core/scenario_dir.cc); the build tree gets the same
+# to the binary that holds the loader (core/data_dir.cc); the build tree gets the same
 # layout through a link to the source folder.
 set(SIGHTLINE_SCENARIO_SUBDIR ${CMAKE_INSTALL_DATADIR}/sightline/scenarios)
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/sightline)
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/experiments/scenarios
      ${PROJECT_BINARY_DIR}/${SIGHTLINE_SCENARIO_SUBDIR} SYMBOLIC)
-set_source_files_properties(${PROJECT_SOURCE_DIR}/core/scenario_dir.cc PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(${PROJECT_SOURCE_DIR}/core/data_dir.cc PROPERTIES COMPILE_DEFINITIONS
   "SIGHTLINE_SCENARIO_SUBDIR=\"${SIGHTLINE_SCENARIO_SUBDIR}\";SIGHTLINE_INSTALLED_SCENARIO_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/scenarios\"")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/scenarios/ DESTINATION ${SIGHTLINE_SCENARIO_SUBDIR}
         FILES_MATCHING PATTERN "*.json")
@@ -167,7 +202,7 @@ if(SIGHTLINE_BUILD_BENCH)
   endif()
 endif()
 
-if(SIGHTLINE_BUILD_PYTHON AND NOT SIGHTLINE_SANITIZE AND NOT SIGHTLINE_FUZZ)
+if(SIGHTLINE_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
@@ -189,16 +224,11 @@ if(SIGHTLINE_BUILD_TESTS)
       gtest_discover_tests(sightline_${module}_tests DISCOVERY_TIMEOUT 60)
     endif()
   endforeach()
-  # The README's example rollout model, compiled by tests/pic/readme_model_test.cc as written there.
-  file(READ ${PROJECT_SOURCE_DIR}/README.md readme_text)
-  string(REGEX MATCH "```cpp\n(#include \"pic/model.h\"[^`]*)```" readme_model "${readme_text}")
-  if(NOT CMAKE_MATCH_1)
-    message(FATAL_ERROR "README.md: no ```cpp block starting with #include \"pic/model.h\" (Adding a rollout model)")
-  endif()
-  file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/generated/readme_model.h
-       CONTENT "#pragma once\n${CMAKE_MATCH_1}" @ONLY)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
-  target_include_directories(sightline_pic_tests PRIVATE ${PROJECT_BINARY_DIR}/generated)
+  # The docs: links and anchors resolve, code comments cite headings that exist, and the
+  # configuration page's key table is the one `sightline config --keys` prints (tests/docs).
+  add_test(NAME docs COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs.py
+           ${PROJECT_SOURCE_DIR} --cli $<TARGET_FILE:sightline>)
+  add_test(NAME docs_checker COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs_test.py)
   # End-to-end shell tests of the binary: fault injection, and a real single-node Slurm
   # (root and slurm-wlm needed; exit 77 = skipped unless SIGHTLINE_REQUIRE_SLURM=1).
   add_test(NAME faults COMMAND bash ${PROJECT_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)
@@ -207,9 +237,10 @@ if(SIGHTLINE_BUILD_TESTS)
   set_tests_properties(slurm PROPERTIES TIMEOUT 900 LABELS shell SKIP_RETURN_CODE 77 RESOURCE_LOCK slurm)
   # Installs into a temporary prefix, moves it, and builds and runs examples/consumer against it.
   # With the Python module built, the installed module is imported too.
+  # The build tree's viewer bundle is moved aside meanwhile: the viewer test waits for it.
   add_test(NAME install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh
-           ${PROJECT_BINARY_DIR} "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
-  set_tests_properties(install PROPERTIES TIMEOUT 900 LABELS shell)
+           ${PROJECT_BINARY_DIR} ${SIGHTLINE_BUILD_VIEWER} "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
+  set_tests_properties(install PROPERTIES TIMEOUT 900 LABELS shell RESOURCE_LOCK viewer_bundle)
   if(TARGET sightline_bench)
     # scripts/bench on two small benchmarks: the JSON record, the compare.py table, bad input.
     add_test(NAME bench_script COMMAND bash ${PROJECT_SOURCE_DIR}/tests/bench/bench_script_test.sh ${PROJECT_BINARY_DIR})
@@ -218,15 +249,14 @@ if(SIGHTLINE_BUILD_TESTS)
 endif()
 
 # The replay page's viewer (viewer/): three.js bundled by esbuild from the committed lock file,
-# in the build tree (node_modules never lands in the sources). `sightline replay` inlines the
-# bundle from the path compiled into it.
-option(SIGHTLINE_BUILD_VIEWER "Bundle the replay viewer with npm (Node from Debian)" ON)
+# in the build tree (node_modules never lands in the sources). The bundle is copied to
+# share/sightline/viewer/ in the build tree and installed there; `sightline replay` finds it
+# above its binary as the scenarios are found (experiments/replay.cc).
 set(SIGHTLINE_VIEWER_DIR ${CMAKE_BINARY_DIR}/viewer)
-set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay.cc PROPERTIES
-  COMPILE_DEFINITIONS SIGHTLINE_VIEWER_BUNDLE="${SIGHTLINE_VIEWER_DIR}/dist/replay.js")
+set(SIGHTLINE_VIEWER_SUBDIR ${CMAKE_INSTALL_DATADIR}/sightline/viewer)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay.cc PROPERTIES COMPILE_DEFINITIONS
+  "SIGHTLINE_VIEWER_SUBDIR=\"${SIGHTLINE_VIEWER_SUBDIR}\";SIGHTLINE_INSTALLED_VIEWER_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/viewer\"")
 if(SIGHTLINE_BUILD_VIEWER)
-  find_program(NPM_EXECUTABLE npm REQUIRED)
-  find_program(NODE_EXECUTABLE node REQUIRED)
   file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/src/*.js)
   file(MAKE_DIRECTORY ${SIGHTLINE_VIEWER_DIR})
   add_custom_command(
@@ -237,20 +267,23 @@ if(SIGHTLINE_BUILD_VIEWER)
     WORKING_DIRECTORY ${SIGHTLINE_VIEWER_DIR}
     DEPENDS ${CMAKE_SOURCE_DIR}/viewer/package.json ${CMAKE_SOURCE_DIR}/viewer/package-lock.json
     COMMENT "npm ci (viewer)")
+  set(viewer_bundle ${PROJECT_BINARY_DIR}/${SIGHTLINE_VIEWER_SUBDIR}/replay.js)
   add_custom_command(
-    OUTPUT ${SIGHTLINE_VIEWER_DIR}/dist/replay.js
+    OUTPUT ${SIGHTLINE_VIEWER_DIR}/dist/replay.js ${viewer_bundle}
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${SIGHTLINE_VIEWER_DIR}/src
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_SOURCE_DIR}/viewer/src ${SIGHTLINE_VIEWER_DIR}/src
     COMMAND ${NPM_EXECUTABLE} run --silent build
+    COMMAND ${CMAKE_COMMAND} -E copy ${SIGHTLINE_VIEWER_DIR}/dist/replay.js ${viewer_bundle}
     WORKING_DIRECTORY ${SIGHTLINE_VIEWER_DIR}
     DEPENDS ${SIGHTLINE_VIEWER_DIR}/node_modules/.package-lock.json ${viewer_sources}
     COMMENT "esbuild: viewer bundle")
-  add_custom_target(sightline_viewer ALL DEPENDS ${SIGHTLINE_VIEWER_DIR}/dist/replay.js)
+  add_custom_target(sightline_viewer ALL DEPENDS ${viewer_bundle})
   add_dependencies(sightline sightline_viewer)
+  install(FILES ${viewer_bundle} DESTINATION ${SIGHTLINE_VIEWER_SUBDIR})
   if(SIGHTLINE_BUILD_TESTS)
     # Headless Chromium opens a replay page and checks what it draws (tests/viewer).
     add_test(NAME viewer COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer/replay_test.sh
              $<TARGET_FILE:sightline> ${SIGHTLINE_VIEWER_DIR} ${CMAKE_BINARY_DIR}/viewer-test)
-    set_tests_properties(viewer PROPERTIES TIMEOUT 600 LABELS shell)
+    set_tests_properties(viewer PROPERTIES TIMEOUT 600 LABELS shell RESOURCE_LOCK viewer_bundle)
   endif()
 endif()

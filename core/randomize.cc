@@ -212,7 +212,7 @@ double segment_distance(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 ScenarioFamily parse_family(const json& block_in, const Scenario& s,
                             const std::vector<std::pair<std::string, double>>& overrides) {
-  const Reader r(s.source);
+  const Reader r(jsonio::one_line(s.source));
   const std::string root = "/randomize";
   r.object(block_in, root, {"parameters", "obstacles", "main", "aux", "generate", "max_redraws"});
   ScenarioFamily f;
@@ -319,7 +319,7 @@ Scenario draw_instance(const Scenario& family, std::uint64_t seed, int* redraws)
       return s;
     }
   }
-  throw InputError(concat(family.source, ": scenario ", family.name, ", seed ", seed, ": no valid instance in ",
+  throw InputError(concat(jsonio::one_line(family.source), ": scenario ", family.name, ", seed ", seed, ": no valid instance in ",
                           f.max_redraws + 1, " draws (max_redraws ", f.max_redraws, "; the last had ", problem, ")"));
 }
 

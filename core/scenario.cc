@@ -171,8 +171,10 @@ const char* to_string(MainTask task) {
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& source, const ScenarioParams& params) {
-  const json doc = resolve_extends(parse_json(text, source), source);
-  const Reader r(source);
+  // Messages show the source cut to one line; the scenario keeps it as given, to be read back.
+  const std::string shown = one_line(source);
+  const json doc = resolve_extends(parse_json(text, shown), shown);
+  const Reader r(shown);
   r.object(doc, "",
            {"schema", "name", "description", "dt", "steps", "world", "camera", "viewpoint_distance_m",
             "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles", "randomize"});
@@ -276,12 +278,12 @@ std::vector<std::string> builtin_scenario_names() {
 
 namespace {
 
-// The text of a built-in scenario or a file; `shown` receives the path as messages give it.
-std::string read_scenario_text(const std::string& name_or_path, std::string& shown) {
+// The text of a built-in scenario or a file; `path` receives the file's path, as given.
+std::string read_scenario_text(const std::string& name_or_path, std::string& path) {
   const auto names = builtin_scenario_names();
   const bool builtin = std::find(names.begin(), names.end(), name_or_path) != names.end();
-  const std::string path = builtin ? builtin_scenario_dir() + "/" + name_or_path + ".json" : name_or_path;
-  shown = one_line(path);
+  path = builtin ? builtin_scenario_dir() + "/" + name_or_path + ".json" : name_or_path;
+  const std::string shown = one_line(path);
   std::error_code ec;
   const bool exists = std::filesystem::exists(path, ec);
   if (!exists && !builtin) {
@@ -319,8 +321,9 @@ json resolve_extends(json doc, const std::string& source) {
     r.fail("/extends", concat("not one of the paper's scenarios (", list, ")"), *base);
   }
   // The paper's scenarios extend nothing, so one level is all there is.
-  std::string shown;
-  json merged = parse_json(read_scenario_text(name, shown), shown);
+  std::string path;
+  const std::string text = read_scenario_text(name, path);
+  json merged = parse_json(text, one_line(path));
   doc.erase("extends");
   merged.merge_patch(doc);  // RFC 7386: this file's keys replace the base's, arrays whole
   return merged;
@@ -330,9 +333,9 @@ json resolve_extends(json doc, const std::string& source) {
 
 Scenario load_scenario(const std::string& arg) {
   const auto [name_or_path, params] = split_scenario_params(arg, "scenario");
-  std::string shown;
-  const std::string text = read_scenario_text(name_or_path, shown);
-  return parse_scenario(text, shown, params);
+  std::string path;
+  const std::string text = read_scenario_text(name_or_path, path);
+  return parse_scenario(text, path, params);
 }
 
 }  // namespace sightline

@@ -57,7 +57,7 @@ using ScenarioParams = std::vector<std::pair<std::string, double>>;
 struct Scenario {
   std::string name;             ///< with a family's parameters set: "forest[density=0.004]"
   std::string description;
-  std::string source;           ///< file it was loaded from (for error messages)
+  std::string source;           ///< the file it was loaded from, as given (messages cut it)
   double dt = 0.1;              ///< s, the paper's Ts
   int steps = 400;              ///< control steps; trajectories hold steps + 1 states
   Vec3 world_min = Vec3::Zero();
@@ -123,7 +123,7 @@ std::vector<std::string> paper_scenario_names();
 /// The folder holding the built-in scenario files: $SIGHTLINE_SCENARIO_DIR when set and
 /// non-empty, else the nearest share/sightline/scenarios above the executable or shared object
 /// holding this code (an installed prefix, or the build tree), else the configured install
-/// prefix's (core/scenario_dir.cc).
+/// prefix's (core/data_dir.cc).
 std::string builtin_scenario_dir();
 
 /// "reachability" or "manipulability" (the JSON names).

@@ -32,11 +32,61 @@ struct BoundKey {
   double* value;
 };
 
+using Kind = ConfigKey::Kind;
+
+ConfigKey number(const char* section, const char* key, double lo, double hi, bool lo_open, bool hi_open,
+                 const char* what, Kind kind = Kind::kNumber) {
+  ConfigKey k;
+  k.section = section;
+  k.key = key;
+  k.kind = kind;
+  k.lo = lo;
+  k.hi = hi;
+  k.lo_open = lo_open;
+  k.hi_open = hi_open;
+  k.what = what;
+  return k;
+}
 ConfigKey non_negative(const char* section, const char* key, const char* what) {
-  return {section, key, 0, kInf, false, true, false, what};
+  return number(section, key, 0, kInf, false, true, what);
 }
 ConfigKey positive(const char* section, const char* key, const char* what) {
-  return {section, key, 0, kInf, true, true, false, what};
+  return number(section, key, 0, kInf, true, true, what);
+}
+ConfigKey integer(const char* section, const char* key, double lo, double hi, const char* what) {
+  return number(section, key, lo, hi, false, false, what, Kind::kInteger);
+}
+ConfigKey choice(const char* section, const char* key, std::vector<std::string> choices, const char* what) {
+  ConfigKey k;
+  k.section = section;
+  k.key = key;
+  k.kind = Kind::kChoice;
+  k.choices = std::move(choices);
+  k.what = what;
+  return k;
+}
+
+// The keys that are not one number (read and written by name below), each placed after the
+// numeric key it follows in the file.
+const ConfigKey& sigma_key() {
+  static const ConfigKey k = [] {
+    ConfigKey s = positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)");
+    s.kind = Kind::kVector3;
+    return s;
+  }();
+  return k;
+}
+const ConfigKey& precision_key() {
+  static const ConfigKey k = choice("sampler", "precision",
+                                    {pic::to_string(pic::Precision::kDouble), pic::to_string(pic::Precision::kFloat)},
+                                    "arithmetic of the samplers' rollouts: double, or float32 (float)");
+  return k;
+}
+const ConfigKey& los_margin_key() {
+  static const ConfigKey k = choice("thc", "los_margin",
+                                    {thc::to_string(thc::LosMargin::kConeSafe), thc::to_string(thc::LosMargin::kPaper)},
+                                    "Task 3's margin: the whole cone's (cone_safe, ours) or p2's alone (paper)");
+  return k;
 }
 
 void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeights& w) {
@@ -50,22 +100,20 @@ void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeigh
 }
 
 // Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
-// README table follow. K and H are integers stored as int: they are bound through `ints`.
+// docs' table follow. K and H are integers stored as int: they are bound through `ints`.
 std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
   pic::PicConfig& p = c.pic;
   thc::ThcParams& t = c.thc;
   std::vector<BoundKey> out;
-  out.push_back({{"sampler", "samples", 1, pic::PicConfig::kMaxSamples, false, false, true, "K, sampled sequences"},
-                 &ints[0]});
-  out.push_back({{"sampler", "horizon", 1, pic::PicConfig::kMaxHorizon, false, false, true, "H, steps planned"},
-                 &ints[1]});
+  out.push_back({integer("sampler", "samples", 1, pic::PicConfig::kMaxSamples, "K, sampled sequences"), &ints[0]});
+  out.push_back({integer("sampler", "horizon", 1, pic::PicConfig::kMaxHorizon, "H, steps planned"), &ints[1]});
   out.push_back({positive("sampler", "lambda", "fixed softmax temperature (used when ess_target is 0)"), &p.lambda});
-  out.push_back({{"sampler", "ess_target", 0, 1, false, false, false,
-                  "> 0: adapt the temperature to hold ESS at this fraction of K; 0: fixed lambda"},
+  out.push_back({number("sampler", "ess_target", 0, 1, false, false,
+                        "> 0: adapt the temperature to hold ESS at this fraction of K; 0: fixed lambda"),
                  &p.adaptive_ess_fraction});
   out.push_back({non_negative("sampler", "importance_sampling_scale", "gamma of the importance-sampling term"),
                  &p.importance_sampling_scale});
-  out.push_back({{"sampler", "smoothing", 0, 1, false, true, false, "exponential smoothing of the nominal update"},
+  out.push_back({number("sampler", "smoothing", 0, 1, false, true, "exponential smoothing of the nominal update"),
                  &p.smoothing});
   out.push_back({non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"),
                  &p.obstacle_margin_m});
@@ -98,7 +146,7 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
   for (auto [key, field] : {std::pair{"front_elevation_rad", &c.viewpoints.front_elevation_rad},
                             std::pair{"right_elevation_rad", &c.viewpoints.right_elevation_rad},
                             std::pair{"top_elevation_rad", &c.viewpoints.top_elevation_rad}})
-    out.push_back({{"viewpoints", key, -kHalfPi, kHalfPi, false, false, false, "elevation of the view"}, field});
+    out.push_back({number("viewpoints", key, -kHalfPi, kHalfPi, false, false, "elevation of the view"), field});
   out.push_back({positive("", "uav_radius_m", "UAVs collide closer than twice this; walls are this far in"),
                  &c.uav_radius_m});
   return out;
@@ -120,7 +168,7 @@ std::string path_of(const std::string& section, const std::string& key) {
 void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out) {
   const std::string path = path_of(k.section, k.key);
   const double x = r.number(v, path);
-  if (k.integer && x != std::floor(x)) r.fail(path, "must be an integer", v);
+  if (k.kind == Kind::kInteger && x != std::floor(x)) r.fail(path, "must be an integer", v);
   const bool above = k.lo_open ? x > k.lo : x >= k.lo;
   const bool below = k.hi_open ? x < k.hi : x <= k.hi;
   if (!above || !below) {
@@ -133,12 +181,62 @@ void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out) {
 
 }  // namespace
 
+std::string ConfigKey::path() const { return path_of(section, key); }
+
+std::string ConfigKey::range() const {
+  if (kind == Kind::kChoice) {
+    std::string out;
+    for (const std::string& c : choices) out += (out.empty() ? "" : ", ") + c;
+    return out;
+  }
+  const std::string l = jsonio::show_number(lo), h = jsonio::show_number(hi);
+  std::string out = hi == kInf ? concat(lo_open ? "> " : ">= ", l)
+                               : concat(lo_open ? "(" : "[", l, ", ", h, hi_open ? ")" : "]");
+  if (kind == Kind::kInteger) out += " integer";
+  if (kind == Kind::kVector3) out = "each " + out;
+  return out;
+}
+
+std::string ConfigKey::unit() const {
+  // The key names its unit (STYLE: units in names); longest suffixes first.
+  static const std::pair<const char*, const char*> kSuffixes[] = {
+      {"_per_s3", "1/s^3"}, {"_per_s2", "1/s^2"}, {"_per_s", "1/s"}, {"_mps2", "m/s^2"},
+      {"_m_s", "m s"},      {"_rad", "rad"},      {"_m", "m"},       {"_s", "s"}};
+  for (const auto& [suffix, unit] : kSuffixes) {
+    const std::size_t n = std::strlen(suffix);
+    if (key.size() > n && key.compare(key.size() - n, n, suffix) == 0) return unit;
+  }
+  return "";
+}
+
 std::vector<ConfigKey> controller_config_keys() {
   ControllerConfig c;
   double ints[2];
   std::vector<ConfigKey> out;
-  for (const BoundKey& b : bound_keys(c, ints)) out.push_back(b.key);
+  for (const BoundKey& b : bound_keys(c, ints)) {
+    out.push_back(b.key);
+    if (b.key.path() == "/sampler/obstacle_margin_m") {
+      out.push_back(sigma_key());
+      out.push_back(precision_key());
+    }
+    if (b.key.path() == "/thc/los_buffer_m") out.push_back(los_margin_key());
+  }
   return out;
+}
+
+std::string controller_config_keys_markdown() {
+  const json defaults = controller_config_json(ControllerConfig{});
+  std::ostringstream md;
+  md << "| key | unit | default | range | meaning |\n|---|---|---|---|---|\n";
+  for (const ConfigKey& k : controller_config_keys()) {
+    const json& value = defaults.at(json::json_pointer(k.path()));
+    const std::string unit = k.unit();
+    std::string what;  // a '|' in a meaning (|u|^2) would end its cell
+    for (const char* c = k.what; *c != '\0'; ++c) what += *c == '|' ? std::string("\\|") : std::string(1, *c);
+    md << "| `" << k.path().substr(1) << "` | " << (unit.empty() ? "-" : unit) << " | `" << value.dump() << "` | "
+       << k.range() << " | " << what << " |\n";
+  }
+  return md.str();
 }
 
 json controller_config_json(const ControllerConfig& config) {
@@ -147,12 +245,12 @@ json controller_config_json(const ControllerConfig& config) {
   json doc = {{"schema", kControllerSchema}};
   for (const BoundKey& b : bound_keys(c, ints)) {
     json& at = b.key.section.empty() ? doc : doc[b.key.section];
-    if (b.key.integer) at[b.key.key] = static_cast<long long>(*b.value);
+    if (b.key.kind == Kind::kInteger) at[b.key.key] = static_cast<long long>(*b.value);
     else at[b.key.key] = *b.value;
   }
-  doc["sampler"]["sigma_mps2"] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
-  doc["sampler"]["precision"] = pic::to_string(c.pic.precision);
-  doc["thc"]["los_margin"] = thc::to_string(c.thc.los_margin);
+  doc[sigma_key().section][sigma_key().key] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
+  doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
+  doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
   return doc;
 }
 
@@ -166,10 +264,7 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   std::map<std::string, std::vector<std::string>> known;
   known[""] = {"schema"};
   for (const char* s : kSections) known[""].push_back(s);
-  for (const BoundKey& b : keys) known[b.key.section].push_back(b.key.key);
-  known["sampler"].push_back("sigma_mps2");
-  known["sampler"].push_back("precision");
-  known["thc"].push_back("los_margin");
+  for (const ConfigKey& k : controller_config_keys()) known[k.section].push_back(k.key);
   const auto check_object = [&](const json& v, const std::string& section) {
     r.object(v, section.empty() ? "" : "/" + section, known[section]);
   };
@@ -192,23 +287,26 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   if (const json* s = r.find(doc, "sampler")) {
     // A temperature given alone is used as given, as --lambda does.
     if (r.find(*s, "lambda") != nullptr && r.find(*s, "ess_target") == nullptr) c.pic.adaptive_ess_fraction = 0.0;
-    if (const json* v = r.find(*s, "sigma_mps2")) {
+    const ConfigKey& sigma = sigma_key();
+    if (const json* v = r.find(*s, sigma.key.c_str())) {
       if (v->is_number()) {
-        c.pic.sigma = Vec3::Constant(r.positive(*v, "/sampler/sigma_mps2"));
+        c.pic.sigma = Vec3::Constant(r.positive(*v, sigma.path()));
       } else {
-        c.pic.sigma = r.vec3(*v, "/sampler/sigma_mps2");
+        c.pic.sigma = r.vec3(*v, sigma.path());
         for (int i = 0; i < 3; ++i)
-          if (!(c.pic.sigma[i] > 0)) r.fail(concat("/sampler/sigma_mps2/", i), "must be > 0", (*v)[i]);
+          if (!(c.pic.sigma[i] > 0)) r.fail(concat(sigma.path(), "/", i), "must be > 0", (*v)[i]);
       }
     }
-    if (const json* v = r.find(*s, "precision")) {
-      const std::optional<pic::Precision> p = pic::parse_precision(r.string(*v, "/sampler/precision"));
-      if (!p) r.fail("/sampler/precision", "unknown precision (expected \"double\" or \"float\")", *v);
+    const ConfigKey& precision = precision_key();
+    if (const json* v = r.find(*s, precision.key.c_str())) {
+      const std::optional<pic::Precision> p = pic::parse_precision(r.string(*v, precision.path()));
+      if (!p) r.fail(precision.path(), "unknown precision (expected \"double\" or \"float\")", *v);
       c.pic.precision = *p;
     }
   }
   if (const json* t = r.find(doc, "thc"))
-    if (const json* v = r.find(*t, "los_margin")) c.thc.los_margin = parse_margin(r, *v, "/thc/los_margin");
+    if (const json* v = r.find(*t, los_margin_key().key.c_str()))
+      c.thc.los_margin = parse_margin(r, *v, los_margin_key().path());
   // Combinations the single keys cannot catch (K * H too large), under the section's path.
   for (const auto& [section, prefix, validate] :
        {std::tuple{"/sampler: ", "pic config: ", std::function<void()>([&] { c.pic.validate(); })},

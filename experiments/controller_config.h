@@ -1,6 +1,6 @@
-// The controller configuration as a file (`sightline.controller/1`, README "Controller
-// configuration"): every parameter of the samplers, THC, PID and viewpoints that is not part of
-// the scenario, with its unit in the key. A partial document sets only what it names.
+// The controller configuration as a file (`sightline.controller/1`, docs/configuration.md):
+// every parameter of the samplers, THC, PID and viewpoints that is not part of the scenario,
+// with its unit in the key. A partial document sets only what it names.
 #pragma once
 
 #include <string>
@@ -15,20 +15,35 @@ namespace sightline {
 
 inline constexpr const char* kControllerSchema = "sightline.controller/1";
 
-/// One numeric key of the file: where it lives, its range and what it does (the README table
-/// and the reader's checks come from this one list).
+/// One key of the file: where it lives, its kind, its range and what it does. The reader's
+/// checks, its known-key lists and docs/configuration.md's table (`sightline config --keys`)
+/// come from this one list.
 struct ConfigKey {
+  enum class Kind {
+    kNumber,   ///< a finite number in the range
+    kInteger,  ///< an integer in the range
+    kVector3,  ///< three numbers, each in the range, or one number for all three
+    kChoice,   ///< one of `choices`
+  };
   std::string section;   ///< "sampler", "thc", ... ("" for the top level)
   std::string key;       ///< with its unit: "collision_buffer_m"
-  double lo, hi;         ///< the range; open ends where lo_open / hi_open
-  bool lo_open, hi_open;
-  bool integer;
-  const char* what;
+  Kind kind = Kind::kNumber;
+  double lo = 0, hi = 0; ///< the range of a number; open ends where lo_open / hi_open
+  bool lo_open = false, hi_open = false;
+  std::vector<std::string> choices;  ///< kChoice's names
+  const char* what = "";
+
+  std::string path() const;   ///< "/sampler/samples"
+  std::string range() const;  ///< "[1, 16777216] integer", "> 0", "double, float", ...
+  std::string unit() const;   ///< from the key's suffix: "m", "m/s^2", "1/s", "rad", "" if none
 };
 
-/// Every numeric key, in file order (the sigma vector and the Task 3 margin mode are not numeric
-/// scalars and are listed by the README separately).
+/// Every key, section by section in file order.
 std::vector<ConfigKey> controller_config_keys();
+
+/// The Markdown table of every key (key, unit, default, range, meaning) that
+/// docs/configuration.md holds: `sightline config --keys`.
+std::string controller_config_keys_markdown();
 
 /// The complete configuration as a `sightline.controller/1` document.
 nlohmann::json controller_config_json(const ControllerConfig& config);

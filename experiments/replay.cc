@@ -10,12 +10,17 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/data_dir.h"
 #include "core/error.h"
 #include "core/scenario.h"
 #include "experiments/run_output.h"
 
-#ifndef SIGHTLINE_VIEWER_BUNDLE
-#define SIGHTLINE_VIEWER_BUNDLE ""
+// The viewer's bundle is installed beside the scenarios (CMakeLists.txt sets both).
+#ifndef SIGHTLINE_VIEWER_SUBDIR
+#define SIGHTLINE_VIEWER_SUBDIR "share/sightline/viewer"
+#endif
+#ifndef SIGHTLINE_INSTALLED_VIEWER_DIR
+#define SIGHTLINE_INSTALLED_VIEWER_DIR "/usr/local/share/sightline/viewer"
 #endif
 
 namespace sightline {
@@ -404,7 +409,10 @@ std::string replay_html(const json& runs, const std::string& bundle_js) {
   return html;
 }
 
-fs::path viewer_bundle_path() { return SIGHTLINE_VIEWER_BUNDLE; }
+fs::path viewer_bundle_path() {
+  const std::string found = data_dir_above_binary(SIGHTLINE_VIEWER_SUBDIR);
+  return fs::path(found.empty() ? SIGHTLINE_INSTALLED_VIEWER_DIR : found) / "replay.js";
+}
 
 void write_replay(const fs::path& run_dir, const fs::path& compare_dir, const fs::path& out) {
   json runs = json::array({replay_run_data(run_dir)});
@@ -413,7 +421,8 @@ void write_replay(const fs::path& run_dir, const fs::path& compare_dir, const fs
   std::ifstream in(bundle, std::ios::binary);
   if (!in)
     throw std::runtime_error(
-        concat("viewer bundle missing: ", bundle.string(), " (build the sightline_viewer target)"));
+        concat("viewer bundle missing: ", bundle.string(),
+               " (configure with -DSIGHTLINE_BUILD_VIEWER=ON, which needs node and npm, and build)"));
   std::ostringstream js;
   js << in.rdbuf();
   if (lowercase(js.str()).find("</script") != std::string::npos)

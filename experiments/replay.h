@@ -24,7 +24,8 @@ std::string replay_html(const nlohmann::json& runs, const std::string& bundle_js
 void write_replay(const std::filesystem::path& run_dir, const std::filesystem::path& compare_dir,
                   const std::filesystem::path& out);
 
-/// Where the build put the viewer's bundle.
+/// The viewer's bundle: share/sightline/viewer/replay.js in the nearest prefix above the binary
+/// (an installed prefix, moved or not, or the build tree), else the configured install prefix's.
 std::filesystem::path viewer_bundle_path();
 
 }  // namespace sightline

@@ -49,7 +49,6 @@ double quantile_sorted(const std::vector<double>& sorted, double q) {
 pic::PicConfig ControllerConfig::default_pic_config() {
   pic::PicConfig c;
   c.samples = 1024;
-  c.horizon = 30;
   c.dt = 0.1;
   c.lambda = 1.0;
   c.sigma = Vec3::Constant(1.0);
@@ -105,7 +104,7 @@ struct ClosedLoop::Impl {
   Impl(const Scenario& family, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
       : drawn(instantiate(family, sd)), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
     const Scenario& s = scenario;
-    SIGHTLINE_CHECK(threads >= 1, "--threads: must be at least 1 (got ", threads, ")");
+    SIGHTLINE_CHECK(threads >= 1, "threads: must be at least 1 (got ", threads, ")");
     arena.initialize(threads);
     config.pic.validate();
     const int n = 1 + static_cast<int>(s.aux.size());

@@ -170,7 +170,7 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
 }
 
 void run_sweep(const SweepSpec& spec) {
-  SIGHTLINE_CHECK(spec.threads >= 1, "--threads: must be at least 1 (got ", spec.threads, ")");
+  SIGHTLINE_CHECK(spec.threads >= 1, "threads: must be at least 1 (got ", spec.threads, ")");
   SIGHTLINE_CHECK(!spec.scenarios.empty(), "--scenarios: empty list");
   SIGHTLINE_CHECK(!spec.variants.empty(), "--variants: empty list");
   // Load every scenario first: a bad one fails before anything is written.

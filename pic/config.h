@@ -50,7 +50,7 @@ struct PicConfig {
   static constexpr int kMaxHorizon = 100000;
   static constexpr double kMaxSampleSteps = 1e8;       ///< K*H; scratch is about 40 bytes per sample-step
   int samples = 1024;                       ///< K
-  int horizon = 40;                         ///< H steps
+  int horizon = 30;                         ///< H steps (the closed loop's too: one default)
   double dt = 0.1;                          ///< s
   double lambda = 1.0;                      ///< temperature
   Vec3 sigma = Vec3::Constant(1.0);         ///< noise std per axis, m/s^2

@@ -1,15 +1,6 @@
 # The Python module `sightline` (pybind11 from Debian): built into <build>/python/, installed to
 # <prefix>/lib/python3.X/dist-packages, where Debian's python3 looks under /usr and /usr/local.
-set(SIGHTLINE_PYTHON /usr/bin/python3 CACHE FILEPATH
-    "Interpreter the Python module is built for (Debian's python3, which has numpy)")
-set(PYBIND11_FINDPYTHON ON)
-set(Python_EXECUTABLE ${SIGHTLINE_PYTHON})
-find_package(pybind11 2.10 CONFIG QUIET)
-if(NOT pybind11_FOUND)
-  message(STATUS "pybind11 not found: the Python module is not built (Debian: pybind11-dev)")
-  return()
-endif()
-
+# pybind11 is found by the top-level CMakeLists.txt, which adds this folder only when it is.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 pybind11_add_module(sightline_python ${sources})
 set_target_properties(sightline_python PROPERTIES OUTPUT_NAME sightline

@@ -55,6 +55,7 @@ struct Options {
   bool diagnostics = false;
   std::optional<int> rollouts;
   std::string replay_run, compare;
+  bool config_keys = false;  // config --keys: the key table of docs/configuration.md
 };
 Options opts;
 std::map<CLI::App*, std::function<int()>> handlers;
@@ -185,6 +186,10 @@ ControllerConfig controller_config() {
 }
 
 int cmd_config() {
+  if (opts.config_keys) {
+    std::cout << controller_config_keys_markdown();
+    return 0;
+  }
   std::cout << controller_config_json(controller_config()).dump(2) << "\n";
   return 0;
 }
@@ -314,6 +319,8 @@ void register_commands(CLI::App& app) {
   auto* config = app.add_subcommand(
       "config", "Print the complete effective controller configuration (sightline.controller/1)");
   add_pic_options(config);
+  config->add_flag("--keys", opts.config_keys,
+                   "Print every key (unit, default, range, meaning) as docs/configuration.md's Markdown table");
   handlers[config] = cmd_config;
 
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
@@ -342,7 +349,8 @@ void register_commands(CLI::App& app) {
   sweep->add_option("--param", opts.params,
                     "NAME=V1,V2,...: a random family's parameter, swept over these values (repeatable)")
       ->expected(1)->take_all();
-  sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: all four)")->delimiter(',');
+  sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: every one: " + variant_names() + ")")
+      ->delimiter(',');
   sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(at_least(1));
   sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(at_least(0));
   sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(at_least(0));

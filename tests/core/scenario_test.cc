@@ -427,5 +427,29 @@ TEST(Scenario, ScenarioDirFromEnvironment) {
   EXPECT_EQ(builtin_scenario_dir(), compiled);
 }
 
+// A path is kept as given, however long: only messages cut it.
+TEST(Scenario, LongPathsAreKeptAndReadBack) {
+  TempDir dir;
+  fs::path deep = dir.path();
+  while (deep.string().size() <= 220) deep /= "a_folder_with_a_long_name_for_the_path_test";
+  fs::create_directories(deep);
+  const fs::path file = deep / "s1_copy.json";
+  fs::copy_file(builtin_scenario_dir() + "/s1_trees.json", file);
+  ASSERT_GT(file.string().size(), 200u);
+  const Scenario s = load_scenario(file.string());
+  EXPECT_EQ(s.source, file.string());
+  EXPECT_EQ(load_scenario(s.source).main.waypoints, s.main.waypoints);
+  const fs::path family = deep / "s1_random_copy.json";
+  fs::copy_file(builtin_scenario_dir() + "/s1_trees_random.json", family);
+  EXPECT_EQ(load_scenario(family.string()).source, family.string());
+  // Its error messages are one line with the path cut.
+  const fs::path bad = deep / "bad.json";
+  std::ofstream(bad) << "{\"schema\": 1}";
+  const std::string error = load_error(bad.string());
+  EXPECT_NE(error.find(": /schema: expected a string"), std::string::npos) << error;
+  EXPECT_EQ(error.find(bad.string()), std::string::npos) << "the message cuts the path: " << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sightline

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <unistd.h>
 
@@ -40,6 +41,48 @@ TEST(ControllerConfig, DefaultsRoundTripThroughTheFile) {
   const ControllerConfig back = load_controller_config(p.string());
   EXPECT_EQ(controller_config_json(back).dump(), doc.dump());
   EXPECT_EQ(config_hash(back), config_hash(ControllerConfig{}));
+}
+
+// The key list is the file: every key it names is printed, every printed key is in it, and the
+// docs' table has one row per key with its default as printed.
+TEST(ControllerConfig, KeyListIsEveryKeyOfTheFile) {
+  const json doc = controller_config_json(ControllerConfig{});
+  std::set<std::string> printed;
+  for (const auto& [section, value] : doc.items()) {
+    if (section == "schema") continue;
+    if (!value.is_object()) printed.insert("/" + section);
+    else
+      for (const auto& [key, v] : value.items()) printed.insert("/" + section + "/" + key);
+  }
+  std::set<std::string> listed;
+  for (const ConfigKey& k : controller_config_keys()) EXPECT_TRUE(listed.insert(k.path()).second) << k.path();
+  EXPECT_EQ(listed, printed);
+  const std::string table = controller_config_keys_markdown();
+  for (const ConfigKey& k : controller_config_keys()) {
+    const std::string row = "| `" + k.path().substr(1) + "` | ";
+    const std::size_t at = table.find(row);
+    ASSERT_NE(at, std::string::npos) << k.path();
+    const std::string line = table.substr(at, table.find('\n', at) - at);
+    EXPECT_NE(line.find("`" + doc.at(json::json_pointer(k.path())).dump() + "`"), std::string::npos) << line;
+    EXPECT_NE(line.find(k.range()), std::string::npos) << line;
+  }
+  // Units from the keys' suffixes; the non-numeric keys' ranges name their choices.
+  const auto key = [](const std::string& path) {
+    for (const ConfigKey& k : controller_config_keys())
+      if (k.path() == path) return k;
+    ADD_FAILURE() << path;
+    return ConfigKey{};
+  };
+  EXPECT_EQ(key("/sampler/sigma_mps2").unit(), "m/s^2");
+  EXPECT_EQ(key("/sampler/sigma_mps2").range(), "each > 0");
+  EXPECT_EQ(key("/thc/collision_kd_per_s").unit(), "1/s");
+  EXPECT_EQ(key("/thc/los_ki_per_s3").unit(), "1/s^3");
+  EXPECT_EQ(key("/pid/integral_limit_m_s").unit(), "m s");
+  EXPECT_EQ(key("/sampler/samples").unit(), "");
+  EXPECT_EQ(key("/sampler/samples").range(), "[1, 16777216] integer");
+  EXPECT_EQ(key("/sampler/smoothing").range(), "[0, 1)");
+  EXPECT_EQ(key("/sampler/precision").range(), "double, float");
+  EXPECT_EQ(key("/thc/los_margin").range(), "cone_safe, paper");
 }
 
 TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {

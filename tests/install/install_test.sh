@@ -2,16 +2,24 @@
 # Installs a build into a temporary prefix and moves the prefix (so nothing may depend on where
 # it was installed, nor point into the source or build tree). Then, against the moved prefix:
 # builds and runs examples/consumer (find_package(sightline CONFIG)); runs the installed CLI on a
-# built-in scenario; with a Python interpreter given, imports the installed module and simulates.
+# built-in scenario; with the viewer built, writes a replay page with the installed CLI while the
+# build tree's bundle is moved aside; with a Python interpreter given, imports the installed
+# module and simulates.
 #
-# Usage: tests/install/install_test.sh BUILD_DIR [PYTHON PYTHON_INSTALL_DIR]
+# Usage: tests/install/install_test.sh BUILD_DIR VIEWER(ON|OFF) [PYTHON PYTHON_INSTALL_DIR]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="$(cd "$1" && pwd)"
-python="${2:-}"
-python_dir="${3:-}"
+viewer="${2:-OFF}"
+python="${3:-}"
+python_dir="${4:-}"
 tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
+build_bundle="$build/share/sightline/viewer/replay.js"
+restore() {
+  if [[ -f "$tmp/build-bundle.js" ]]; then mv "$tmp/build-bundle.js" "$build_bundle"; fi
+  rm -rf "$tmp"
+}
+trap restore EXIT
 fail() { echo "install: FAIL: $*" >&2; exit 1; }
 unset SIGHTLINE_SCENARIO_DIR
 
@@ -43,6 +51,22 @@ grep -q "^closed loop: s1_trees, 20 steps: main at .*collisions 0$" <<<"$out" ||
 
 # The installed CLI finds the built-in scenarios in the moved prefix.
 "$prefix/bin/sightline" validate --scenario s1_trees >/dev/null || fail "installed CLI cannot read s1_trees"
+if [[ "$viewer" == ON ]]; then
+  # The installed replay reads the installed bundle: the build tree's is moved aside meanwhile.
+  [[ -f "$prefix/share/sightline/viewer/replay.js" ]] || fail "viewer bundle not installed"
+  mv "$build_bundle" "$tmp/build-bundle.js"
+  "$prefix/bin/sightline" run --scenario s1_trees --seed 1 --samples 64 --threads 2 --out "$tmp/run" 2>/dev/null \
+    || fail "installed CLI cannot run s1_trees"
+  "$prefix/bin/sightline" replay "$tmp/run" --out "$tmp/page.html" || fail "installed replay"
+  grep -qF "sightline.replay/1" "$tmp/page.html" || fail "the replay page holds no run"
+  python3 -c 'import sys; sys.exit(open(sys.argv[1]).read() not in open(sys.argv[2]).read())' \
+    "$prefix/share/sightline/viewer/replay.js" "$tmp/page.html" || fail "the page does not inline the installed bundle"
+  rm "$prefix/share/sightline/viewer/replay.js"
+  msg="$("$prefix/bin/sightline" replay "$tmp/run" --out "$tmp/page2.html" 2>&1)" && fail "replay without a bundle succeeded"
+  [[ "$msg" == *"viewer bundle missing: $prefix/share/sightline/viewer/replay.js"* ]] || fail "unexpected: $msg"
+  [[ ! -e "$tmp/page2.html" ]] || fail "a page was written without a bundle"
+  mv "$tmp/build-bundle.js" "$build_bundle"
+fi
 if [[ -n "$python" ]]; then
   PYTHONPATH="$prefix/$python_dir" "$python" - "$prefix" <<'PY' || fail "installed Python module"
 import os, sys
@@ -59,4 +83,4 @@ fi
 rm "$prefix/share/sightline/scenarios/s5_figure_eight.json"
 msg="$("$prefix/bin/sightline" validate --scenario s5_figure_eight 2>&1)" && fail "s5 still found after removal"
 [[ "$msg" == "$prefix/share/sightline/scenarios/s5_figure_eight.json: cannot read file" ]] || fail "unexpected: $msg"
-echo "install: package, consumer, CLI${python:+ and Python module} work from a moved prefix"
+echo "install: package, consumer, CLI${python:+, Python module}$([[ "$viewer" == ON ]] && echo ", replay") work from a moved prefix"

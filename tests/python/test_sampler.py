@@ -23,7 +23,7 @@ def test_benchmark_problem_is_bm_pic_iterations():
 
 def test_defaults_are_the_benchmarks():
     s = sightline.Sampler()
-    assert (s.samples, s.horizon) == (1024, 40)
+    assert (s.samples, s.horizon) == (1024, 30)
     assert s.stats["lambda"] == 0.0 and s.iterations == 0
 
 

@@ -1,6 +1,5 @@
-// The model of README "Adding a rollout model", compiled from the README itself (CMake copies
-// the block into readme_model.h): it is a RolloutModel in both precisions, and its fast sampler
-// equals its reference sampler.
+// The example model of docs/extending.md (examples/rollout_model/my_model.h): it is a
+// RolloutModel in both precisions, and its fast sampler equals its reference sampler.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -8,7 +7,7 @@
 
 #include "pic/model_fast_sampler.h"
 #include "pic/model_reference_sampler.h"
-#include "readme_model.h"
+#include "examples/rollout_model/my_model.h"
 #include "sampler_equality.h"
 
 namespace sightline::pic {
@@ -17,7 +16,7 @@ namespace {
 static_assert(RolloutModel<MyModel<double>>);
 static_assert(RolloutModel<MyModel<float>>);
 
-PicConfig readme_config(Precision precision) {
+PicConfig example_config(Precision precision) {
   PicConfig c;
   c.samples = 300;
   c.horizon = 12;
@@ -26,7 +25,7 @@ PicConfig readme_config(Precision precision) {
   return c;
 }
 
-MyProblem readme_problem() {
+MyProblem example_problem() {
   MyProblem p;
   p.start.p = Vec3(0, 0, 1);
   p.start.v = Vec3::Zero();
@@ -34,24 +33,24 @@ MyProblem readme_problem() {
   return p;
 }
 
-TEST(ReadmeModel, FastSamplerEqualsReferenceInDouble) {
-  const PicConfig c = readme_config(Precision::kDouble);
+TEST(ExampleModel, FastSamplerEqualsReferenceInDouble) {
+  const PicConfig c = example_config(Precision::kDouble);
   auto fast = make_fast_sampler(c, MyModel{}, 2);
   auto ref = make_reference_sampler(c, MyModel{});
-  testing::expect_fast_equals_reference(*fast, *ref, readme_problem(), 3);
+  testing::expect_fast_equals_reference(*fast, *ref, example_problem(), 3);
 }
 
-TEST(ReadmeModel, FloatSamplerEqualsItsReferenceAndIsIdenticalAcrossThreads) {
-  const PicConfig c = readme_config(Precision::kFloat);
+TEST(ExampleModel, FloatSamplerEqualsItsReferenceAndIsIdenticalAcrossThreads) {
+  const PicConfig c = example_config(Precision::kFloat);
   auto fast = make_fast_sampler(c, MyModel<float>{}, 2);
   auto ref = make_reference_sampler(c, MyModel<float>{});
   const NoiseKey key{3, 0, 0};
-  fast->iterate(readme_problem(), key);
-  ref->iterate(readme_problem(), key);
+  fast->iterate(example_problem(), key);
+  ref->iterate(example_problem(), key);
   for (int k = 0; k < c.samples; ++k) ASSERT_EQ(fast->costs()[k], ref->costs()[k]) << k;
   std::vector<std::unique_ptr<BasicSampler<MyProblem>>> samplers;
   for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c, MyModel<float>{}, threads));
-  testing::expect_bitwise_identical(samplers, readme_problem(), 3);
+  testing::expect_bitwise_identical(samplers, example_problem(), 3);
 }
 
 }  // namespace

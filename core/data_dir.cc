@@ -1,8 +1,8 @@
-// Where the built-in scenario files are. They are installed next to the libraries
-// (<prefix>/share/sightline/scenarios; the build tree has the same layout), so they are looked
-// for above the binary that holds this code: the installed CLI, the Python module, or any
-// program built in the tree. That survives moving an installed prefix, and needs no path into
-// the source tree.
+// The data installed next to the libraries is looked for above the binary that holds this code
+// (the installed CLI, the Python module, or any program built in the tree). That survives moving
+// an installed prefix, and needs no path into the source tree.
+#include "core/data_dir.h"
+
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
@@ -44,16 +44,21 @@ fs::path binary_holding(const void* address) {
 
 }  // namespace
 
-std::string builtin_scenario_dir() {
-  if (const char* dir = std::getenv("SIGHTLINE_SCENARIO_DIR"); dir != nullptr && *dir != '\0') return dir;
-  const fs::path binary = binary_holding(reinterpret_cast<const void*>(&builtin_scenario_dir));
+std::string data_dir_above_binary(const std::string& subdir) {
+  const fs::path binary = binary_holding(reinterpret_cast<const void*>(&data_dir_above_binary));
   std::error_code ec;
   for (fs::path dir = binary.parent_path(); !dir.empty(); dir = dir.parent_path()) {
-    const fs::path candidate = dir / SIGHTLINE_SCENARIO_SUBDIR;
+    const fs::path candidate = dir / subdir;
     if (fs::is_directory(candidate, ec)) return candidate.string();
     if (dir == dir.root_path()) break;
   }
-  return SIGHTLINE_INSTALLED_SCENARIO_DIR;
+  return {};
+}
+
+std::string builtin_scenario_dir() {
+  if (const char* dir = std::getenv("SIGHTLINE_SCENARIO_DIR"); dir != nullptr && *dir != '\0') return dir;
+  const std::string found = data_dir_above_binary(SIGHTLINE_SCENARIO_SUBDIR);
+  return found.empty() ? SIGHTLINE_INSTALLED_SCENARIO_DIR : found;
 }
 
 }  // namespace sightline
