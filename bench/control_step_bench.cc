@@ -29,7 +29,7 @@ void control_steps(benchmark::State& state, sightline::pic::Precision precision)
       static_cast<double>(state.iterations()) * scenario.dt, benchmark::Counter::kIsRate);
 }
 void BM_ControlStep(benchmark::State& state) { control_steps(state, sightline::pic::Precision::kDouble); }
-// The same step with float32 rollouts (README "Float32 rollouts").
+// The same step with float32 rollouts (docs/performance.md, "Float32 rollouts").
 void BM_ControlStepFloat(benchmark::State& state) { control_steps(state, sightline::pic::Precision::kFloat); }
 
 BENCHMARK(BM_ControlStep)

@@ -1,4 +1,4 @@
-// Randomized scenario families: the optional `randomize` block of a scenario file (README,
+// Randomized scenario families: the optional `randomize` block of a scenario file (docs/experiments.md,
 // "Random scenario families"). A family is a scenario plus distributions; each seed draws one
 // instance from a counter-based generator keyed by the seed alone, so every variant, thread
 // count and shard of that seed flies the same instance (common random numbers).

@@ -1,4 +1,4 @@
-// The scenario model and its loader (`sightline.scenario/1`, README "Files").
+// The scenario model and its loader (`sightline.scenario/1`, docs/usage.md, "Files").
 // Every default lives in this header, next to the field it belongs to. JSON names are given in
 // quotes where they differ from the C++ names. Keys not listed here are rejected.
 //

@@ -1,7 +1,7 @@
-// Never mixed (README): the runs of one runs file or one merge share their controller
-// configuration, scenario content and build revision. Records are fed in file order; the first
-// one that differs from what came before (or from what the sweep expects) is an InputError
-// naming its file, line and the hash that differs.
+// Never mixed (docs/reproducibility.md, "Never mixed"): the runs of one runs file or one merge
+// share their controller configuration, scenario content and build revision. Records are fed in
+// file order; the first one that differs from what came before (or from what the sweep expects)
+// is an InputError naming its file, line and the hash that differs.
 #pragma once
 
 #include <map>

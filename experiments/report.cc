@@ -159,7 +159,7 @@ void render_paper_tables(std::ostringstream& md, const Tables& tables, const std
   if (t2.agree < t2.paper_rows)
     md << "- Table II: a scenario where Task 3 does not lower occlusion means an obstacle crossed "
           "the line of sight close to the main UAV, where rotating about it barely moves the "
-          "cone (see README, THC).\n";
+          "cone (sightline's docs/model.md, \"THC\").\n";
   if (t3.agree < t3.paper_rows)
     md << "- Table III: the paper has rows where Task 2 made the error larger (one run each). "
        << (t3.full_lower == t3.rows ? "Here Task 2 lowers every error: " : "Here Task 2 lowers most errors: ")

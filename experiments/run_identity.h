@@ -1,6 +1,6 @@
 // What identifies the inputs of a run beyond its key: hashes of the effective controller
 // configuration and of the scenario's content, and the build's revision. A sweep or merge
-// never mixes records that differ in any of them (README, "Never mixed").
+// never mixes records that differ in any of them (docs/reproducibility.md, "Never mixed").
 #pragma once
 
 #include <string>

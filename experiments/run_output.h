@@ -1,4 +1,4 @@
-// The files a run writes (README, "Files"): trajectory.json and metrics.json.
+// The files a run writes (docs/usage.md, "Files"): trajectory.json and metrics.json.
 #pragma once
 
 #include <cstdint>

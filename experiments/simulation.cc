@@ -55,7 +55,7 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.max_accel = 3.0;
   c.obstacle_margin_m = 0.5;
   // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
-  // and a smooth plan is what keeps their paths short (README, "Controller defaults").
+  // and a smooth plan is what keeps their paths short (docs/model.md, "Controller defaults").
   c.weights.goal = 1.0;
   c.weights.velocity = 5.0;
   c.weights.control = 0.1;

@@ -1,6 +1,6 @@
 // `sightline tune`: the full variant over a grid of controller settings (K, H, sigma, one
 // temperature axis, any configuration key), every cell on the same seeds and compared pairwise
-// with the base configuration (README, "Tuning the sampler").
+// with the base configuration (docs/experiments.md, "Tuning the sampler").
 #pragma once
 
 #include <filesystem>

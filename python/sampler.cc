@@ -147,11 +147,12 @@ void bind_sampler(py::module_& m) {
     return py::make_tuple(state, goal, obstacle_array(p.obstacles));
   }, "BM_PicIteration's problem as Sampler.iterate's arguments: (state (6,), goal (3,), obstacles (n, 4)).");
 
-  const pic::PicConfig d = pic::benchmark_config(1024, 40);
+  // The benchmark problem at the library's default K and H.
+  const pic::PicConfig d = pic::benchmark_config(pic::PicConfig{}.samples, pic::PicConfig{}.horizon);
   py::class_<PySampler>(m, "Sampler", R"(The fast PIC (MPPI) sampler on a double integrator among sphere obstacles.
 Costs and defaults are the benchmark's (BM_PicIteration): |p-goal|^2 + 0.1|v|^2 + 0.01|u|^2 per step,
 1000 per step inside an obstacle inflated by obstacle_margin_m. ess_target > 0 adapts the
-temperature so that ESS is about ess_target*K (lambda then only scales the importance term).
+temperature so that ESS is about ess_target*K instead of using lambda.
 threads: 0 = every core; results are the same for any thread count. precision: "double" or
 "float" (float32 rollouts, twice the lanes; weights and the plan stay float64).)")
       .def(py::init<int, int, double, double, double, double, double, double, double, const py::object&, int,

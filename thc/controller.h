@@ -1,52 +1,14 @@
-// Task hierarchical control of one UAV (paper Section IV-A; docs/model.md, "THC").
+// Task hierarchical control of one UAV (paper Section IV-A). The tasks, their activations and
+// laws, Task 3's two margin modes (LosMargin), the saturation rule and the known limits are
+// stated once, in docs/model.md, "THC"; this header says where the code builds them.
 //
-// Acceleration-level tasks on the double integrator, in strict priority (thc/priority.h):
-//   1. collision avoidance: one row per obstacle / other UAV inside its activation zone;
-//   2. distance keeping: ||p - p_main|| = alpha (aux UAVs only);
-//   3. LoS obstacle avoidance: one row per obstacle near the FoV cone (aux UAVs only);
-//   4. reach: the given Task 4 acceleration (PIC or PID), J = I.
-//
-// Inequality rows (Tasks 1 and 3) carry x = clearance - threshold >= 0 and an activation
-// h = smoothstep over the buffer zone x in [0, buffer]: h = 1 at x <= 0, h = 0 at x >= buffer,
-// C^1 in between. Their law is the PD  xdd* = kp (buffer - x) - kd xdot  (pushing x out toward
-// the edge of the zone), entered as the "intermediate desired value" h xdd* + (1 - h) (what
-// the row would do without it) by solve_priority. Because the row fades in continuously, with
-// both its effect and its null-space claim scaled by h, nothing jumps when a row appears and no
-// hysteresis is needed. Rows with h = 0 are not built.
-//
-// Several obstacles: the rows of one task are stacked at the same priority, each with its own
-// activation; the damped pseudo-inverse resolves them together (least squares when they
-// conflict, e.g. two obstacles on opposite sides of the LoS).
-//
-// Task 3 and the whole cone: the row's variable is the paper's los_clearance (Theorem 1: p2 on
-// the cone, p3 on the sphere, on the perpendicular from p1), with its analytic Jacobian. Its zone
-// depends on the margin mode (LosMargin):
-//   kConeSafe (ours, the default): h = 1 at x <= gamma + r (1/cos b - 1), 0 at x >= that plus
-//     los_buffer_m, PD toward the zone's outer edge. By cone_clearance_lower_bound (thc/tasks.h)
-//     los_clearance >= gamma + r (1/cos b - 1) implies cone_sphere_clearance >= gamma cos b > 0,
-//     so keeping x at the edge keeps the whole solid cone clear, not only p2.
-//   kPaper (the paper's Task 3): h = 0 at x >= gamma, rising to 1 at x <= 0 (p2 on the sphere),
-//     PD toward x = gamma. Without the shift, los_clearance in [0, r (1/cos b - 1)) can still
-//     overlap the slant surface.
-// Only what can occlude gets a row: the row's activation is min(h(los_clearance), h(exact
-// clearance)), the second over the same zone applied to the exact cone/sphere clearance. Where
-// the centre projects inside the LoS segment (or behind the aux UAV) the exact clearance is at
-// most the paper's (p2 lies on the finite cone), so the first term rules and Theorem 1's row is
-// unchanged. Beyond the main UAV (p1 clamped to it) the paper's clearance counts the base rim in
-// every direction and the row's only remedy is shortening the cone; there the exact clearance
-// rules, and an obstacle that cannot reach the finite cone within the zone gives no row. Both
-// terms are continuous, so rows still fade in and out.
-//
-// Saturation: the levels' contributions are scaled lowest first so that their sum is feasible
-// for one step (thc/saturation.h): a higher task keeps what it asked for whenever that alone is
-// feasible. Walls and floor are Task 1 rows: the world box shrunk by the UAV radius.
-//
-// Limits (tests/thc/controller_test.cc, Theorem1): with 3 m/s^2 and 3 m/s bounds an obstacle of
-// radius 1 m crossing a 5 m LoS at 0.3-1 m/s at 35-50 % of its length never enters the cone.
-// Closer to the main UAV (>= 60 %) Task 3 loses: rotating about the main UAV barely moves the
-// cone there, and the one helpful direction (shortening the cone) belongs to Task 2. The row
-// then becomes nearly singular and the variable damping fades it instead of demanding huge
-// accelerations.
+// Levels, highest first: Task 1 collision avoidance (rows per obstacle, other UAV and wall),
+// Task 2 distance keeping and Task 3 LoS obstacle avoidance (aux UAVs only), Task 4 reach (the
+// given PIC or PID acceleration, J = I). Rows come from thc/tasks.h; rows with activation 0 are
+// not built, and the rows of one task are stacked at one priority, so the damped
+// pseudo-inverse resolves them together (least squares when they conflict). solve_priority
+// (thc/priority.h) composes the levels; thc/saturation.h keeps the priority order within one
+// step's bounds. tests/thc/controller_test.cc (Theorem1) checks the LoS guarantee and its limit.
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // `sightline validate` and `sightline scenarios` through the real binary: exit codes and the
-// one-line error on stderr (README, "Usage").
+// one-line error on stderr (docs/usage.md, "Exit codes and errors").
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>

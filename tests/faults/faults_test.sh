@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fault injection for `sightline sweep` and `sightline merge` (README, "Files": "nothing
+# Fault injection for `sightline sweep` and `sightline merge` (docs/usage.md, "Files": "nothing
 # lost"):
 #   1. SIGKILL a sweep mid-run, tear its last line, resume: tables byte-identical to an
 #      uninterrupted sweep's, runs.jsonl holds every run once, no torn line.
