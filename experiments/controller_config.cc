@@ -322,6 +322,23 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   return c;
 }
 
+void apply_sampler_overrides(const SamplerOverrides& o, pic::PicConfig& pic,
+                             const std::function<std::string(const std::string& key)>& source) {
+  ControllerConfig c;
+  c.pic = pic;
+  const auto apply = [&](const char* key, const json& value) {
+    c = apply_controller_config({{"sampler", {{key, value}}}}, source(key), c, false);
+  };
+  if (o.samples) apply("samples", *o.samples);
+  if (o.horizon) apply("horizon", *o.horizon);
+  if (o.lambda) apply("lambda", *o.lambda);  // alone it fixes the temperature; ess_target after it
+  if (o.ess_target) apply("ess_target", *o.ess_target);
+  if (o.sigma) apply(sigma_key().key.c_str(), *o.sigma);
+  if (o.smoothing) apply("smoothing", *o.smoothing);
+  if (o.precision) apply(precision_key().key.c_str(), *o.precision);
+  pic = c.pic;
+}
+
 ControllerConfig load_controller_config(const std::string& path) {
   const std::string shown = jsonio::one_line(path);
   std::error_code ec;

@@ -3,6 +3,8 @@
 // with its unit in the key. A partial document sets only what it names.
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,6 +57,22 @@ nlohmann::json controller_config_json(const ControllerConfig& config);
 /// Naming `lambda` without `ess_target` fixes the temperature, as `--lambda` does.
 ControllerConfig apply_controller_config(const nlohmann::json& doc, const std::string& source,
                                          ControllerConfig base, bool require_schema);
+
+/// Sampler settings given one by one (the CLI's sampler flags, the Python Sampler's keywords);
+/// unset ones keep the configuration's values.
+struct SamplerOverrides {
+  std::optional<int> samples = {}, horizon = {};
+  std::optional<double> lambda = {}, sigma = {}, ess_target = {}, smoothing = {};  ///< sigma: every axis
+  std::optional<std::string> precision = {};
+};
+
+/// Applies the overrides to `pic` through the configuration reader, one key at a time, so each
+/// is checked as the file's key is and a lambda given without ess_target fixes the temperature
+/// as in a file. A bad value throws InputError "<source(key)>: /sampler/<key>: ..." where `key`
+/// is the configuration key ("samples", "sigma_mps2", "ess_target", ...): the CLI names its
+/// flag, Python its caller.
+void apply_sampler_overrides(const SamplerOverrides& overrides, pic::PicConfig& pic,
+                             const std::function<std::string(const std::string& key)>& source);
 
 /// Reads a `sightline.controller/1` file on top of the defaults.
 ControllerConfig load_controller_config(const std::string& path);

@@ -49,7 +49,8 @@ void PicConfig::validate() const {
                   horizon, ")");
   const double sample_steps = static_cast<double>(samples) * horizon;
   SIGHTLINE_CHECK(sample_steps <= kMaxSampleSteps, kSource,
-                  ": samples * horizon: must be <= ", kMaxSampleSteps, " (got ", sample_steps, ")");
+                  ": samples * horizon: must be <= ", kMaxSampleSteps, " (got ", samples, " * ", horizon, " = ",
+                  sample_steps, ")");
   check_positive(dt, "dt");
   check_positive(lambda, "lambda");
   const char* sigma_fields[3] = {"sigma[0]", "sigma[1]", "sigma[2]"};

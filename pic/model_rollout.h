@@ -21,6 +21,32 @@ struct SampleSums {
   int clamped = 0;        ///< sampled control components (step, axis) clamped at the bound
 };
 
+/// The model's part of one rollout, in its precision E: from the start, for each step t < horizon,
+/// control(t, u) writes the step's control u, then the model steps and adds its running cost;
+/// then the terminal cost. Calls on_term(term, value) for every cost term as it is added and
+/// on_state(state) for the start and after every step. Returns C, the terms added in order.
+template <class Model, class Control, class OnTerm, class OnState>
+typename Model::Scalar rollout_controls(const Model& model, int horizon, Control&& control, OnTerm&& on_term,
+                                        OnState&& on_state) {
+  using E = typename Model::Scalar;
+  auto state = model.template start<E>();
+  on_state(state);
+  E cost = 0;
+  auto add = [&](int term, E value) {
+    cost = cost + value;
+    on_term(term, value);
+  };
+  for (int t = 0; t < horizon; ++t) {
+    E u[Model::kControlDim];
+    control(t, u);
+    model.step(state, u);
+    on_state(state);
+    model.running_cost(state, u, t, add);
+  }
+  model.terminal_cost(state, add);
+  return cost;
+}
+
 /// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the prepared
 /// model, in the model's precision E. Writes the clamped noise to eps[3 t + axis] when eps is
 /// given; calls on_term(term, value) for every cost term as it is added and on_state(state) for
@@ -38,22 +64,17 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
   const E sigma[3] = {simd::narrow<E>(config.sigma[0]), simd::narrow<E>(config.sigma[1]),
                       simd::narrow<E>(config.sigma[2])};
   SampleSums out;
-  auto state = model.template start<E>();
-  on_state(state);
-  E cost = 0;
   E is_sum = 0;
-  auto add = [&](int term, E value) {
-    cost = cost + value;
-    on_term(term, value);
-  };
   float z_draw[noise::kNormalsPerDraw];
-  for (int t = 0; t < config.horizon; ++t) {
+  // The noisy control of step t, clamped to the box; its importance-sampling term is added here
+  // (its own sum: the order of the cost's additions is unchanged).
+  const auto control = [&](int t, E u[3]) {
     if (t % noise::kStepsPerDraw == 0) {
       noise::normals_step_quad<float>(stream, static_cast<std::uint32_t>(k),
                                       static_cast<std::uint32_t>(t / noise::kStepsPerDraw), z_draw);
     }
     const float* z = z_draw + 3 * (t % noise::kStepsPerDraw);
-    E u[3], e[3], is_coef[3];
+    E e[3], is_coef[3];
     for (int i = 0; i < 3; ++i) {
       const E nom = simd::narrow<E>(nominal[t][i]);
       const E raw = nom + sigma[i] * E(z[i]);  // float normals widen exactly
@@ -63,12 +84,9 @@ SampleSums rollout_sample(const Model& model, const PicConfig& config, const std
       is_coef[i] = simd::narrow<E>(nominal[t][i] / sig2[i]);
       if (eps != nullptr) eps[3 * t + i] = e[i];
     }
-    model.step(state, u);
-    on_state(state);
-    model.running_cost(state, u, t, add);
     is_sum = is_sum + (is_coef[0] * e[0] + is_coef[1] * e[1] + is_coef[2] * e[2]);
-  }
-  model.terminal_cost(state, add);
+  };
+  const E cost = rollout_controls(model, config.horizon, control, on_term, on_state);
   out.state_cost = cost;
   out.is_sum = is_sum;
   out.total = cost + simd::narrow<E>(config.importance_sampling_scale) * is_sum;

@@ -1,8 +1,5 @@
 #include "config.h"
 
-#include <cmath>
-#include <limits>
-
 #include "core/error.h"
 #include "experiments/controller_config.h"
 
@@ -45,34 +42,6 @@ nlohmann::json to_json(const py::handle& value, const std::string& path) {
 }
 
 }  // namespace
-
-void apply_sampler_settings(const SamplerSettings& s, const std::string& source, pic::PicConfig& pic) {
-  const std::string at = source + ": ";
-  if (s.samples) SIGHTLINE_CHECK(*s.samples >= 1, at, "samples: must be at least 1 (got ", *s.samples, ")");
-  if (s.horizon) SIGHTLINE_CHECK(*s.horizon >= 1, at, "horizon: must be at least 1 (got ", *s.horizon, ")");
-  if (s.lambda)
-    SIGHTLINE_CHECK(std::isfinite(*s.lambda) && *s.lambda > 0, at,
-                    "lambda: must be positive and finite (got ", *s.lambda, ")");
-  if (s.sigma)
-    SIGHTLINE_CHECK(std::isfinite(*s.sigma) && *s.sigma > 0, at,
-                    "sigma: must be positive and finite (got ", *s.sigma, ")");
-  if (s.ess_target)
-    SIGHTLINE_CHECK(*s.ess_target >= 0 && *s.ess_target <= 1, at,
-                    "ess_target: must be in [0, 1] (got ", *s.ess_target, ")");
-  if (s.smoothing)
-    SIGHTLINE_CHECK(*s.smoothing >= 0 && *s.smoothing < 1, at,
-                    "smoothing: must be in [0, 1) (got ", *s.smoothing, ")");
-  if (s.samples) pic.samples = *s.samples;
-  if (s.horizon) pic.horizon = *s.horizon;
-  if (s.lambda) {
-    pic.lambda = *s.lambda;
-    pic.adaptive_ess_fraction = 0.0;
-  }
-  if (s.sigma) pic.sigma = Vec3::Constant(*s.sigma);
-  if (s.ess_target) pic.adaptive_ess_fraction = *s.ess_target;
-  if (s.smoothing) pic.smoothing = *s.smoothing;
-  pic.validate();
-}
 
 ControllerConfig controller_config(const py::object& config) {
   if (config.is_none()) return {};

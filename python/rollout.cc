@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "pic/benchmark_problem.h"
 #include "pic/double_integrator_model.h"
+#include "pic/model_rollout.h"
 
 namespace sightline::python {
 namespace {
@@ -36,9 +37,8 @@ py::dict config_dict(const pic::PicConfig& c) {
   return d;
 }
 
-// C_k of every sample k: the rollout of controls[k] (clamped per axis to the box, as the samplers
-// clamp u_nom + eps) through the model's step, running and terminal costs, added in the samplers'
-// order (pic/model_rollout.h).
+// C_k of every sample k: the samplers' own rollout (pic/model_rollout.h) of controls[k], clamped
+// per axis to the box as the samplers clamp u_nom + eps.
 py::array_t<double> rollout_costs(const py::object& value) {
   const Controls u = Controls::ensure(value);
   SIGHTLINE_CHECK(u && u.ndim() == 3 && u.shape(0) >= 1 && u.shape(1) >= 1 && u.shape(2) == 3,
@@ -56,18 +56,11 @@ py::array_t<double> rollout_costs(const py::object& value) {
   auto costs = out.mutable_unchecked<1>();
   py::gil_scoped_release released;
   for (int k = 0; k < samples; ++k) {
-    auto state = model.start<double>();
-    double cost = 0.0;
-    auto add = [&](int, double term) { cost = cost + term; };
-    for (int t = 0; t < horizon; ++t) {
+    const auto given = [&](int t, double u[3]) {
       const double* raw = data + (static_cast<std::size_t>(k) * horizon + t) * 3;
-      const double step_u[3] = {clamp_axis(raw[0], config.max_accel), clamp_axis(raw[1], config.max_accel),
-                                clamp_axis(raw[2], config.max_accel)};
-      model.step(state, step_u);
-      model.running_cost(state, step_u, t, add);
-    }
-    model.terminal_cost(state, add);
-    costs(k) = cost;
+      for (int i = 0; i < 3; ++i) u[i] = clamp_axis(raw[i], config.max_accel);
+    };
+    costs(k) = pic::rollout_controls(model, horizon, given, [](int, double) {}, [](const auto&) {});
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include "bindings.h"
 #include "config.h"
 #include "core/error.h"
+#include "experiments/controller_config.h"
 #include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
 
@@ -41,13 +42,14 @@ class PySampler {
             const std::string& precision)
       : seed_(seed_arg(seed)) {
     config_ = pic::benchmark_config(1, 1);
-    const std::optional<pic::Precision> p = pic::parse_precision(precision);
-    SIGHTLINE_CHECK(p.has_value(), "Sampler: precision: must be \"double\" or \"float\" (got \"", precision, "\")");
-    config_.precision = *p;
     config_.dt = dt;
     config_.max_accel = max_accel;
     config_.obstacle_margin_m = obstacle_margin_m;
-    apply_sampler_settings({samples, horizon, lambda, sigma, ess_target, smoothing}, "Sampler", config_);
+    config_.validate();  // the model's keywords, named as PicConfig names them
+    // Checked and applied as the CLI's sampler flags are: "Sampler: /sampler/samples: ...".
+    apply_sampler_overrides({samples, horizon, lambda, sigma, ess_target, smoothing, precision}, config_,
+                            [](const std::string&) { return std::string("Sampler"); });
+    config_.validate();
     const int n = threads_arg(threads);
     py::gil_scoped_release released;
     sampler_ = pic::make_fast_sampler(config_, n);

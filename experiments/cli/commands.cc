@@ -1,5 +1,6 @@
 #include "experiments/cli/commands.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -139,48 +140,16 @@ void add_pic_options(CLI::App* app) {
 }
 
 ControllerConfig controller_config() {
-  // Checked here too so that the message names the flag, not the configuration field.
-  if (opts.pic_samples)
-    SIGHTLINE_CHECK(*opts.pic_samples >= 1 && *opts.pic_samples <= pic::PicConfig::kMaxSamples,
-                    "--samples: must be in [1, ", pic::PicConfig::kMaxSamples, "] (got ", *opts.pic_samples, ")");
-  if (opts.pic_horizon)
-    SIGHTLINE_CHECK(*opts.pic_horizon >= 1 && *opts.pic_horizon <= pic::PicConfig::kMaxHorizon,
-                    "--horizon: must be in [1, ", pic::PicConfig::kMaxHorizon, "] (got ", *opts.pic_horizon, ")");
-  if (opts.pic_lambda)
-    SIGHTLINE_CHECK(std::isfinite(*opts.pic_lambda) && *opts.pic_lambda > 0,
-                    "--lambda: must be positive and finite (got ", *opts.pic_lambda, ")");
-  if (opts.pic_sigma)
-    SIGHTLINE_CHECK(std::isfinite(*opts.pic_sigma) && *opts.pic_sigma > 0,
-                    "--sigma: must be positive and finite (got ", *opts.pic_sigma, ")");
-  if (opts.pic_ess_target)
-    SIGHTLINE_CHECK(*opts.pic_ess_target >= 0 && *opts.pic_ess_target <= 1,
-                    "--ess-target: must be in [0, 1] (got ", *opts.pic_ess_target, ")");
-  if (opts.pic_smoothing)
-    SIGHTLINE_CHECK(*opts.pic_smoothing >= 0 && *opts.pic_smoothing < 1,
-                    "--smoothing: must be in [0, 1) (got ", *opts.pic_smoothing, ")");
   ControllerConfig c = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
-  if (opts.pic_samples) c.pic.samples = *opts.pic_samples;
-  if (opts.pic_horizon) c.pic.horizon = *opts.pic_horizon;
-  // A temperature given by hand is used as given: it switches the adaptive temperature off
-  // unless --ess-target is given too.
-  if (opts.pic_lambda) {
-    c.pic.lambda = *opts.pic_lambda;
-    c.pic.adaptive_ess_fraction = 0.0;
-  }
-  if (opts.pic_sigma) c.pic.sigma = Vec3::Constant(*opts.pic_sigma);
-  if (opts.pic_ess_target) c.pic.adaptive_ess_fraction = *opts.pic_ess_target;
-  if (opts.pic_smoothing) c.pic.smoothing = *opts.pic_smoothing;
-  if (opts.pic_precision) {
-    const std::optional<pic::Precision> p = pic::parse_precision(*opts.pic_precision);
-    SIGHTLINE_CHECK(p.has_value(), "--precision: must be double or float (got ", *opts.pic_precision, ")");
-    c.pic.precision = *p;
-  }
-  // Named by the flags that set it (the configuration's own check names its fields).
-  const double sample_steps = static_cast<double>(c.pic.samples) * c.pic.horizon;
-  if (opts.pic_samples || opts.pic_horizon)
-    SIGHTLINE_CHECK(sample_steps <= pic::PicConfig::kMaxSampleSteps, opts.pic_samples ? "--samples" : "--horizon",
-                    ": samples * horizon must be <= ", pic::PicConfig::kMaxSampleSteps, " (got ", c.pic.samples, " * ",
-                    c.pic.horizon, " = ", sample_steps, ")");
+  const SamplerOverrides flags{opts.pic_samples, opts.pic_horizon,    opts.pic_lambda,   opts.pic_sigma,
+                               opts.pic_ess_target, opts.pic_smoothing, opts.pic_precision};
+  // A bad value names its flag: "--samples: /sampler/samples: must be in [1, 16777216] (got 0)".
+  apply_sampler_overrides(flags, c.pic, [](const std::string& key) {
+    if (key == "sigma_mps2") return std::string("--sigma");
+    std::string flag = "--" + key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    return flag;
+  });
   c.pic.validate();
   return c;
 }

@@ -210,11 +210,11 @@ TEST_F(CliValidate, IntegerFlagsSayWhatIsWrong) {
   EXPECT_EQ(run({"sweep", "--seeds", "0", "--out", out.string()}).err, "--seeds: must be at least 1 (got 0)\n");
   const Outcome big = run({"run", "--scenario", "s1_trees", "--samples", "100000000", "--out", out.string()});
   EXPECT_EQ(big.exit_code, 2);
-  EXPECT_EQ(big.err, "--samples: must be in [1, 16777216] (got 100000000)\n");
+  EXPECT_EQ(big.err, "--samples: /sampler/samples: must be in [1, 16777216] (got 100000000)\n");
   EXPECT_EQ(run({"run", "--scenario", "s1_trees", "--sigma", "-1", "--out", out.string()}).exit_code, 2);
   const Outcome product = run({"run", "--scenario", "s1_trees", "--samples", "1000000", "--horizon", "1000", "--out", out.string()});
   EXPECT_EQ(product.exit_code, 2);
-  EXPECT_EQ(product.err, "--samples: samples * horizon must be <= 100000000 (got 1000000 * 1000 = 1000000000)\n");
+  EXPECT_EQ(product.err, "--horizon: /sampler: samples * horizon: must be <= 100000000 (got 1000000 * 1000 = 1000000000)\n");
   EXPECT_FALSE(fs::exists(out));
 }
 
@@ -222,7 +222,7 @@ TEST_F(CliValidate, PrecisionFlagIsCheckedAndRecorded) {
   const fs::path out = dir_ / "out";
   const Outcome bad = run({"run", "--scenario", "s1_trees", "--precision", "half", "--out", out.string()});
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_EQ(bad.err, "--precision: must be double or float (got half)\n");
+  EXPECT_EQ(bad.err, "--precision: /sampler/precision: unknown precision (expected \"double\" or \"float\") (got \"half\")\n");
   EXPECT_FALSE(fs::exists(out));
   for (const char* precision : {"float", "double"}) {
     const fs::path dir = dir_ / precision;

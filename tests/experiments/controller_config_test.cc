@@ -115,6 +115,47 @@ TEST(ControllerConfig, LambdaAloneFixesTheTemperature) {
   EXPECT_EQ(both.pic.adaptive_ess_fraction, 0.2);
 }
 
+// The CLI's sampler flags and Python's Sampler keywords: one function, the file's checks and rules.
+TEST(ControllerConfig, SamplerOverridesFollowTheFilesRules) {
+  std::vector<std::string> asked;
+  const auto source = [&](const std::string& key) {
+    asked.push_back(key);
+    return "X(" + key + ")";
+  };
+  const pic::PicConfig defaults = ControllerConfig{}.pic;
+  ASSERT_GT(defaults.adaptive_ess_fraction, 0.0);
+  pic::PicConfig p = defaults;
+  apply_sampler_overrides({.lambda = 2.0}, p, source);
+  EXPECT_EQ(p.lambda, 2.0);
+  EXPECT_EQ(p.adaptive_ess_fraction, 0.0) << "a lambda alone fixes the temperature";
+  p = defaults;
+  apply_sampler_overrides({.lambda = 2.0, .ess_target = 0.1}, p, source);
+  EXPECT_EQ(p.adaptive_ess_fraction, 0.1);
+  p = defaults;
+  apply_sampler_overrides({.samples = 64, .horizon = 7, .sigma = 0.5, .smoothing = 0.25, .precision = "float"}, p,
+                          source);
+  EXPECT_EQ(p.samples, 64);
+  EXPECT_EQ(p.horizon, 7);
+  EXPECT_EQ(p.sigma, Vec3::Constant(0.5));
+  EXPECT_EQ(p.smoothing, 0.25);
+  EXPECT_EQ(p.precision, pic::Precision::kFloat);
+  EXPECT_EQ(p.adaptive_ess_fraction, defaults.adaptive_ess_fraction);
+  EXPECT_EQ(asked, (std::vector<std::string>{"lambda", "lambda", "ess_target", "samples", "horizon", "sigma_mps2",
+                                             "smoothing", "precision"}));
+  const auto error = [&](const SamplerOverrides& o) {
+    pic::PicConfig q = defaults;
+    try {
+      apply_sampler_overrides(o, q, source);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(error({.samples = 0}), "X(samples): /sampler/samples: must be in [1, 16777216] (got 0)");
+  EXPECT_EQ(error({.sigma = -1.0}), "X(sigma_mps2): /sampler/sigma_mps2: must be > 0 (got -1)");
+  EXPECT_EQ(error({.smoothing = 1.0}), "X(smoothing): /sampler/smoothing: must be in [0, 1) (got 1)");
+}
+
 TEST(ControllerConfig, VariantOverrideIsWhatARunRecords) {
   const ControllerConfig base;
   EXPECT_EQ(effective_config(base, Variant::kPaperLos).thc.los_margin, thc::LosMargin::kPaper);
@@ -188,7 +229,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"duplicate", with_schema(R"("sampler": {"samples": 64, "samples": 65})"),
                 "/sampler/samples: duplicate key (got \"samples\")"},
         BadFile{"too_many_sample_steps", with_schema(R"("sampler": {"samples": 16777216, "horizon": 100})"),
-                "/sampler: samples * horizon: must be <= 100000000 (got 1677721600)"}),
+                "/sampler: samples * horizon: must be <= 100000000 (got 16777216 * 100 = 1677721600)"}),
     [](const ::testing::TestParamInfo<BadFile>& info) { return std::string(info.param.name); });
 
 TEST(RunIdentity, ScenarioHashFollowsContentNotName) {

@@ -120,9 +120,12 @@ def test_bad_seed_and_threads():
 
 
 def test_sampler_arguments():
-    assert py_error(sightline.Sampler, samples=0) == "Sampler: samples: must be at least 1 (got 0)"
-    assert py_error(sightline.Sampler, precision="half") == 'Sampler: precision: must be "double" or "float" (got "half")'
-    assert py_error(sightline.Sampler, ess_target=-0.1) == "Sampler: ess_target: must be in [0, 1] (got -0.10000000000000001)"
+    # The CLI's sampler flags and the Sampler's keywords are checked by one function, as a file is.
+    assert py_error(sightline.Sampler, samples=0) == "Sampler: /sampler/samples: must be in [1, 16777216] (got 0)"
+    assert py_error(sightline.Sampler, precision="half") == (
+        'Sampler: /sampler/precision: unknown precision (expected "double" or "float") (got "half")')
+    assert py_error(sightline.Sampler, ess_target=-0.1) == "Sampler: /sampler/ess_target: must be in [0, 1] (got -0.1)"
+    assert py_error(sightline.Sampler, lambda_=float("nan")).startswith("Sampler: /sampler/lambda: must be a finite number")
     assert py_error(sightline.Sampler, dt=0.0) == "pic config: dt: must be > 0 (got 0)"
     s = sightline.Sampler(samples=64, horizon=10)
     goal = np.array([18.0, 18, 8])
