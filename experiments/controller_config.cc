@@ -89,14 +89,10 @@ const ConfigKey& los_margin_key() {
   return k;
 }
 
+// A weight key per term of the UAV model's table (pic/cost_terms.h), bound to its weight.
 void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeights& w) {
-  out.push_back({non_negative(section, "goal", "|p - goal|^2 per step"), &w.goal});
-  out.push_back({non_negative(section, "velocity", "|v - goal velocity|^2 per step"), &w.velocity});
-  out.push_back({non_negative(section, "control", "|u|^2 per step"), &w.control});
-  out.push_back({non_negative(section, "terminal", "|p_H - goal|^2 once"), &w.terminal});
-  out.push_back({non_negative(section, "obstacle", "per step inside an inflated obstacle"), &w.obstacle});
-  out.push_back({non_negative(section, "occlusion", "per step the rollout's view of the target is blocked"),
-                 &w.occlusion});
+  const std::vector<ConfigKey> keys = cost_weight_keys(section, pic::UavCostTerms::kTable);
+  for (std::size_t t = 0; t < keys.size(); ++t) out.push_back({keys[t], &w[static_cast<int>(t)]});
 }
 
 // Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
@@ -180,6 +176,16 @@ void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out) {
 }
 
 }  // namespace
+
+std::vector<ConfigKey> cost_weight_keys(const std::string& section, std::span<const pic::CostTermInfo> table) {
+  std::vector<ConfigKey> keys;
+  for (const pic::CostTermInfo& t : table) {
+    ConfigKey k = non_negative("", t.name, t.what);
+    k.section = section;
+    keys.push_back(std::move(k));
+  }
+  return keys;
+}
 
 std::string ConfigKey::path() const { return path_of(section, key); }
 

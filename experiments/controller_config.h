@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct ConfigKey {
   std::string range() const;  ///< "[1, 16777216] integer", "> 0", "double, float", ...
   std::string unit() const;   ///< from the key's suffix: "m", "m/s^2", "1/s", "rad", "" if none
 };
+
+/// The weight keys of a model's cost terms in `section` ("aux_weights"): one per row of its
+/// term table (pic/cost_terms.h), named and described by it, each >= 0.
+std::vector<ConfigKey> cost_weight_keys(const std::string& section, std::span<const pic::CostTermInfo> table);
 
 /// Every key, section by section in file order.
 std::vector<ConfigKey> controller_config_keys();

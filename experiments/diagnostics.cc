@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "core/error.h"
 #include "experiments/run_output.h"
 
 namespace sightline {
@@ -13,23 +14,8 @@ namespace {
 
 nlohmann::json vec_json(const Vec3& x) { return nlohmann::json::array({x.x(), x.y(), x.z()}); }
 
-nlohmann::json terms_json(const pic::CostTerms& t) {
-  return {{"goal", t.goal},
-          {"velocity", t.velocity},
-          {"control", t.control},
-          {"obstacle", t.obstacle},
-          {"occlusion", t.occlusion},
-          {"terminal", t.terminal},
-          {"importance", t.importance}};
-}
-
 void add_weighted(pic::CostTerms& sum, const pic::CostTerms& t, double w) {
-  sum.goal += w * t.goal;
-  sum.velocity += w * t.velocity;
-  sum.control += w * t.control;
-  sum.obstacle += w * t.obstacle;
-  sum.occlusion += w * t.occlusion;
-  sum.terminal += w * t.terminal;
+  for (std::size_t i = 0; i < t.model.size(); ++i) sum.model[i] += w * t.model[i];
   sum.importance += w * t.importance;
 }
 
@@ -40,7 +26,8 @@ nlohmann::json sampler_json(const SamplerDiagnostics& d) {
                       {"weight_entropy", d.stats.weight_entropy},
                       {"lambda", d.stats.lambda},
                       {"weighted_cost", d.weighted_cost},
-                      {"weighted_terms", terms_json(d.weighted_terms)},
+                      {"weighted_terms", cost_terms_json(pic::UavCostTerms::kTable, d.weighted_terms.model,
+                                                         d.weighted_terms.importance)},
                       {"clamped_fraction", d.clamped_fraction}};
   return j;
 }
@@ -59,6 +46,22 @@ nlohmann::json thc_json(const thc::ThcOutput& out) {
 }
 
 }  // namespace
+
+nlohmann::json cost_terms_json(std::span<const pic::CostTermInfo> table, std::span<const double> values,
+                               double importance) {
+  SIGHTLINE_ASSERT(table.size() == values.size(), "a value per term");
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t i = 0; i < table.size(); ++i) out[table[i].name] = values[i];
+  out[kImportanceTerm] = importance;
+  return out;
+}
+
+std::vector<std::string> cost_term_names(std::span<const pic::CostTermInfo> table) {
+  std::vector<std::string> names;
+  for (const pic::CostTermInfo& t : table) names.push_back(t.name);
+  names.push_back(kImportanceTerm);
+  return names;
+}
 
 SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
                                        const std::vector<Vec3>& nominal,

@@ -11,8 +11,11 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/types.h"
 #include "pic/config.h"
@@ -22,6 +25,15 @@
 #include "thc/controller.h"
 
 namespace sightline {
+
+/// The sampler's own term of S_k beside a model's: gamma * sum_t u_nom_t^T Sigma^-1 eps_t.
+inline constexpr const char* kImportanceTerm = "importance";
+
+/// `weighted_terms` of a diagnostics line: each term of `table` by its name, then importance.
+nlohmann::json cost_terms_json(std::span<const pic::CostTermInfo> table, std::span<const double> values,
+                               double importance);
+/// The names `cost_terms_json` writes, in the table's order: what the replay page reads.
+std::vector<std::string> cost_term_names(std::span<const pic::CostTermInfo> table);
 
 /// One sampler iteration summarised.
 struct SamplerDiagnostics {

@@ -13,6 +13,7 @@
 #include "core/data_dir.h"
 #include "core/error.h"
 #include "core/scenario.h"
+#include "experiments/diagnostics.h"
 #include "experiments/run_output.h"
 
 // The viewer's bundle is installed beside the scenarios (CMakeLists.txt sets both).
@@ -32,9 +33,11 @@ static_assert(std::endian::native == std::endian::little, "the page decodes litt
 
 constexpr const char* kTrajectorySchema = "sightline.trajectory/1";
 constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/1";
-constexpr int kCostTerms = 7;  // goal, velocity, control, obstacle, occlusion, terminal, importance
-constexpr const char* kCostTermNames[kCostTerms] = {
-    "goal", "velocity", "control", "obstacle", "occlusion", "terminal", "importance"};
+// The weighted cost terms a diagnostics line carries: the UAV model's table, then importance.
+const std::vector<std::string>& cost_term_names() {
+  static const std::vector<std::string> names = sightline::cost_term_names(pic::UavCostTerms::kTable);
+  return names;
+}
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string base64(const void* data, std::size_t bytes) {
@@ -261,10 +264,10 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
     d.weighted_cost[k] = r.number(r.member(sampler, sp, "weighted_cost"), sp + ".weighted_cost");
     d.clamped[k] = r.number(r.member(sampler, sp, "clamped_fraction"), sp + ".clamped_fraction");
     const json& terms = r.member(sampler, sp, "weighted_terms");
-    for (int i = 0; i < kCostTerms; ++i)
-      d.terms[kCostTerms * k + i] =
-          r.number(r.member(terms, sp + ".weighted_terms", kCostTermNames[i]),
-                   sp + ".weighted_terms." + kCostTermNames[i]);
+    const std::vector<std::string>& names = cost_term_names();
+    for (std::size_t i = 0; i < names.size(); ++i)
+      d.terms[names.size() * k + i] =
+          r.number(r.member(terms, sp + ".weighted_terms", names[i].c_str()), sp + ".weighted_terms." + names[i]);
   }
   const std::string tp = where + ".thc";
   const json& thc = r.member(j, where, "thc");
@@ -324,7 +327,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
     for (auto* v : {&d.ess, &d.lambda, &d.min_cost, &d.weighted_cost, &d.clamped})
       v->assign(steps, kNaN);
     d.goal.assign(3 * steps, kNaN);
-    d.terms.assign(kCostTerms * steps, kNaN);
+    d.terms.assign(cost_term_names().size() * steps, kNaN);
     d.activation.assign(3 * steps, kNaN);
     d.residual.assign(4 * steps, kNaN);
   }
@@ -359,7 +362,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
     }
     out.push_back(std::move(j));
   }
-  return {{"steps", steps}, {"term_names", kCostTermNames}, {"uavs", std::move(out)}};
+  return {{"steps", steps}, {"term_names", cost_term_names()}, {"uavs", std::move(out)}};
 }
 
 std::string json_for_script(const json& j) {

@@ -56,9 +56,9 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.obstacle_margin_m = 0.5;
   // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
   // and a smooth plan is what keeps their paths short (docs/model.md, "Controller defaults").
-  c.weights.goal = 1.0;
-  c.weights.velocity = 5.0;
-  c.weights.control = 0.1;
+  c.weights[pic::UavCostTerms::kGoal] = 1.0;
+  c.weights[pic::UavCostTerms::kVelocity] = 5.0;
+  c.weights[pic::UavCostTerms::kControl] = 0.1;
   c.adaptive_ess_fraction = 0.3;
   return c;
 }

@@ -25,12 +25,7 @@ PicConfig benchmark_config(int samples, int horizon) {
   config.sigma = Vec3::Constant(1.0);
   config.max_accel = 3.0;
   config.obstacle_margin_m = 0.5;
-  config.weights.goal = 1.0;
-  config.weights.velocity = 0.1;
-  config.weights.control = 0.01;
-  config.weights.terminal = 0.0;
-  config.weights.obstacle = 1000.0;
-  config.weights.occlusion = 0.0;
+  config.weights = CostWeights{};  // the term table's defaults are the benchmark's
   config.adaptive_ess_fraction = 0.0;
   config.smoothing = 0.0;
   return config;

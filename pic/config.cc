@@ -1,6 +1,7 @@
 #include "pic/config.h"
 
 #include <cmath>
+#include <string>
 
 #include "core/error.h"
 
@@ -59,12 +60,8 @@ void PicConfig::validate() const {
   SIGHTLINE_CHECK(max_speed > 0.0, kSource, ": max_speed: must be > 0 (got ", max_speed, ")");
   check_nonnegative(importance_sampling_scale, "importance_sampling_scale");
   check_nonnegative(obstacle_margin_m, "obstacle_margin_m");
-  check_nonnegative(weights.goal, "weights.goal");
-  check_nonnegative(weights.velocity, "weights.velocity");
-  check_nonnegative(weights.control, "weights.control");
-  check_nonnegative(weights.terminal, "weights.terminal");
-  check_nonnegative(weights.obstacle, "weights.obstacle");
-  check_nonnegative(weights.occlusion, "weights.occlusion");
+  for (int t = 0; t < UavCostTerms::kCount; ++t)
+    check_nonnegative(weights[t], (std::string("weights.") + UavCostTerms::kTable[t].name).c_str());
   check_finite(adaptive_ess_fraction, "adaptive_ess_fraction");
   SIGHTLINE_CHECK(adaptive_ess_fraction >= 0.0 && adaptive_ess_fraction <= 1.0, kSource,
                   ": adaptive_ess_fraction: must be in [0, 1] (got ", adaptive_ess_fraction, ")");

@@ -8,19 +8,14 @@
 #include <vector>
 
 #include "core/types.h"
+#include "pic/cost_terms.h"
 
 namespace sightline::pic {
 
-/// Weights of the running and terminal costs of the UAV model (pic/double_integrator_model.h;
-/// another rollout model brings its own, as pic/drag_box_model.h does).
-struct CostWeights {
-  double goal = 1.0;          ///< |p - goal|^2 per step
-  double velocity = 0.1;      ///< |v|^2 per step
-  double control = 0.01;      ///< |u|^2 per step
-  double terminal = 0.0;      ///< |p_H - goal|^2 once
-  double obstacle = 1000.0;   ///< per step inside an inflated obstacle
-  double occlusion = 0.0;     ///< per step the segment rollout -> target passes an obstacle (Task 4 of THC)
-};
+/// Weights of the running and terminal costs of the UAV model (pic/double_integrator_model.h),
+/// indexed by UavCostTerms::Term (another rollout model brings its own, as pic/drag_box_model.h
+/// does).
+using CostWeights = TermWeights<UavCostTerms>;
 
 /// The arithmetic of the rollouts (noise, dynamics, costs): double, or float in twice the lanes
 /// per register. The weights, the sums over samples and the update are in double for both.

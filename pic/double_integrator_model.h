@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <vector>
 
 #include "core/dynamics.h"
@@ -44,14 +45,14 @@ inline T occlusion_cost(simd::Element<T> w, const T p[3], const simd::Element<T>
   return weight_where<T>(blocked, w);
 }
 
-/// The cost weights in the rollouts' precision.
+/// The cost weights in the rollouts' precision, indexed by UavCostTerms::Term.
 template <class E>
 struct WeightsOf {
-  E goal, velocity, control, terminal, obstacle, occlusion;
-  explicit WeightsOf(const CostWeights& w = {})
-      : goal(simd::narrow<E>(w.goal)), velocity(simd::narrow<E>(w.velocity)), control(simd::narrow<E>(w.control)),
-        terminal(simd::narrow<E>(w.terminal)), obstacle(simd::narrow<E>(w.obstacle)),
-        occlusion(simd::narrow<E>(w.occlusion)) {}
+  std::array<E, UavCostTerms::kCount> by_term{};
+  explicit WeightsOf(const CostWeights& w = {}) {
+    for (int t = 0; t < UavCostTerms::kCount; ++t) by_term[t] = simd::narrow<E>(w[t]);
+  }
+  E operator[](int term) const { return by_term[term]; }
 };
 
 template <class E = double>
@@ -60,7 +61,10 @@ class DoubleIntegratorModel {
   using Scalar = E;
   using Problem = PicProblem;
   static constexpr int kControlDim = 3;
-  enum Term { kGoal, kVelocity, kControl, kObstacle, kOcclusion, kTerminal, kTermCount };
+  // The terms and their table: pic/cost_terms.h.
+  using Terms = UavCostTerms;
+  using enum UavCostTerms::Term;
+  static constexpr int kTermCount = Terms::kCount;
 
   template <class T>
   using State = PointMassState<T>;
@@ -74,7 +78,7 @@ class DoubleIntegratorModel {
     dt_ = simd::narrow<E>(config.dt);
     max_speed_ = simd::narrow<E>(config.max_speed);
     w_ = WeightsOf<E>(config.weights);
-    occlusion_ = problem.has_view_target && config.weights.occlusion > 0.0;
+    occlusion_ = problem.has_view_target && config.weights[kOcclusion] > 0.0;
     horizon_ = h;
     obstacles_ = static_cast<int>(problem.obstacles.size());
     for (int i = 0; i < 3; ++i) {
@@ -118,19 +122,19 @@ class DoubleIntegratorModel {
   template <class T, class Add>
   void running_cost(const State<T>& s, const T u[3], int t, Add&& add) const {
     const E* centers = centers_.data() + 3 * t * obstacles_;
-    add(kGoal, goal_cost(w_.goal, s.p, goal_.data() + 3 * t));
-    add(kVelocity, velocity_cost(w_.velocity, s.v, goal_velocity_));
-    add(kControl, control_cost(w_.control, u));
-    add(kObstacle, obstacle_cost(w_.obstacle, s.p, centers, radius_sq_.data(), obstacles_));
+    add(kGoal, goal_cost(w_[kGoal], s.p, goal_.data() + 3 * t));
+    add(kVelocity, velocity_cost(w_[kVelocity], s.v, goal_velocity_));
+    add(kControl, control_cost(w_[kControl], u));
+    add(kObstacle, obstacle_cost(w_[kObstacle], s.p, centers, radius_sq_.data(), obstacles_));
     if (occlusion_) {
-      add(kOcclusion, occlusion_cost(w_.occlusion, s.p, target_.data() + 3 * t, centers, radius_sq_.data(),
+      add(kOcclusion, occlusion_cost(w_[kOcclusion], s.p, target_.data() + 3 * t, centers, radius_sq_.data(),
                                      obstacles_));
     }
   }
 
   template <class T, class Add>
   void terminal_cost(const State<T>& s, Add&& add) const {
-    add(kTerminal, goal_cost(w_.terminal, s.p, goal_.data() + 3 * (horizon_ - 1)));
+    add(kTerminal, goal_cost(w_[kTerminal], s.p, goal_.data() + 3 * (horizon_ - 1)));
   }
 
  private:

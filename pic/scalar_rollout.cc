@@ -13,10 +13,9 @@ SampleRollout scalar_rollout_in(const PicConfig& config, const std::vector<Vec3>
   Model model;
   model.prepare(config, problem);
   SampleRollout out;
-  double* const fields[Model::kTermCount] = {&out.terms.goal,     &out.terms.velocity,  &out.terms.control,
-                                             &out.terms.obstacle, &out.terms.occlusion, &out.terms.terminal};
+  static_assert(Model::kTermCount == UavCostTerms::kCount);
   const SampleSums sums = rollout_sample(
-      model, config, nominal, stream, k, nullptr, [&](int term, E value) { *fields[term] += value; },
+      model, config, nominal, stream, k, nullptr, [&](int term, E value) { out.terms.model[term] += value; },
       [&](const typename Model::template State<E>& s) {
         if (keep_positions) out.p.emplace_back(s.p[0], s.p[1], s.p[2]);
       });

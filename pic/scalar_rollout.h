@@ -3,6 +3,7 @@
 // (pic/model_rollout.h), so it agrees bitwise with both samplers on every sample's cost (tested).
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "core/types.h"
@@ -13,13 +14,8 @@ namespace sightline::pic {
 
 /// The parts of one sample's cost S_k; they add up to S_k.
 struct CostTerms {
-  double goal = 0;        ///< running |p - goal(t)|^2
-  double velocity = 0;    ///< running |v - goal velocity|^2
-  double control = 0;     ///< running |u|^2
-  double obstacle = 0;    ///< steps inside an inflated obstacle
-  double occlusion = 0;   ///< steps whose segment to the view target is blocked
-  double terminal = 0;    ///< |p_H - goal(H)|^2
-  double importance = 0;  ///< gamma * sum_t u_nom_t^T Sigma^-1 eps_t
+  std::array<double, UavCostTerms::kCount> model{};  ///< the model's terms, by UavCostTerms::Term
+  double importance = 0;                             ///< gamma * sum_t u_nom_t^T Sigma^-1 eps_t
 };
 
 /// One sample re-rolled: its cost as the sampler computed it, split into terms.

@@ -16,13 +16,8 @@ namespace {
 using Controls = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 py::dict config_dict(const pic::PicConfig& c) {
-  py::dict weights;
-  weights["goal"] = c.weights.goal;
-  weights["velocity"] = c.weights.velocity;
-  weights["control"] = c.weights.control;
-  weights["terminal"] = c.weights.terminal;
-  weights["obstacle"] = c.weights.obstacle;
-  weights["occlusion"] = c.weights.occlusion;
+  py::dict weights;  // by the UAV model's term names (pic/cost_terms.h)
+  for (int t = 0; t < pic::UavCostTerms::kCount; ++t) weights[pic::UavCostTerms::kTable[t].name] = c.weights[t];
   py::dict d;
   d["dt"] = c.dt;
   d["lambda"] = c.lambda;
@@ -75,7 +70,7 @@ void bind_rollout(py::module_& m) {
         },
         py::kw_only(), py::arg("samples") = 1024, py::arg("horizon") = 50,
         "BM_PicIteration's settings (pic/benchmark_problem.h) as a dict: dt, lambda, sigma, max_accel,\n"
-        "max_speed, obstacle_margin_m, weights {goal, velocity, control, terminal, obstacle, occlusion}, ...");
+        "max_speed, obstacle_margin_m, weights (one per cost term of the UAV model, by its name), ...");
   m.def("benchmark_rollout_costs", &rollout_costs, py::arg("controls"),
         "State costs C_k (K,) of control sequences (K, H, 3) on BM_PicIteration's problem under sightline's\n"
         "model: each control clamped per axis to the box, then step and running cost, then the terminal cost.\n"

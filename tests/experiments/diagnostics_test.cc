@@ -20,7 +20,9 @@ namespace {
 using nlohmann::json;
 
 double sum(const pic::CostTerms& t) {
-  return t.goal + t.velocity + t.control + t.obstacle + t.occlusion + t.terminal + t.importance;
+  double s = 0;
+  for (double term : t.model) s += term;  // in the order the model adds them
+  return s + t.importance;
 }
 
 // A sampler one iteration in, so the nominal is not zero (the importance term and clamping
@@ -36,8 +38,8 @@ struct Iterated {
 pic::PicConfig test_config() {
   pic::PicConfig c = pic::benchmark_config(200, 24);
   c.sigma = Vec3(2.5, 2.0, 1.5);
-  c.weights.terminal = 3.0;
-  c.weights.occlusion = 50.0;
+  c.weights[pic::UavCostTerms::kTerminal] = 3.0;
+  c.weights[pic::UavCostTerms::kOcclusion] = 50.0;
   c.adaptive_ess_fraction = 0.2;
   return c;
 }
@@ -73,8 +75,8 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
           << (fast ? "fast" : "reference") << " k " << k;
       EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
       clamped += r.clamped;
-      obstacle |= r.terms.obstacle > 0;
-      occlusion |= r.terms.occlusion > 0;
+      obstacle |= r.terms.model[pic::UavCostTerms::kObstacle] > 0;
+      occlusion |= r.terms.model[pic::UavCostTerms::kOcclusion] > 0;
     }
     EXPECT_GT(clamped, 0);   // the test covers the clamp,
     EXPECT_TRUE(obstacle);   // the obstacle term

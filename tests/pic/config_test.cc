@@ -38,7 +38,7 @@ TEST(PicConfig, DefaultsAndBenchmarkAreValid) {
   edge.horizon = 1;
   edge.adaptive_ess_fraction = 1.0;
   edge.obstacle_margin_m = 0.0;
-  edge.weights = CostWeights{0, 0, 0, 0, 0, 0};
+  edge.weights = CostWeights::zero();
   EXPECT_NO_THROW(edge.validate());
 }
 
@@ -64,12 +64,12 @@ TEST(PicConfig, RejectsEveryBadValueNamingTheField) {
       {"max_accel", [](PicConfig& c) { c.max_accel = 0.0; }},
       {"max_accel", [=](PicConfig& c) { c.max_accel = inf; }},
       {"obstacle_margin_m", [](PicConfig& c) { c.obstacle_margin_m = -0.1; }},
-      {"weights.goal", [=](PicConfig& c) { c.weights.goal = nan; }},
-      {"weights.velocity", [](PicConfig& c) { c.weights.velocity = -1.0; }},
-      {"weights.control", [=](PicConfig& c) { c.weights.control = inf; }},
-      {"weights.terminal", [](PicConfig& c) { c.weights.terminal = -2.0; }},
-      {"weights.obstacle", [=](PicConfig& c) { c.weights.obstacle = nan; }},
-      {"weights.occlusion", [](PicConfig& c) { c.weights.occlusion = -1.0; }},
+      {"weights.goal", [=](PicConfig& c) { c.weights[UavCostTerms::kGoal] = nan; }},
+      {"weights.velocity", [](PicConfig& c) { c.weights[UavCostTerms::kVelocity] = -1.0; }},
+      {"weights.control", [=](PicConfig& c) { c.weights[UavCostTerms::kControl] = inf; }},
+      {"weights.terminal", [](PicConfig& c) { c.weights[UavCostTerms::kTerminal] = -2.0; }},
+      {"weights.obstacle", [=](PicConfig& c) { c.weights[UavCostTerms::kObstacle] = nan; }},
+      {"weights.occlusion", [](PicConfig& c) { c.weights[UavCostTerms::kOcclusion] = -1.0; }},
       {"adaptive_ess_fraction", [](PicConfig& c) { c.adaptive_ess_fraction = -0.1; }},
       {"adaptive_ess_fraction", [](PicConfig& c) { c.adaptive_ess_fraction = 1.5; }},
       {"adaptive_ess_fraction", [=](PicConfig& c) { c.adaptive_ess_fraction = nan; }},

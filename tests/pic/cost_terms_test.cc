@@ -91,7 +91,13 @@ TEST(CostTerms, PacksAgreeBitwiseWithScalarsLaneByLane) {
 
 TEST(DoubleIntegratorModel, CostsAreTheTermsAtTheStepsPredictedGoalAndObstacles) {
   PicConfig config = benchmark_config(8, 4);
-  config.weights = CostWeights{2.0, 0.5, 0.25, 3.0, 1000.0, 40.0};
+  using T = UavCostTerms;
+  config.weights[T::kGoal] = 2.0;
+  config.weights[T::kVelocity] = 0.5;
+  config.weights[T::kControl] = 0.25;
+  config.weights[T::kTerminal] = 3.0;
+  config.weights[T::kObstacle] = 1000.0;
+  config.weights[T::kOcclusion] = 40.0;
   config.obstacle_margin_m = 0.5;
   PicProblem problem = benchmark_problem();
   problem.goal = Vec3(1, 2, 3);

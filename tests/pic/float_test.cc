@@ -82,7 +82,7 @@ TEST(FloatSampler, EqualsFloatReferenceWithEveryCostTermFewSamplesAndAdaptiveTem
 
 TEST(FloatSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
   for (const PicConfig& c : {float_config(benchmark_config(4096, 20)), every_term_config(1111, 13)}) {
-    const PicProblem problem = c.weights.occlusion > 0 ? testing::rich_problem() : benchmark_problem();
+    const PicProblem problem = c.weights[UavCostTerms::kOcclusion] > 0 ? testing::rich_problem() : benchmark_problem();
     std::vector<std::unique_ptr<Sampler>> samplers;
     for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c, threads));
     testing::expect_bitwise_identical(samplers, problem, 4);

@@ -24,10 +24,10 @@ TEST(Model, RolloutOfTheNominalPlanIsThePlantsFlight) {
   c.max_speed = 1.7;
   c.sigma = Vec3::Constant(1e-150);  // u = u_nom + sigma z rounds to u_nom: every sample is the plan
   c.weights = CostWeights{};
-  c.weights.goal = 1.0;
-  c.weights.velocity = 0.0;
-  c.weights.control = 0.0;
-  c.weights.obstacle = 0.0;
+  c.weights[UavCostTerms::kGoal] = 1.0;
+  c.weights[UavCostTerms::kVelocity] = 0.0;
+  c.weights[UavCostTerms::kControl] = 0.0;
+  c.weights[UavCostTerms::kObstacle] = 0.0;
   PicProblem problem = benchmark_problem();
   problem.obstacles.clear();
   problem.start.v = Vec3(0.3, -0.2, 0.1);
@@ -43,7 +43,7 @@ TEST(Model, RolloutOfTheNominalPlanIsThePlantsFlight) {
     clamped |= (s.v + clamp_accel(plan[t], bounds) * c.dt).norm() > c.max_speed;
     s = next;
     const Vec3 e = s.p - problem.goal;
-    cost = cost + c.weights.goal * (e.x() * e.x() + e.y() * e.y() + e.z() * e.z());
+    cost = cost + c.weights[UavCostTerms::kGoal] * (e.x() * e.x() + e.y() * e.y() + e.z() * e.z());
   }
   ASSERT_TRUE(clamped);  // the speed clamp is exercised
   for (const bool fast : {false, true}) {
@@ -58,7 +58,7 @@ TEST(Model, ImportanceSamplingScaleMatchesTheClosedForm) {
   // K = 1, H = 1, no state cost: S = gamma u_nom^T Sigma^-1 eps, and the update is eps itself.
   for (const double gamma : {0.0, 1.0, 2.5}) {
     PicConfig c = benchmark_config(1, 1);
-    c.weights = CostWeights{0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    c.weights = CostWeights::zero();
     c.sigma = Vec3(0.5, 1.0, 2.0);
     c.importance_sampling_scale = gamma;
     auto sampler = make_reference_sampler(c);

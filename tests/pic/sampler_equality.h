@@ -32,8 +32,8 @@ inline PicProblem rich_problem() {
 inline PicConfig rich_config(int samples, int horizon) {
   PicConfig c = benchmark_config(samples, horizon);
   c.sigma = Vec3(1.0, 0.7, 0.4);
-  c.weights.terminal = 5.0;
-  c.weights.occlusion = 50.0;
+  c.weights[UavCostTerms::kTerminal] = 5.0;
+  c.weights[UavCostTerms::kOcclusion] = 50.0;
   c.lambda = 20.0;
   c.smoothing = 0.3;
   c.max_speed = 1.5;  // the plant's speed clamp bites in many rollouts

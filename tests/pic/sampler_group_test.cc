@@ -34,7 +34,7 @@ std::vector<Member> members() {
   moving.goal_velocity = Vec3(0.3, -0.1, 0.05);
   moving.has_view_target = true;
   moving.view_target.p = Vec3(9, 9, 7);
-  adaptive_double.weights.occlusion = 50.0;
+  adaptive_double.weights[UavCostTerms::kOcclusion] = 50.0;
   return {{fixed_float, benchmark_problem(), false},
           {adaptive_double, moving, false},
           {adaptive_float, benchmark_problem(), false},

@@ -47,7 +47,7 @@ TEST(FastSampler, EqualsReferenceWithFewSamplesAndAdaptiveTemperature) {
 
 TEST(FastSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
   for (const PicConfig& config : {benchmark_config(4096, 20), rich_config(1111, 13)}) {
-    const PicProblem problem = config.weights.occlusion > 0 ? rich_problem() : benchmark_problem();
+    const PicProblem problem = config.weights[UavCostTerms::kOcclusion] > 0 ? rich_problem() : benchmark_problem();
     std::vector<std::unique_ptr<Sampler>> samplers;
     for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(config, threads));
     testing::expect_bitwise_identical(samplers, problem, 4);
@@ -100,7 +100,7 @@ TEST(Sampler, WeightsAreTheSoftmaxOfTheCosts) {
 
 TEST(Sampler, EqualCostsGiveUniformWeightsAndFullEss) {
   PicConfig config = benchmark_config(300, 10);
-  config.weights = CostWeights{0, 0, 0, 0, 0, 0};  // every rollout costs 0 (zero nominal: no IS term)
+  config.weights = CostWeights::zero();  // every rollout costs 0 (zero nominal: no IS term)
   for (int impl = 0; impl < 2; ++impl) {
     auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
     const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{});
@@ -113,8 +113,8 @@ TEST(Sampler, EqualCostsGiveUniformWeightsAndFullEss) {
 
 TEST(Sampler, HugeCostsKeepWeightsFinite) {
   PicConfig config = benchmark_config(300, 10);
-  config.weights.goal = 1e290;
-  config.weights.obstacle = 1e300;
+  config.weights[UavCostTerms::kGoal] = 1e290;
+  config.weights[UavCostTerms::kObstacle] = 1e300;
   for (int impl = 0; impl < 2; ++impl) {
     auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
     const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{5, 0, 0});
@@ -221,7 +221,7 @@ namespace {
 // the UAV starting at v0 - gv (the velocity term is |v - gv|^2, the goal term follows g + gv t).
 TEST(Samplers, MovingGoalEqualsStillGoalInTheGoalFrame) {
   PicConfig config = benchmark_config(40, 12);
-  config.weights.terminal = 3.0;
+  config.weights[UavCostTerms::kTerminal] = 3.0;
   PicProblem moving = benchmark_problem();
   moving.obstacles.clear();  // obstacles would move relative to the goal frame
   moving.start.v = Vec3(0.2, -0.4, 0.1);
