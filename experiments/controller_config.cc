@@ -82,6 +82,17 @@ const ConfigKey& precision_key() {
                                     "arithmetic of the samplers' rollouts: double, or float32 (float)");
   return k;
 }
+const ConfigKey& task_order_key() {
+  static const ConfigKey k = [] {
+    std::vector<std::string> names;
+    for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
+    ConfigKey o = choice("thc", "task_order", names,
+                         "the tasks' priority order, highest first; a variant drops its task from it");
+    o.kind = Kind::kChoiceList;
+    return o;
+  }();
+  return k;
+}
 const ConfigKey& los_margin_key() {
   static const ConfigKey k = choice("thc", "los_margin",
                                     {thc::to_string(thc::LosMargin::kConeSafe), thc::to_string(thc::LosMargin::kPaper)},
@@ -157,6 +168,21 @@ thc::LosMargin parse_margin(const Reader& r, const json& v, const std::string& p
          v);
 }
 
+// thc/task_order: task names, each once.
+thc::TaskStack parse_task_order(const Reader& r, const json& v) {
+  const std::string path = task_order_key().path();
+  if (!v.is_array()) r.fail(path, "expected a list of task names", v);
+  thc::TaskStack stack;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string at = concat(path, "/", i);
+    const std::optional<thc::TaskId> task = thc::parse_task(r.string(v[i], at));
+    if (!task) r.fail(at, concat("unknown task (expected one of ", thc::task_names(), ")"), v[i]);
+    if (thc::contains(stack, *task)) r.fail(at, "task given twice", v[i]);
+    stack.push_back(*task);
+  }
+  return stack;
+}
+
 std::string path_of(const std::string& section, const std::string& key) {
   return section.empty() ? "/" + key : "/" + section + "/" + key;
 }
@@ -190,10 +216,10 @@ std::vector<ConfigKey> cost_weight_keys(const std::string& section, std::span<co
 std::string ConfigKey::path() const { return path_of(section, key); }
 
 std::string ConfigKey::range() const {
-  if (kind == Kind::kChoice) {
+  if (kind == Kind::kChoice || kind == Kind::kChoiceList) {
     std::string out;
     for (const std::string& c : choices) out += (out.empty() ? "" : ", ") + c;
-    return out;
+    return kind == Kind::kChoice ? out : "distinct of " + out;
   }
   const std::string l = jsonio::show_number(lo), h = jsonio::show_number(hi);
   std::string out = hi == kInf ? concat(lo_open ? "> " : ">= ", l)
@@ -225,7 +251,10 @@ std::vector<ConfigKey> controller_config_keys() {
       out.push_back(sigma_key());
       out.push_back(precision_key());
     }
-    if (b.key.path() == "/thc/los_buffer_m") out.push_back(los_margin_key());
+    if (b.key.path() == "/thc/los_buffer_m") {
+      out.push_back(los_margin_key());
+      out.push_back(task_order_key());
+    }
   }
   return out;
 }
@@ -257,6 +286,9 @@ json controller_config_json(const ControllerConfig& config) {
   doc[sigma_key().section][sigma_key().key] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
   doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
   doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
+  json order = json::array();
+  for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
+  doc[task_order_key().section][task_order_key().key] = std::move(order);
   return doc;
 }
 
@@ -310,9 +342,11 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
       c.pic.precision = *p;
     }
   }
-  if (const json* t = r.find(doc, "thc"))
+  if (const json* t = r.find(doc, "thc")) {
     if (const json* v = r.find(*t, los_margin_key().key.c_str()))
       c.thc.los_margin = parse_margin(r, *v, los_margin_key().path());
+    if (const json* v = r.find(*t, task_order_key().key.c_str())) c.thc.task_order = parse_task_order(r, *v);
+  }
   // Combinations the single keys cannot catch (K * H too large), under the section's path.
   for (const auto& [section, prefix, validate] :
        {std::tuple{"/sampler: ", "pic config: ", std::function<void()>([&] { c.pic.validate(); })},

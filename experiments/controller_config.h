@@ -27,6 +27,7 @@ struct ConfigKey {
     kInteger,  ///< an integer in the range
     kVector3,  ///< three numbers, each in the range, or one number for all three
     kChoice,   ///< one of `choices`
+    kChoiceList,  ///< a list of distinct `choices`
   };
   std::string section;   ///< "sampler", "thc", ... ("" for the top level)
   std::string key;       ///< with its unit: "collision_buffer_m"

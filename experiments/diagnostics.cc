@@ -32,15 +32,23 @@ nlohmann::json sampler_json(const SamplerDiagnostics& d) {
   return j;
 }
 
+// Keyed by the tasks' names (thc/task_stack.h); `tasks` is the stack's order.
 nlohmann::json thc_json(const thc::ThcOutput& out) {
-  const auto& r = out.level_residual;
-  nlohmann::json task_accel = nlohmann::json::array();
-  for (const Vec3& a : out.task_accel) task_accel.push_back(vec_json(a));
-  return {{"activation",
-           {{"collision", out.collision_row_activation},
-            {"distance", out.distance_activation},
-            {"los", out.los_row_activation}}},
-          {"residual", {{"collision", r[0]}, {"distance", r[1]}, {"los", r[2]}, {"reach", r[3]}}},
+  using thc::TaskId;
+  nlohmann::json tasks = nlohmann::json::array(), residual, task_accel;
+  for (TaskId t : out.stack) tasks.push_back(thc::to_string(t));
+  for (const thc::TaskInfo& t : thc::kTaskTable) {
+    residual[t.name] = out.of(t.id).residual;
+    task_accel[t.name] = vec_json(out.of(t.id).accel);
+  }
+  // Rows of Tasks 1 and 3 one by one; Tasks 2 and 4 have one activation each.
+  const nlohmann::json activation = {{thc::to_string(TaskId::kCollision), out.collision_row_activation},
+                                     {thc::to_string(TaskId::kDistance), out.of(TaskId::kDistance).activation},
+                                     {thc::to_string(TaskId::kLos), out.los_row_activation},
+                                     {thc::to_string(TaskId::kReach), out.of(TaskId::kReach).activation}};
+  return {{"tasks", std::move(tasks)},
+          {"activation", activation},
+          {"residual", std::move(residual)},
           {"task_accel", std::move(task_accel)},
           {"accel", vec_json(out.accel)}};
 }

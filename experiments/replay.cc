@@ -33,6 +33,13 @@ static_assert(std::endian::native == std::endian::little, "the page decodes litt
 
 constexpr const char* kTrajectorySchema = "sightline.trajectory/1";
 constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/1";
+// The tasks of the table, in the order of the per-step activation and residual slots.
+json task_names_json() {
+  json names = json::array();
+  for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
+  return names;
+}
+
 // The weighted cost terms a diagnostics line carries: the UAV model's table, then importance.
 const std::vector<std::string>& cost_term_names() {
   static const std::vector<std::string> names = sightline::cost_term_names(pic::UavCostTerms::kTable);
@@ -229,6 +236,7 @@ struct UavDiagnostics {
   std::vector<bool> seen;
   std::vector<double> goal, ess, lambda, min_cost, weighted_cost, clamped, terms, activation,
       residual;
+  json stack;  // the UAV's task stack, names highest first
   std::vector<double> rollout_p, rollout_w;
   int rollouts = -1, points = -1;  // per line, fixed over the run
 };
@@ -271,23 +279,32 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
   }
   const std::string tp = where + ".thc";
   const json& thc = r.member(j, where, "thc");
+  // Per task of the table (thc/task_stack.h): its largest row's activation and its residual.
   const json& act = r.member(thc, tp, "activation");
-  const auto max_row = [&](const char* key) {
-    double h = 0;
-    const json& rows = r.array(r.member(act, tp + ".activation", key), tp + ".activation." + key);
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      h = std::max(h, r.number(rows[i], concat(tp, ".activation.", key, "[", i, "]")));
-    return h;
-  };
-  d.activation[3 * k] = max_row("collision");
-  d.activation[3 * k + 1] =
-      r.number(r.member(act, tp + ".activation", "distance"), tp + ".activation.distance");
-  d.activation[3 * k + 2] = max_row("los");
   const json& res = r.member(thc, tp, "residual");
-  const char* levels[4] = {"collision", "distance", "los", "reach"};
-  for (int l = 0; l < 4; ++l)
-    d.residual[4 * k + l] =
-        r.number(r.member(res, tp + ".residual", levels[l]), tp + ".residual." + levels[l]);
+  for (const thc::TaskInfo& t : thc::kTaskTable) {
+    const std::string ap = concat(tp, ".activation.", t.name);
+    const json& a = r.member(act, tp + ".activation", t.name);
+    double h = 0;
+    if (a.is_array()) {
+      for (std::size_t i = 0; i < a.size(); ++i) h = std::max(h, r.number(a[i], concat(ap, "[", i, "]")));
+    } else {
+      h = r.number(a, ap);
+    }
+    d.activation[thc::kTaskCount * k + thc::index(t.id)] = h;
+    d.residual[thc::kTaskCount * k + thc::index(t.id)] =
+        r.number(r.member(res, tp + ".residual", t.name), concat(tp, ".residual.", t.name));
+  }
+  // The stack's order, the same on every line of a UAV.
+  json stack = json::array();
+  const json& tasks = r.array(r.member(thc, tp, "tasks"), tp + ".tasks");
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const std::string name = r.string(tasks[i], concat(tp, ".tasks[", i, "]"));
+    if (!thc::parse_task(name)) r.fail(concat(tp, ".tasks[", i, "]"), concat("unknown task (expected one of ", thc::task_names(), ")"), tasks[i]);
+    stack.push_back(name);
+  }
+  if (d.stack.is_null()) d.stack = stack;
+  if (stack != d.stack) r.fail(tp + ".tasks", "must be the stack of the UAV's earlier lines", tasks);
 
   const json& rollouts = r.array(r.member(j, where, "rollouts"), where + ".rollouts");
   if (d.rollouts < 0) d.rollouts = static_cast<int>(rollouts.size());
@@ -328,8 +345,8 @@ json diagnostics_data(const fs::path& file, const json& run) {
       v->assign(steps, kNaN);
     d.goal.assign(3 * steps, kNaN);
     d.terms.assign(cost_term_names().size() * steps, kNaN);
-    d.activation.assign(3 * steps, kNaN);
-    d.residual.assign(4 * steps, kNaN);
+    d.activation.assign(thc::kTaskCount * steps, kNaN);
+    d.residual.assign(thc::kTaskCount * steps, kNaN);
   }
   std::istringstream in(read_text(file));
   std::string line;
@@ -352,6 +369,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
               {"weighted_cost", f32(d.weighted_cost)},
               {"clamped_fraction", f32(d.clamped)},
               {"terms", f32(d.terms)},
+              {"tasks", d.stack},
               {"activation", f32(d.activation)},
               {"residual", f32(d.residual)},
               {"rollouts", std::max(d.rollouts, 0)},
@@ -362,7 +380,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
     }
     out.push_back(std::move(j));
   }
-  return {{"steps", steps}, {"term_names", cost_term_names()}, {"uavs", std::move(out)}};
+  return {{"steps", steps}, {"term_names", cost_term_names()}, {"task_names", task_names_json()}, {"uavs", std::move(out)}};
 }
 
 std::string json_for_script(const json& j) {

@@ -112,10 +112,12 @@ struct ClosedLoop::Impl {
     uavs[0].p = s.main.start;
     for (int i = 1; i < n; ++i) uavs[i].p = s.aux[i - 1].start;
 
-    // The main UAV has no target: Task 1 (obstacles and walls) and Task 4 only.
-    const thc::ThcTasks main_tasks{true, false, false};
+    // The main UAV has no target: Task 1 (obstacles and walls) and Task 4 only, in the
+    // configuration's order; the aux UAVs run it without the variant's dropped tasks.
+    const thc::TaskStack main_stack = thc::without(config.thc.task_order, {thc::TaskId::kDistance, thc::TaskId::kLos});
+    const thc::TaskStack aux_stack = thc::without(config.thc.task_order, spec.aux_tasks_off);
     for (int i = 0; i < n; ++i) {
-      thc.emplace_back(config.thc, i == 0 ? main_tasks : spec.aux_tasks);
+      thc.emplace_back(config.thc, i == 0 ? main_stack : aux_stack);
       pid.emplace_back(config.pid);
       if (spec.reach == ReachLaw::kPic) {
         const MotionBounds& b = bounds(i);

@@ -7,21 +7,19 @@
 namespace sightline {
 namespace {
 
-constexpr thc::ThcTasks kAllTasks{true, true, true};
-constexpr thc::ThcTasks kNoLosTasks{true, true, false};
-constexpr thc::ThcTasks kNoDistanceTasks{true, false, true};
 using thc::LosMargin;
+using thc::TaskId;
 
 const std::array<VariantSpec, 5> kVariants = {{
-    {Variant::kFull, "full", "the paper's method, with our cone-safe Task 3 margin", kAllTasks,
+    {Variant::kFull, "full", "the paper's method, with our cone-safe Task 3 margin", {},
      std::nullopt, ReachLaw::kPic},
-    {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", kNoLosTasks, std::nullopt,
+    {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", {TaskId::kLos}, std::nullopt,
      ReachLaw::kPic},
-    {Variant::kPaperLos, "paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", kAllTasks,
+    {Variant::kPaperLos, "paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", {},
      LosMargin::kPaper, ReachLaw::kPic},
-    {Variant::kNoDistance, "no_distance", "Task 2 (distance keeping) off", kNoDistanceTasks,
+    {Variant::kNoDistance, "no_distance", "Task 2 (distance keeping) off", {TaskId::kDistance},
      std::nullopt, ReachLaw::kPic},
-    {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", kAllTasks, std::nullopt,
+    {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", {}, std::nullopt,
      ReachLaw::kPid},
 }};
 

@@ -28,7 +28,7 @@ struct VariantSpec {
   Variant variant;
   const char* name;
   const char* what;               ///< the one factor it changes, for help texts and the report
-  thc::ThcTasks aux_tasks;        ///< the aux UAVs' tasks (Task 4 always runs)
+  std::vector<thc::TaskId> aux_tasks_off;  ///< dropped from the aux UAVs' stack (thc/task_order)
   /// Task 3's zone when the variant sets it; unset keeps the configuration's (`los_margin`).
   std::optional<thc::LosMargin> los_margin;
   ReachLaw reach;                 ///< Task 4's law, for every UAV

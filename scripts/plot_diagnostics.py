@@ -39,20 +39,23 @@ def diagnostics_figure(run_dir):
         if records[0]["sampler"] is not None:
             axes[0].plot(t, [r["sampler"]["ess"] for r in records], label=name, lw=1, color=color)
             axes[1].plot(t, [r["sampler"]["lambda"] for r in records], label=name, lw=1, color=color)
+        # The tasks by the names in the file, in the UAV's stack order: those with rows (lists of
+        # activations) that had a row at some step; the reach task's residual.
         activation = [r["thc"]["activation"] for r in records]
-        axes[2].plot(t, [max(a["collision"], default=0.0) for a in activation], label=f"{name} Task 1", lw=1,
-                     color=color)
-        if name != "main":
-            axes[2].plot(t, [max(a["los"], default=0.0) for a in activation], label=f"{name} Task 3", lw=1,
-                         ls="--", color=color)
+        tasks = records[0]["thc"]["tasks"]
+        row_tasks = [k for k in tasks if isinstance(activation[0][k], list) and any(a[k] for a in activation)]
+        for task, style in zip(row_tasks, ["-", "--", ":", "-."]):
+            axes[2].plot(t, [max(a[task], default=0.0) for a in activation], label=f"{name} {task}", lw=1, ls=style,
+                         color=color)
+        if name != "main" and "reach" in tasks:
             axes[3].plot(t, [r["thc"]["residual"]["reach"] for r in records], label=name, lw=1, color=color)
     axes[0].set_ylim(0, 1.15 * max(axes[0].get_ylim()[1], 1.0))  # the adaptive ESS sits on its target
     axes[0].ticklabel_format(axis="y", useOffset=False, style="plain")
     axes[0].set_ylabel("ESS (samples)")
     axes[1].set_ylabel("temperature λ")
     axes[1].set_yscale("log")
-    axes[2].set_ylabel("activation h\n(largest row;\nTask 2 is 1)")
-    axes[3].set_ylabel("Task 4 residual\n|u4 - a| (m/s²)")
+    axes[2].set_ylabel("activation h\n(largest row;\ndistance is 1)")
+    axes[3].set_ylabel("reach residual\n|u4 - a| (m/s²)")
     axes[3].set_xlabel("t (s)")
     for ax in axes:
         if ax.lines:

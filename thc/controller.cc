@@ -28,6 +28,7 @@ double spring_limit(const ThcInput& in) {
 // centripetal part of xdd (always >= 0 for a distance) is left out: it can only help the
 // inequality, and counting it would let the row pull toward an obstacle being passed.
 void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLevel& level, ThcOutput& out) {
+  TaskOutput& task = out.task[index(TaskId::kCollision)];
   const auto add_row = [&](const TaskRow& row) {
     out.min_collision_clearance_m = std::min(out.min_collision_clearance_m, row.value);
     const double h = activation_weight(row.value, params.collision_buffer_m);
@@ -37,7 +38,7 @@ void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLev
               inequality_desired(row.value, row.rate, params.collision_buffer_m, params.collision_kp,
                                  params.collision_kd, spring_limit(in)),
               h);
-    out.collision_activation = std::max(out.collision_activation, h);
+    task.activation = std::max(task.activation, h);
   };
   for (const Obstacle& obstacle : in.obstacles) {
     add_row(radial_distance_task(in.self, obstacle.center, obstacle.velocity, Vec3::Zero(),
@@ -50,14 +51,15 @@ void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLev
     add_row(wall_task(in.self, axis, in.world_min[axis] + in.uav_radius_m, +1.0));
     add_row(wall_task(in.self, axis, in.world_max[axis] - in.uav_radius_m, -1.0));
   }
-  out.collision_rows = level.rows();
+  task.rows = level.rows();
 }
 
 // Task 2: equality, always fully active; the target's motion is feed-forward.
 void add_distance_row(const ThcInput& in, const ThcParams& params, PriorityLevel& level, ThcOutput& out) {
   const TaskRow row = radial_distance_task(in.self, in.target.p, in.target.v, in.target_accel, in.alpha_m);
   level.add(row.jacobian, -params.distance_kp * row.value - params.distance_kd * row.rate - row.drift, 1.0);
-  out.distance_activation = 1.0;
+  out.task[index(TaskId::kDistance)].activation = 1.0;
+  out.task[index(TaskId::kDistance)].rows = 1;
 }
 
 // Task 3's rows kept for the Cartesian damping of the UAV's own velocity (see compose_impl).
@@ -92,45 +94,83 @@ LosRows add_los_rows(const ThcInput& in, const ThcParams& params, const std::vec
     level.add(row.jacobian, desired, h);
     rows.jacobian.push_back(row.jacobian);
     rows.activation.push_back(h);
-    out.los_activation = std::max(out.los_activation, h);
+    out.task[index(TaskId::kLos)].activation = std::max(out.task[index(TaskId::kLos)].activation, h);
   }
-  out.los_rows = level.rows();
+  out.task[index(TaskId::kLos)].rows = level.rows();
   return rows;
 }
 
-ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const ThcTasks& tasks, const ThcParams& params,
+ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const TaskStack& stack, const ThcParams& params,
                        const std::vector<double>* los_integral) {
   ThcOutput out;
+  out.stack = stack;
   out.min_collision_clearance_m = std::numeric_limits<double>::infinity();
-  std::vector<PriorityLevel> levels(index(Level::kReach));
   const bool target_apart = in.has_target && (in.self.p - in.target.p).norm() > 1e-9;
-  if (tasks.collision) add_collision_rows(in, params, levels[index(Level::kCollision)], out);
-  if (tasks.distance && in.has_target) add_distance_row(in, params, levels[index(Level::kDistance)], out);
+  // One priority level per task in the stack's order. Reach is the rest of the null space when it
+  // is last (solve_priority's lowest task); above other tasks it is a level of three rows.
+  const bool reach_last = !stack.empty() && stack.back() == TaskId::kReach;
+  std::vector<PriorityLevel> levels(stack.size() - (reach_last ? 1 : 0));
+  std::array<int, kTaskCount> level_of;
+  level_of.fill(-1);
   LosRows los;
-  if (tasks.los && target_apart) los = add_los_rows(in, params, los_integral, levels[index(Level::kLos)], out);
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    level_of[index(stack[l])] = static_cast<int>(l);
+    switch (stack[l]) {
+      case TaskId::kCollision:
+        add_collision_rows(in, params, levels[l], out);
+        break;
+      case TaskId::kDistance:
+        if (in.has_target) add_distance_row(in, params, levels[l], out);
+        break;
+      case TaskId::kLos:
+        if (target_apart) los = add_los_rows(in, params, los_integral, levels[l], out);
+        break;
+      case TaskId::kReach:
+        for (int axis = 0; axis < 3; ++axis) levels[l].add(Vec3::Unit(axis), task4_accel[axis], 1.0);
+        break;
+    }
+  }
+  const Vec3 lowest = reach_last ? task4_accel : Vec3::Zero();
+  if (contains(stack, TaskId::kReach)) {
+    out.task[index(TaskId::kReach)].activation = 1.0;
+    out.task[index(TaskId::kReach)].rows = 3;
+  }
 
-  const PriorityResult result = solve_priority(levels, task4_accel, params.damping);
-  for (int i = 0; i < kLevels; ++i) out.task_accel[i] = result.level_accel[i];
+  const PriorityResult result = solve_priority(levels, lowest, params.damping);
+  for (std::size_t l = 0; l < levels.size(); ++l) out.task[index(stack[l])].accel = result.level_accel[l];
+  if (reach_last) out.task[index(TaskId::kReach)].accel = result.level_accel.back();
   // Task 3 damps the UAV's own velocity in Cartesian space along the rows' projected directions,
   // not through the damped pseudo-inverse: where a row is nearly dependent on Task 2 (the best it
   // can do on the distance sphere is a clearance maximum, still inside the zone), the
   // pseudo-inverse passes the spring term scaled by |J N| but the damping term by |J N|^2, and the
   // UAV swung undamped about that maximum. With a well-conditioned row the two forms are the same.
   if (!los.jacobian.empty()) {
-    const Mat3 n = result.level_null_space[index(Level::kLos)].transpose();
+    const Mat3 n = result.level_null_space[level_of[index(TaskId::kLos)]].transpose();
     for (Vec3& j : los.jacobian) j = n * j;  // as solve_priority projects the rows
-    out.task_accel[index(Level::kLos)] +=
+    out.task[index(TaskId::kLos)].accel +=
         -params.los_kd * activation_projector(los.jacobian, los.activation, params.damping.projector_regularization) *
         in.self.v;
   }
-  if (in.dt_s > 0.0) out.level_scale = saturate_levels(out.task_accel, in.self.v, in.dt_s, in.bounds);
+  // Saturation keeps the stack's order: its tasks highest first, then the ones not run (zero).
+  if (in.dt_s > 0.0) {
+    std::vector<Vec3*> order;
+    std::vector<TaskId> ids = stack;
+    for (const TaskInfo& t : kTaskTable)
+      if (!contains(stack, t.id)) ids.push_back(t.id);
+    for (TaskId t : ids) order.push_back(&out.task[index(t)].accel);
+    std::array<double, kTaskCount> scale;
+    saturate_levels(order, in.self.v, in.dt_s, in.bounds, scale);
+    for (std::size_t i = 0; i < ids.size(); ++i) out.task[index(ids[i])].scale = scale[i];
+  }
   out.accel = Vec3::Zero();
-  for (const Vec3& a : out.task_accel) out.accel += a;
-  for (int l = 0; l < index(Level::kReach); ++l)
+  for (const TaskOutput& t : out.task) out.accel += t.accel;  // in the table's order, for any stack
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    double& residual = out.task[index(stack[l])].residual;
     for (int j = 0; j < levels[l].rows(); ++j)
-      out.level_residual[l] = std::hypot(out.level_residual[l], levels[l].activation[j] *
-                                         (levels[l].desired[j] - levels[l].jacobian[j].dot(out.accel)));
-  out.level_residual[index(Level::kReach)] = (task4_accel - out.accel).norm();
+      residual = std::hypot(residual, levels[l].activation[j] * (levels[l].desired[j] -
+                                                                 levels[l].jacobian[j].dot(out.accel)));
+  }
+  if (contains(stack, TaskId::kReach)) out.task[index(TaskId::kReach)].residual = (task4_accel - out.accel).norm();
   return out;
 }
 
@@ -190,19 +230,21 @@ void ThcParams::validate() const {
   SIGHTLINE_CHECK(nonneg(damping.projector_regularization),
                   "ThcParams: damping.projector_regularization: must be finite and >= 0 (got ",
                   damping.projector_regularization, ")");
+  validate_stack(task_order, "ThcParams: task_order");
 }
 
-ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const ThcTasks& tasks, const ThcParams& params) {
-  return compose_impl(in, task4_accel, tasks, params, nullptr);
+ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const TaskStack& stack, const ThcParams& params) {
+  return compose_impl(in, task4_accel, stack, params, nullptr);
 }
 
-ThcController::ThcController(ThcParams params, ThcTasks tasks) : params_(params), tasks_(tasks) {
+ThcController::ThcController(ThcParams params, TaskStack stack) : params_(params), stack_(std::move(stack)) {
   params_.validate();
+  validate_stack(stack_, "ThcController: stack");
 }
 
 ThcOutput ThcController::step(const ThcInput& in, const Vec3& task4_accel, double dt) {
   if (los_integral_.size() != in.obstacles.size()) los_integral_.assign(in.obstacles.size(), 0.0);
-  ThcOutput out = compose_impl(in, task4_accel, tasks_, params_, &los_integral_);
+  ThcOutput out = compose_impl(in, task4_accel, stack_, params_, &los_integral_);
   // Integral of the Task 3 error toward the zone's edge, only while the row is active.
   for (size_t j = 0; j < los_integral_.size(); ++j) {
     const double h = j < out.los_row_activation.size() ? out.los_row_activation[j] : 0.0;

@@ -2,9 +2,10 @@
 // laws, Task 3's two margin modes (LosMargin), the saturation rule and the known limits are
 // stated once, in docs/model.md, "THC"; this header says where the code builds them.
 //
-// Levels, highest first: Task 1 collision avoidance (rows per obstacle, other UAV and wall),
-// Task 2 distance keeping and Task 3 LoS obstacle avoidance (aux UAVs only), Task 4 reach (the
-// given PIC or PID acceleration, J = I). Rows come from thc/tasks.h; rows with activation 0 are
+// The tasks (thc/task_stack.h), each a priority level in the stack's order (the paper's by
+// default, highest first): collision avoidance (rows per obstacle, other UAV and wall), distance
+// keeping and LoS obstacle avoidance (aux UAVs only), reach (the given PIC or PID acceleration,
+// J = I: the rest of the null space when it is last, a level of three rows above others). Rows come from thc/tasks.h; rows with activation 0 are
 // not built, and the rows of one task are stacked at one priority, so the damped
 // pseudo-inverse resolves them together (least squares when they conflict). solve_priority
 // (thc/priority.h) composes the levels; thc/saturation.h keeps the priority order within one
@@ -17,20 +18,10 @@
 
 #include "core/types.h"
 #include "thc/priority.h"
+#include "thc/task_stack.h"
 
 namespace sightline::thc {
 
-/// The priority levels, highest first; ThcOutput::task_accel is indexed by them.
-enum class Level : int { kCollision = 0, kDistance, kLos, kReach };
-inline constexpr int kLevels = 4;
-constexpr int index(Level level) { return static_cast<int>(level); }
-
-/// Which tasks are on (the ablation variants switch Tasks 2 and 3 off).
-struct ThcTasks {
-  bool collision = true;
-  bool distance = true;
-  bool los = true;
-};
 
 /// Where Task 3's zone lies (see the file comment).
 enum class LosMargin { kConeSafe, kPaper };
@@ -64,6 +55,8 @@ struct ThcParams {
   LosMargin los_margin = LosMargin::kConeSafe;
 
   DampingParams damping;             ///< damped pseudo-inverses (lambda^2 = 1e-6 floor, variable near singularities)
+  /// The tasks' priority order, highest first; a variant drops some (every name once).
+  TaskStack task_order = paper_task_order();
 
   /// Throws InputError naming the field when a value is negative, zero where it must not be, or not finite.
   void validate() const;
@@ -91,47 +84,49 @@ struct ThcInput {
   double dt_s = 0.0;
 };
 
+/// What one task did at one step (ThcOutput::task, indexed by TaskId).
+struct TaskOutput {
+  int rows = 0;               ///< rows built (those with activation > 0)
+  double activation = 0.0;    ///< largest h of its rows (1 when Task 2 or Task 4 ran)
+  Vec3 accel = Vec3::Zero();  ///< its contribution after saturation; the tasks' sum to accel
+  double scale = 1.0;         ///< the factor saturation applied (1: as asked, 0: dropped)
+  double residual = 0.0;      ///< |H (b - J a)| at the composed a (reach: |task4_accel - a|)
+};
+
 /// The composed acceleration and diagnostics. With ThcInput::dt_s > 0 the command is feasible for
 /// one step (thc/saturation.h); the plant still clamps (a no-op then, up to rounding).
 struct ThcOutput {
   Vec3 accel = Vec3::Zero();
-  double collision_activation = 0.0;  ///< largest h of the Task 1 rows
-  double distance_activation = 0.0;   ///< 1 when Task 2 ran
-  double los_activation = 0.0;        ///< largest h of the Task 3 rows
-  int collision_rows = 0;
-  int los_rows = 0;
-  /// Contribution of each level (indexed by Level), after saturation; they sum to accel.
-  std::array<Vec3, kLevels> task_accel{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
-  /// The factor saturation applied to each level (1: as asked, 0: dropped).
-  std::array<double, kLevels> level_scale{1.0, 1.0, 1.0, 1.0};
+  TaskStack stack;  ///< the order the tasks ran in, highest first
+  std::array<TaskOutput, kTaskCount> task{};  ///< every task of the table; zero where not run
+  const TaskOutput& of(TaskId t) const { return task[index(t)]; }
   /// Per obstacle (same order as ThcInput::obstacles; empty without a target or with Task 3 off):
   std::vector<double> los_clearance_m;   ///< the paper's signed ||p3 - p2||
   std::vector<double> los_row_activation;
   double min_collision_clearance_m = 0.0;  ///< smallest x of Task 1 (before the buffer), +inf if none
   /// h of every Task 1 row: obstacles, then other UAVs, then the walls (x min, x max, y min, ...).
   std::vector<double> collision_row_activation;
-  /// |H (b - J a)| of each level at the composed a (Task 4: |task4_accel - a|).
-  std::array<double, kLevels> level_residual{0.0, 0.0, 0.0, 0.0};
 };
 
-/// One stateless composition (no integral terms: los_ki is ignored).
-ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const ThcTasks& tasks, const ThcParams& params);
+/// One stateless composition of the tasks of `stack` in its order (no integral terms: los_ki is
+/// ignored). Tasks 2 and 3 run only with a target.
+ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const TaskStack& stack, const ThcParams& params);
 
 /// THC of one UAV across steps: holds the Task 3 integral per obstacle (los_ki). One per UAV.
 class ThcController {
  public:
-  /// Throws InputError on invalid params.
-  ThcController(ThcParams params = {}, ThcTasks tasks = {});
+  /// Runs `stack`; throws InputError on invalid params.
+  explicit ThcController(ThcParams params = {}, TaskStack stack = paper_task_order());
 
   ThcOutput step(const ThcInput& in, const Vec3& task4_accel, double dt);
   void reset();
 
   const ThcParams& params() const { return params_; }
-  const ThcTasks& tasks() const { return tasks_; }
+  const TaskStack& stack() const { return stack_; }
 
  private:
   ThcParams params_;
-  ThcTasks tasks_;
+  TaskStack stack_;
   std::vector<double> los_integral_;  ///< m s per obstacle; reset when the row deactivates
 };
 

@@ -26,4 +26,19 @@ double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& vel
   return std::clamp(s, 0.0, 1.0);
 }
 
+void saturate_levels(std::span<Vec3* const> levels, const Vec3& velocity, double dt_s, const MotionBounds& bounds,
+                     std::span<double> scale) {
+  Vec3 prefix = Vec3::Zero();
+  bool full = false;
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    Vec3& level = *levels[l];
+    scale[l] = full ? 0.0 : feasible_scale(prefix, level, velocity, dt_s, bounds);
+    if (scale[l] < 1.0) {
+      level *= scale[l];
+      full = true;
+    }
+    prefix += level;
+  }
+}
+
 }  // namespace sightline::thc

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 
 #include "core/types.h"
 
@@ -21,22 +22,18 @@ double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& vel
 
 /// Keeps the levels (highest first) in order while their sum stays in F; the first level that
 /// does not fit is scaled by its feasible_scale (direction kept) and every lower level dropped.
-/// Scales `levels` in place and returns each level's factor.
+/// Scales `levels` in place and writes each level's factor to `scale` (as many as levels).
+void saturate_levels(std::span<Vec3* const> levels, const Vec3& velocity, double dt_s, const MotionBounds& bounds,
+                     std::span<double> scale);
+
+/// The same for levels held in an array, highest first.
 template <std::size_t N>
 std::array<double, N> saturate_levels(std::array<Vec3, N>& levels, const Vec3& velocity, double dt_s,
                                       const MotionBounds& bounds) {
+  std::array<Vec3*, N> order;
+  for (std::size_t l = 0; l < N; ++l) order[l] = &levels[l];
   std::array<double, N> scale;
-  scale.fill(1.0);
-  Vec3 prefix = Vec3::Zero();
-  bool full = false;
-  for (std::size_t l = 0; l < N; ++l) {
-    scale[l] = full ? 0.0 : feasible_scale(prefix, levels[l], velocity, dt_s, bounds);
-    if (scale[l] < 1.0) {
-      levels[l] *= scale[l];
-      full = true;
-    }
-    prefix += levels[l];
-  }
+  saturate_levels(order, velocity, dt_s, bounds, scale);
   return scale;
 }
 

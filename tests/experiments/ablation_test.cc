@@ -18,10 +18,8 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
   for (Variant v : all_variants()) {
     const VariantSpec& s = variant_spec(v);
     EXPECT_EQ(parse_variant(s.name), v);
-    const int differences = (s.aux_tasks.collision != full.aux_tasks.collision) +
-                            (s.aux_tasks.distance != full.aux_tasks.distance) +
-                            (s.aux_tasks.los != full.aux_tasks.los) + (s.los_margin != full.los_margin) +
-                            (s.reach != full.reach);
+    const int differences = static_cast<int>(s.aux_tasks_off.size() - full.aux_tasks_off.size()) +
+                            (s.los_margin != full.los_margin) + (s.reach != full.reach);
     EXPECT_EQ(differences, v == Variant::kFull ? 0 : 1) << s.name;
   }
 }

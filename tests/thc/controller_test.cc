@@ -39,13 +39,13 @@ ThcInput crowded_input() {
 TEST(ThcCompose, HigherTasksUnchangedByLowerOnes) {
   const ThcInput in = crowded_input();
   const ThcParams params;
-  const ThcTasks all;
+  const TaskStack all = paper_task_order();
   const ThcOutput base = compose(in, Vec3(1, -2, 0.5), all, params);
-  ASSERT_EQ(base.collision_rows, 1);
-  ASSERT_DOUBLE_EQ(base.collision_activation, 1.0);
-  ASSERT_EQ(base.distance_activation, 1.0);
-  ASSERT_GE(base.los_rows, 1);
-  ASSERT_GT(base.los_activation, 0.0);
+  ASSERT_EQ(base.of(TaskId::kCollision).rows, 1);
+  ASSERT_DOUBLE_EQ(base.of(TaskId::kCollision).activation, 1.0);
+  ASSERT_EQ(base.of(TaskId::kDistance).activation, 1.0);
+  ASSERT_GE(base.of(TaskId::kLos).rows, 1);
+  ASSERT_GT(base.of(TaskId::kLos).activation, 0.0);
   const Vec3 j1 = radial_distance_task(in.self, in.obstacles[0].center, Vec3::Zero(), Vec3::Zero(), 1.5).jacobian;
   const Vec3 j2 = radial_distance_task(in.self, in.target.p, in.target.v, Vec3::Zero(), 5.0).jacobian;
   // Another Task 4 request: Tasks 1 and 2 keep their row values (3 has activation < 1 here).
@@ -53,15 +53,14 @@ TEST(ThcCompose, HigherTasksUnchangedByLowerOnes) {
   EXPECT_NEAR(j1.dot(other.accel), j1.dot(base.accel), 1e-9);
   EXPECT_NEAR(j2.dot(other.accel), j2.dot(base.accel), 1e-9);
   // Task 3 switched off (a lower task removed): Tasks 1 and 2 unchanged.
-  ThcTasks no_los = all;
-  no_los.los = false;
+  const TaskStack no_los = without(all, {TaskId::kLos});
   const ThcOutput without = compose(in, Vec3(1, -2, 0.5), no_los, params);
-  EXPECT_EQ(without.los_rows, 0);
+  EXPECT_EQ(without.of(TaskId::kLos).rows, 0);
   EXPECT_NEAR(j1.dot(without.accel), j1.dot(base.accel), 1e-9);
   EXPECT_NEAR(j2.dot(without.accel), j2.dot(base.accel), 1e-9);
   // Contributions add up.
   Vec3 sum = Vec3::Zero();
-  for (const Vec3& c : base.task_accel) sum += c;
+  for (const TaskOutput& c : base.task) sum += c.accel;
   EXPECT_LT((sum - base.accel).norm(), 1e-12);
 }
 
@@ -70,9 +69,9 @@ TEST(ThcCompose, FullyActiveLosRowIsStrictAboveTask4) {
   in.obstacles.erase(in.obstacles.begin());           // no Task 1
   in.obstacles[0].center = Vec3(2.5, -0.9, 0.5);      // los_clearance below the threshold: h = 1
   const ThcParams params;
-  const ThcOutput a = compose(in, Vec3(1, -2, 0.5), {}, params);
-  ASSERT_DOUBLE_EQ(a.los_activation, 1.0);
-  const ThcOutput b = compose(in, Vec3(-2, 3, -1), {}, params);
+  const ThcOutput a = compose(in, Vec3(1, -2, 0.5), paper_task_order(), params);
+  ASSERT_DOUBLE_EQ(a.of(TaskId::kLos).activation, 1.0);
+  const ThcOutput b = compose(in, Vec3(-2, 3, -1), paper_task_order(), params);
   const Vec3 j3 = los_clearance_task(in.self, in.target, Vec3::Zero(), in.obstacles[0], kHalfAngle).jacobian;
   EXPECT_NEAR(j3.dot(a.accel), j3.dot(b.accel), 1e-9);
   EXPECT_GT((a.accel - b.accel).norm(), 0.1);  // Task 4 still acts in the remaining direction
@@ -98,8 +97,8 @@ TEST(ThcCompose, ActivationIsContinuousAcrossThresholds) {
     ThcInput near = in, far = in;
     near.self.p -= 1e-7 * radial;
     far.self.p += 1e-7 * radial;
-    const Vec3 a_near = compose(near, task4, {}, params).accel;
-    const Vec3 a_far = compose(far, task4, {}, params).accel;
+    const Vec3 a_near = compose(near, task4, paper_task_order(), params).accel;
+    const Vec3 a_far = compose(far, task4, paper_task_order(), params).accel;
     EXPECT_LT((a_near - a_far).norm(), 1e-5) << "collision x = " << x;
   }
   // Task 3 threshold: the edge of the LoS buffer, found by bisection along a line.
@@ -122,8 +121,8 @@ TEST(ThcCompose, ActivationIsContinuousAcrossThresholds) {
   for (int side = 0; side < 2; ++side) {
     o.center = Vec3(2.5, (side == 0 ? lo : hi) + (side == 0 ? -1e-7 : 1e-7), 0);
     los_in.obstacles = {o};
-    const ThcOutput out = compose(los_in, task4, {}, params);
-    EXPECT_LT(out.los_activation, 1e-12);
+    const ThcOutput out = compose(los_in, task4, paper_task_order(), params);
+    EXPECT_LT(out.of(TaskId::kLos).activation, 1e-12);
     a_side[side] = out.accel;
   }
   EXPECT_LT((a_side[0] - a_side[1]).norm(), 1e-5);
@@ -149,12 +148,12 @@ TEST(ThcController, DistanceKeepingConvergesToAlpha) {
 TEST(ThcController, MainUavHasOnlyCollisionAndReach) {
   ThcInput in = crowded_input();
   in.has_target = false;
-  const ThcOutput out = compose(in, Vec3(0.5, 0.5, 0), {}, ThcParams{});
-  EXPECT_EQ(out.distance_activation, 0.0);
-  EXPECT_EQ(out.los_rows, 0);
-  EXPECT_EQ(out.collision_rows, 1);
-  EXPECT_EQ(out.task_accel[1], Vec3::Zero());
-  EXPECT_EQ(out.task_accel[2], Vec3::Zero());
+  const ThcOutput out = compose(in, Vec3(0.5, 0.5, 0), paper_task_order(), ThcParams{});
+  EXPECT_EQ(out.of(TaskId::kDistance).activation, 0.0);
+  EXPECT_EQ(out.of(TaskId::kLos).rows, 0);
+  EXPECT_EQ(out.of(TaskId::kCollision).rows, 1);
+  EXPECT_EQ(out.of(TaskId::kDistance).accel, Vec3::Zero());
+  EXPECT_EQ(out.of(TaskId::kLos).accel, Vec3::Zero());
 }
 
 TEST(ThcController, RejectsBadParams) {
@@ -192,9 +191,7 @@ SweepResult sweep_obstacle(double fraction, double speed_mps, double dz_m, doubl
   const double lead_m = 6.0;
   obstacle.center = aux.p + fraction * (main.p - aux.p) + Vec3(0, -lead_m, dz_m);
   const int steps = static_cast<int>(2.0 * lead_m / speed_mps / dt) + 50;
-  ThcTasks tasks;
-  tasks.los = los_on;
-  ThcController controller(ThcParams{}, tasks);
+  ThcController controller(ThcParams{}, los_on ? paper_task_order() : without(paper_task_order(), {TaskId::kLos}));
   PidReach pid;
   const MotionBounds bounds{3.0, 3.0};
   SweepResult result{std::numeric_limits<double>::infinity(), 0};

@@ -27,7 +27,7 @@ ThcInput los_input(const Vec3& center, double radius) {
   return in;
 }
 
-ThcTasks only_los() { return ThcTasks{false, false, true}; }
+TaskStack only_los() { return {TaskId::kLos, TaskId::kReach}; }
 
 double paper_activation(const ThcInput& in, const ThcParams& params) {
   const Obstacle& o = in.obstacles[0];
@@ -43,7 +43,7 @@ TEST(LosGating, SphereWellBeyondTheMainUavGivesNoRow) {
   const ThcParams params;
   ASSERT_GT(paper_activation(in, params), 0.0);
   const ThcOutput out = compose(in, Vec3::Zero(), only_los(), params);
-  EXPECT_EQ(out.los_rows, 0);
+  EXPECT_EQ(out.of(TaskId::kLos).rows, 0);
   EXPECT_EQ(out.los_row_activation[0], 0.0);
   EXPECT_EQ(out.accel, Vec3::Zero());
 }
@@ -51,7 +51,7 @@ TEST(LosGating, SphereWellBeyondTheMainUavGivesNoRow) {
 TEST(LosGating, SphereAcrossTheMiddleOfTheLosGivesARow) {
   const ThcInput in = los_input(Vec3(2.5, 0.9, 0), 0.8);
   const ThcOutput out = compose(in, Vec3::Zero(), only_los(), ThcParams{});
-  EXPECT_EQ(out.los_rows, 1);
+  EXPECT_EQ(out.of(TaskId::kLos).rows, 1);
   EXPECT_EQ(out.los_row_activation[0], 1.0);
   EXPECT_GT(out.accel.norm(), 0.1);
 }

@@ -39,18 +39,18 @@ bool feasible(const Vec3& a, const Vec3& v) {
 TEST(Saturation, Task4BeyondTheBoundLeavesTask1AsAsked) {
   const ThcInput in = input_near_obstacle(Vec3(-0.1, 0.2, 0.0));  // moving away: Task 1 asks 2.6 m/s^2
   const Vec3 task4(10.0, -8.0, 6.0);  // far beyond 3 m/s^2 per axis
-  const ThcTasks tasks;
+  const TaskStack tasks = paper_task_order();
   const ThcOutput sat = compose(in, task4, tasks, ThcParams{});
-  const ThcOutput alone = compose(in, Vec3::Zero(), ThcTasks{true, false, false}, ThcParams{});
-  ASSERT_EQ(sat.collision_activation, 1.0);
+  const ThcOutput alone = compose(in, Vec3::Zero(), {TaskId::kCollision, TaskId::kReach}, ThcParams{});
+  ASSERT_EQ(sat.of(TaskId::kCollision).activation, 1.0);
   ASSERT_TRUE(feasible(alone.accel, in.self.v));  // what Task 1 asks for is feasible on its own
   ThcInput unsaturated = in;
   unsaturated.dt_s = 0.0;
   ASSERT_FALSE(feasible(compose(unsaturated, task4, tasks, ThcParams{}).accel, in.self.v));
   const Vec3 row = (in.self.p - in.obstacles[0].center).normalized();  // Task 1's Jacobian row
   EXPECT_NEAR(row.dot(sat.accel), row.dot(alone.accel), kTol);  // Task 1 gets what it asked for
-  EXPECT_EQ(sat.level_scale[index(Level::kCollision)], 1.0);
-  EXPECT_LT(sat.level_scale[index(Level::kReach)], 1.0);
+  EXPECT_EQ(sat.of(TaskId::kCollision).scale, 1.0);
+  EXPECT_LT(sat.of(TaskId::kReach).scale, 1.0);
   EXPECT_TRUE(feasible(sat.accel, in.self.v)) << sat.accel.transpose();
 }
 

@@ -13,6 +13,7 @@ function loadDiagnostics(raw) {
   return {
     steps: raw.steps,
     termNames: raw.term_names,
+    taskNames: raw.task_names, // the slots of activation and residual
     uavs: raw.uavs.map((u) => ({
       goal: decodeF32(u.goal),
       ess: decodeF32(u.ess),
@@ -21,8 +22,9 @@ function loadDiagnostics(raw) {
       weightedCost: decodeF32(u.weighted_cost),
       clampedFraction: decodeF32(u.clamped_fraction),
       terms: decodeF32(u.terms),
-      activation: decodeF32(u.activation), // [step][collision, distance, los], largest row
-      residual: decodeF32(u.residual), // [step][collision, distance, los, reach]
+      tasks: u.tasks, // the UAV's stack, highest priority first
+      activation: decodeF32(u.activation), // [step][task of taskNames], largest row
+      residual: decodeF32(u.residual), // [step][task of taskNames]
       rollouts: u.rollouts,
       rolloutPoints: u.rollout_points,
       rolloutP: u.rollout_p ? decodeF32(u.rollout_p) : null, // [step][rollout][point][xyz]

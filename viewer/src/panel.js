@@ -3,8 +3,6 @@
 import { distanceError } from './data.js';
 import { uavColor } from './colors.js';
 
-const TASKS = ['collision', 'distance', 'LoS'];
-
 function el(tag, attrs = {}, text = '') {
   const e = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
@@ -22,15 +20,16 @@ function fmt(x, digits = 2) {
   return Number.isFinite(x) ? x.toFixed(digits) : '–';
 }
 
-// Tasks whose rows are active at decision step s: "1 (0.42)" for a partly active row.
+// Tasks whose rows are active at decision step s, by priority in the UAV's stack (names from
+// the file): "3 los (0.42)" for a partly active row.
 function activeTasks(diag, uav, s) {
-  const a = diag.uavs[uav].activation;
+  const u = diag.uavs[uav];
+  const n = diag.taskNames.length;
   const parts = [];
-  for (let j = 0; j < 3; j++) {
-    const h = a[3 * s + j];
-    if (h > 0) parts.push(h >= 0.995 ? `${j + 1} ${TASKS[j]}` : `${j + 1} ${TASKS[j]} (${h.toFixed(2)})`);
-  }
-  parts.push('4 reach');
+  u.tasks.forEach((name, rank) => {
+    const h = u.activation[n * s + diag.taskNames.indexOf(name)];
+    if (h > 0) parts.push(h >= 0.995 ? `${rank + 1} ${name}` : `${rank + 1} ${name} (${h.toFixed(2)})`);
+  });
   return parts.join(', ');
 }
 
