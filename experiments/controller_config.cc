@@ -68,12 +68,18 @@ ConfigKey choice(const char* section, const char* key, std::vector<std::string> 
 
 // The keys that are not one number (read and written by name below), each placed after the
 // numeric key it follows in the file.
+ConfigKey with_kind(ConfigKey k, Kind kind) {
+  k.kind = kind;
+  return k;
+}
+std::vector<std::string> task_names_list() {
+  std::vector<std::string> names;
+  for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
+  return names;
+}
 const ConfigKey& sigma_key() {
-  static const ConfigKey k = [] {
-    ConfigKey s = positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)");
-    s.kind = Kind::kVector3;
-    return s;
-  }();
+  static const ConfigKey k =
+      with_kind(positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)"), Kind::kVector3);
   return k;
 }
 const ConfigKey& precision_key() {
@@ -83,14 +89,9 @@ const ConfigKey& precision_key() {
   return k;
 }
 const ConfigKey& task_order_key() {
-  static const ConfigKey k = [] {
-    std::vector<std::string> names;
-    for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
-    ConfigKey o = choice("thc", "task_order", names,
-                         "the tasks' priority order, highest first; a variant drops its task from it");
-    o.kind = Kind::kChoiceList;
-    return o;
-  }();
+  static const ConfigKey k = with_kind(choice("thc", "task_order", task_names_list(),
+                                              "the tasks' priority order, highest first; a variant drops its task from it"),
+                                       Kind::kChoiceList);
   return k;
 }
 const ConfigKey& los_margin_key() {
@@ -260,7 +261,8 @@ std::vector<ConfigKey> controller_config_keys() {
 }
 
 std::string controller_config_keys_markdown() {
-  const json defaults = controller_config_json(ControllerConfig{});
+  const ControllerConfig default_config;
+  const json defaults = controller_config_json(default_config);
   std::ostringstream md;
   md << "| key | unit | default | range | meaning |\n|---|---|---|---|---|\n";
   for (const ConfigKey& k : controller_config_keys()) {
@@ -391,7 +393,8 @@ ControllerConfig load_controller_config(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
-  return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, ControllerConfig{}, true);
+  const ControllerConfig defaults;
+  return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, defaults, true);
 }
 
 ControllerConfig effective_config(const ControllerConfig& config, Variant variant) {

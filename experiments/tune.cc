@@ -163,7 +163,8 @@ TuneAxis parse_set_axis(const std::string& text) {
   const std::string key = text.substr(0, eq);
   TuneAxis axis = parse_tune_axis("--set " + jsonio::one_line(key), key, text.substr(eq + 1));
   // The key must name a number of sightline.controller/1: the reader says which keys exist.
-  tune_cell_config(ControllerConfig{}, json{{key, number_json(axis.values.front())}}, axis.flag);
+  const ControllerConfig defaults;
+  tune_cell_config(defaults, json{{key, number_json(axis.values.front())}}, axis.flag);
   return axis;
 }
 

@@ -47,7 +47,8 @@ ControllerConfig controller_config(const py::object& config) {
   if (config.is_none()) return {};
   SIGHTLINE_CHECK(py::isinstance<py::dict>(config), kConfigSource, ": expected a dict or None (got ",
                   shown(config), ")");
-  return apply_controller_config(to_json(config, ""), kConfigSource, ControllerConfig{}, false);
+  const ControllerConfig defaults;
+  return apply_controller_config(to_json(config, ""), kConfigSource, defaults, false);
 }
 
 }  // namespace sightline::python

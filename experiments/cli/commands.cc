@@ -140,7 +140,8 @@ void add_pic_options(CLI::App* app) {
 }
 
 ControllerConfig controller_config() {
-  ControllerConfig c = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
+  ControllerConfig c;
+  if (!opts.config_file.empty()) c = load_controller_config(opts.config_file);
   const SamplerOverrides flags{opts.pic_samples, opts.pic_horizon,    opts.pic_lambda,   opts.pic_sigma,
                                opts.pic_ess_target, opts.pic_smoothing, opts.pic_precision};
   // A bad value names its flag: "--samples: /sampler/samples: must be in [1, 16777216] (got 0)".
@@ -261,7 +262,7 @@ int cmd_tune() {
   spec.seeds = opts.tune_seeds;
   spec.threads = opts.threads > 0 ? opts.threads : default_threads();
   spec.progress = !opts.quiet;
-  spec.config = opts.config_file.empty() ? ControllerConfig{} : load_controller_config(opts.config_file);
+  if (!opts.config_file.empty()) spec.config = load_controller_config(opts.config_file);
   const std::filesystem::path best_path(opts.write_best);
   if (!opts.write_best.empty()) {
     const std::filesystem::path parent = best_path.has_parent_path() ? best_path.parent_path() : ".";
