@@ -8,6 +8,7 @@
 // sigma, the acceleration box, temperature, gamma); its own weights are DragBoxParams.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -33,14 +34,25 @@ struct BoxWorldProblem {
   std::vector<AxisBox> obstacles;
 };
 
+/// The drag model's cost terms (pic/cost_terms.h), in the order it adds them.
+struct DragBoxTerms {
+  enum Term : int { kGoal, kControl, kWall, kObstacle, kTerminal, kStop, kCount };
+  static constexpr std::array<CostTermInfo, kCount> kTable = [] {
+    std::array<CostTermInfo, kCount> t{};
+    t[kGoal] = {"goal", 1.0, "|p - goal|^2 per step"};
+    t[kControl] = {"control", 0.01, "|u|^2 per step"};
+    t[kWall] = {"wall", 100.0, "per m^2 of squared distance outside the room, per step"};
+    t[kObstacle] = {"obstacle", 1000.0, "per step inside an obstacle box"};
+    t[kTerminal] = {"terminal", 10.0, "|p_H - goal|^2 once"};
+    t[kStop] = {"stop", 1.0, "|v_H|^2 once: arrive at rest"};
+    return t;
+  }();
+  static_assert(every_term_declared(kTable));
+};
+
 struct DragBoxParams {
-  double drag = 0.2;         ///< c, 1/m: drag deceleration c |v|^2
-  double goal = 1.0;         ///< |p - goal|^2 per step
-  double control = 0.01;     ///< |u|^2 per step
-  double wall = 100.0;       ///< per m^2 of squared distance outside the room, per step
-  double obstacle = 1000.0;  ///< per step inside an obstacle box
-  double terminal = 10.0;    ///< |p_H - goal|^2 once
-  double stop = 1.0;         ///< |v_H|^2 once: arrive at rest
+  double drag = 0.2;                     ///< c, 1/m: drag deceleration c |v|^2
+  TermWeights<DragBoxTerms> weights;     ///< by DragBoxTerms::Term; the table's defaults
 };
 
 /// One step of the drag dynamics with an already clamped u (semi-implicit Euler).
@@ -85,24 +97,23 @@ class DragBoxModel {
   using Scalar = E;
   using Problem = BoxWorldProblem;
   static constexpr int kControlDim = 3;
-  enum Term { kGoal, kControl, kWall, kObstacle, kTerminal, kStop, kTermCount };
+  using Terms = DragBoxTerms;
+  using enum DragBoxTerms::Term;
+  static constexpr int kTermCount = Terms::kCount;
 
   template <class T>
   using State = PointMassState<T>;
 
   /// Throws InputError naming the parameter when one is negative or not finite.
-  explicit DragBoxModel(const DragBoxParams& params = {})
-      : drag_(simd::narrow<E>(params.drag)), goal_w_(simd::narrow<E>(params.goal)),
-        control_w_(simd::narrow<E>(params.control)), wall_w_(simd::narrow<E>(params.wall)),
-        obstacle_w_(simd::narrow<E>(params.obstacle)), terminal_w_(simd::narrow<E>(params.terminal)),
-        stop_w_(simd::narrow<E>(params.stop)) {
-    const std::pair<const char*, double> fields[] = {
-        {"drag", params.drag},         {"goal", params.goal},         {"control", params.control},
-        {"wall", params.wall},         {"obstacle", params.obstacle}, {"terminal", params.terminal},
-        {"stop", params.stop}};
-    for (const auto& [name, value] : fields) {
+  explicit DragBoxModel(const DragBoxParams& params = {}) : drag_(simd::narrow<E>(params.drag)) {
+    const auto check = [](const char* name, double value) {
       SIGHTLINE_CHECK(std::isfinite(value) && value >= 0.0, "drag box model: ", name,
                       ": must be finite and >= 0 (got ", value, ")");
+    };
+    check("drag", params.drag);
+    for (int t = 0; t < kTermCount; ++t) {
+      check(Terms::kTable[t].name, params.weights[t]);
+      w_[t] = simd::narrow<E>(params.weights[t]);
     }
   }
 
@@ -147,16 +158,16 @@ class DragBoxModel {
 
   template <class T, class Add>
   void running_cost(const State<T>& s, const T u[3], int /*t*/, Add&& add) const {
-    add(kGoal, goal_cost(goal_w_, s.p, goal_));
-    add(kControl, control_cost(control_w_, u));
-    add(kWall, wall_cost(wall_w_, s.p, room_lo_, room_hi_));
-    add(kObstacle, box_hit_cost(obstacle_w_, s.p, lo_.data(), hi_.data(), obstacles_));
+    add(kGoal, goal_cost(w_[kGoal], s.p, goal_));
+    add(kControl, control_cost(w_[kControl], u));
+    add(kWall, wall_cost(w_[kWall], s.p, room_lo_, room_hi_));
+    add(kObstacle, box_hit_cost(w_[kObstacle], s.p, lo_.data(), hi_.data(), obstacles_));
   }
 
   template <class T, class Add>
   void terminal_cost(const State<T>& s, Add&& add) const {
-    add(kTerminal, goal_cost(terminal_w_, s.p, goal_));
-    add(kStop, stop_w_ * squared_norm(s.v));
+    add(kTerminal, goal_cost(w_[kTerminal], s.p, goal_));
+    add(kStop, w_[kStop] * squared_norm(s.v));
   }
 
  private:
@@ -171,7 +182,8 @@ class DragBoxModel {
                     box.hi.transpose(), ")");
   }
 
-  E drag_, goal_w_, control_w_, wall_w_, obstacle_w_, terminal_w_, stop_w_;  // DragBoxParams in E
+  E drag_;
+  std::array<E, kTermCount> w_{};  // DragBoxParams::weights in E
   E dt_ = E(0.1);
   int obstacles_ = 0;
   E start_p_[3] = {}, start_v_[3] = {}, goal_[3] = {}, room_lo_[3] = {}, room_hi_[3] = {};

@@ -10,6 +10,8 @@
 //   using Problem = ...;                      what one iteration plans for (start, goal, world)
 //   static constexpr int kControlDim = 3;     controls per step (the samplers support 3)
 //   static constexpr int kTermCount;          running and terminal cost terms, numbered 0..
+//   using Terms = ...;                        their table (pic/cost_terms.h): Terms::kTable
+//                                             names each term once, kTermCount rows
 //   template <class T> struct State;          the rollout state of one lane type
 //   void validate(const Problem&) const;      throws InputError naming the bad field
 //   void prepare(const PicConfig&, const Problem&);   per-iteration tables (no lane data)
@@ -29,6 +31,7 @@
 
 #include "core/simd.h"
 #include "pic/config.h"
+#include "pic/cost_terms.h"
 
 namespace sightline::pic {
 
@@ -39,6 +42,7 @@ concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, c
   requires std::same_as<typename M::Scalar, double> || std::same_as<typename M::Scalar, float>;
   { M::kControlDim } -> std::convertible_to<int>;
   { M::kTermCount } -> std::convertible_to<int>;
+  requires M::Terms::kTable.size() == static_cast<std::size_t>(M::kTermCount);
   cm.validate(problem);
   model.prepare(config, problem);
   { cm.template start<typename M::Scalar>() } -> std::same_as<typename M::template State<typename M::Scalar>>;

@@ -4,9 +4,23 @@
 // tests/pic/example_model_test.cc.
 #pragma once
 
+#include <array>
+
 #include "pic/model.h"  // squared_distance, goal_cost, control_cost, weight_where, RolloutModel
 
 struct MyProblem { sightline::UavState start; sightline::Vec3 goal; };
+
+// The cost terms, declared once (pic/cost_terms.h): numbered in the order they are added.
+struct MyTerms {
+  enum Term : int { kGoal, kControl, kCount };
+  static constexpr std::array<sightline::pic::CostTermInfo, kCount> kTable = [] {
+    std::array<sightline::pic::CostTermInfo, kCount> t{};
+    t[kGoal] = {"goal", 1.0, "|p - goal|^2 per step"};
+    t[kControl] = {"control", 0.01, "|u|^2 per step"};
+    return t;
+  }();
+  static_assert(sightline::pic::every_term_declared(kTable));
+};
 
 template <class E = double>  // the precision of the rollouts: double or float
 class MyModel {
@@ -14,7 +28,9 @@ class MyModel {
   using Scalar = E;
   using Problem = MyProblem;
   static constexpr int kControlDim = 3;             // three acceleration axes per step
-  enum Term { kGoal, kControl, kTermCount };        // cost terms, in the order they are added
+  using Terms = MyTerms;
+  using enum MyTerms::Term;
+  static constexpr int kTermCount = Terms::kCount;
   template <class T> struct State { T p[3], v[3]; };
 
   void validate(const Problem&) const {}            // throw InputError naming a bad field
@@ -35,11 +51,12 @@ class MyModel {
     for (int i = 0; i < 3; ++i) { s.v[i] = s.v[i] + u[i] * dt_; s.p[i] = s.p[i] + s.v[i] * dt_; }
   }
   template <class T, class Add> void running_cost(const State<T>& s, const T u[3], int /*t*/, Add&& add) const {
-    add(kGoal, sightline::pic::goal_cost(E(1), s.p, goal_));
-    add(kControl, sightline::pic::control_cost(E(0.01), u));
+    add(kGoal, sightline::pic::goal_cost(weight(kGoal), s.p, goal_));
+    add(kControl, sightline::pic::control_cost(weight(kControl), u));
   }
   template <class T, class Add> void terminal_cost(const State<T>&, Add&&) const {}
 
  private:
+  static E weight(int term) { return static_cast<E>(Terms::kTable[term].default_weight); }  // the table's
   E dt_ = E(0.1), p0_[3] = {}, v0_[3] = {}, goal_[3] = {};
 };

@@ -153,7 +153,7 @@ TEST(DragBoxModel, BadParametersAndProblemsAreRejected) {
   negative.drag = -0.1;
   expect_input_error([&] { DragBoxModel m(negative); }, "drag: must be finite and >= 0 (got -0.1");
   DragBoxParams nan = box_params();
-  nan.stop = std::nan("");
+  nan.weights[DragBoxTerms::kStop] = std::nan("");
   expect_input_error([&] { DragBoxModel m(nan); }, "stop:");
   auto sampler = make_reference_sampler(box_config(16, 5), DragBoxModel(box_params()));
   BoxWorldProblem flat = box_problem();
