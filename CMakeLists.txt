@@ -239,7 +239,7 @@ if(SIGHTLINE_BUILD_TESTS)
   # With the Python module built, the installed module is imported too.
   # The build tree's viewer bundle is moved aside meanwhile: the viewer test waits for it.
   add_test(NAME install COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/install_test.sh
-           ${PROJECT_BINARY_DIR} ${SIGHTLINE_BUILD_VIEWER} "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
+           ${PROJECT_BINARY_DIR} $<BOOL:${SIGHTLINE_BUILD_VIEWER}> "${SIGHTLINE_PYTHON_TESTED}" "${SIGHTLINE_PYTHON_INSTALL_DIR}")
   set_tests_properties(install PROPERTIES TIMEOUT 900 LABELS shell RESOURCE_LOCK viewer_bundle)
   if(TARGET sightline_bench)
     # scripts/bench on two small benchmarks: the JSON record, the compare.py table, bad input.

@@ -72,11 +72,6 @@ ConfigKey with_kind(ConfigKey k, Kind kind) {
   k.kind = kind;
   return k;
 }
-std::vector<std::string> task_names_list() {
-  std::vector<std::string> names;
-  for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
-  return names;
-}
 const ConfigKey& sigma_key() {
   static const ConfigKey k =
       with_kind(positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)"), Kind::kVector3);
@@ -89,8 +84,8 @@ const ConfigKey& precision_key() {
   return k;
 }
 const ConfigKey& task_order_key() {
-  static const ConfigKey k = with_kind(choice("thc", "task_order", task_names_list(),
-                                              "the tasks' priority order, highest first; a variant drops its task from it"),
+  static const ConfigKey k = with_kind(choice("thc", "task_order", thc::task_name_list(),
+                                              "the tasks' priority order, highest first, each once; a variant drops its task"),
                                        Kind::kChoiceList);
   return k;
 }
@@ -181,6 +176,10 @@ thc::TaskStack parse_task_order(const Reader& r, const json& v) {
     if (thc::contains(stack, *task)) r.fail(at, "task given twice", v[i]);
     stack.push_back(*task);
   }
+  // An order, not a selection: dropping tasks is the variants' (an ablation must say so).
+  for (const thc::TaskInfo& t : thc::kTaskTable)
+    if (!thc::contains(stack, t.id))
+      r.fail(path, concat("must name every task once (", t.name, " is missing; the tasks: ", thc::task_names(), ")"), v);
   return stack;
 }
 
@@ -220,7 +219,7 @@ std::string ConfigKey::range() const {
   if (kind == Kind::kChoice || kind == Kind::kChoiceList) {
     std::string out;
     for (const std::string& c : choices) out += (out.empty() ? "" : ", ") + c;
-    return kind == Kind::kChoice ? out : "distinct of " + out;
+    return kind == Kind::kChoice ? out : "each of " + out + " once";
   }
   const std::string l = jsonio::show_number(lo), h = jsonio::show_number(hi);
   std::string out = hi == kInf ? concat(lo_open ? "> " : ">= ", l)
@@ -366,19 +365,26 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
 
 void apply_sampler_overrides(const SamplerOverrides& o, pic::PicConfig& pic,
                              const std::function<std::string(const std::string& key)>& source) {
+  json sampler = json::object();
+  if (o.samples) sampler["samples"] = *o.samples;
+  if (o.horizon) sampler["horizon"] = *o.horizon;
+  if (o.lambda) sampler["lambda"] = *o.lambda;
+  if (o.ess_target) sampler["ess_target"] = *o.ess_target;
+  if (o.sigma) sampler[sigma_key().key] = *o.sigma;
+  if (o.smoothing) sampler["smoothing"] = *o.smoothing;
+  if (o.precision) sampler[precision_key().key] = *o.precision;
+  // Each value alone first, on a base with K = H = 1, so that its error names it; then all of
+  // them at once, so that K * H is judged on the final pair and a lambda with an ess_target keeps
+  // the adaptive temperature, as in a file.
+  ControllerConfig probe;
+  probe.pic = pic;
+  probe.pic.samples = probe.pic.horizon = 1;
+  for (const auto& [key, value] : sampler.items())
+    apply_controller_config({{"sampler", {{key, value}}}}, source(key), probe, false);
   ControllerConfig c;
   c.pic = pic;
-  const auto apply = [&](const char* key, const json& value) {
-    c = apply_controller_config({{"sampler", {{key, value}}}}, source(key), c, false);
-  };
-  if (o.samples) apply("samples", *o.samples);
-  if (o.horizon) apply("horizon", *o.horizon);
-  if (o.lambda) apply("lambda", *o.lambda);  // alone it fixes the temperature; ess_target after it
-  if (o.ess_target) apply("ess_target", *o.ess_target);
-  if (o.sigma) apply(sigma_key().key.c_str(), *o.sigma);
-  if (o.smoothing) apply("smoothing", *o.smoothing);
-  if (o.precision) apply(precision_key().key.c_str(), *o.precision);
-  pic = c.pic;
+  const std::string product = o.samples ? "samples" : "horizon";  // names K * H's failure
+  pic = apply_controller_config({{"sampler", sampler}}, source(product), c, false).pic;
 }
 
 ControllerConfig load_controller_config(const std::string& path) {

@@ -72,11 +72,12 @@ struct SamplerOverrides {
   std::optional<std::string> precision = {};
 };
 
-/// Applies the overrides to `pic` through the configuration reader, one key at a time, so each
-/// is checked as the file's key is and a lambda given without ess_target fixes the temperature
-/// as in a file. A bad value throws InputError "<source(key)>: /sampler/<key>: ..." where `key`
-/// is the configuration key ("samples", "sigma_mps2", "ess_target", ...): the CLI names its
-/// flag, Python its caller.
+/// Applies the overrides to `pic` through the configuration reader, as a file's sampler section
+/// would be: each is checked as the file's key is, K * H on the final pair, and a lambda given
+/// without ess_target fixes the temperature. A bad value throws InputError
+/// "<source(key)>: /sampler/<key>: ..." where `key` is the configuration key ("samples",
+/// "sigma_mps2", "ess_target", ...); K * H names samples when given, else horizon. The CLI names
+/// its flag, Python its caller.
 void apply_sampler_overrides(const SamplerOverrides& overrides, pic::PicConfig& pic,
                              const std::function<std::string(const std::string& key)>& source);
 

@@ -119,7 +119,7 @@ void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler,
 }
 
 void DiagnosticsCollector::record(int step, int uav, const Vec3& goal, const thc::ThcOutput& thc) {
-  nlohmann::json j = {{"schema", "sightline.diagnostics/1"},
+  nlohmann::json j = {{"schema", kDiagnosticsSchema},
                       {"step", step},
                       {"t", step * dt_},
                       {"uav", uav_name(uav)},

@@ -1,4 +1,4 @@
-// Per-step diagnostics of a closed-loop run (`sightline.diagnostics/1`, one JSON line per step
+// Per-step diagnostics of a closed-loop run (`sightline.diagnostics/2`, one JSON line per step
 // and UAV): what the sampler and the task hierarchy did, for `sightline run --diagnostics` and
 // the replay page.
 //
@@ -25,6 +25,9 @@
 #include "thc/controller.h"
 
 namespace sightline {
+
+/// The schema of diagnostics.jsonl's lines (2: the THC object keyed by task name, with the stack).
+inline constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/2";
 
 /// The sampler's own term of S_k beside a model's: gamma * sum_t u_nom_t^T Sigma^-1 eps_t.
 inline constexpr const char* kImportanceTerm = "importance";

@@ -32,14 +32,6 @@ namespace fs = std::filesystem;
 static_assert(std::endian::native == std::endian::little, "the page decodes little-endian float32");
 
 constexpr const char* kTrajectorySchema = "sightline.trajectory/1";
-constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/1";
-// The tasks of the table, in the order of the per-step activation and residual slots.
-json task_names_json() {
-  json names = json::array();
-  for (const thc::TaskInfo& t : thc::kTaskTable) names.push_back(t.name);
-  return names;
-}
-
 // The weighted cost terms a diagnostics line carries: the UAV model's table, then importance.
 const std::vector<std::string>& cost_term_names() {
   static const std::vector<std::string> names = sightline::cost_term_names(pic::UavCostTerms::kTable);
@@ -380,7 +372,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
     }
     out.push_back(std::move(j));
   }
-  return {{"steps", steps}, {"term_names", cost_term_names()}, {"task_names", task_names_json()}, {"uavs", std::move(out)}};
+  return {{"steps", steps}, {"term_names", cost_term_names()}, {"task_names", thc::task_name_list()}, {"uavs", std::move(out)}};
 }
 
 std::string json_for_script(const json& j) {

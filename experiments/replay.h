@@ -11,7 +11,7 @@
 namespace sightline {
 
 /// What the page shows of one run directory: trajectory.json (`sightline.trajectory/1`,
-/// required) and diagnostics.jsonl (`sightline.diagnostics/1`, when present), validated and
+/// required) and diagnostics.jsonl (`sightline.diagnostics/2`, when present), validated and
 /// encoded. Throws InputError naming the file, the JSON path (or line) and the value on a
 /// missing, malformed, truncated or inconsistent file.
 nlohmann::json replay_run_data(const std::filesystem::path& run_dir);

@@ -47,7 +47,14 @@ class PySampler {
     config_.obstacle_margin_m = obstacle_margin_m;
     config_.validate();  // the model's keywords, named as PicConfig names them
     // Checked and applied as the CLI's sampler flags are: "Sampler: /sampler/samples: ...".
-    apply_sampler_overrides({samples, horizon, lambda, sigma, ess_target, smoothing, precision}, config_,
+    apply_sampler_overrides({.samples = samples,
+                             .horizon = horizon,
+                             .lambda = lambda,
+                             .sigma = sigma,
+                             .ess_target = ess_target,
+                             .smoothing = smoothing,
+                             .precision = precision},
+                            config_,
                             [](const std::string&) { return std::string("Sampler"); });
     config_.validate();
     const int n = threads_arg(threads);

@@ -29,9 +29,11 @@ class TorchBenchmarkProblem:
         start, goal, obstacles = sightline.benchmark_problem()
         c = sightline.benchmark_config()
         w = c["weights"]
-        # What this problem leaves out must be off in sightline's, or they would differ.
+        # What this problem leaves out must be off in sightline's, or they would differ: every
+        # cost term it does not model (by the names of sightline's term table), among others.
+        modeled = {"goal", "velocity", "control", "obstacle"}
         unsupported = {"max_speed (speed clamp)": not math.isinf(c["max_speed"]),
-                       "weights.terminal": w["terminal"] != 0.0, "weights.occlusion": w["occlusion"] != 0.0,
+                       **{f"weights.{k}": v != 0.0 for k, v in w.items() if k not in modeled},
                        "adaptive_ess_fraction": c["adaptive_ess_fraction"] != 0.0,
                        "smoothing": c["smoothing"] != 0.0,
                        # pytorch_mppi weighs the importance term by lambda, sightline by gamma

@@ -234,10 +234,12 @@ void ThcParams::validate() const {
 }
 
 ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const TaskStack& stack, const ThcParams& params) {
+  validate_stack(stack, "compose: stack");
   return compose_impl(in, task4_accel, stack, params, nullptr);
 }
 
-ThcController::ThcController(ThcParams params, TaskStack stack) : params_(params), stack_(std::move(stack)) {
+ThcController::ThcController(ThcParams params, std::optional<TaskStack> stack)
+    : params_(params), stack_(stack ? std::move(*stack) : params_.task_order) {
   params_.validate();
   validate_stack(stack_, "ThcController: stack");
 }

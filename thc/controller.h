@@ -14,6 +14,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "core/types.h"
@@ -98,7 +99,8 @@ struct TaskOutput {
 struct ThcOutput {
   Vec3 accel = Vec3::Zero();
   TaskStack stack;  ///< the order the tasks ran in, highest first
-  std::array<TaskOutput, kTaskCount> task{};  ///< every task of the table; zero where not run
+  /// Every task of the table; a task not run has no rows and no contribution.
+  std::array<TaskOutput, kTaskCount> task{};
   const TaskOutput& of(TaskId t) const { return task[index(t)]; }
   /// Per obstacle (same order as ThcInput::obstacles; empty without a target or with Task 3 off):
   std::vector<double> los_clearance_m;   ///< the paper's signed ||p3 - p2||
@@ -115,8 +117,9 @@ ThcOutput compose(const ThcInput& in, const Vec3& task4_accel, const TaskStack& 
 /// THC of one UAV across steps: holds the Task 3 integral per obstacle (los_ki). One per UAV.
 class ThcController {
  public:
-  /// Runs `stack`; throws InputError on invalid params.
-  explicit ThcController(ThcParams params = {}, TaskStack stack = paper_task_order());
+  /// Runs `stack`, by default params.task_order; throws InputError on invalid params or a task
+  /// given twice.
+  explicit ThcController(ThcParams params = {}, std::optional<TaskStack> stack = std::nullopt);
 
   ThcOutput step(const ThcInput& in, const Vec3& task4_accel, double dt);
   void reset();

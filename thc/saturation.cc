@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace sightline::thc {
 
 double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& velocity, double dt_s,
@@ -28,6 +30,7 @@ double feasible_scale(const Vec3& prefix, const Vec3& direction, const Vec3& vel
 
 void saturate_levels(std::span<Vec3* const> levels, const Vec3& velocity, double dt_s, const MotionBounds& bounds,
                      std::span<double> scale) {
+  SIGHTLINE_ASSERT(scale.size() >= levels.size(), "a scale per level");
   Vec3 prefix = Vec3::Zero();
   bool full = false;
   for (std::size_t l = 0; l < levels.size(); ++l) {

@@ -14,9 +14,15 @@ std::optional<TaskId> parse_task(const std::string& name) {
   return std::nullopt;
 }
 
+std::vector<std::string> task_name_list() {
+  std::vector<std::string> names;
+  for (const TaskInfo& t : kTaskTable) names.push_back(t.name);
+  return names;
+}
+
 std::string task_names() {
   std::string out;
-  for (const TaskInfo& t : kTaskTable) out += (out.empty() ? "" : ", ") + std::string(t.name);
+  for (const std::string& name : task_name_list()) out += (out.empty() ? "" : ", ") + name;
   return out;
 }
 

@@ -30,7 +30,8 @@ inline constexpr std::array<TaskInfo, kTaskCount> kTaskTable = {{
 
 const char* to_string(TaskId task);
 std::optional<TaskId> parse_task(const std::string& name);
-/// "collision, distance, los, reach", for messages.
+/// The table's names in its order, and joined for messages: "collision, distance, los, reach".
+std::vector<std::string> task_name_list();
 std::string task_names();
 
 /// An ordered list of distinct tasks, highest priority first.

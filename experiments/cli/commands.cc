@@ -142,8 +142,13 @@ void add_pic_options(CLI::App* app) {
 ControllerConfig controller_config() {
   ControllerConfig c;
   if (!opts.config_file.empty()) c = load_controller_config(opts.config_file);
-  const SamplerOverrides flags{opts.pic_samples, opts.pic_horizon,    opts.pic_lambda,   opts.pic_sigma,
-                               opts.pic_ess_target, opts.pic_smoothing, opts.pic_precision};
+  const SamplerOverrides flags{.samples = opts.pic_samples,
+                               .horizon = opts.pic_horizon,
+                               .lambda = opts.pic_lambda,
+                               .sigma = opts.pic_sigma,
+                               .ess_target = opts.pic_ess_target,
+                               .smoothing = opts.pic_smoothing,
+                               .precision = opts.pic_precision};
   // A bad value names its flag: "--samples: /sampler/samples: must be in [1, 16777216] (got 0)".
   apply_sampler_overrides(flags, c.pic, [](const std::string& key) {
     if (key == "sigma_mps2") return std::string("--sigma");

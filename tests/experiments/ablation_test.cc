@@ -18,10 +18,13 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
   for (Variant v : all_variants()) {
     const VariantSpec& s = variant_spec(v);
     EXPECT_EQ(parse_variant(s.name), v);
-    const int differences = static_cast<int>(s.aux_tasks_off.size() - full.aux_tasks_off.size()) +
-                            (s.los_margin != full.los_margin) + (s.reach != full.reach);
+    ASSERT_TRUE(full.aux_tasks_off.empty());
+    const int differences = static_cast<int>(s.aux_tasks_off.size()) + (s.los_margin != full.los_margin) +
+                            (s.reach != full.reach);
     EXPECT_EQ(differences, v == Variant::kFull ? 0 : 1) << s.name;
   }
+  EXPECT_EQ(variant_spec(Variant::kNoLos).aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kLos});
+  EXPECT_EQ(variant_spec(Variant::kNoDistance).aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kDistance});
 }
 
 TEST(Variants, MainUavFliesTheSameRouteWhateverTheAuxUavsRun) {

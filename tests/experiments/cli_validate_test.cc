@@ -214,7 +214,11 @@ TEST_F(CliValidate, IntegerFlagsSayWhatIsWrong) {
   EXPECT_EQ(run({"run", "--scenario", "s1_trees", "--sigma", "-1", "--out", out.string()}).exit_code, 2);
   const Outcome product = run({"run", "--scenario", "s1_trees", "--samples", "1000000", "--horizon", "1000", "--out", out.string()});
   EXPECT_EQ(product.exit_code, 2);
-  EXPECT_EQ(product.err, "--horizon: /sampler: samples * horizon: must be <= 100000000 (got 1000000 * 1000 = 1000000000)\n");
+  EXPECT_EQ(product.err, "--samples: /sampler: samples * horizon: must be <= 100000000 (got 1000000 * 1000 = 1000000000)\n");
+  // K * H is judged on the final pair: a large K with a small H is fine.
+  const Outcome pair = run({"config", "--samples", "4000000", "--horizon", "10"});
+  EXPECT_EQ(pair.exit_code, 0) << pair.err;
+  EXPECT_NE(pair.out.find("\"samples\": 4000000"), std::string::npos) << pair.out;
   EXPECT_FALSE(fs::exists(out));
 }
 

@@ -139,7 +139,7 @@ TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
   while (std::getline(in, line)) {
     const json j = json::parse(line);
     const int uav = lines % 3;
-    EXPECT_EQ(j["schema"], "sightline.diagnostics/1");
+    EXPECT_EQ(j["schema"], "sightline.diagnostics/2");
     EXPECT_EQ(j["step"], lines / 3);
     EXPECT_EQ(j["uav"], uav_name(uav));
     EXPECT_GE(j["sampler"]["ess"].get<double>(), 1.0);
@@ -152,9 +152,30 @@ TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
     if (uav > 0) {
       EXPECT_EQ(j["thc"]["activation"]["los"].size(), s.obstacles.size());
     }
+    // The stack, keyed by task name: the main UAV runs Tasks 1 and 4 only; the contributions
+    // add up to the composed acceleration.
+    EXPECT_EQ(j["thc"]["tasks"], uav == 0 ? json({"collision", "reach"}) : json({"collision", "distance", "los", "reach"}));
+    Vec3 sum = Vec3::Zero();
+    for (const auto& [task, a] : j["thc"]["task_accel"].items()) sum += Vec3(a[0], a[1], a[2]);
+    const json& accel = j["thc"]["accel"];
+    EXPECT_EQ(sum, Vec3(accel[0], accel[1], accel[2])) << "step " << lines / 3;
     ++lines;
   }
   EXPECT_EQ(lines, 25 * 3);
+}
+
+TEST(Diagnostics, AVariantsDroppedTaskIsNotInTheStack) {
+  const Scenario s = short_s1(3);
+  DiagnosticsCollector d(0, s.dt);
+  simulate(s, Variant::kNoLos, 1, 1, small_config(), &d);
+  std::istringstream in(d.jsonl());
+  std::string line;
+  for (int lines = 0; std::getline(in, line); ++lines) {
+    const json j = json::parse(line);
+    EXPECT_EQ(j["thc"]["tasks"], lines % 3 == 0 ? json({"collision", "reach"}) : json({"collision", "distance", "reach"}));
+    EXPECT_TRUE(j["thc"]["activation"]["los"].empty());
+    EXPECT_EQ(j["thc"]["task_accel"]["los"], json({0.0, 0.0, 0.0}));
+  }
 }
 
 TEST(Diagnostics, PidVariantHasNoSamplerState) {

@@ -75,16 +75,27 @@ TEST(TaskStack, UnknownOrRepeatedTaskNamesAreInputErrors) {
             "config: /thc/task_order/1: unknown task (expected one of collision, distance, los, reach) (got \"lso\")");
   EXPECT_EQ(error({"collision", "los", "los"}), "config: /thc/task_order/2: task given twice (got \"los\")");
   EXPECT_EQ(error("collision"), "config: /thc/task_order: expected a list of task names (got \"collision\")");
+  // An order of every task, not a selection: dropping one is a variant's.
+  EXPECT_EQ(error({"collision", "distance", "los"}),
+            "config: /thc/task_order: must name every task once (reach is missing; the tasks: collision, distance, "
+            "los, reach) (got [\"collision\",\"distance\",\"los\"])");
+  EXPECT_NE(error(json::array()).find("collision is missing"), std::string::npos);
   thc::ThcParams twice;
   twice.task_order = {TaskId::kLos, TaskId::kLos};
   EXPECT_THROW(thc::ThcController{twice}, InputError);
+  EXPECT_THROW(thc::compose(thc::ThcInput{}, Vec3::Zero(), twice.task_order, thc::ThcParams{}), InputError);
+  // A controller runs its parameters' order unless given a stack.
+  thc::ThcParams reordered;
+  reordered.task_order = {TaskId::kLos, TaskId::kCollision, TaskId::kDistance, TaskId::kReach};
+  EXPECT_EQ(thc::ThcController{reordered}.stack(), reordered.task_order);
 }
 
 TEST(TaskStack, TheOrderIsPrintedAndReadBack) {
-  const ControllerConfig c = with_order({"los", "collision", "reach"});
+  const ControllerConfig c = with_order({"los", "collision", "reach", "distance"});
   const json doc = controller_config_json(c);
-  EXPECT_EQ(doc["thc"]["task_order"], json({"los", "collision", "reach"}));
-  EXPECT_EQ(apply_controller_config(doc, "config", ControllerConfig{}, true).thc.task_order, c.thc.task_order);
+  EXPECT_EQ(doc["thc"]["task_order"], json({"los", "collision", "reach", "distance"}));
+  const ControllerConfig defaults;
+  EXPECT_EQ(apply_controller_config(doc, "config", defaults, true).thc.task_order, c.thc.task_order);
 }
 
 }  // namespace

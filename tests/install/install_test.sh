@@ -6,11 +6,11 @@
 # build tree's bundle is moved aside; with a Python interpreter given, imports the installed
 # module and simulates.
 #
-# Usage: tests/install/install_test.sh BUILD_DIR VIEWER(ON|OFF) [PYTHON PYTHON_INSTALL_DIR]
+# Usage: tests/install/install_test.sh BUILD_DIR VIEWER(1|0) [PYTHON PYTHON_INSTALL_DIR]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="$(cd "$1" && pwd)"
-viewer="${2:-OFF}"
+viewer="${2:-0}"
 python="${3:-}"
 python_dir="${4:-}"
 tmp="$(mktemp -d)"
@@ -51,7 +51,7 @@ grep -q "^closed loop: s1_trees, 20 steps: main at .*collisions 0$" <<<"$out" ||
 
 # The installed CLI finds the built-in scenarios in the moved prefix.
 "$prefix/bin/sightline" validate --scenario s1_trees >/dev/null || fail "installed CLI cannot read s1_trees"
-if [[ "$viewer" == ON ]]; then
+if [[ "$viewer" == 1 ]]; then
   # The installed replay reads the installed bundle: the build tree's is moved aside meanwhile.
   [[ -f "$prefix/share/sightline/viewer/replay.js" ]] || fail "viewer bundle not installed"
   mv "$build_bundle" "$tmp/build-bundle.js"
@@ -83,4 +83,4 @@ fi
 rm "$prefix/share/sightline/scenarios/s5_figure_eight.json"
 msg="$("$prefix/bin/sightline" validate --scenario s5_figure_eight 2>&1)" && fail "s5 still found after removal"
 [[ "$msg" == "$prefix/share/sightline/scenarios/s5_figure_eight.json: cannot read file" ]] || fail "unexpected: $msg"
-echo "install: package, consumer, CLI${python:+, Python module}$([[ "$viewer" == ON ]] && echo ", replay") work from a moved prefix"
+echo "install: package, consumer, CLI${python:+, Python module}$([[ "$viewer" == 1 ]] && echo ", replay") work from a moved prefix"
