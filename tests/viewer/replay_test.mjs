@@ -119,6 +119,12 @@ try {
     const panel = await page.$$eval('#sl-panel tr[data-uav] .sl-los', (tds) => tds.map((td) => td.textContent));
     check(panel.length === aux.length && panel.every((text, i) => text.startsWith(aux[i].occluded[k] ? 'occluded' : 'clear')),
       `${name} step ${k}: panel says ${JSON.stringify(panel)}`);
+    // Active tasks by priority in each UAV's stack, named from the file: no_los's aux UAVs run
+    // collision, distance, reach; the main UAV collision, reach (the reach task is always active).
+    const tasks = await page.$$eval('#sl-panel .sl-tasks', (tds) => tds.map((td) => td.textContent));
+    check(tasks.length === aux.length + 1 && tasks[0].endsWith('2 reach') && !tasks.some((t) => t.includes('los')) &&
+      tasks.slice(1).every((t) => t.endsWith('3 reach') && t.includes('2 distance')),
+      `${name} step ${k}: active tasks ${JSON.stringify(tasks)}`);
   }
   // Playing advances the step.
   await page.evaluate(() => { window.sightlineReplay.setStep(0); window.sightlineReplay.play(); });

@@ -4,7 +4,8 @@
 #      diagnostics.jsonl): exit 2, one line naming the file, nothing written;
 #   2. a replay of s1_trees no_los (seed 1, with diagnostics and rollouts) opened in headless
 #      Chromium (replay_test.mjs): cones red at an occluded step and not at a clear one, the
-#      slider on the step asked for, no console error, no request leaving the page; the same
+#      slider on the step asked for, the panel's active tasks in each UAV's stack order as the
+#      file names them, no console error, no request leaving the page; the same
 #      for a --compare page of full against no_los;
 #   3. a 900-step run with three aux UAVs and --rollouts 4 gives a page under 20 MB.
 # Screenshots and pages stay in ARTIFACT_DIR.
