@@ -152,12 +152,16 @@ ThcOutput compose_impl(const ThcInput& in, const Vec3& task4_accel, const TaskSt
         in.self.v;
   }
   // Saturation keeps the stack's order: its tasks highest first, then the ones not run (zero).
+  // The stack holds distinct tasks, so with the rest appended every task stands once: fixed-size
+  // arrays, no allocation on the control step's path.
   if (in.dt_s > 0.0) {
-    std::vector<Vec3*> order;
-    std::vector<TaskId> ids = stack;
+    std::array<TaskId, kTaskCount> ids;
+    std::size_t n = 0;
+    for (TaskId t : stack) ids[n++] = t;
     for (const TaskInfo& t : kTaskTable)
-      if (!contains(stack, t.id)) ids.push_back(t.id);
-    for (TaskId t : ids) order.push_back(&out.task[index(t)].accel);
+      if (!contains(stack, t.id)) ids[n++] = t.id;
+    std::array<Vec3*, kTaskCount> order;
+    for (std::size_t i = 0; i < ids.size(); ++i) order[i] = &out.task[index(ids[i])].accel;
     std::array<double, kTaskCount> scale;
     saturate_levels(order, in.self.v, in.dt_s, in.bounds, scale);
     for (std::size_t i = 0; i < ids.size(); ++i) out.task[index(ids[i])].scale = scale[i];
