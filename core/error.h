@@ -6,6 +6,7 @@
 //   InvariantError a broken internal invariant, a bug: exit 1, with the condition, file and line.
 #pragma once
 
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,13 @@ std::string concat(const Args&... args) {
   out.precision(17);
   (out << ... << args);
   return out.str();
+}
+
+/// The shortest decimal that reads back as `value` ("0.1", not concat's "0.10000000000000001").
+inline std::string shortest(double value) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, r.ptr);
 }
 
 }  // namespace sightline

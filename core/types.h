@@ -24,8 +24,10 @@ struct MotionBounds {
 Vec3 clamp_accel(const Vec3& u, const MotionBounds& bounds);
 
 /// One step of the paper's eq. (1): v <- v + u*dt (then the speed bound), then p <- p + v*dt.
-/// u is clamped to the bounds first.
-UavState step_double_integrator(const UavState& s, const Vec3& u, double dt, const MotionBounds& bounds);
+/// u is clamped to the bounds first. With drag_per_m = c > 0, the airframe's quadratic drag
+/// -c |v| v joins u (core/dynamics.h); c = 0 is the paper's model, operation for operation.
+UavState step_double_integrator(const UavState& s, const Vec3& u, double dt, const MotionBounds& bounds,
+                                double drag_per_m = 0.0);
 
 /// Spherical obstacle, static or moving at constant velocity.
 struct Obstacle {

@@ -24,7 +24,7 @@ using jsonio::Reader;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHalfPi = std::numbers::pi / 2;
 constexpr long long kMaxConfigFileBytes = 1 << 20;
-const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "thc", "damping", "pid", "viewpoints"};
+const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "plant", "thc", "damping", "pid", "viewpoints"};
 
 // A key bound to the field it sets in one configuration.
 struct BoundKey {
@@ -83,6 +83,16 @@ const ConfigKey& precision_key() {
                                     "arithmetic of the samplers' rollouts: double, or float32 (float)");
   return k;
 }
+const ConfigKey& model_key() {
+  static const ConfigKey k = [] {
+    std::vector<std::string> names;
+    for (pic::UavModel m : pic::kUavModels) names.push_back(pic::to_string(m));
+    return choice("sampler", "model", std::move(names),
+                  "the rollout model every UAV's sampler plans with: the paper's double integrator, or the same "
+                  "with quadratic drag drag_per_m");
+  }();
+  return k;
+}
 const ConfigKey& task_order_key() {
   static const ConfigKey k = with_kind(choice("thc", "task_order", thc::task_name_list(),
                                               "the tasks' priority order, highest first, each once; a variant drops its task"),
@@ -119,9 +129,16 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
   out.push_back({number("sampler", "smoothing", 0, 1, false, true, "exponential smoothing of the nominal update"),
                  &p.smoothing});
   out.push_back({non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"),
-                 &p.obstacle_margin_m});
-  add_weights(out, "aux_weights", p.weights);
+                 &c.uav_model.obstacle_margin_m});
+  out.push_back({non_negative("sampler", "drag_per_m",
+                              "quadratic drag c of double_integrator_drag's rollouts, v' = u - c |v| v (0 for "
+                              "double_integrator)"),
+                 &c.uav_model.drag_per_m});
+  add_weights(out, "aux_weights", c.uav_model.weights);
   add_weights(out, "main_weights", c.main_weights);
+  out.push_back({non_negative("plant", "drag_per_m",
+                              "quadratic drag c of every simulated UAV, the main one included: v' = u - c |v| v"),
+                 &c.plant.drag_per_m});
   out.push_back({non_negative("thc", "collision_kp_per_s2", "Task 1 spring"), &t.collision_kp});
   out.push_back({non_negative("thc", "collision_kd_per_s", "Task 1 damping"), &t.collision_kd});
   out.push_back({positive("thc", "collision_buffer_m", "Task 1 activation zone"), &t.collision_buffer_m});
@@ -250,6 +267,7 @@ std::vector<ConfigKey> controller_config_keys() {
     if (b.key.path() == "/sampler/obstacle_margin_m") {
       out.push_back(sigma_key());
       out.push_back(precision_key());
+      out.push_back(model_key());
     }
     if (b.key.path() == "/thc/los_buffer_m") {
       out.push_back(los_margin_key());
@@ -286,6 +304,7 @@ json controller_config_json(const ControllerConfig& config) {
   }
   doc[sigma_key().section][sigma_key().key] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
   doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
+  doc[model_key().section][model_key().key] = pic::to_string(c.uav_model.model);
   doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
   json order = json::array();
   for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
@@ -342,6 +361,12 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
       if (!p) r.fail(precision.path(), "unknown precision (expected \"double\" or \"float\")", *v);
       c.pic.precision = *p;
     }
+    const ConfigKey& model = model_key();
+    if (const json* v = r.find(*s, model.key.c_str())) {
+      const std::optional<pic::UavModel> m = pic::parse_uav_model(r.string(*v, model.path()));
+      if (!m) r.fail(model.path(), concat("unknown model (expected one of ", model.range(), ")"), *v);
+      c.uav_model.model = *m;
+    }
   }
   if (const json* t = r.find(doc, "thc")) {
     if (const json* v = r.find(*t, los_margin_key().key.c_str()))
@@ -351,6 +376,7 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   // Combinations the single keys cannot catch (K * H too large), under the section's path.
   for (const auto& [section, prefix, validate] :
        {std::tuple{"/sampler: ", "pic config: ", std::function<void()>([&] { c.pic.validate(); })},
+        std::tuple{"/sampler: ", "uav model: ", std::function<void()>([&] { c.uav_model.validate(); })},
         std::tuple{"/thc: ", "ThcParams: ", std::function<void()>([&] { c.thc.validate(); })}}) {
     try {
       validate();

@@ -71,7 +71,7 @@ std::vector<std::string> cost_term_names(std::span<const pic::CostTermInfo> tabl
   return names;
 }
 
-SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
+SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::UavModelParams& model,
                                        const std::vector<Vec3>& nominal,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts) {
@@ -82,7 +82,7 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
   d.stats = stats;
   long clamped = 0;
   for (int k = 0; k < config.samples; ++k) {
-    const pic::SampleRollout r = pic::scalar_rollout(config, nominal, problem, stream, k, false);
+    const pic::SampleRollout r = pic::scalar_rollout(config, model, nominal, problem, stream, k, false);
     const double wk = weights[k];
     d.weighted_cost += wk * r.total;
     add_weighted(d.weighted_terms, r.terms, wk);
@@ -99,7 +99,7 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
   for (int i = 0; i < n; ++i) {
     const int k = order[i];
     d.rollouts.push_back(
-        {k, weights[k], pic::scalar_rollout(config, nominal, problem, stream, k, true).p});
+        {k, weights[k], pic::scalar_rollout(config, model, nominal, problem, stream, k, true).p});
   }
   return d;
 }
@@ -111,10 +111,10 @@ void DiagnosticsCollector::before_iterate(const pic::Sampler& sampler) {
   nominal_ = sampler.nominal();
 }
 
-void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler,
+void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler, const pic::UavModelParams& model,
                                          const pic::PicProblem& problem, const pic::NoiseKey& key,
                                          const pic::IterationStats& stats) {
-  sampler_ = summarise_iteration(sampler, nominal_, problem, key, stats, rollouts_);
+  sampler_ = summarise_iteration(sampler, model, nominal_, problem, key, stats, rollouts_);
   has_sampler_ = true;
 }
 

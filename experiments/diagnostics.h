@@ -54,7 +54,7 @@ struct SamplerDiagnostics {
 };
 
 /// Summarises the iteration the sampler just ran (its weights are read from it).
-SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler,
+SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::UavModelParams& model,
                                        const std::vector<Vec3>& nominal,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts);
@@ -68,7 +68,8 @@ class DiagnosticsCollector {
   DiagnosticsCollector(int rollouts, double dt);
 
   void before_iterate(const pic::Sampler& sampler);
-  void after_iterate(const pic::Sampler& sampler, const pic::PicProblem& problem,
+  /// `model`: what the sampler planned with.
+  void after_iterate(const pic::Sampler& sampler, const pic::UavModelParams& model, const pic::PicProblem& problem,
                      const pic::NoiseKey& key, const pic::IterationStats& stats);
   /// `goal`: where Task 4 steered the UAV (a waypoint, or an aux UAV's best viewpoint).
   void record(int step, int uav, const Vec3& goal, const thc::ThcOutput& thc);

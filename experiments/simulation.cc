@@ -53,14 +53,19 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.lambda = 1.0;
   c.sigma = Vec3::Constant(1.0);
   c.max_accel = 3.0;
-  c.obstacle_margin_m = 0.5;
-  // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
-  // and a smooth plan is what keeps their paths short (docs/model.md, "Controller defaults").
-  c.weights[pic::UavCostTerms::kGoal] = 1.0;
-  c.weights[pic::UavCostTerms::kVelocity] = 5.0;
-  c.weights[pic::UavCostTerms::kControl] = 0.1;
   c.adaptive_ess_fraction = 0.3;
   return c;
+}
+
+pic::UavModelParams ControllerConfig::default_uav_model() {
+  pic::UavModelParams m;
+  m.obstacle_margin_m = 0.5;
+  // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
+  // and a smooth plan is what keeps their paths short (docs/model.md, "Controller defaults").
+  m.weights[pic::UavCostTerms::kGoal] = 1.0;
+  m.weights[pic::UavCostTerms::kVelocity] = 5.0;
+  m.weights[pic::UavCostTerms::kControl] = 0.1;
+  return m;
 }
 
 thc::PidGains ControllerConfig::default_pid_gains() { return thc::PidGains{}; }
@@ -91,6 +96,7 @@ struct ClosedLoop::Impl {
   int k = 0;
   std::vector<UavState> uavs;                     // [0] main, then aux
   std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (empty for PID)
+  std::vector<pic::UavModelParams> model;          // what pic[i] plans with
   std::vector<thc::PidReach> pid;                  // per UAV
   std::vector<thc::ThcController> thc;             // per UAV
   std::size_t waypoint = 0;
@@ -107,6 +113,7 @@ struct ClosedLoop::Impl {
     SIGHTLINE_CHECK(threads >= 1, "threads: must be at least 1 (got ", threads, ")");
     arena.initialize(threads);
     config.pic.validate();
+    config.uav_model.validate();
     const int n = 1 + static_cast<int>(s.aux.size());
     uavs.resize(n);
     uavs[0].p = s.main.start;
@@ -124,9 +131,10 @@ struct ClosedLoop::Impl {
         pic::PicConfig pc = config.pic;
         pc.dt = s.dt;
         pc.max_accel = b.max_accel;
-        pc.max_speed = b.max_speed;  // the plant's model (core/dynamics.h)
-        if (i == 0) pc.weights = config.main_weights;
-        pic.push_back(pic::make_fast_sampler(pc, threads));
+        pic::UavModelParams& m = model.emplace_back(config.uav_model);
+        m.max_speed = b.max_speed;  // the plant's (core/dynamics.h)
+        if (i == 0) m.weights = config.main_weights;
+        pic.push_back(pic::make_fast_sampler(pc, m, threads));
       }
     }
     aux_temperature.reserve(static_cast<std::size_t>(s.steps) * (n - 1));
@@ -174,7 +182,7 @@ struct ClosedLoop::Impl {
     const pic::NoiseKey key = noise_key(i);
     if (diagnostics) diagnostics->before_iterate(*pic[i]);
     const pic::IterationStats stats = pic[i]->iterate(problem, key);
-    if (diagnostics) diagnostics->after_iterate(*pic[i], problem, key, stats);
+    if (diagnostics) diagnostics->after_iterate(*pic[i], model[i], problem, key, stats);
     return {take_first_control(i), stats};
   }
 
@@ -296,7 +304,7 @@ struct ClosedLoop::Impl {
         aux_ess_sum += u4[i].stats.effective_sample_size;
       }
 
-    for (int i = 0; i < n; ++i) uavs[i] = step_double_integrator(uavs[i], accel[i], scenario.dt, bounds(i));
+    for (int i = 0; i < n; ++i) uavs[i] = step_double_integrator(uavs[i], accel[i], scenario.dt, bounds(i), config.plant.drag_per_m);
     ++k;
     record();
   }

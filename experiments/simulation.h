@@ -24,17 +24,28 @@ class Progress;              // experiments/progress.h
 
 /// Everything about the controllers that is not part of the scenario. Defaults are the
 /// configuration every table is produced with; the same for every scenario.
+/// The simulated airframe, every UAV's (the main one included): what an experiment varies
+/// beside the controller.
+struct PlantParams {
+  double drag_per_m = 0.0;  ///< quadratic drag c: v' = u - c |v| v (core/dynamics.h); 0 is the paper's
+};
+
 struct ControllerConfig {
-  pic::PicConfig pic = default_pic_config();  ///< every UAV's sampler (weights: the aux UAVs')
+  pic::PicConfig pic = default_pic_config();  ///< every UAV's sampler
+  /// The model every UAV's sampler plans with (weights: the aux UAVs'; max_speed is the plant's,
+  /// set per UAV from the scenario).
+  pic::UavModelParams uav_model = default_uav_model();
   /// The main UAV's cost weights: it follows still waypoints at the operator's pace, so its
   /// speed is not penalized beyond the benchmark's 0.1 |v|^2.
   pic::CostWeights main_weights{};
+  PlantParams plant;
   thc::ThcParams thc;
   thc::PidGains pid = default_pid_gains();
   thc::ViewpointParams viewpoints;
   double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this; walls are this far out
 
   static pic::PicConfig default_pic_config();
+  static pic::UavModelParams default_uav_model();
   static thc::PidGains default_pid_gains();
 };
 

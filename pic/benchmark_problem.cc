@@ -24,8 +24,6 @@ PicConfig benchmark_config(int samples, int horizon) {
   config.lambda = 1.0;
   config.sigma = Vec3::Constant(1.0);
   config.max_accel = 3.0;
-  config.obstacle_margin_m = 0.5;
-  config.weights = CostWeights{};  // the term table's defaults are the benchmark's
   config.adaptive_ess_fraction = 0.0;
   config.smoothing = 0.0;
   return config;

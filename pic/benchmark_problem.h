@@ -10,10 +10,11 @@ namespace sightline::pic {
 /// (14,15,9) r 1.8.
 PicProblem benchmark_problem();
 
-/// The benchmark's settings for K samples and H steps: dt 0.1 s, sigma 1 m/s^2 per axis,
-/// lambda 1, |u| <= 3 m/s^2 per axis, 0.5 m obstacle margin, running cost
+/// The benchmark's sampler settings for K samples and H steps: dt 0.1 s, sigma 1 m/s^2 per axis,
+/// lambda 1, |u| <= 3 m/s^2 per axis, fixed temperature, no smoothing. Its model is
+/// UavModelParams{}: the double integrator, 0.5 m obstacle margin, running cost
 /// |p-goal|^2 + 0.1|v|^2 + 0.01|u|^2 + 1000 per step inside an inflated obstacle, no terminal
-/// cost, no occlusion term, fixed temperature, no smoothing.
+/// cost, no occlusion term (the term table's defaults).
 PicConfig benchmark_config(int samples, int horizon);
 
 }  // namespace sightline::pic

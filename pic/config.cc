@@ -57,17 +57,38 @@ void PicConfig::validate() const {
   const char* sigma_fields[3] = {"sigma[0]", "sigma[1]", "sigma[2]"};
   for (int i = 0; i < 3; ++i) check_positive(sigma[i], sigma_fields[i]);
   check_positive(max_accel, "max_accel");
-  SIGHTLINE_CHECK(max_speed > 0.0, kSource, ": max_speed: must be > 0 (got ", max_speed, ")");
   check_nonnegative(importance_sampling_scale, "importance_sampling_scale");
-  check_nonnegative(obstacle_margin_m, "obstacle_margin_m");
-  for (int t = 0; t < UavCostTerms::kCount; ++t)
-    check_nonnegative(weights[t], (std::string("weights.") + UavCostTerms::kTable[t].name).c_str());
   check_finite(adaptive_ess_fraction, "adaptive_ess_fraction");
   SIGHTLINE_CHECK(adaptive_ess_fraction >= 0.0 && adaptive_ess_fraction <= 1.0, kSource,
                   ": adaptive_ess_fraction: must be in [0, 1] (got ", adaptive_ess_fraction, ")");
   check_finite(smoothing, "smoothing");
   SIGHTLINE_CHECK(smoothing >= 0.0 && smoothing < 1.0, kSource,
                   ": smoothing: must be in [0, 1) (got ", smoothing, ")");
+}
+
+const char* to_string(UavModel model) {
+  return model == UavModel::kDoubleIntegratorDrag ? "double_integrator_drag" : "double_integrator";
+}
+
+std::optional<UavModel> parse_uav_model(std::string_view name) {
+  for (UavModel m : kUavModels)
+    if (name == to_string(m)) return m;
+  return std::nullopt;
+}
+
+void UavModelParams::validate() const {
+  constexpr const char* kModel = "uav model";
+  SIGHTLINE_CHECK(max_speed > 0.0, kModel, ": max_speed: must be > 0 (got ", max_speed, ")");
+  const auto check = [&](double value, const std::string& field) {
+    SIGHTLINE_CHECK(std::isfinite(value) && value >= 0.0, kModel, ": ", field, ": must be finite and >= 0 (got ",
+                    value, ")");
+  };
+  check(obstacle_margin_m, "obstacle_margin_m");
+  for (int t = 0; t < UavCostTerms::kCount; ++t) check(weights[t], std::string("weights.") + UavCostTerms::kTable[t].name);
+  check(drag_per_m, "drag_per_m");
+  SIGHTLINE_CHECK(model == UavModel::kDoubleIntegratorDrag || drag_per_m == 0.0, kModel, ": drag_per_m: ",
+                  shortest(drag_per_m), " is the drag of ", to_string(UavModel::kDoubleIntegratorDrag), ", but the model is ",
+                  to_string(model));
 }
 
 void validate_problem(const PicProblem& problem) {

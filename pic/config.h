@@ -30,10 +30,12 @@ std::optional<Precision> parse_precision(std::string_view name);
 template <class E>
 inline constexpr Precision kPrecisionOf = sizeof(E) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
 
-/// MPPI settings. Rollouts use the plant's model (core/dynamics.h): the per-axis acceleration box
-/// [-max_accel, max_accel] is applied to every sampled control u = u_nom + eps, and the speed is
-/// clamped to max_speed after each velocity update. The noise used everywhere after that (rollout
-/// and the importance-sampling term) is the clamped one, eps = clamp(u_nom + eps) - u_nom.
+/// MPPI settings, whatever the model: K, H, the temperature or its ESS target, gamma, the noise,
+/// the control box, the smoothing and the precision. The per-axis box [-max_accel, max_accel] is
+/// applied to every sampled control u = u_nom + eps; the noise used everywhere after that (rollout
+/// and the importance-sampling term) is the clamped one, eps = clamp(u_nom + eps) - u_nom. A
+/// model's own parameters (weights, margins, limits) live with the model (UavModelParams,
+/// DragBoxParams).
 ///
 /// Two scales: the softmax temperature (`lambda`, or the adaptive one) and the importance-sampling
 /// scale gamma (`importance_sampling_scale`, as nav2's MPPI calls it) in the total cost
@@ -50,11 +52,7 @@ struct PicConfig {
   double lambda = 1.0;                      ///< temperature
   Vec3 sigma = Vec3::Constant(1.0);         ///< noise std per axis, m/s^2
   double max_accel = 3.0;                   ///< |u| per axis, m/s^2
-  /// |v| bound of the rollouts, m/s; infinity (the default) never clamps.
-  double max_speed = std::numeric_limits<double>::infinity();
   double importance_sampling_scale = 1.0;   ///< gamma >= 0 (see above); 0 drops the term
-  double obstacle_margin_m = 0.5;           ///< inflation of every obstacle
-  CostWeights weights;
   /// > 0: choose the softmax temperature each iteration so that ESS ~ this fraction of K
   /// (reported in IterationStats::lambda) instead of using `lambda`.
   double adaptive_ess_fraction = 0.0;
@@ -62,7 +60,35 @@ struct PicConfig {
   Precision precision = Precision::kDouble; ///< of the rollouts; double reproduces the paper's tables
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
   /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite,
-  /// max_speed <= 0 or NaN, negative margin, cost weight or importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
+  /// negative importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
+  void validate() const;
+};
+
+/// The rollout models of the UAV (pic/double_integrator_model.h) the samplers can plan with.
+enum class UavModel {
+  kDoubleIntegrator,      ///< "double_integrator": the paper's eq. (1)
+  kDoubleIntegratorDrag,  ///< "double_integrator_drag": the same with quadratic drag -c |v| v
+};
+
+/// "double_integrator" or "double_integrator_drag".
+const char* to_string(UavModel model);
+/// The model named `name`, nullopt for any other name.
+std::optional<UavModel> parse_uav_model(std::string_view name);
+/// Every UAV model, in the order of the configuration's choices.
+inline constexpr UavModel kUavModels[] = {UavModel::kDoubleIntegrator, UavModel::kDoubleIntegratorDrag};
+
+/// The UAV model's parameters: which model the rollouts use, its cost weights, the obstacles'
+/// inflation, its speed limit and its drag.
+struct UavModelParams {
+  UavModel model = UavModel::kDoubleIntegrator;
+  CostWeights weights;
+  double obstacle_margin_m = 0.5;           ///< inflation of every obstacle
+  /// |v| bound of the rollouts, m/s; infinity (the default) never clamps. The closed loop sets
+  /// the plant's (core/dynamics.h).
+  double max_speed = std::numeric_limits<double>::infinity();
+  double drag_per_m = 0.0;                  ///< c of double_integrator_drag; 0 for double_integrator
+  /// Throws InputError naming the field: a negative or non-finite weight, margin or drag, max_speed
+  /// <= 0 or NaN, or a drag given to the model without drag.
   void validate() const;
 };
 

@@ -1,8 +1,9 @@
 // The UAV planning model of the paper as a rollout model (pic/model.h): the plant's double
 // integrator with its speed clamp (core/dynamics.h) among spherical obstacles, moving at constant
-// velocity, with an optional occlusion term towards a view target. Weights and margins come from
-// PicConfig (CostWeights, obstacle_margin_m, max_speed). E is the precision of the rollouts: the
-// tables are computed in double and rounded to E once per iteration.
+// velocity, with an optional occlusion term towards a view target; with kDrag, the same costs
+// over the airframe with quadratic drag (`double_integrator_drag`, core/dynamics.h). Weights,
+// margins and limits come from UavModelParams. E is the precision of the rollouts: the tables are
+// computed in double and rounded to E once per iteration.
 #pragma once
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "core/dynamics.h"
+#include "core/error.h"
 #include "pic/config.h"
 #include "pic/model.h"
 
@@ -55,7 +57,7 @@ struct WeightsOf {
   E operator[](int term) const { return by_term[term]; }
 };
 
-template <class E = double>
+template <class E = double, bool kDrag = false>
 class DoubleIntegratorModel {
  public:
   using Scalar = E;
@@ -69,6 +71,20 @@ class DoubleIntegratorModel {
   template <class T>
   using State = PointMassState<T>;
 
+  /// Throws InputError naming the parameter when one is out of range, or when the parameters
+  /// name the other model.
+  explicit DoubleIntegratorModel(const UavModelParams& params = {}) : params_(params) {
+    params_.validate();
+    SIGHTLINE_CHECK(params_.model == (kDrag ? UavModel::kDoubleIntegratorDrag : UavModel::kDoubleIntegrator),
+                    "uav model: model: ", to_string(params_.model), " given to the ",
+                    kDrag ? "drag" : "drag-free", " model");
+    w_ = WeightsOf<E>(params_.weights);
+    max_speed_ = simd::narrow<E>(params_.max_speed);
+    drag_ = simd::narrow<E>(params_.drag_per_m);
+  }
+
+  const UavModelParams& params() const { return params_; }
+
   void validate(const Problem& problem) const { validate_problem(problem); }
 
   // Tables per step t (time (t + 1) dt): the moving goal, the predicted obstacle centers, the
@@ -76,9 +92,7 @@ class DoubleIntegratorModel {
   void prepare(const PicConfig& config, const Problem& problem) {
     const int h = config.horizon;
     dt_ = simd::narrow<E>(config.dt);
-    max_speed_ = simd::narrow<E>(config.max_speed);
-    w_ = WeightsOf<E>(config.weights);
-    occlusion_ = problem.has_view_target && config.weights[kOcclusion] > 0.0;
+    occlusion_ = problem.has_view_target && params_.weights[kOcclusion] > 0.0;
     horizon_ = h;
     obstacles_ = static_cast<int>(problem.obstacles.size());
     for (int i = 0; i < 3; ++i) {
@@ -91,7 +105,7 @@ class DoubleIntegratorModel {
     grow(centers_, 3 * h * obstacles_);
     grow(radius_sq_, obstacles_);
     for (int j = 0; j < obstacles_; ++j) {
-      const double r = problem.obstacles[j].radius + config.obstacle_margin_m;
+      const double r = problem.obstacles[j].radius + params_.obstacle_margin_m;
       radius_sq_[j] = simd::narrow<E>(r * r);
     }
     for (int t = 0; t < h; ++t) {
@@ -116,7 +130,11 @@ class DoubleIntegratorModel {
 
   template <class T>
   void step(State<T>& s, const T u[3]) const {
-    step_model(s.p, s.v, u, dt_, max_speed_);
+    if constexpr (kDrag) {
+      step_model_drag(s.p, s.v, u, dt_, max_speed_, drag_);
+    } else {
+      step_model(s.p, s.v, u, dt_, max_speed_);
+    }
   }
 
   template <class T, class Add>
@@ -142,8 +160,10 @@ class DoubleIntegratorModel {
     if (table.size() < static_cast<std::size_t>(size)) table.resize(size);
   }
 
+  UavModelParams params_;
   E dt_ = E(0.1);
   E max_speed_ = 0;
+  E drag_ = 0;
   WeightsOf<E> w_;
   bool occlusion_ = false;
   int horizon_ = 1;
@@ -155,7 +175,21 @@ class DoubleIntegratorModel {
   std::vector<E> radius_sq_;  // inflated by the margin
 };
 
+/// f(model) with the UAV model `params` names in `precision`: the one place a configuration
+/// picks its instantiation (the samplers, the diagnostics' re-rollouts).
+template <class F>
+decltype(auto) with_uav_model(Precision precision, const UavModelParams& params, F&& f) {
+  const bool drag = params.model == UavModel::kDoubleIntegratorDrag;
+  if (precision == Precision::kFloat) {
+    if (drag) return f(DoubleIntegratorModel<float, true>(params));
+    return f(DoubleIntegratorModel<float>(params));
+  }
+  if (drag) return f(DoubleIntegratorModel<double, true>(params));
+  return f(DoubleIntegratorModel<double>(params));
+}
+
 static_assert(RolloutModel<DoubleIntegratorModel<double>>);
 static_assert(RolloutModel<DoubleIntegratorModel<float>>);
+static_assert(RolloutModel<DoubleIntegratorModel<double, true>>);
 
 }  // namespace sightline::pic

@@ -48,14 +48,23 @@ class BasicSampler {
   virtual IterationStats end_iteration() = 0;
 };
 
-/// The sampler of the UAV model (pic/double_integrator_model.h), the one the closed loop uses.
+/// The sampler of the UAV models (pic/double_integrator_model.h), the one the closed loop uses.
 using Sampler = BasicSampler<PicProblem>;
 
-/// Fast kernel: SIMD lanes over samples, oneTBB parallel_for over fixed sample blocks inside a
-/// task_arena of `threads` threads. Bitwise identical results for any thread count.
-std::unique_ptr<Sampler> make_fast_sampler(const PicConfig& config, int threads);
+/// Fast kernel of the UAV model `params.model`: SIMD lanes over samples, oneTBB parallel_for over
+/// fixed sample blocks inside a task_arena of `threads` threads. Bitwise identical results for
+/// any thread count.
+std::unique_ptr<Sampler> make_fast_sampler(const PicConfig& config, const UavModelParams& params, int threads);
 
 /// Scalar reference: plain loops, one thread, the same arithmetic.
-std::unique_ptr<Sampler> make_reference_sampler(const PicConfig& config);
+std::unique_ptr<Sampler> make_reference_sampler(const PicConfig& config, const UavModelParams& params);
+
+/// The same with the UAV model's default parameters, the benchmark's (pic/benchmark_problem.h).
+inline std::unique_ptr<Sampler> make_fast_sampler(const PicConfig& config, int threads) {
+  return make_fast_sampler(config, UavModelParams{}, threads);
+}
+inline std::unique_ptr<Sampler> make_reference_sampler(const PicConfig& config) {
+  return make_reference_sampler(config, UavModelParams{});
+}
 
 }  // namespace sightline::pic

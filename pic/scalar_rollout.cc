@@ -1,16 +1,17 @@
 #include "pic/scalar_rollout.h"
 
+#include <utility>
+
 #include "pic/double_integrator_model.h"
 #include "pic/model_rollout.h"
 
 namespace sightline::pic {
 namespace {
 
-template <class E>
-SampleRollout scalar_rollout_in(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
-                                const noise::Stream& stream, int k, bool keep_positions) {
-  using Model = DoubleIntegratorModel<E>;
-  Model model;
+template <class Model>
+SampleRollout scalar_rollout_in(const PicConfig& config, Model model, const std::vector<Vec3>& nominal,
+                                const PicProblem& problem, const noise::Stream& stream, int k, bool keep_positions) {
+  using E = typename Model::Scalar;
   model.prepare(config, problem);
   SampleRollout out;
   static_assert(Model::kTermCount == UavCostTerms::kCount);
@@ -30,10 +31,11 @@ SampleRollout scalar_rollout_in(const PicConfig& config, const std::vector<Vec3>
 
 }  // namespace
 
-SampleRollout scalar_rollout(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
-                             const noise::Stream& stream, int k, bool keep_positions) {
-  if (config.precision == Precision::kFloat) return scalar_rollout_in<float>(config, nominal, problem, stream, k, keep_positions);
-  return scalar_rollout_in<double>(config, nominal, problem, stream, k, keep_positions);
+SampleRollout scalar_rollout(const PicConfig& config, const UavModelParams& params, const std::vector<Vec3>& nominal,
+                             const PicProblem& problem, const noise::Stream& stream, int k, bool keep_positions) {
+  return with_uav_model(config.precision, params, [&](auto model) {
+    return scalar_rollout_in(config, std::move(model), nominal, problem, stream, k, keep_positions);
+  });
 }
 
 }  // namespace sightline::pic

@@ -28,9 +28,10 @@ struct SampleRollout {
   std::vector<Vec3> p;  ///< positions p_0 (the start) .. p_H, when asked for
 };
 
-/// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the plant's model
-/// (pic/double_integrator_model.h) in the configuration's precision. Fills `p` when keep_positions.
-SampleRollout scalar_rollout(const PicConfig& config, const std::vector<Vec3>& nominal, const PicProblem& problem,
-                             const noise::Stream& stream, int k, bool keep_positions);
+/// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the UAV model
+/// `params` names (pic/double_integrator_model.h) in the configuration's precision. Fills `p`
+/// when keep_positions.
+SampleRollout scalar_rollout(const PicConfig& config, const UavModelParams& params, const std::vector<Vec3>& nominal,
+                             const PicProblem& problem, const noise::Stream& stream, int k, bool keep_positions);
 
 }  // namespace sightline::pic

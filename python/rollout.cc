@@ -15,17 +15,18 @@ namespace {
 
 using Controls = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-py::dict config_dict(const pic::PicConfig& c) {
+// The sampler's settings and the model's parameters, one dict.
+py::dict config_dict(const pic::PicConfig& c, const pic::UavModelParams& m) {
   py::dict weights;  // by the UAV model's term names (pic/cost_terms.h)
-  for (int t = 0; t < pic::UavCostTerms::kCount; ++t) weights[pic::UavCostTerms::kTable[t].name] = c.weights[t];
+  for (int t = 0; t < pic::UavCostTerms::kCount; ++t) weights[pic::UavCostTerms::kTable[t].name] = m.weights[t];
   py::dict d;
   d["dt"] = c.dt;
   d["lambda"] = c.lambda;
   d["sigma"] = py::make_tuple(c.sigma.x(), c.sigma.y(), c.sigma.z());
   d["max_accel"] = c.max_accel;
-  d["max_speed"] = c.max_speed;
+  d["max_speed"] = m.max_speed;
   d["importance_sampling_scale"] = c.importance_sampling_scale;
-  d["obstacle_margin_m"] = c.obstacle_margin_m;
+  d["obstacle_margin_m"] = m.obstacle_margin_m;
   d["adaptive_ess_fraction"] = c.adaptive_ess_fraction;
   d["smoothing"] = c.smoothing;
   d["weights"] = weights;
@@ -45,7 +46,7 @@ py::array_t<double> rollout_costs(const py::object& value) {
     SIGHTLINE_CHECK(std::isfinite(data[i]), "benchmark_rollout_costs: controls: entry ", i, " is not finite (got ",
                     data[i], ")");
   const pic::PicConfig config = pic::benchmark_config(samples, horizon);
-  pic::DoubleIntegratorModel model;
+  pic::DoubleIntegratorModel model{pic::UavModelParams{}};  // the benchmark's (pic/benchmark_problem.h)
   model.prepare(config, pic::benchmark_problem());
   py::array_t<double> out(samples);
   auto costs = out.mutable_unchecked<1>();
@@ -66,7 +67,7 @@ void bind_rollout(py::module_& m) {
   m.def("benchmark_config", [](int samples, int horizon) {
           const pic::PicConfig config = pic::benchmark_config(samples, horizon);
           config.validate();
-          return config_dict(config);
+          return config_dict(config, pic::UavModelParams{});
         },
         py::kw_only(), py::arg("samples") = 1024, py::arg("horizon") = 50,
         "BM_PicIteration's settings (pic/benchmark_problem.h) as a dict: dt, lambda, sigma, max_accel,\n"

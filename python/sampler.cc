@@ -44,8 +44,9 @@ class PySampler {
     config_ = pic::benchmark_config(1, 1);
     config_.dt = dt;
     config_.max_accel = max_accel;
-    config_.obstacle_margin_m = obstacle_margin_m;
-    config_.validate();  // the model's keywords, named as PicConfig names them
+    model_.obstacle_margin_m = obstacle_margin_m;
+    config_.validate();  // the model's keywords, named as PicConfig and UavModelParams name them
+    model_.validate();
     // Checked and applied as the CLI's sampler flags are: "Sampler: /sampler/samples: ...".
     apply_sampler_overrides({.samples = samples,
                              .horizon = horizon,
@@ -59,7 +60,7 @@ class PySampler {
     config_.validate();
     const int n = threads_arg(threads);
     py::gil_scoped_release released;
-    sampler_ = pic::make_fast_sampler(config_, n);
+    sampler_ = pic::make_fast_sampler(config_, model_, n);
   }
 
   // One MPPI iteration from `state` (p, v) toward `goal` around `obstacles` (centre, radius);
@@ -135,6 +136,7 @@ class PySampler {
 
  private:
   pic::PicConfig config_;
+  pic::UavModelParams model_;  // the benchmark's, with the given margin
   const std::uint64_t seed_;
   std::unique_ptr<pic::Sampler> sampler_;
   std::mutex mutex_;
@@ -169,7 +171,7 @@ threads: 0 = every core; results are the same for any thread count. precision: "
            py::kw_only(), py::arg("samples") = d.samples, py::arg("horizon") = d.horizon,
            py::arg("sigma") = d.sigma.x(), py::arg("lambda_") = d.lambda, py::arg("ess_target") = d.adaptive_ess_fraction,
            py::arg("smoothing") = d.smoothing, py::arg("dt") = d.dt, py::arg("max_accel") = d.max_accel,
-           py::arg("obstacle_margin_m") = d.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0,
+           py::arg("obstacle_margin_m") = pic::UavModelParams{}.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0,
            py::arg("precision") = pic::to_string(d.precision))
       .def("iterate", &PySampler::iterate, py::arg("state"), py::arg("goal"), py::arg("obstacles") = py::none(),
            "One iteration: state (6,) = position, velocity; goal (3,); obstacles (n, 4) = centre, radius.\n"

@@ -195,8 +195,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadFile{"typo", with_schema(R"("sampler": {"sampels": 64})"),
                 "/sampler/sampels: unknown key 'sampels' (did you mean 'samples'?)"},
-        BadFile{"unknown_section", with_schema(R"("planner": {})"),
-                "/planner: unknown key 'planner' (known keys: schema, sampler, aux_weights, main_weights, thc, "
+        BadFile{"unknown_section", with_schema(R"("optimizer": {})"),
+                "/optimizer: unknown key 'optimizer' (known keys: schema, sampler, aux_weights, main_weights, plant, thc, "
                 "damping, pid, viewpoints, uav_radius_m)"},
         BadFile{"wrong_type", with_schema(R"("sampler": {"samples": "many"})"),
                 "/sampler/samples: expected a number (got \"many\")"},
@@ -231,6 +231,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"section_type", with_schema(R"("thc": 3)"), "/thc: expected an object (got 3)"},
         BadFile{"duplicate", with_schema(R"("sampler": {"samples": 64, "samples": 65})"),
                 "/sampler/samples: duplicate key (got \"samples\")"},
+        BadFile{"unknown_model", with_schema(R"("sampler": {"model": "quadrotor"})"),
+                "/sampler/model: unknown model (expected one of double_integrator, double_integrator_drag) (got "
+                "\"quadrotor\")"},
+        BadFile{"negative_plant_drag", with_schema(R"("plant": {"drag_per_m": -0.1})"),
+                "/plant/drag_per_m: must be >= 0 (got -0.1)"},
+        BadFile{"negative_sampler_drag",
+                with_schema(R"("sampler": {"model": "double_integrator_drag", "drag_per_m": -1})"),
+                "/sampler/drag_per_m: must be >= 0 (got -1)"},
+        BadFile{"drag_without_drag_model", with_schema(R"("sampler": {"drag_per_m": 0.1})"),
+                "/sampler: drag_per_m: 0.1 is the drag of double_integrator_drag, but the model is double_integrator"},
         BadFile{"too_many_sample_steps", with_schema(R"("sampler": {"samples": 16777216, "horizon": 100})"),
                 "/sampler: samples * horizon: must be <= 100000000 (got 16777216 * 100 = 1677721600)"}),
     [](const ::testing::TestParamInfo<BadFile>& info) { return std::string(info.param.name); });

@@ -38,10 +38,20 @@ struct Iterated {
 pic::PicConfig test_config() {
   pic::PicConfig c = pic::benchmark_config(200, 24);
   c.sigma = Vec3(2.5, 2.0, 1.5);
-  c.weights[pic::UavCostTerms::kTerminal] = 3.0;
-  c.weights[pic::UavCostTerms::kOcclusion] = 50.0;
   c.adaptive_ess_fraction = 0.2;
   return c;
+}
+
+// Every term weighted; `drag`: the drag model.
+pic::UavModelParams test_model(bool drag = false) {
+  pic::UavModelParams m;
+  m.weights[pic::UavCostTerms::kTerminal] = 3.0;
+  m.weights[pic::UavCostTerms::kOcclusion] = 50.0;
+  if (drag) {
+    m.model = pic::UavModel::kDoubleIntegratorDrag;
+    m.drag_per_m = 0.2;
+  }
+  return m;
 }
 
 Iterated iterated(std::unique_ptr<pic::Sampler> sampler) {
@@ -61,18 +71,20 @@ Iterated iterated(std::unique_ptr<pic::Sampler> sampler) {
 
 TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
   const pic::PicConfig config = test_config();
+  for (const bool drag : {false, true})
   for (const bool fast : {false, true}) {
+    const pic::UavModelParams model = test_model(drag);
     const Iterated it =
-        iterated(fast ? pic::make_fast_sampler(config, 2) : pic::make_reference_sampler(config));
+        iterated(fast ? pic::make_fast_sampler(config, model, 2) : pic::make_reference_sampler(config, model));
     const auto costs = it.sampler->costs();
     ASSERT_EQ(costs.size(), static_cast<std::size_t>(config.samples));
     const pic::noise::Stream stream = pic::noise::make_stream(it.key);
     long clamped = 0;
     bool obstacle = false, occlusion = false;
     for (int k = 0; k < config.samples; ++k) {
-      const pic::SampleRollout r = pic::scalar_rollout(config, it.nominal, it.problem, stream, k, false);
+      const pic::SampleRollout r = pic::scalar_rollout(config, model, it.nominal, it.problem, stream, k, false);
       ASSERT_EQ(r.state_cost + config.importance_sampling_scale * r.is_sum, costs[k])
-          << (fast ? "fast" : "reference") << " k " << k;
+          << (fast ? "fast" : "reference") << (drag ? ", drag" : "") << " k " << k;
       EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
       clamped += r.clamped;
       obstacle |= r.terms.model[pic::UavCostTerms::kObstacle] > 0;
@@ -86,9 +98,9 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
 
 TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
   const pic::PicConfig config = test_config();
-  const Iterated it = iterated(pic::make_fast_sampler(config, 2));
+  const Iterated it = iterated(pic::make_fast_sampler(config, test_model(), 2));
   const SamplerDiagnostics d =
-      summarise_iteration(*it.sampler, it.nominal, it.problem, it.key, it.stats, 6);
+      summarise_iteration(*it.sampler, test_model(), it.nominal, it.problem, it.key, it.stats, 6);
   const auto w = it.sampler->weights();
   const auto costs = it.sampler->costs();
   double expected = 0, top = 0;

@@ -21,7 +21,8 @@ struct BadCase {
   std::function<void(PicConfig&)> spoil;
 };
 
-std::string error_of(const PicConfig& config) {
+template <class Config>
+std::string error_of(const Config& config) {
   try {
     config.validate();
   } catch (const InputError& e) {
@@ -37,9 +38,45 @@ TEST(PicConfig, DefaultsAndBenchmarkAreValid) {
   edge.samples = 1;
   edge.horizon = 1;
   edge.adaptive_ess_fraction = 1.0;
-  edge.obstacle_margin_m = 0.0;
-  edge.weights = CostWeights::zero();
   EXPECT_NO_THROW(edge.validate());
+  UavModelParams model;
+  model.obstacle_margin_m = 0.0;
+  model.weights = CostWeights::zero();
+  EXPECT_NO_THROW(model.validate());
+  model.model = UavModel::kDoubleIntegratorDrag;
+  model.drag_per_m = 0.2;
+  EXPECT_NO_THROW(model.validate());
+}
+
+TEST(UavModelParams, RejectsEveryBadValueNamingTheField) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  const struct {
+    std::string field;
+    std::function<void(UavModelParams&)> spoil;
+  } cases[] = {
+      {"obstacle_margin_m", [](UavModelParams& m) { m.obstacle_margin_m = -0.1; }},
+      {"max_speed", [](UavModelParams& m) { m.max_speed = 0.0; }},
+      {"max_speed", [=](UavModelParams& m) { m.max_speed = nan; }},
+      {"weights.goal", [=](UavModelParams& m) { m.weights[UavCostTerms::kGoal] = nan; }},
+      {"weights.velocity", [](UavModelParams& m) { m.weights[UavCostTerms::kVelocity] = -1.0; }},
+      {"weights.control", [=](UavModelParams& m) { m.weights[UavCostTerms::kControl] = inf; }},
+      {"weights.terminal", [](UavModelParams& m) { m.weights[UavCostTerms::kTerminal] = -2.0; }},
+      {"weights.obstacle", [=](UavModelParams& m) { m.weights[UavCostTerms::kObstacle] = nan; }},
+      {"weights.occlusion", [](UavModelParams& m) { m.weights[UavCostTerms::kOcclusion] = -1.0; }},
+      {"drag_per_m", [](UavModelParams& m) { m.model = UavModel::kDoubleIntegratorDrag; m.drag_per_m = -0.1; }},
+      {"drag_per_m", [=](UavModelParams& m) { m.model = UavModel::kDoubleIntegratorDrag; m.drag_per_m = inf; }},
+      // The model without drag refuses a drag rather than ignore it.
+      {"drag_per_m", [](UavModelParams& m) { m.drag_per_m = 0.1; }},
+  };
+  for (const auto& bad : cases) {
+    UavModelParams model;
+    bad.spoil(model);
+    const std::string message = error_of(model);
+    EXPECT_EQ(message.rfind("uav model: " + bad.field + ": ", 0), 0u) << bad.field << " -> \"" << message << "\"";
+    EXPECT_THROW(make_reference_sampler(PicConfig{}, model), InputError) << bad.field;
+    EXPECT_THROW(make_fast_sampler(PicConfig{}, model, 1), InputError) << bad.field;
+  }
 }
 
 TEST(PicConfig, RejectsEveryBadValueNamingTheField) {
@@ -63,13 +100,6 @@ TEST(PicConfig, RejectsEveryBadValueNamingTheField) {
       {"sigma[2]", [=](PicConfig& c) { c.sigma[2] = nan; }},
       {"max_accel", [](PicConfig& c) { c.max_accel = 0.0; }},
       {"max_accel", [=](PicConfig& c) { c.max_accel = inf; }},
-      {"obstacle_margin_m", [](PicConfig& c) { c.obstacle_margin_m = -0.1; }},
-      {"weights.goal", [=](PicConfig& c) { c.weights[UavCostTerms::kGoal] = nan; }},
-      {"weights.velocity", [](PicConfig& c) { c.weights[UavCostTerms::kVelocity] = -1.0; }},
-      {"weights.control", [=](PicConfig& c) { c.weights[UavCostTerms::kControl] = inf; }},
-      {"weights.terminal", [](PicConfig& c) { c.weights[UavCostTerms::kTerminal] = -2.0; }},
-      {"weights.obstacle", [=](PicConfig& c) { c.weights[UavCostTerms::kObstacle] = nan; }},
-      {"weights.occlusion", [](PicConfig& c) { c.weights[UavCostTerms::kOcclusion] = -1.0; }},
       {"adaptive_ess_fraction", [](PicConfig& c) { c.adaptive_ess_fraction = -0.1; }},
       {"adaptive_ess_fraction", [](PicConfig& c) { c.adaptive_ess_fraction = 1.5; }},
       {"adaptive_ess_fraction", [=](PicConfig& c) { c.adaptive_ess_fraction = nan; }},

@@ -92,13 +92,14 @@ TEST(CostTerms, PacksAgreeBitwiseWithScalarsLaneByLane) {
 TEST(DoubleIntegratorModel, CostsAreTheTermsAtTheStepsPredictedGoalAndObstacles) {
   PicConfig config = benchmark_config(8, 4);
   using T = UavCostTerms;
-  config.weights[T::kGoal] = 2.0;
-  config.weights[T::kVelocity] = 0.5;
-  config.weights[T::kControl] = 0.25;
-  config.weights[T::kTerminal] = 3.0;
-  config.weights[T::kObstacle] = 1000.0;
-  config.weights[T::kOcclusion] = 40.0;
-  config.obstacle_margin_m = 0.5;
+  UavModelParams params;
+  params.weights[T::kGoal] = 2.0;
+  params.weights[T::kVelocity] = 0.5;
+  params.weights[T::kControl] = 0.25;
+  params.weights[T::kTerminal] = 3.0;
+  params.weights[T::kObstacle] = 1000.0;
+  params.weights[T::kOcclusion] = 40.0;
+  params.obstacle_margin_m = 0.5;
   PicProblem problem = benchmark_problem();
   problem.goal = Vec3(1, 2, 3);
   problem.goal_velocity = Vec3(1, 0, 0);
@@ -106,7 +107,7 @@ TEST(DoubleIntegratorModel, CostsAreTheTermsAtTheStepsPredictedGoalAndObstacles)
   problem.has_view_target = true;
   problem.view_target.p = Vec3(10, 0.3, 0);
   problem.view_target.v = Vec3::Zero();
-  DoubleIntegratorModel<> model;
+  DoubleIntegratorModel<> model(params);
   model.prepare(config, problem);
   // Step t = 1 is at time 0.2 s: goal (1.2, 2, 3), obstacle center (0, 0.2, 0).
   DoubleIntegratorModel<>::State<double> s{{0.2, 0.4, 0.0}, {2.0, 0.0, 1.0}};

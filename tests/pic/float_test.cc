@@ -58,6 +58,7 @@ void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSample
 }
 
 PicConfig every_term_config(int samples, int horizon) { return float_config(testing::rich_config(samples, horizon)); }
+using testing::rich_model;
 
 TEST(FloatSampler, EqualsFloatReferenceOnTheBenchmarkProblem) {
   const PicConfig c = float_config(benchmark_config(1000, 20));
@@ -69,23 +70,31 @@ TEST(FloatSampler, EqualsFloatReferenceOnTheBenchmarkProblem) {
 TEST(FloatSampler, EqualsFloatReferenceWithEveryCostTermFewSamplesAndAdaptiveTemperature) {
   for (const int samples : {203, 5}) {
     const PicConfig c = every_term_config(samples, 17);
-    auto fast = make_fast_sampler(c, 2);
-    auto ref = make_reference_sampler(c);
-    expect_float_fast_equals_reference(*fast, *ref, testing::rich_problem(), 5);
+    for (const bool drag : {false, true}) {
+      auto fast = make_fast_sampler(c, rich_model(drag), 2);
+      auto ref = make_reference_sampler(c, rich_model(drag));
+      expect_float_fast_equals_reference(*fast, *ref, testing::rich_problem(), 5);
+    }
   }
   PicConfig adaptive = every_term_config(700, 12);
   adaptive.adaptive_ess_fraction = 0.1;
-  auto fast = make_fast_sampler(adaptive, 2);
-  auto ref = make_reference_sampler(adaptive);
+  auto fast = make_fast_sampler(adaptive, rich_model(), 2);
+  auto ref = make_reference_sampler(adaptive, rich_model());
   expect_float_fast_equals_reference(*fast, *ref, testing::rich_problem(), 5);
 }
 
 TEST(FloatSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
-  for (const PicConfig& c : {float_config(benchmark_config(4096, 20)), every_term_config(1111, 13)}) {
-    const PicProblem problem = c.weights[UavCostTerms::kOcclusion] > 0 ? testing::rich_problem() : benchmark_problem();
+  const struct {
+    PicConfig config;
+    UavModelParams model;
+    PicProblem problem;
+  } cases[] = {{float_config(benchmark_config(4096, 20)), UavModelParams{}, benchmark_problem()},
+               {every_term_config(1111, 13), rich_model(), testing::rich_problem()},
+               {every_term_config(1111, 13), rich_model(true), testing::rich_problem()}};
+  for (const auto& c : cases) {
     std::vector<std::unique_ptr<Sampler>> samplers;
-    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c, threads));
-    testing::expect_bitwise_identical(samplers, problem, 4);
+    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c.config, c.model, threads));
+    testing::expect_bitwise_identical(samplers, c.problem, 4);
   }
 }
 

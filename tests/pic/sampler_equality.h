@@ -32,13 +32,24 @@ inline PicProblem rich_problem() {
 inline PicConfig rich_config(int samples, int horizon) {
   PicConfig c = benchmark_config(samples, horizon);
   c.sigma = Vec3(1.0, 0.7, 0.4);
-  c.weights[UavCostTerms::kTerminal] = 5.0;
-  c.weights[UavCostTerms::kOcclusion] = 50.0;
   c.lambda = 20.0;
   c.smoothing = 0.3;
-  c.max_speed = 1.5;  // the plant's speed clamp bites in many rollouts
   c.importance_sampling_scale = 0.7;
   return c;
+}
+
+// The UAV model with every term weighted (for rich_problem) and a speed clamp that bites in many
+// rollouts; with `drag`, the drag model (its step replaces the plain one).
+inline UavModelParams rich_model(bool drag = false) {
+  UavModelParams m;
+  m.weights[UavCostTerms::kTerminal] = 5.0;
+  m.weights[UavCostTerms::kOcclusion] = 50.0;
+  m.max_speed = 1.5;
+  if (drag) {
+    m.model = UavModel::kDoubleIntegratorDrag;
+    m.drag_per_m = 0.3;
+  }
+  return m;
 }
 
 // |a - b| <= tol * max(|a|, |b|, 1).

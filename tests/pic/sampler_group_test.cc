@@ -21,6 +21,7 @@ struct Member {
   PicConfig config;
   PicProblem problem;
   bool reference = false;
+  UavModelParams model = {};
 };
 
 std::vector<Member> members() {
@@ -34,15 +35,20 @@ std::vector<Member> members() {
   moving.goal_velocity = Vec3(0.3, -0.1, 0.05);
   moving.has_view_target = true;
   moving.view_target.p = Vec3(9, 9, 7);
-  adaptive_double.weights[UavCostTerms::kOcclusion] = 50.0;
+  UavModelParams occlusion;
+  occlusion.weights[UavCostTerms::kOcclusion] = 50.0;
+  UavModelParams drag;
+  drag.model = UavModel::kDoubleIntegratorDrag;
+  drag.drag_per_m = 0.2;
   return {{fixed_float, benchmark_problem(), false},
-          {adaptive_double, moving, false},
+          {adaptive_double, moving, false, occlusion},
+          {fixed_float, moving, false, drag},
           {adaptive_float, benchmark_problem(), false},
           {benchmark_config(64, 9), benchmark_problem(), true}};
 }
 
 std::unique_ptr<Sampler> make(const Member& m, int threads) {
-  return m.reference ? make_reference_sampler(m.config) : make_fast_sampler(m.config, threads);
+  return m.reference ? make_reference_sampler(m.config, m.model) : make_fast_sampler(m.config, m.model, threads);
 }
 
 TEST(SamplerGroup, TogetherEqualsAloneBitwiseForOneTwoAndEightThreads) {

@@ -20,37 +20,49 @@ namespace {
 using testing::expect_close;
 
 using testing::rich_config;
+using testing::rich_model;
 using testing::rich_problem;
 
 // Iterates both samplers side by side (tests/pic/sampler_equality.h) and compares everything.
-void compare_fast_to_reference(const PicConfig& config, const PicProblem& problem, int threads) {
-  auto fast = make_fast_sampler(config, threads);
-  auto ref = make_reference_sampler(config);
+void compare_fast_to_reference(const PicConfig& config, const UavModelParams& model, const PicProblem& problem,
+                               int threads) {
+  auto fast = make_fast_sampler(config, model, threads);
+  auto ref = make_reference_sampler(config, model);
   testing::expect_fast_equals_reference(*fast, *ref, problem, 6);
 }
 
 TEST(FastSampler, EqualsReferenceOnTheBenchmarkProblem) {
-  compare_fast_to_reference(benchmark_config(1000, 20), benchmark_problem(), 2);
+  compare_fast_to_reference(benchmark_config(1000, 20), UavModelParams{}, benchmark_problem(), 2);
 }
 
 TEST(FastSampler, EqualsReferenceWithEveryCostTerm) {
-  compare_fast_to_reference(rich_config(203, 17), rich_problem(), 2);
+  compare_fast_to_reference(rich_config(203, 17), rich_model(), rich_problem(), 2);
+}
+
+TEST(FastSampler, EqualsReferenceWithTheDragModel) {
+  compare_fast_to_reference(rich_config(203, 17), rich_model(true), rich_problem(), 2);
 }
 
 TEST(FastSampler, EqualsReferenceWithFewSamplesAndAdaptiveTemperature) {
   PicConfig c = rich_config(5, 9);
-  compare_fast_to_reference(c, rich_problem(), 1);
+  compare_fast_to_reference(c, rich_model(), rich_problem(), 1);
   c = rich_config(700, 12);
   c.adaptive_ess_fraction = 0.1;
-  compare_fast_to_reference(c, rich_problem(), 2);
+  compare_fast_to_reference(c, rich_model(), rich_problem(), 2);
 }
 
 TEST(FastSampler, BitwiseIdenticalForOneTwoAndEightThreads) {
-  for (const PicConfig& config : {benchmark_config(4096, 20), rich_config(1111, 13)}) {
-    const PicProblem problem = config.weights[UavCostTerms::kOcclusion] > 0 ? rich_problem() : benchmark_problem();
+  const struct {
+    PicConfig config;
+    UavModelParams model;
+    PicProblem problem;
+  } cases[] = {{benchmark_config(4096, 20), UavModelParams{}, benchmark_problem()},
+               {rich_config(1111, 13), rich_model(), rich_problem()},
+               {rich_config(1111, 13), rich_model(true), rich_problem()}};
+  for (const auto& c : cases) {
     std::vector<std::unique_ptr<Sampler>> samplers;
-    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(config, threads));
-    testing::expect_bitwise_identical(samplers, problem, 4);
+    for (int threads : {1, 2, 8}) samplers.push_back(make_fast_sampler(c.config, c.model, threads));
+    testing::expect_bitwise_identical(samplers, c.problem, 4);
   }
 }
 
@@ -69,7 +81,7 @@ TEST(Sampler, SameKeySameResultOtherKeyOtherResult) {
 TEST(Sampler, WeightsAreTheSoftmaxOfTheCosts) {
   PicConfig config = rich_config(500, 15);
   for (int impl = 0; impl < 2; ++impl) {
-    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    auto s = impl == 0 ? make_reference_sampler(config, rich_model()) : make_fast_sampler(config, rich_model(), 2);
     const IterationStats st = s->iterate(rich_problem(), NoiseKey{3, 0, 0});
     const auto costs = s->costs();
     const auto w = s->weights();
@@ -100,9 +112,10 @@ TEST(Sampler, WeightsAreTheSoftmaxOfTheCosts) {
 
 TEST(Sampler, EqualCostsGiveUniformWeightsAndFullEss) {
   PicConfig config = benchmark_config(300, 10);
-  config.weights = CostWeights::zero();  // every rollout costs 0 (zero nominal: no IS term)
+  UavModelParams model;
+  model.weights = CostWeights::zero();  // every rollout costs 0 (zero nominal: no IS term)
   for (int impl = 0; impl < 2; ++impl) {
-    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    auto s = impl == 0 ? make_reference_sampler(config, model) : make_fast_sampler(config, model, 2);
     const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{});
     EXPECT_EQ(st.effective_sample_size, 300.0);
     EXPECT_NEAR(st.weight_entropy, std::log(300.0), 1e-13);
@@ -113,10 +126,11 @@ TEST(Sampler, EqualCostsGiveUniformWeightsAndFullEss) {
 
 TEST(Sampler, HugeCostsKeepWeightsFinite) {
   PicConfig config = benchmark_config(300, 10);
-  config.weights[UavCostTerms::kGoal] = 1e290;
-  config.weights[UavCostTerms::kObstacle] = 1e300;
+  UavModelParams model;
+  model.weights[UavCostTerms::kGoal] = 1e290;
+  model.weights[UavCostTerms::kObstacle] = 1e300;
   for (int impl = 0; impl < 2; ++impl) {
-    auto s = impl == 0 ? make_reference_sampler(config) : make_fast_sampler(config, 2);
+    auto s = impl == 0 ? make_reference_sampler(config, model) : make_fast_sampler(config, model, 2);
     const IterationStats st = s->iterate(benchmark_problem(), NoiseKey{5, 0, 0});
     EXPECT_TRUE(std::isfinite(st.min_cost));
     EXPECT_EQ(st.effective_sample_size, 1.0);  // the gaps are astronomically larger than lambda
@@ -191,7 +205,7 @@ TEST(ClosedLoop, ReachesTheGoalFromTheBenchmarkStart) {
   const ClosedLoopResult r = closed_loop(benchmark_problem(), config, 300);
   EXPECT_LT(r.final_distance_m, 0.15);
   EXPECT_LT(r.final_speed, 0.2);
-  EXPECT_GT(r.min_clearance_m, config.obstacle_margin_m);  // never inside an inflated obstacle
+  EXPECT_GT(r.min_clearance_m, UavModelParams{}.obstacle_margin_m);  // never inside an inflated obstacle
 }
 
 TEST(ClosedLoop, GoesAroundAnObstacleOnTheStraightLine) {
@@ -206,7 +220,7 @@ TEST(ClosedLoop, GoesAroundAnObstacleOnTheStraightLine) {
   problem.obstacles = {Obstacle{middle, radius, Vec3::Zero()}};
   const ClosedLoopResult r = closed_loop(problem, config, 300, middle);
   EXPECT_GT(r.min_clearance_m, 0.0);  // never inside the obstacle
-  EXPECT_GT(r.min_distance_to_probe_m, radius + 0.5 * config.obstacle_margin_m);
+  EXPECT_GT(r.min_distance_to_probe_m, radius + 0.5 * UavModelParams{}.obstacle_margin_m);
   EXPECT_LT(r.final_distance_m, 0.15);
 }
 
@@ -221,7 +235,8 @@ namespace {
 // the UAV starting at v0 - gv (the velocity term is |v - gv|^2, the goal term follows g + gv t).
 TEST(Samplers, MovingGoalEqualsStillGoalInTheGoalFrame) {
   PicConfig config = benchmark_config(40, 12);
-  config.weights[UavCostTerms::kTerminal] = 3.0;
+  UavModelParams model;
+  model.weights[UavCostTerms::kTerminal] = 3.0;
   PicProblem moving = benchmark_problem();
   moving.obstacles.clear();  // obstacles would move relative to the goal frame
   moving.start.v = Vec3(0.2, -0.4, 0.1);
@@ -230,15 +245,15 @@ TEST(Samplers, MovingGoalEqualsStillGoalInTheGoalFrame) {
   still.goal_velocity = Vec3::Zero();
   still.start.v = moving.start.v - moving.goal_velocity;
   for (int threads : {0, 2}) {  // 0: the reference
-    auto a = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
-    auto b = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
+    auto a = threads ? make_fast_sampler(config, model, threads) : make_reference_sampler(config, model);
+    auto b = threads ? make_fast_sampler(config, model, threads) : make_reference_sampler(config, model);
     a->iterate(moving, NoiseKey{5, 1, 9});
     b->iterate(still, NoiseKey{5, 1, 9});
     ASSERT_EQ(a->costs().size(), 40u);
     for (std::size_t k = 0; k < 40; ++k)
       EXPECT_NEAR(a->costs()[k], b->costs()[k], 1e-9 * std::abs(b->costs()[k])) << "sample " << k;
     // And the moving goal matters: without the shift of frame the costs differ.
-    auto c = threads ? make_fast_sampler(config, threads) : make_reference_sampler(config);
+    auto c = threads ? make_fast_sampler(config, model, threads) : make_reference_sampler(config, model);
     PicProblem ignored = moving;
     ignored.goal_velocity = Vec3::Zero();
     c->iterate(ignored, NoiseKey{5, 1, 9});
