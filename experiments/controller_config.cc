@@ -250,7 +250,7 @@ std::string ConfigKey::unit() const {
   // The key names its unit (STYLE: units in names); longest suffixes first.
   static const std::pair<const char*, const char*> kSuffixes[] = {
       {"_per_s3", "1/s^3"}, {"_per_s2", "1/s^2"}, {"_per_s", "1/s"}, {"_mps2", "m/s^2"},
-      {"_m_s", "m s"},      {"_rad", "rad"},      {"_m", "m"},       {"_s", "s"}};
+      {"_m_s", "m s"},      {"_per_m", "1/m"},    {"_rad", "rad"},   {"_m", "m"}, {"_s", "s"}};
   for (const auto& [suffix, unit] : kSuffixes) {
     const std::size_t n = std::strlen(suffix);
     if (key.size() > n && key.compare(key.size() - n, n, suffix) == 0) return unit;
