@@ -6,12 +6,14 @@ same seeds, so each effect is a paired difference over (family, seed) with its 9
 interval, as the report's tables form theirs.
 
     /usr/bin/python3 scripts/plant_drag_study.py --out DIR [--seeds N] [--threads N] [--report REPORT.md]
+        [--families A,B] [--drags C1,C2] [--samples K]   (a smaller study: tests, a quick look)
 
 writes DIR/<naive|matched>_<c>/ (each a `sightline sweep`), DIR/table_drag.json and DIR/drag.md;
 with --report, puts drag.md's pooled table into REPORT.md between its markers (replacing an
 older copy, or appending the section)."""
 import argparse
 import json
+import math
 import os
 import pathlib
 import re
@@ -50,13 +52,15 @@ def config(plant_drag, matched):
     return doc
 
 
-def sweep(binary, out, name, doc, seeds, threads):
+def sweep(binary, out, name, doc, args):
     """Runs one sweep of the full controller over the families; returns {(family, seed): record}."""
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "controller.json", json.dumps(doc, indent=2) + "\n")
-    code, _, err = cli(binary, "sweep", "--scenarios", ",".join(FAMILIES), "--variants", "full", "--seeds", seeds,
-                       "--threads", threads, "--quiet", "--config", folder / "controller.json", "--out", folder)
+    extra = ["--samples", args.samples] if args.samples else []
+    code, _, err = cli(binary, "sweep", "--scenarios", ",".join(args.families), "--variants", "full", "--seeds",
+                       args.seeds, "--threads", args.threads, "--quiet", "--config", folder / "controller.json",
+                       "--out", folder, *extra)
     if code != 0:
         fail(f"sightline sweep ({name}): exit {code}: {err}")
     runs = {}
@@ -90,7 +94,7 @@ def show(s, signed=True):
 def rows_for(base, naive, matched, families):
     """One row per drag and metric over `families`."""
     rows = []
-    for c in DRAGS:
+    for c in naive:
         for metric in METRICS:
             rows.append({
                 "drag_per_m": c, "metric": metric,
@@ -140,7 +144,17 @@ def main():
     ap.add_argument("--seeds", type=int, default=6)
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--report")
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    ap.add_argument("--drags", default=",".join(f"{c:g}" for c in DRAGS))
+    ap.add_argument("--samples", type=int)
     args = ap.parse_args()
+    args.families = args.families.split(",")
+    try:
+        drags = [float(c) for c in args.drags.split(",")]
+    except ValueError:
+        fail(f"--drags: expected numbers (got {args.drags})")
+    if not all(c > 0 and math.isfinite(c) for c in drags):
+        fail(f"--drags: each must be finite and > 0; 0 is the baseline (got {args.drags})")
     if args.seeds < 2:
         fail(f"--seeds: need at least 2 for an interval (got {args.seeds})")
     if args.threads < 1:
@@ -149,18 +163,19 @@ def main():
         fail(f"--report: {args.report}: no such file")
     binary = sightline_binary()
     out = pathlib.Path(args.out)
-    base = sweep(binary, out, "naive_0", config(0.0, False), args.seeds, args.threads)
-    naive = {c: sweep(binary, out, f"naive_{c:g}", config(c, False), args.seeds, args.threads) for c in DRAGS}
-    matched = {c: sweep(binary, out, f"matched_{c:g}", config(c, True), args.seeds, args.threads) for c in DRAGS}
+    base = sweep(binary, out, "naive_0", config(0.0, False), args)
+    naive = {c: sweep(binary, out, f"naive_{c:g}", config(c, False), args) for c in drags}
+    matched = {c: sweep(binary, out, f"matched_{c:g}", config(c, True), args) for c in drags}
 
-    pooled = rows_for(base, naive, matched, FAMILIES)
-    by_family = {f: rows_for(base, naive, matched, [f]) for f in FAMILIES}
-    table = {"schema": "sightline.drag_study/1", "families": FAMILIES, "seeds": args.seeds, "drags_per_m": DRAGS,
-             "variant": "full", "pooled": pooled, "by_family": by_family}
+    families = args.families
+    pooled = rows_for(base, naive, matched, families)
+    by_family = {f: rows_for(base, naive, matched, [f]) for f in families}
+    table = {"schema": "sightline.drag_study/1", "families": families, "seeds": args.seeds, "drags_per_m": drags,
+             "variant": "full", "samples": args.samples, "pooled": pooled, "by_family": by_family}
     write_atomic(out / "table_drag.json", json.dumps(table, indent=2) + "\n")
-    pooled_md = markdown(pooled, len(FAMILIES) * args.seeds)
-    md = ["# Plant drag study\n", "## Pooled over the five families\n", pooled_md]
-    for f in FAMILIES:
+    pooled_md = markdown(pooled, len(families) * args.seeds)
+    md = ["# Plant drag study\n", f"## Pooled over {', '.join(families)}\n", pooled_md]
+    for f in families:
         md += [f"## {f}\n", markdown(by_family[f], args.seeds)]
     write_atomic(out / "drag.md", "\n".join(md))
     if args.report:
