@@ -133,6 +133,8 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
   out.push_back({non_negative("thc", "los_kd_per_s", "Task 3 damping"), &t.los_kd});
   out.push_back({non_negative("thc", "los_ki_per_s3", "Task 3 integral term (the paper's u_3)"), &t.los_ki});
   out.push_back({non_negative("thc", "los_integral_limit_m_s", "Task 3 anti-windup clamp"), &t.los_integral_limit});
+  out.push_back({non_negative("thc", "los_prediction_s", "predictive_los: Task 3 looks this far ahead"),
+                 &t.los_prediction_s});
   out.push_back({positive("thc", "los_buffer_m", "Task 3 activation zone (cone_safe)"), &t.los_buffer_m});
   out.push_back({positive("damping", "damping", "lambda^2 floor of the damped pseudo-inverses"), &t.damping.damping});
   out.push_back({non_negative("damping", "singular_threshold", "variable damping starts below this singular value"),
@@ -406,6 +408,7 @@ ControllerConfig load_controller_config(const std::string& path) {
 ControllerConfig effective_config(const ControllerConfig& config, Variant variant) {
   ControllerConfig c = config;
   if (const auto& margin = variant_spec(variant).los_margin) c.thc.los_margin = *margin;
+  if (variant_spec(variant).los_predictive) c.thc.los_predictive = true;
   return c;
 }
 

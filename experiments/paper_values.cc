@@ -42,6 +42,7 @@ std::map<Key, double> build() {
     v[{"los", sc, "", "occluded_percent", to_string(Variant::kNoLos)}] = los_off[s];
     v[{"los", sc, "", "occluded_percent", to_string(Variant::kFull)}] = los_on[s];
     v[{"los", sc, "", "occluded_percent", to_string(Variant::kPaperLos)}] = los_on[s];  // the like-for-like reference
+    v[{"los", sc, "", "occluded_percent", to_string(Variant::kPredictiveLos)}] = los_on[s];  // Task 3 active, too
     for (int a = 0; a < 2; ++a)
       for (int m = 0; m < 2; ++m) {
         v[{"distance", sc, uavs[a + 1], dist_metrics[m], to_string(Variant::kNoDistance)}] = dist_off[s][a][m];

@@ -108,7 +108,7 @@ void summary_line(std::ostringstream& md, const std::string& what, const Tally& 
 
 // Tables II-IV over the fixed scenarios, side by side with the paper's, and why rows differ.
 void render_paper_tables(std::ostringstream& md, const Tables& tables, const std::vector<RunRecord>& records) {
-  Tally t2, t2p, t2m, t3, t4, t4o;
+  Tally t2, t2p, t2m, t2q, t2qf, t3, t4, t4o;
   md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"
      << "`full` runs our cone-safe Task 3 (the threshold raised by r (1/cos(θ/2) − 1) so that the "
         "whole cone stays clear, plus a 1.5 m activation buffer); `paper_los` runs the paper's "
@@ -125,6 +125,25 @@ void render_paper_tables(std::ostringstream& md, const Tables& tables, const std
      << t2m.significant << " with a 95% CI excluding 0). The paper's p2 alone does not keep the cone "
         "clear: a sphere whose clearance of p2 is in [0, r (1/cos(θ/2) − 1)) can still overlap the "
         "cone's slant surface, and a switch at γ leaves no room to brake before it.\n\n";
+  // Predictive Task 3: its rows only when the sweep ran it.
+  bool predictive = false;
+  for (const auto& row : tables.los)
+    if (row.at("variant") == to_string(Variant::kPredictiveLos)) predictive = true;
+  if (predictive) {
+    md << "**What looking ahead buys:** `predictive_los` runs full's Task 3 on the lesser of the current "
+          "clearance and the one predicted `thc/los_prediction_s` ahead, every body (the obstacles' "
+          "centres, the aux and the main UAV, so the cone too) extrapolated at constant velocity "
+          "(sightline's docs/model.md, \"THC\"): a row switches on before a moving obstacle reaches "
+          "the zone, not once it is there. Against Task 3 off:\n\n";
+    render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kNoLos), false, "*",
+                 t2q);
+    summary_line(md, "Table II, the predictive Task 3 (% occluded)", t2q, to_string(Variant::kPredictiveLos));
+    md << "And its paired effect over full (predictive_los − full) on the same seeds:\n\n";
+    render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kFull), false, "*",
+                 t2qf);
+    md << "\npredictive_los is lower than full in " << t2qf.full_lower << "/" << t2qf.rows << " scenarios ("
+       << t2qf.significant << " with a 95% CI excluding 0).\n\n";
+  }
 
   md << "## Table III: distance error to the viewpoint distance (m), Task 2 inactive vs active\n\n";
   render_table(md, tables.distance, records, to_string(Variant::kFull), to_string(Variant::kNoDistance), true, "*", t3);

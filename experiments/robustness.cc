@@ -26,6 +26,8 @@ const std::vector<Comparison>& comparisons() {
   static const std::vector<Comparison> list = {
       {"los", {""}, "occluded_percent", Variant::kFull, Variant::kNoLos},
       {"los", {""}, "occluded_percent", Variant::kPaperLos, Variant::kNoLos},
+      {"los", {""}, "occluded_percent", Variant::kPredictiveLos, Variant::kNoLos},
+      {"los", {""}, "occluded_percent", Variant::kPredictiveLos, Variant::kFull},
       {"distance", {"aux1", "aux2"}, "distance_error_mean_m", Variant::kFull, Variant::kNoDistance},
       {"distance", {"aux1", "aux2"}, "distance_error_max_m", Variant::kFull, Variant::kNoDistance},
       {"pic", {"main", "aux1", "aux2"}, "path_length_m", Variant::kFull, Variant::kPid},

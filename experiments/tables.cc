@@ -126,7 +126,8 @@ Tables build_tables(const std::vector<RunRecord>& records) {
   t.los = json::array();
   t.distance = json::array();
   t.pic = json::array();
-  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kFull)});
+  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kPredictiveLos),
+            to_string(Variant::kFull)});
   add_rows(t.distance, "distance", groups, {"aux1", "aux2"},
            {"distance_error_max_m", "distance_error_mean_m"}, {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
   add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {to_string(Variant::kPid), to_string(Variant::kFull)});

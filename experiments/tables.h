@@ -37,7 +37,7 @@ PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::str
 std::string fixed_digits(double x, int digits = 2);
 
 struct Tables {
-  nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los and full
+  nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los, predictive_los and full
   nlohmann::json distance;  ///< Table III: distance errors per aux UAV, no_distance vs full
   nlohmann::json pic;       ///< Table IV: path lengths per UAV and occluded_percent, pid vs full
   /// The same comparisons over random families' instances: per family and row, the paired

@@ -10,13 +10,16 @@ namespace {
 using thc::LosMargin;
 using thc::TaskId;
 
-const std::array<VariantSpec, 5> kVariants = {{
+const std::array<VariantSpec, 6> kVariants = {{
     {Variant::kFull, "full", "the paper's method, with our cone-safe Task 3 margin", {},
      std::nullopt, ReachLaw::kPic},
     {Variant::kNoLos, "no_los", "Task 3 (LoS obstacle avoidance) off", {TaskId::kLos}, std::nullopt,
      ReachLaw::kPic},
     {Variant::kPaperLos, "paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", {},
      LosMargin::kPaper, ReachLaw::kPic},
+    {Variant::kPredictiveLos, "predictive_los",
+     "Task 3 on the lesser of the current clearance and the one predicted thc/los_prediction_s ahead", {},
+     std::nullopt, ReachLaw::kPic, true},
     {Variant::kNoDistance, "no_distance", "Task 2 (distance keeping) off", {TaskId::kDistance},
      std::nullopt, ReachLaw::kPic},
     {Variant::kPid, "pid", "Task 4 by PID instead of PIC, for every UAV", {}, std::nullopt,

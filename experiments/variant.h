@@ -14,6 +14,7 @@ enum class Variant {
   kFull,        ///< THC with all four tasks, Task 4 by PIC, our cone-safe Task 3 margin
   kNoLos,       ///< Task 3 (LoS obstacle avoidance) off                 -> Table II
   kPaperLos,    ///< Task 3 with the paper's margin (p2 only, switch at gamma) -> Table II
+  kPredictiveLos,  ///< Task 3 on the clearance predicted thc/los_prediction_s ahead -> Table II
   kNoDistance,  ///< Task 2 (distance keeping) off                        -> Table III
   kPid,         ///< Task 4 by PID for every UAV, the main UAV included    -> Table IV
 };
@@ -32,6 +33,8 @@ struct VariantSpec {
   /// Task 3's zone when the variant sets it; unset keeps the configuration's (`los_margin`).
   std::optional<thc::LosMargin> los_margin;
   ReachLaw reach;                 ///< Task 4's law, for every UAV
+  /// Task 3 looks ahead (thc::ThcParams::los_predictive, horizon `thc/los_prediction_s`).
+  bool los_predictive = false;
 };
 
 /// The spec of a variant (a row of one fixed table).

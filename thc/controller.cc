@@ -83,12 +83,24 @@ LosRows add_los_rows(const ThcInput& in, const ThcParams& params, const std::vec
     out.los_clearance_m[j] = row.value;
     const LosZone zone = los_zone(params, in.los_margin_m, obstacle.radius, in.fov_half_angle_rad);
     const double exact = cone_sphere_clearance(cone, obstacle.center, obstacle.radius);
-    const double h = std::min(zone_activation(zone, row.value), zone_activation(zone, exact));
+    double h = std::min(zone_activation(zone, row.value), zone_activation(zone, exact));
+    // Predictive Task 3: the lesser (more dangerous) of the current and the predicted clearance.
+    // The row stays the current one (J, rate, drift: how this step's acceleration moves the
+    // clearance now); only its activation and its spring's value look ahead.
+    double value = row.value;
+    if (params.los_predictive) {
+      if (const auto ahead =
+              predicted_los_clearance(in.self, in.target, obstacle, in.fov_half_angle_rad, params.los_prediction_s)) {
+        h = std::max(h, std::min(zone_activation(zone, ahead->los_clearance_m),
+                                 zone_activation(zone, ahead->cone_clearance_m)));
+        value = std::min(value, ahead->los_clearance_m);
+      }
+    }
     out.los_row_activation[j] = h;
     if (!(h > 0.0)) continue;
     const double other_bodies_rate = row.rate - row.jacobian.dot(in.self.v);
     double desired =
-        inequality_desired(row.value, other_bodies_rate, zone.target_m, params.los_kp, params.los_kd, spring_limit(in)) -
+        inequality_desired(value, other_bodies_rate, zone.target_m, params.los_kp, params.los_kd, spring_limit(in)) -
         row.drift;
     if (los_integral != nullptr && j < los_integral->size()) desired += params.los_ki * (*los_integral)[j];
     level.add(row.jacobian, desired, h);
@@ -223,6 +235,8 @@ void ThcParams::validate() const {
   SIGHTLINE_CHECK(nonneg(los_ki), "ThcParams: los_ki: must be finite and >= 0 (got ", los_ki, ")");
   SIGHTLINE_CHECK(nonneg(los_integral_limit), "ThcParams: los_integral_limit: must be finite and >= 0 (got ",
                   los_integral_limit, ")");
+  SIGHTLINE_CHECK(nonneg(los_prediction_s), "ThcParams: los_prediction_s: must be finite and >= 0 (got ",
+                  los_prediction_s, ")");
   SIGHTLINE_CHECK(pos(los_buffer_m), "ThcParams: los_buffer_m: must be finite and > 0 (got ", los_buffer_m, ")");
   SIGHTLINE_CHECK(pos(damping.damping), "ThcParams: damping.damping: must be finite and > 0 (got ", damping.damping,
                   ")");

@@ -54,6 +54,11 @@ struct ThcParams {
   double los_integral_limit = 1.0;   ///< m s, clamp of each row's integral (anti-windup)
   double los_buffer_m = 1.5;         ///< kConeSafe: activation ramps from threshold+buffer down to threshold
   LosMargin los_margin = LosMargin::kConeSafe;
+  /// Predictive Task 3 (the predictive_los variant, docs/model.md): each row is activated by,
+  /// and its spring acts on, the lesser of the current clearance and the one predicted
+  /// los_prediction_s ahead (thc/tasks.h predicted_los_clearance). Off: the current one alone.
+  bool los_predictive = false;
+  double los_prediction_s = 0.5;     ///< s, the prediction's horizon (0: the current clearance)
 
   DampingParams damping;             ///< damped pseudo-inverses (lambda^2 = 1e-6 floor, variable near singularities)
   /// The tasks' priority order, highest first; a variant drops some (every name once).

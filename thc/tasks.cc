@@ -64,6 +64,20 @@ TaskRow los_clearance_task(const UavState& self, const UavState& target, const V
   return row;
 }
 
+std::optional<LosPrediction> predicted_los_clearance(const UavState& self, const UavState& target,
+                                                     const Obstacle& obstacle, double half_angle_rad,
+                                                     double horizon_s) {
+  const Vec3 self_p = self.p + horizon_s * self.v;
+  const Vec3 target_p = target.p + horizon_s * target.v;
+  if (!((target_p - self_p).norm() > 1e-9)) return std::nullopt;
+  const Vec3 center = obstacle.center + horizon_s * obstacle.velocity;
+  const FovCone cone = make_fov_cone(self_p, target_p, half_angle_rad);
+  LosPrediction out;
+  out.los_clearance_m = los_points(cone, center, obstacle.radius).los_clearance_m;
+  out.cone_clearance_m = cone_sphere_clearance(cone, center, obstacle.radius);
+  return out;
+}
+
 double cone_clearance_lower_bound(double los_clearance_m, double radius_m, double half_angle_rad) {
   return std::cos(half_angle_rad) * (los_clearance_m + radius_m) - radius_m;
 }

@@ -5,6 +5,8 @@
 // the other bodies and the curvature term Jdot v.
 #pragma once
 
+#include <optional>
+
 #include "core/geometry.h"
 #include "core/types.h"
 
@@ -52,6 +54,19 @@ LosClearanceGradient los_clearance_gradient(const Vec3& self, const Vec3& target
 /// (the Jdot v curvature term is not modelled). Requires self != target.
 TaskRow los_clearance_task(const UavState& self, const UavState& target, const Vec3& target_accel,
                            const Obstacle& obstacle, double half_angle_rad);
+
+/// Task 3's two clearances with every body extrapolated `horizon_s` ahead at constant velocity:
+/// self, target and the obstacle's center each at p + horizon_s v (the cone moves with the two
+/// UAVs). `los_clearance_m` is the paper's (los_points), `cone_clearance_m` the exact
+/// cone/sphere one (cone_sphere_clearance). horizon_s = 0 gives the current clearances exactly.
+/// Empty when the predicted self and target are within 1e-9 m (no cone to predict).
+struct LosPrediction {
+  double los_clearance_m = 0.0;
+  double cone_clearance_m = 0.0;
+};
+std::optional<LosPrediction> predicted_los_clearance(const UavState& self, const UavState& target,
+                                                     const Obstacle& obstacle, double half_angle_rad,
+                                                     double horizon_s);
 
 /// Lower bound of the exact cone/sphere clearance by the paper's clearance:
 ///   cone_sphere_clearance >= cos(b) (los_clearance + r) - r,   b = half angle.

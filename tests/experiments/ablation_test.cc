@@ -4,6 +4,7 @@
 
 #include "core/metrics.h"
 #include "core/scenario.h"
+#include "experiments/controller_config.h"
 #include "experiments/simulation.h"
 #include "experiments/variant.h"
 #include "tests/experiments/support.h"
@@ -20,18 +21,27 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
     EXPECT_EQ(parse_variant(s.name), v);
     ASSERT_TRUE(full.aux_tasks_off.empty());
     const int differences = static_cast<int>(s.aux_tasks_off.size()) + (s.los_margin != full.los_margin) +
-                            (s.reach != full.reach);
+                            (s.reach != full.reach) + (s.los_predictive != full.los_predictive);
     EXPECT_EQ(differences, v == Variant::kFull ? 0 : 1) << s.name;
   }
   EXPECT_EQ(variant_spec(Variant::kNoLos).aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kLos});
   EXPECT_EQ(variant_spec(Variant::kNoDistance).aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kDistance});
+  EXPECT_TRUE(variant_spec(Variant::kPredictiveLos).los_predictive);
+  // Its one factor reaches the controller, with the configuration's horizon.
+  ControllerConfig c;
+  c.thc.los_prediction_s = 0.25;
+  const ControllerConfig e = effective_config(c, Variant::kPredictiveLos);
+  EXPECT_TRUE(e.thc.los_predictive);
+  EXPECT_EQ(e.thc.los_prediction_s, 0.25);
+  for (Variant v : all_variants())
+    if (v != Variant::kPredictiveLos) EXPECT_FALSE(effective_config(c, v).thc.los_predictive) << to_string(v);
 }
 
 TEST(Variants, MainUavFliesTheSameRouteWhateverTheAuxUavsRun) {
   for (const std::string& name : builtin_scenario_names()) {
     const Scenario s = load_scenario(name);
     const RunResult full = simulate(s, Variant::kFull, 2, 1, small_config());
-    for (Variant v : {Variant::kNoLos, Variant::kPaperLos, Variant::kNoDistance}) {
+    for (Variant v : {Variant::kNoLos, Variant::kPaperLos, Variant::kPredictiveLos, Variant::kNoDistance}) {
       const RunResult other = simulate(s, v, 2, 1, small_config());
       ASSERT_EQ(other.trajectory.p[0].size(), full.trajectory.p[0].size());
       for (std::size_t k = 0; k < full.trajectory.p[0].size(); ++k) {

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/geometry.h"
 #include "core/scenario.h"
 #include "tests/experiments/support.h"
 
@@ -200,6 +201,76 @@ TEST_F(CliValidate, BadConfigFileExitsTwoAndWritesNothing) {
     EXPECT_EQ(o.exit_code, 2) << cmd;
     EXPECT_EQ(o.err, file.string() + ": /thc/los_buffer_m: must be > 0 (got -1)\n") << cmd;
     EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
+  }
+}
+
+// thc/los_prediction_s (the predictive_los variant's horizon): negative, NaN, infinite or not a
+// number exits 2 with one line naming the key and the value, before any output exists.
+TEST_F(CliValidate, BadPredictionHorizonExitsTwoAndWritesNothing) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"-0.5", "/thc/los_prediction_s: must be >= 0 (got -0.5)"},
+      {"\"soon\"", "/thc/los_prediction_s: expected a number (got \"soon\")"},
+      {"1e999", "/thc/los_prediction_s: number outside the finite double range (got 1e999)"},
+      {"NaN", "invalid JSON: syntax error while parsing value - invalid literal; last read: "
+              "'\"los_prediction_s\": N' (line 1)"}};
+  for (const auto& [value, message] : cases) {
+    const fs::path file =
+        write("bad.json", std::string(R"({"schema": "sightline.controller/1", "thc": {"los_prediction_s": )") + value + "}}");
+    for (const char* cmd : {"run", "sweep", "config"}) {
+      std::vector<std::string> args = {cmd, "--config", file.string()};
+      if (std::string(cmd) != "config") args.insert(args.end(), {"--variants", "predictive_los", "--out", (dir_ / "out").string()});
+      if (std::string(cmd) == "run") args = {cmd, "--config", file.string(), "--scenario", "s2_flying_obstacles",
+                                             "--variant", "predictive_los", "--out", (dir_ / "out").string()};
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << cmd << " " << value;
+      EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << value;
+      EXPECT_EQ(o.out, "") << cmd << " " << value;
+      EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << value;
+    }
+  }
+}
+
+// predictive_los runs every built-in scenario (the random families draw seed 1's instance), and
+// its trajectory.json keeps the schema: the occlusion recomputed from the file's positions and
+// obstacles alone is the one metrics.json reports.
+TEST_F(CliValidate, PredictiveLosRunsEveryBuiltinScenario) {
+  for (const auto& name : builtin_scenario_names()) {
+    const fs::path out = dir_ / name;
+    const Outcome o = run({"run", "--scenario", name, "--variant", "predictive_los", "--samples", "16", "--threads",
+                           "2", "--out", out.string()});
+    ASSERT_EQ(o.exit_code, 0) << name << ": " << o.err;
+    const nlohmann::json t = nlohmann::json::parse(read_file(out / "trajectory.json"));
+    const nlohmann::json m = nlohmann::json::parse(read_file(out / "metrics.json"));
+    EXPECT_EQ(m["variant"], "predictive_los") << name;
+    EXPECT_EQ(m["config"]["thc"]["los_prediction_s"], 0.5) << name;
+    ASSERT_TRUE(t.contains("uavs") && t.contains("obstacles")) << name;
+    const double half_angle = load_scenario(name).fov_half_angle_rad();
+    const auto at = [](const nlohmann::json& v) { return Vec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>()); };
+    const nlohmann::json& main = t["uavs"][0]["p"];
+    const std::size_t n = main.size();
+    std::vector<bool> any(n, false);
+    for (std::size_t i = 1; i < t["uavs"].size(); ++i) {
+      const nlohmann::json& u = t["uavs"][i];
+      int occluded = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        bool hidden = false;
+        const Vec3 aux = at(u["p"][k]), target = at(main[k]);
+        for (const auto& ob : t["obstacles"]) {
+          const Vec3 c = at(ob["c"][k]);
+          const double r = ob["radius"].get<double>();
+          hidden = hidden || (aux == target ? (c - aux).norm() <= r
+                                            : cone_intersects_sphere(make_fov_cone(aux, target, half_angle), c, r));
+        }
+        EXPECT_EQ(hidden, u["occluded"][k].get<bool>()) << name << " " << u["name"] << " k " << k;
+        occluded += hidden;
+        if (hidden) any[k] = true;
+      }
+      EXPECT_EQ(m["uavs"][i]["name"], u["name"]) << name;
+      EXPECT_DOUBLE_EQ(m["uavs"][i]["occluded_percent"].get<double>(), 100.0 * occluded / static_cast<double>(n))
+          << name << " " << u["name"];
+    }
+    EXPECT_DOUBLE_EQ(m["occluded_percent"].get<double>(),
+                     100.0 * static_cast<double>(std::count(any.begin(), any.end(), true)) / n) << name;
   }
 }
 
