@@ -20,6 +20,7 @@ from autotune_runs import summary  # noqa: E402  (the project's mean and 95% t i
 COMPARISONS = [
     ("II (LoS)", "no_los", ["occluded_percent"]),
     ("II (LoS)", "paper_los", ["occluded_percent"]),
+    ("II (LoS)", "predictive_los", ["occluded_percent"]),
     ("III (distance)", "no_distance", [f"aux{i}_distance_error_{s}_m" for i in (1, 2) for s in ("mean", "max")]),
     ("IV (PIC)", "pid", ["occluded_percent"] + [f"{u}_path_length_m" for u in ("main", "aux1", "aux2")]),
 ]

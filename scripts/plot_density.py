@@ -14,6 +14,7 @@ from scipy import stats  # noqa: E402
 
 STYLE = {"no_los": ("tab:red", "Task 3 inactive (no_los)"),
          "paper_los": ("tab:green", "the paper's Task 3 (paper_los)"),
+         "predictive_los": ("tab:orange", "predictive Task 3 (predictive_los)"),
          "full": ("tab:blue", "cone-safe Task 3 (full)")}
 NAME = re.compile(r"^(?P<family>[^\[]+)\[density=(?P<density>[^\],]+)\]$")
 
