@@ -85,7 +85,7 @@ TEST(Sweep, TablesAgreeWithTheRuns) {
       EXPECT_EQ(row["n"], 2);
       ++checked;
     }
-  EXPECT_EQ(checked, 2 * 3 + 2 * (3 * 2 + 2));  // los: 2 scenarios x 3 variants; pic: 8 rows each
+  EXPECT_EQ(checked, 2 * 4 + 2 * (3 * 2 + 2));  // los: 2 scenarios x 4 variants; pic: 8 rows each
   const std::string report = read_file(spec.out / "report.md");
   EXPECT_NE(report.find("reconstructions"), std::string::npos);
   EXPECT_NE(report.find("Table II"), std::string::npos);
