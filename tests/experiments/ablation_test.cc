@@ -33,8 +33,11 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
   const ControllerConfig e = effective_config(c, Variant::kPredictiveLos);
   EXPECT_TRUE(e.thc.los_predictive);
   EXPECT_EQ(e.thc.los_prediction_s, 0.25);
-  for (Variant v : all_variants())
-    if (v != Variant::kPredictiveLos) EXPECT_FALSE(effective_config(c, v).thc.los_predictive) << to_string(v);
+  for (Variant v : all_variants()) {
+    if (v != Variant::kPredictiveLos) {
+      EXPECT_FALSE(effective_config(c, v).thc.los_predictive) << to_string(v);
+    }
+  }
 }
 
 TEST(Variants, MainUavFliesTheSameRouteWhateverTheAuxUavsRun) {
