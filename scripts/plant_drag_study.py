@@ -115,7 +115,16 @@ def markdown(rows, pairs):
         out.append(f"| {r['drag_per_m']:g} | {METRICS[r['metric']][0]} | {show(r['baseline'], False)} "
                    f"| {show(r['naive'], False)} | {show(r['matched'], False)} "
                    f"| {show(r['naive_minus_baseline'])} | {show(r['matched_minus_naive'])} |")
-    return "\n".join(out) + f"\n\n{pairs} paired (family, seed) instances per cell.\n"
+    excluding = []
+    for effect_key, name in (("naive_minus_baseline", "naive − (c = 0)"), ("matched_minus_naive", "matched − naive")):
+        counts = []
+        for metric, (label, _) in METRICS.items():
+            mine = [r[effect_key] for r in rows if r["metric"] == metric]
+            n = sum(1 for e in mine if e["ci95_low"] is not None and (e["ci95_low"] > 0 or e["ci95_high"] < 0))
+            counts.append(f"{label} {n}/{len(mine)}")
+        excluding.append(f"{name}: {', '.join(counts)}")
+    return ("\n".join(out) + f"\n\n{pairs} paired (family, seed) instances per cell. Rows whose 95% CI "
+            f"excludes 0: {'; '.join(excluding)}.\n")
 
 
 def report_section(pooled_md):
