@@ -10,8 +10,8 @@
 
 namespace sightline::pic {
 
-template <class Problem>
-void run_iterations(benchmark::State& state, BasicSampler<Problem>& sampler, const Problem& problem, int samples,
+template <class Problem, int D>
+void run_iterations(benchmark::State& state, BasicSampler<Problem, D>& sampler, const Problem& problem, int samples,
                     int horizon) {
   std::uint64_t control_step = 0;
   for (auto _ : state) {

@@ -304,7 +304,7 @@ json controller_config_json(const ControllerConfig& config) {
     if (b.key.kind == Kind::kInteger) at[b.key.key] = static_cast<long long>(*b.value);
     else at[b.key.key] = *b.value;
   }
-  doc[sigma_key().section][sigma_key().key] = {c.pic.sigma.x(), c.pic.sigma.y(), c.pic.sigma.z()};
+  doc[sigma_key().section][sigma_key().key] = c.pic.sigma;
   doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
   doc[model_key().section][model_key().key] = pic::to_string(c.uav_model.model);
   doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
@@ -350,9 +350,10 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
     const ConfigKey& sigma = sigma_key();
     if (const json* v = r.find(*s, sigma.key.c_str())) {
       if (v->is_number()) {
-        c.pic.sigma = Vec3::Constant(r.positive(*v, sigma.path()));
+        c.pic.sigma.assign(3, r.positive(*v, sigma.path()));
       } else {
-        c.pic.sigma = r.vec3(*v, sigma.path());
+        const Vec3 axes = r.vec3(*v, sigma.path());
+        c.pic.sigma = {axes.x(), axes.y(), axes.z()};
         for (int i = 0; i < 3; ++i)
           if (!(c.pic.sigma[i] > 0)) r.fail(concat(sigma.path(), "/", i), "must be > 0", (*v)[i]);
       }

@@ -51,7 +51,7 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   c.samples = 1024;
   c.dt = 0.1;
   c.lambda = 1.0;
-  c.sigma = Vec3::Constant(1.0);
+  c.sigma = {1.0, 1.0, 1.0};
   c.max_accel = 3.0;
   c.adaptive_ess_fraction = 0.3;
   return c;

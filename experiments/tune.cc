@@ -117,7 +117,7 @@ void run_cell(const Scenario& scenario, const TuneSpec& spec, Cell& cell) {
 json cell_json(const Cell& cell, const Cell& reference) {
   const pic::PicConfig& p = cell.config.pic;
   json out = {{"reference", cell.reference}, {"values", cell.values}, {"samples", p.samples},
-              {"horizon", p.horizon}, {"sigma", p.sigma.x()}};
+              {"horizon", p.horizon}, {"sigma", p.sigma[0]}};
   if (p.adaptive_ess_fraction > 0) out["ess_target"] = p.adaptive_ess_fraction;
   else out["lambda"] = p.lambda;
   out["config_hash"] = cell.hash;

@@ -22,7 +22,7 @@ PicConfig benchmark_config(int samples, int horizon) {
   config.horizon = horizon;
   config.dt = 0.1;
   config.lambda = 1.0;
-  config.sigma = Vec3::Constant(1.0);
+  config.sigma = {1.0, 1.0, 1.0};
   config.max_accel = 3.0;
   config.adaptive_ess_fraction = 0.0;
   config.smoothing = 0.0;

@@ -54,8 +54,8 @@ void PicConfig::validate() const {
                   sample_steps, ")");
   check_positive(dt, "dt");
   check_positive(lambda, "lambda");
-  const char* sigma_fields[3] = {"sigma[0]", "sigma[1]", "sigma[2]"};
-  for (int i = 0; i < 3; ++i) check_positive(sigma[i], sigma_fields[i]);
+  SIGHTLINE_CHECK(sigma.size() >= 1, kSource, ": sigma: must have one std per control axis (got none)");
+  for (std::size_t i = 0; i < sigma.size(); ++i) check_positive(sigma[i], concat("sigma[", i, "]").c_str());
   check_positive(max_accel, "max_accel");
   check_nonnegative(importance_sampling_scale, "importance_sampling_scale");
   check_finite(adaptive_ess_fraction, "adaptive_ess_fraction");

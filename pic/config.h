@@ -17,6 +17,10 @@ namespace sightline::pic {
 /// does).
 using CostWeights = TermWeights<UavCostTerms>;
 
+/// The most controls per step a rollout model may have (pic/model.h): a noise draw's 4 D words
+/// stay in registers.
+inline constexpr int kMaxControlDim = 8;
+
 /// The arithmetic of the rollouts (noise, dynamics, costs): double, or float in twice the lanes
 /// per register. The weights, the sums over samples and the update are in double for both.
 enum class Precision { kDouble, kFloat };
@@ -50,7 +54,8 @@ struct PicConfig {
   int horizon = 30;                         ///< H steps (the closed loop's too: one default)
   double dt = 0.1;                          ///< s
   double lambda = 1.0;                      ///< temperature
-  Vec3 sigma = Vec3::Constant(1.0);         ///< noise std per axis, m/s^2
+  /// Noise std per control axis (m/s^2 for the UAV): one per axis of the model's control.
+  std::vector<double> sigma = {1.0, 1.0, 1.0};
   double max_accel = 3.0;                   ///< |u| per axis, m/s^2
   double importance_sampling_scale = 1.0;   ///< gamma >= 0 (see above); 0 drops the term
   /// > 0: choose the softmax temperature each iteration so that ESS ~ this fraction of K
@@ -59,7 +64,7 @@ struct PicConfig {
   double smoothing = 0.0;                   ///< in [0,1): exponential smoothing of the nominal update
   Precision precision = Precision::kDouble; ///< of the rollouts; double reproduces the paper's tables
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
-  /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite,
+  /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite, no sigma,
   /// negative importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
   void validate() const;
 };

@@ -8,7 +8,9 @@
 // A model M provides
 //   using Scalar = double or float;           the precision of its rollouts
 //   using Problem = ...;                      what one iteration plans for (start, goal, world)
-//   static constexpr int kControlDim = 3;     controls per step (the samplers support 3)
+//   static constexpr int kControlDim = D;     controls per step, 1 <= D <= kMaxControlDim
+//                                             (the samplers' nominal is D-vectors, their noise D
+//                                             Philox blocks per four steps: pic/normal.h)
 //   static constexpr int kTermCount;          running and terminal cost terms, numbered 0..
 //   using Terms = ...;                        their table (pic/cost_terms.h): Terms::kTable
 //                                             names each term once, kTermCount rows
@@ -16,10 +18,10 @@
 //   void validate(const Problem&) const;      throws InputError naming the bad field
 //   void prepare(const PicConfig&, const Problem&);   per-iteration tables (no lane data)
 //   template <class T> State<T> start() const;        the prepared problem's start, splat
-//   template <class T> void step(State<T>&, const T u[3]) const;   u already clamped to the box
+//   template <class T> void step(State<T>&, const T u[D]) const;   u already clamped to the box
 // (T's element type is always Scalar; constants mixed with T must be Scalar too, so that the
 // scalar and packed instantiations round alike.)
-//   template <class T, class Add> void running_cost(const State<T>&, const T u[3], int t, Add&&) const;
+//   template <class T, class Add> void running_cost(const State<T>&, const T u[D], int t, Add&&) const;
 //   template <class T, class Add> void terminal_cost(const State<T>&, Add&&) const;
 // The cost functions call add(term, value) once per term, in a fixed order; the samplers add the
 // values to the sample's cost in that order (the diagnostics also keep them per term). Terms
@@ -41,6 +43,7 @@ concept RolloutModel = requires(M model, const M& cm, const PicConfig& config, c
                                 const typename M::Scalar* u) {
   requires std::same_as<typename M::Scalar, double> || std::same_as<typename M::Scalar, float>;
   { M::kControlDim } -> std::convertible_to<int>;
+  requires M::kControlDim >= 1 && M::kControlDim <= kMaxControlDim;
   { M::kTermCount } -> std::convertible_to<int>;
   requires M::Terms::kTable.size() == static_cast<std::size_t>(M::kTermCount);
   cm.validate(problem);
@@ -98,6 +101,15 @@ inline T velocity_cost(simd::Element<T> w, const T v[3], const simd::Element<T> 
 template <class T>
 inline T control_cost(simd::Element<T> w, const T u[3]) {
   return w * squared_norm(u);
+}
+
+/// sum_i c[i] e[i] over the D axes, added left to right (((c0 e0 + c1 e1) + c2 e2) + ...): the
+/// one order both samplers use for the importance-sampling term.
+template <int D, class C, class T>
+inline T weighted_axis_sum(const C* c, const T* e) {
+  T acc = c[0] * e[0];
+  for (int i = 1; i < D; ++i) acc = acc + c[i] * e[i];
+  return acc;
 }
 
 /// `weight` in the lanes where `hit` is set, zero elsewhere.

@@ -48,11 +48,12 @@
 namespace sightline::pic {
 
 template <RolloutModel Model>
-class FastSampler final : public NominalSampler<typename Model::Problem> {
-  static_assert(Model::kControlDim == 3, "the samplers draw three normals per step");
+class FastSampler final : public NominalSampler<typename Model::Problem, Model::kControlDim> {
   using Problem = typename Model::Problem;
-  using NominalSampler<Problem>::config_;
-  using NominalSampler<Problem>::nominal_;
+  static constexpr int D = Model::kControlDim;  // controls per step
+  using Base = NominalSampler<Problem, D>;
+  using Base::config_;
+  using Base::nominal_;
   using E = typename Model::Scalar;
   using Pack = simd::PackOf<E>;  // rollout lanes
   using PackD = simd::PackD;     // lanes of the double sums
@@ -85,7 +86,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
  public:
   FastSampler(const PicConfig& config, Model model, int threads)
-      : NominalSampler<Problem>(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
+      : Base(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
     SIGHTLINE_CHECK(threads >= 1, "pic sampler: threads: must be >= 1 (got ", threads, ")");
     arena_.initialize(threads);
     slots_ = threads;
@@ -95,23 +96,23 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     padded_ = packs_ * kLanes;
     blocks_ = (packs_ + kPacksPerBlock - 1) / kPacksPerBlock;
     adaptive_ = config_.adaptive_ess_fraction > 0.0;
-    group_size_ = static_cast<std::size_t>(3) * h * kGroupSamples;
+    group_size_ = static_cast<std::size_t>(D) * h * kGroupSamples;
     if (adaptive_) {
       // The temperature needs every cost first, so the noise of all samples is kept.
-      eps_.assign(static_cast<std::size_t>(3) * h * padded_, 0);
+      eps_.assign(static_cast<std::size_t>(D) * h * padded_, 0);
     } else {
-      scratch_size_ = static_cast<std::size_t>(3) * h * kBlockSamples;
+      scratch_size_ = static_cast<std::size_t>(D) * h * kBlockSamples;
       scratch_.resize(threads);  // each allocated by its thread on first use (run_task)
     }
-    record_ = (kRecordHeader + 3 * h + 7) / 8 * 8;  // whole cache lines: no false sharing
+    record_ = (kRecordHeader + D * h + 7) / 8 * 8;  // whole cache lines: no false sharing
     partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
     block_scale_.assign(blocks_, 0.0);
     cost_.assign(padded_, 0.0);
     weights_.assign(padded_, 0.0);
     block_weights_.assign(padded_, 0.0);
-    nominal_soa_.assign(3 * h, 0.0);
-    is_coef_.assign(3 * h, 0.0);
-    delta_.assign(3 * h, 0.0);
+    nominal_soa_.assign(D * h, 0.0);
+    is_coef_.assign(D * h, 0.0);
+    delta_.assign(D * h, 0.0);
   }
 
   IterationStats iterate(const Problem& problem, const NoiseKey& key) override {
@@ -210,7 +211,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   void prepare_nominal() {
     const int h = config_.horizon;
     for (int t = 0; t < h; ++t) {
-      for (int i = 0; i < 3; ++i) {
+      for (int i = 0; i < D; ++i) {
         nominal_soa_[i * h + t] = simd::narrow<E>(nominal_[t][i]);
         is_coef_[i * h + t] = simd::narrow<E>(nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]));
       }
@@ -228,15 +229,15 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   }
 
   // Rolls out the kPacksPerGroup packs of samples starting at pack `first_pack`, fused with their
-  // noise and cost. The group's clamped noise goes to eps[(3 t + axis) * kGroupSamples + j], j the
+  // noise and cost. The group's clamped noise goes to eps[(D t + axis) * kGroupSamples + j], j the
   // sample's place in the group: contiguous rows, so the group's noise stays in L1 between the
   // two loops (rows a block apart would fall into a few cache sets).
   void rollout_group(const noise::Stream& stream, int first_pack, E* eps) {
     constexpr int N = kPacksPerGroup;
     const int h = config_.horizon;
     const E a = simd::narrow<E>(config_.max_accel);
-    const E sigma[3] = {simd::narrow<E>(config_.sigma[0]), simd::narrow<E>(config_.sigma[1]),
-                        simd::narrow<E>(config_.sigma[2])};
+    E sigma[D];
+    for (int i = 0; i < D; ++i) sigma[i] = simd::narrow<E>(config_.sigma[i]);
     const Model& model = model_;
     typename Model::template State<Pack> state[N];
     Pack cost[N], is_sum[N];
@@ -249,15 +250,15 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     for (int l = 0; l < kGroupSamples; ++l) index[l] = static_cast<std::uint32_t>(first_pack * kLanes + l);
     // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
     // loop has no dependency between iterations, so it runs at full throughput.
-    noise::normals_group_rows<E>(stream, index, h, eps);
+    noise::normals_group_rows<E, D>(stream, index, h, eps);
     // Then the rollout, replacing each normal by the clamped noise it produced.
     for (int t = 0; t < h; ++t) {
-      E* eps_t = eps + static_cast<std::size_t>(3 * t) * kGroupSamples;
+      E* eps_t = eps + static_cast<std::size_t>(D * t) * kGroupSamples;
       // Unrolled, the packs' states stay in registers; as a loop they went to memory each step.
 #pragma GCC unroll 2
       for (int n = 0; n < N; ++n) {
-        Pack u[3], e[3];
-        for (int i = 0; i < 3; ++i) {
+        Pack u[D], e[D];
+        for (int i = 0; i < D; ++i) {
           E* slot = eps_t + i * kGroupSamples + n * kLanes;
           const E nom = nominal_soa_[i * h + t];
           u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
@@ -268,7 +269,9 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
         Pack c = cost[n];
         model.running_cost(state[n], u, t, [&c](int, Pack term) { c = c + term; });
         cost[n] = c;
-        is_sum[n] = is_sum[n] + (is_coef_[t] * e[0] + is_coef_[h + t] * e[1] + is_coef_[2 * h + t] * e[2]);
+        E coef[D];
+        for (int i = 0; i < D; ++i) coef[i] = is_coef_[i * h + t];
+        is_sum[n] = is_sum[n] + weighted_axis_sum<D>(coef, e);
       }
     }
     const E gamma = simd::narrow<E>(config_.importance_sampling_scale);
@@ -316,7 +319,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
   // The block's partial sums relative to its own minimum cost m_b: with e'_k = exp(-(S_k - m_b) / T)
   // over its real samples (padding lanes count zero), the record is m_b, sum S_k, sum e'_k,
-  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (3 t + axis) of eps,
+  // sum e'_k^2, sum e'_k (S_k - m_b), then sum e'_k eps_k for each row (D t + axis) of eps,
   // stored axis-major (axis h + t, as delta_). The sums run over chunks of kDoubleLanes samples
   // (a pack is one or two chunks).
   void reduce_block(int block, const E* eps, double temperature) {
@@ -350,13 +353,13 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
     record[2] = simd::reduce_add(z);
     record[3] = simd::reduce_add(sum_sq);
     record[4] = simd::reduce_add(sum_e_delta);
-    for (int r = 0; r < 3 * h; ++r) {
+    for (int r = 0; r < D * h; ++r) {
       const E* row = eps + static_cast<std::size_t>(r) * kGroupSamples;
       PackD acc = e[0] * simd::load_as_double(row);
       for (int j = 1; j < chunks; ++j) {
         acc += e[j] * simd::load_as_double(row + j / kChunksPerGroup * group_size_ + j % kChunksPerGroup * kDoubleLanes);
       }
-      record[kRecordHeader + r % 3 * h + r / 3] = simd::reduce_add(acc);  // [axis][t], as delta_
+      record[kRecordHeader + r % D * h + r / D] = simd::reduce_add(acc);  // [axis][t], as delta_
     }
   }
 
@@ -381,7 +384,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
       s.sum_sq += (f * f) * record[3];
       s.sum_e_delta += f * (record[4] + gap * record[2]);
       const double* sums = record + kRecordHeader;
-      for (int r = 0; r < 3 * h; ++r) delta_[r] += f * sums[r];  // contiguous: vectorized
+      for (int r = 0; r < D * h; ++r) delta_[r] += f * sums[r];  // contiguous: vectorized
     }
     for (double& d : delta_) d /= s.z;
     // w_k = e'_k f_b / Z, formed in weights().
@@ -401,7 +404,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
   int padded_ = 0;  // packs_ * kLanes
   int blocks_ = 0;  // ceil(packs_ / kPacksPerBlock)
   int record_ = 0;  // doubles per block record in partials_
-  std::size_t group_size_ = 0;        // elements of a group's clamped noise: 3 * H * kGroupSamples
+  std::size_t group_size_ = 0;        // elements of a group's clamped noise: D * H * kGroupSamples
   std::size_t scratch_size_ = 0;      // elements of a slot's scratch
   AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
   // Fixed temperature: per arena slot, the block's groups as in eps_. The thread that first runs
@@ -423,8 +426,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem> {
 
 /// The fast sampler of `model` on `threads` threads; bitwise identical results for any count.
 template <RolloutModel Model>
-std::unique_ptr<BasicSampler<typename Model::Problem>> make_fast_sampler(const PicConfig& config, Model model,
-                                                                         int threads) {
+std::unique_ptr<SamplerOf<Model>> make_fast_sampler(const PicConfig& config, Model model, int threads) {
   return std::make_unique<FastSampler<Model>>(config, std::move(model), threads);
 }
 

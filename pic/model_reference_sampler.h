@@ -20,20 +20,22 @@
 namespace sightline::pic {
 
 template <RolloutModel Model>
-class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
+class ReferenceSampler final : public NominalSampler<typename Model::Problem, Model::kControlDim> {
   using Problem = typename Model::Problem;
-  using NominalSampler<Problem>::config_;
-  using NominalSampler<Problem>::nominal_;
+  static constexpr int D = Model::kControlDim;  // controls per step
+  using Base = NominalSampler<Problem, D>;
+  using Base::config_;
+  using Base::nominal_;
 
  public:
   ReferenceSampler(const PicConfig& config, Model model)
-      : NominalSampler<Problem>(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
+      : Base(config, kPrecisionOf<typename Model::Scalar>), model_(std::move(model)) {
     const std::size_t k = static_cast<std::size_t>(config_.samples);
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
-    eps_.assign(k * h * 3, 0);
+    eps_.assign(k * h * D, 0);
     cost_.assign(k, 0.0);
     weights_.assign(k, 0.0);
-    delta_.assign(3 * h, 0.0);
+    delta_.assign(D * h, 0.0);
   }
 
   IterationStats iterate(const Problem& problem, const NoiseKey& key) override {
@@ -59,8 +61,8 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     std::fill(delta_.begin(), delta_.end(), 0.0);
     for (int k = 0; k < k_count; ++k) {
       for (int t = 0; t < h; ++t) {
-        for (int i = 0; i < 3; ++i) {
-          delta_[i * h + t] += weights_[k] * static_cast<double>(eps_[(static_cast<std::size_t>(k) * h + t) * 3 + i]);
+        for (int i = 0; i < D; ++i) {
+          delta_[i * h + t] += weights_[k] * static_cast<double>(eps_[(static_cast<std::size_t>(k) * h + t) * D + i]);
         }
       }
     }
@@ -82,7 +84,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
     for (int k = 0; k < config_.samples; ++k) {
       cost_[k] = rollout_sample(
-                     model_, config_, nominal_, stream, k, &eps_[k * h * 3], [](int, auto) {}, [](const auto&) {})
+                     model_, config_, nominal_, stream, k, &eps_[k * h * D], [](int, auto) {}, [](const auto&) {})
                      .total;
     }
   }
@@ -112,7 +114,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem> {
 
 /// The scalar reference sampler of `model`.
 template <RolloutModel Model>
-std::unique_ptr<BasicSampler<typename Model::Problem>> make_reference_sampler(const PicConfig& config, Model model) {
+std::unique_ptr<SamplerOf<Model>> make_reference_sampler(const PicConfig& config, Model model) {
   return std::make_unique<ReferenceSampler<Model>>(config, std::move(model));
 }
 

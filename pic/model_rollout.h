@@ -47,44 +47,48 @@ typename Model::Scalar rollout_controls(const Model& model, int horizon, Control
   return cost;
 }
 
-/// Rolls out sample k of the iteration keyed by `stream` around `nominal` with the prepared
-/// model, in the model's precision E. Writes the clamped noise to eps[3 t + axis] when eps is
-/// given; calls on_term(term, value) for every cost term as it is added and on_state(state) for
-/// the start and after every step. The nominal, sigma, the box and gamma enter rounded to E, and
-/// the importance-sampling coefficient u_nom / sigma^2 is formed in double, then rounded.
-template <class Model, class OnTerm, class OnState>
-SampleSums rollout_sample(const Model& model, const PicConfig& config, const std::vector<Vec3>& nominal,
+/// Rolls out sample k of the iteration keyed by `stream` around `nominal` (D = the model's
+/// kControlDim controls per step) with the prepared model, in the model's precision E. Writes the
+/// clamped noise to eps[D t + axis] when eps is given; calls on_term(term, value) for every cost
+/// term as it is added and on_state(state) for the start and after every step. The nominal,
+/// sigma, the box and gamma enter rounded to E, and the importance-sampling coefficient
+/// u_nom / sigma^2 is formed in double, then rounded.
+template <class Model, class Control, class OnTerm, class OnState>
+SampleSums rollout_sample(const Model& model, const PicConfig& config, const std::vector<Control>& nominal,
                           const noise::Stream& stream, int k, typename Model::Scalar* eps, OnTerm&& on_term,
                           OnState&& on_state) {
-  static_assert(Model::kControlDim == 3, "the samplers draw three normals per step");
+  constexpr int D = Model::kControlDim;
+  static_assert(Control::RowsAtCompileTime == D, "a nominal control per model control axis");
   using E = typename Model::Scalar;
   const E a = simd::narrow<E>(config.max_accel);
-  const double sig2[3] = {config.sigma[0] * config.sigma[0], config.sigma[1] * config.sigma[1],
-                          config.sigma[2] * config.sigma[2]};
-  const E sigma[3] = {simd::narrow<E>(config.sigma[0]), simd::narrow<E>(config.sigma[1]),
-                      simd::narrow<E>(config.sigma[2])};
+  double sig2[D];
+  E sigma[D];
+  for (int i = 0; i < D; ++i) {
+    sig2[i] = config.sigma[i] * config.sigma[i];
+    sigma[i] = simd::narrow<E>(config.sigma[i]);
+  }
   SampleSums out;
   E is_sum = 0;
-  float z_draw[noise::kNormalsPerDraw];
+  float z_draw[noise::kNormalsPerDrawOf<D>];
   // The noisy control of step t, clamped to the box; its importance-sampling term is added here
   // (its own sum: the order of the cost's additions is unchanged).
-  const auto control = [&](int t, E u[3]) {
+  const auto control = [&](int t, E u[D]) {
     if (t % noise::kStepsPerDraw == 0) {
-      noise::normals_step_quad<float>(stream, static_cast<std::uint32_t>(k),
-                                      static_cast<std::uint32_t>(t / noise::kStepsPerDraw), z_draw);
+      noise::normals_step_quad<float, D>(stream, static_cast<std::uint32_t>(k),
+                                         static_cast<std::uint32_t>(t / noise::kStepsPerDraw), z_draw);
     }
-    const float* z = z_draw + 3 * (t % noise::kStepsPerDraw);
-    E e[3], is_coef[3];
-    for (int i = 0; i < 3; ++i) {
+    const float* z = z_draw + D * (t % noise::kStepsPerDraw);
+    E e[D], is_coef[D];
+    for (int i = 0; i < D; ++i) {
       const E nom = simd::narrow<E>(nominal[t][i]);
       const E raw = nom + sigma[i] * E(z[i]);  // float normals widen exactly
       if (raw < -a || raw > a) ++out.clamped;
       u[i] = clamp_axis(raw, a);
       e[i] = u[i] - nom;
       is_coef[i] = simd::narrow<E>(nominal[t][i] / sig2[i]);
-      if (eps != nullptr) eps[3 * t + i] = e[i];
+      if (eps != nullptr) eps[D * t + i] = e[i];
     }
-    is_sum = is_sum + (is_coef[0] * e[0] + is_coef[1] * e[1] + is_coef[2] * e[2]);
+    is_sum = is_sum + weighted_axis_sum<D>(is_coef, e);
   };
   const E cost = rollout_controls(model, config.horizon, control, on_term, on_state);
   out.state_cost = cost;

@@ -13,11 +13,12 @@ namespace sightline::pic {
 /// nominal_t += delta~_t, with delta~ the exponentially smoothed update
 /// (delta~_0 = delta_0, delta~_t = s * delta~_{t-1} + (1 - s) * delta_t; s = 0 is the plain MPPI
 /// update), then clamped to the acceleration box. `delta` is axis-major: delta[i * H + t].
-inline void apply_update(const PicConfig& config, const double* delta, std::vector<Vec3>& nominal) {
+template <class Control>
+void apply_update(const PicConfig& config, const double* delta, std::vector<Control>& nominal) {
   const int horizon = config.horizon;
   const double s = config.smoothing;
   const double a = config.max_accel;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < Control::RowsAtCompileTime; ++i) {
     double smoothed = delta[i * horizon];
     for (int t = 0; t < horizon; ++t) {
       if (t > 0) smoothed = s * smoothed + (1.0 - s) * delta[i * horizon + t];
@@ -30,26 +31,32 @@ inline void apply_update(const PicConfig& config, const double* delta, std::vect
 }
 
 /// Warm start: drop the first control, repeat the last.
-inline void shift_nominal(std::vector<Vec3>& nominal) {
+template <class Control>
+void shift_nominal(std::vector<Control>& nominal) {
   for (std::size_t t = 1; t < nominal.size(); ++t) nominal[t - 1] = nominal[t];
 }
 
 /// What both samplers share: the validated configuration and the nominal sequence, with the
 /// Sampler accessors over them. Starts from a zero nominal.
-template <class Problem>
-class NominalSampler : public BasicSampler<Problem> {
+template <class Problem, int D>
+class NominalSampler : public BasicSampler<Problem, D> {
  public:
-  /// `model_precision` is the precision of the model's rollouts; the configuration must name it.
+  using Control = typename BasicSampler<Problem, D>::Control;
+
+  /// `model_precision` is the precision of the model's rollouts; the configuration must name it,
+  /// and one noise std per control axis.
   NominalSampler(const PicConfig& config, Precision model_precision) : config_(config) {
     config_.validate();
     SIGHTLINE_CHECK(config_.precision == model_precision, "pic sampler: precision: the model rolls out in ",
                     to_string(model_precision), " but the configuration asks for ", to_string(config_.precision));
-    nominal_.assign(static_cast<std::size_t>(config_.horizon), Vec3::Zero());
+    SIGHTLINE_CHECK(config_.sigma.size() == static_cast<std::size_t>(D), "pic sampler: sigma: the model has ", D,
+                    " controls per step but the configuration gives ", config_.sigma.size(), " noise stds");
+    nominal_.assign(static_cast<std::size_t>(config_.horizon), Control::Zero());
   }
-  Vec3 first_control() const override { return nominal_.front(); }
+  Control first_control() const override { return nominal_.front(); }
   void shift() override { shift_nominal(nominal_); }
-  const std::vector<Vec3>& nominal() const override { return nominal_; }
-  void set_nominal(const std::vector<Vec3>& nominal) override {
+  const std::vector<Control>& nominal() const override { return nominal_; }
+  void set_nominal(const std::vector<Control>& nominal) override {
     SIGHTLINE_CHECK(nominal.size() == nominal_.size(), "pic sampler: nominal: must have horizon = ",
                     nominal_.size(), " controls (got ", nominal.size(), ")");
     nominal_ = nominal;
@@ -69,7 +76,7 @@ class NominalSampler : public BasicSampler<Problem> {
 
  protected:
   PicConfig config_;
-  std::vector<Vec3> nominal_;
+  std::vector<Control> nominal_;
 
  private:
   const Problem* pending_problem_ = nullptr;

@@ -8,8 +8,9 @@
 // simd::PackF/PackU32 for kFloatLanes samples. Both spell the same IEEE operations in the same
 // order, so the scalar reference sampler and the SIMD kernel draw bitwise identical noise
 // (tested). The noise of sample k at time step t is a pure function of (key, k, t): thread count,
-// block size and lane width never change it. Steps come in fours, so that three Philox blocks
-// (twelve words) give exactly the six Box-Muller pairs of four steps' twelve normals.
+// block size and lane width never change it. Steps come in fours, so that for D control axes D
+// Philox blocks (4 D words) give exactly the 2 D Box-Muller pairs of four steps' 4 D normals
+// (for the UAV's D = 3: three blocks, twelve normals).
 #pragma once
 
 #include <algorithm>
@@ -221,21 +222,22 @@ template <int B, class F>
   }
 }
 
-/// Time steps per noise draw, and the normals of one draw (three axes per step).
+/// Time steps per noise draw, and the normals of one draw of D axes per step.
 inline constexpr int kStepsPerDraw = 4;
-inline constexpr int kNormalsPerDraw = 3 * kStepsPerDraw;
-
-/// The twelve standard normals of sample k at time steps 4q .. 4q + 3: three Philox4x32-10 blocks
-/// with counters (k, 3q + b, ctr2, ctr3), b = 0, 1, 2. The words (x0, x1, x2, x3) of block b make
+template <int D>
+inline constexpr int kNormalsPerDrawOf = D * kStepsPerDraw;
+/// The 4 D standard normals of sample k at time steps 4q .. 4q + 3: D Philox4x32-10 blocks with
+/// counters (k, D q + b, ctr2, ctr3), b = 0 .. D - 1. The words (x0, x1, x2, x3) of block b make
 /// the Box-Muller pairs 2b (radius word x0, angle word x1) and 2b + 1 (x2, x3); pair j gives
-/// z[2j] = r cos and z[2j + 1] = r sin, and z[3 s + axis] belongs to step 4q + s. F is float (one
+/// z[2j] = r cos and z[2j + 1] = r sin, and z[D s + axis] belongs to step 4q + s. F is float (one
 /// sample) or simd::PackF (kFloatLanes samples).
-template <class F>
+template <class F, int D = 3>
 [[gnu::always_inline]] inline void normals_step_quad(const Stream& stream, simd::Bits<F> k, std::uint32_t q,
-                                                     F z[kNormalsPerDraw]) {
+                                                     F z[kNormalsPerDrawOf<D>]) {
   static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
-  simd::Bits<F> words[3][4];
-  philox_words<3, F>(stream, k, 3 * q, words);
+  static_assert(D >= 1 && D <= kMaxControlDim, "the samplers draw 1 to kMaxControlDim axes per step");
+  simd::Bits<F> words[D][4];
+  philox_words<D, F>(stream, k, static_cast<std::uint32_t>(D) * q, words);
   // Pair p uses words[p / 2][2 (p % 2)] and [.. + 1] and gives z[2 p], z[2 p + 1].
   const auto pair = [&](int p) {
     const simd::Bits<F>* w = words[p / 2] + 2 * (p % 2);
@@ -245,28 +247,28 @@ template <class F>
     z[2 * p] = r * c;
     z[2 * p + 1] = r * s;
   };
-  // Unrolled, the six pairs' temporaries would be live beside the twelve words: the packs run
-  // faster rolled (fewer spills), the scalar reference unrolled.
+  // Unrolled, the pairs' temporaries would be live beside the words: the packs run faster
+  // rolled (fewer spills), the scalar reference unrolled.
   if constexpr (std::is_same_v<F, float>) {
-#pragma GCC unroll 6
-    for (int p = 0; p < 6; ++p) pair(p);
+#pragma GCC unroll 16
+    for (int p = 0; p < 2 * D; ++p) pair(p);
   } else {
-    for (int p = 0; p < 6; ++p) pair(p);
+    for (int p = 0; p < 2 * D; ++p) pair(p);
   }
 }
 
-/// The normals of the kFloatLanes samples k at steps 0 .. h - 1, as the fast kernel draws a
-/// group's noise: rows[(3 t + axis) * kFloatLanes + lane], in E (float, or double widened
+/// The normals of the kFloatLanes samples k at steps 0 .. h - 1 of D axes, as the fast kernel
+/// draws a group's noise: rows[(D t + axis) * kFloatLanes + lane], in E (float, or double widened
 /// exactly).
-template <class E>
+template <class E, int D = 3>
 [[gnu::always_inline]] inline void normals_group_rows(const Stream& stream, simd::PackU32 k, int h, E* rows) {
   constexpr int kRow = simd::kFloatLanes;
   for (int q = 0; kStepsPerDraw * q < h; ++q) {
-    simd::PackF z[kNormalsPerDraw];
-    normals_step_quad<simd::PackF>(stream, k, static_cast<std::uint32_t>(q), z);
+    simd::PackF z[kNormalsPerDrawOf<D>];
+    normals_step_quad<simd::PackF, D>(stream, k, static_cast<std::uint32_t>(q), z);
     const int steps = std::min(kStepsPerDraw, h - kStepsPerDraw * q);
-    for (int n = 0; n < 3 * steps; ++n) {
-      E* row = rows + static_cast<std::size_t>(3 * kStepsPerDraw * q + n) * kRow;
+    for (int n = 0; n < D * steps; ++n) {
+      E* row = rows + static_cast<std::size_t>(kNormalsPerDrawOf<D> * q + n) * kRow;
       if constexpr (std::is_same_v<E, float>) {
         simd::store(row, z[n]);
       } else {

@@ -3,28 +3,34 @@
 
 #include <memory>
 #include <span>
+#include <type_traits>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "pic/config.h"
 
 namespace sightline::pic {
 
 /// Common interface so the closed loop, tests and benchmarks can use either implementation, for
-/// any rollout model (pic/model.h) planning for a Problem.
-template <class Problem>
+/// any rollout model (pic/model.h) planning for a Problem with D controls per step.
+template <class Problem, int D = 3>
 class BasicSampler {
  public:
+  static constexpr int kControlDim = D;
+  using Control = Eigen::Matrix<double, D, 1>;  ///< one step's controls (Vec3 for the UAV)
+
   virtual ~BasicSampler() = default;
   /// One MPPI iteration: sample K noise sequences (Philox keyed by `key`), roll out, cost,
   /// weights, weighted update of the nominal sequence. Does not shift.
   virtual IterationStats iterate(const Problem& problem, const NoiseKey& key) = 0;
   /// The first control of the nominal sequence (what the UAV applies now).
-  virtual Vec3 first_control() const = 0;
+  virtual Control first_control() const = 0;
   /// Warm start: drop the first control, repeat the last.
   virtual void shift() = 0;
   /// Nominal sequence, H controls.
-  virtual const std::vector<Vec3>& nominal() const = 0;
-  virtual void set_nominal(const std::vector<Vec3>& nominal) = 0;
+  virtual const std::vector<Control>& nominal() const = 0;
+  virtual void set_nominal(const std::vector<Control>& nominal) = 0;
   virtual const PicConfig& config() const = 0;
   /// Softmax weights of the K samples in the last iterate() (sum 1), sample order; empty before.
   virtual std::span<const double> weights() const { return {}; }
@@ -50,6 +56,11 @@ class BasicSampler {
 
 /// The sampler of the UAV models (pic/double_integrator_model.h), the one the closed loop uses.
 using Sampler = BasicSampler<PicProblem>;
+static_assert(std::is_same_v<Sampler::Control, Vec3>);
+
+/// The sampler interface of rollout model M.
+template <class M>
+using SamplerOf = BasicSampler<typename M::Problem, M::kControlDim>;
 
 /// Fast kernel of the UAV model `params.model`: SIMD lanes over samples, oneTBB parallel_for over
 /// fixed sample blocks inside a task_arena of `threads` threads. Bitwise identical results for

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.h"
@@ -22,8 +23,8 @@ namespace sightline::pic {
 /// One iteration of samplers[i] on problems[i] with keys[i], in `arena`. Every sampler must allow
 /// the arena's threads (max_threads(): a fast sampler keeps scratch per thread of the count it
 /// was made for); otherwise InvariantError before any work.
-template <class Problem>
-std::vector<IterationStats> iterate_together(std::span<BasicSampler<Problem>* const> samplers,
+template <class Problem, int D = 3>  // named, not deduced: a vector of samplers converts to the span
+std::vector<IterationStats> iterate_together(std::span<std::type_identity_t<BasicSampler<Problem, D>>* const> samplers,
                                              std::span<const Problem> problems, std::span<const NoiseKey> keys,
                                              tbb::task_arena& arena) {
   const std::size_t n = samplers.size();

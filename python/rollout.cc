@@ -22,7 +22,7 @@ py::dict config_dict(const pic::PicConfig& c, const pic::UavModelParams& m) {
   py::dict d;
   d["dt"] = c.dt;
   d["lambda"] = c.lambda;
-  d["sigma"] = py::make_tuple(c.sigma.x(), c.sigma.y(), c.sigma.z());
+  d["sigma"] = py::make_tuple(c.sigma[0], c.sigma[1], c.sigma[2]);
   d["max_accel"] = c.max_accel;
   d["max_speed"] = m.max_speed;
   d["importance_sampling_scale"] = c.importance_sampling_scale;

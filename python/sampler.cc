@@ -169,7 +169,7 @@ threads: 0 = every core; results are the same for any thread count. precision: "
       .def(py::init<int, int, double, double, double, double, double, double, double, const py::object&, int,
                     const std::string&>(),
            py::kw_only(), py::arg("samples") = d.samples, py::arg("horizon") = d.horizon,
-           py::arg("sigma") = d.sigma.x(), py::arg("lambda_") = d.lambda, py::arg("ess_target") = d.adaptive_ess_fraction,
+           py::arg("sigma") = d.sigma[0], py::arg("lambda_") = d.lambda, py::arg("ess_target") = d.adaptive_ess_fraction,
            py::arg("smoothing") = d.smoothing, py::arg("dt") = d.dt, py::arg("max_accel") = d.max_accel,
            py::arg("obstacle_margin_m") = pic::UavModelParams{}.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0,
            py::arg("precision") = pic::to_string(d.precision))

@@ -138,7 +138,7 @@ TEST(ControllerConfig, SamplerOverridesFollowTheFilesRules) {
                           source);
   EXPECT_EQ(p.samples, 64);
   EXPECT_EQ(p.horizon, 7);
-  EXPECT_EQ(p.sigma, Vec3::Constant(0.5));
+  EXPECT_EQ(p.sigma, std::vector<double>(3, 0.5));
   EXPECT_EQ(p.smoothing, 0.25);
   EXPECT_EQ(p.precision, pic::Precision::kFloat);
   EXPECT_EQ(p.adaptive_ess_fraction, defaults.adaptive_ess_fraction);

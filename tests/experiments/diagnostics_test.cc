@@ -37,7 +37,7 @@ struct Iterated {
 
 pic::PicConfig test_config() {
   pic::PicConfig c = pic::benchmark_config(200, 24);
-  c.sigma = Vec3(2.5, 2.0, 1.5);
+  c.sigma = {2.5, 2.0, 1.5};
   c.adaptive_ess_fraction = 0.2;
   return c;
 }

@@ -39,7 +39,7 @@ BoxWorldProblem box_problem() {
 
 PicConfig box_config(int samples, int horizon) {
   PicConfig c = benchmark_config(samples, horizon);
-  c.sigma = Vec3(1.5, 1.0, 0.6);
+  c.sigma = {1.5, 1.0, 0.6};
   c.lambda = 10.0;
   c.importance_sampling_scale = 0.5;
   c.smoothing = 0.2;

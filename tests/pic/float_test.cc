@@ -30,8 +30,8 @@ PicConfig float_config(PicConfig c) {
 // Both samplers iterate from the same nominal every time (the reference's, handed to the fast
 // one), so every iteration's costs must be bitwise equal; the weights, statistics and update are
 // double sums in different orders and agree to rounding.
-template <class Problem>
-void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSampler<Problem>& ref,
+template <class Problem, int D>
+void expect_float_fast_equals_reference(BasicSampler<Problem, D>& fast, BasicSampler<Problem, D>& ref,
                                         const Problem& problem, int iterations) {
   for (int it = 0; it < iterations; ++it) {
     const NoiseKey key{321, 2, static_cast<std::uint64_t>(it)};
@@ -47,13 +47,13 @@ void expect_float_fast_equals_reference(BasicSampler<Problem>& fast, BasicSample
       testing::expect_close(fast.weights()[k], ref.weights()[k], 1e-12, "weight");
     }
     for (std::size_t t = 0; t < ref.nominal().size(); ++t) {
-      for (int i = 0; i < 3; ++i) testing::expect_close(fast.nominal()[t][i], ref.nominal()[t][i], 1e-12, "nominal");
+      for (int i = 0; i < D; ++i) testing::expect_close(fast.nominal()[t][i], ref.nominal()[t][i], 1e-12, "nominal");
     }
     fast.shift();
     ref.shift();
   }
   double moved = 0;
-  for (const Vec3& u : ref.nominal()) moved += u.norm();
+  for (const auto& u : ref.nominal()) moved += u.norm();
   EXPECT_GT(moved, 0.1);
 }
 

@@ -30,7 +30,7 @@ TEST(Model, RolloutOfTheNominalPlanIsThePlantsFlight) {
     m.model = UavModel::kDoubleIntegratorDrag;
     m.drag_per_m = drag;
   }
-  c.sigma = Vec3::Constant(1e-150);  // u = u_nom + sigma z rounds to u_nom: every sample is the plan
+  c.sigma = {1e-150, 1e-150, 1e-150};  // u = u_nom + sigma z rounds to u_nom: every sample is the plan
   m.weights = CostWeights{};
   m.weights[UavCostTerms::kGoal] = 1.0;
   m.weights[UavCostTerms::kVelocity] = 0.0;
@@ -80,7 +80,7 @@ TEST(Model, ImportanceSamplingScaleMatchesTheClosedForm) {
     PicConfig c = benchmark_config(1, 1);
     UavModelParams m;
     m.weights = CostWeights::zero();
-    c.sigma = Vec3(0.5, 1.0, 2.0);
+    c.sigma = {0.5, 1.0, 2.0};
     c.importance_sampling_scale = gamma;
     auto sampler = make_reference_sampler(c, m);
     const Vec3 nominal(0.4, -0.3, 0.2);

@@ -53,7 +53,7 @@ TEST(NoiseStream, KeyDependsOnSeedUavAndStep) {
 }
 
 // The normals of four steps, one sample at a time or kFloatLanes at once.
-void draw(const noise::Stream& stream, std::uint32_t k, std::uint32_t q, float z[noise::kNormalsPerDraw]) {
+void draw(const noise::Stream& stream, std::uint32_t k, std::uint32_t q, float z[noise::kNormalsPerDrawOf<3>]) {
   noise::normals_step_quad<float>(stream, k, q, z);
 }
 
@@ -63,12 +63,12 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
     for (std::uint32_t k0 = 0; k0 < 4096; k0 += simd::kFloatLanes) {
       simd::PackU32 k;
       for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
-      simd::PackF zp[noise::kNormalsPerDraw];
+      simd::PackF zp[noise::kNormalsPerDrawOf<3>];
       noise::normals_step_quad<simd::PackF>(stream, k, q, zp);
       for (int l = 0; l < simd::kFloatLanes; ++l) {
-        float z[noise::kNormalsPerDraw];
+        float z[noise::kNormalsPerDrawOf<3>];
         draw(stream, k0 + static_cast<std::uint32_t>(l), q, z);
-        for (int i = 0; i < noise::kNormalsPerDraw; ++i) {
+        for (int i = 0; i < noise::kNormalsPerDrawOf<3>; ++i) {
           ASSERT_EQ(std::bit_cast<std::uint32_t>(z[i]), std::bit_cast<std::uint32_t>(zp[i][l]))
               << "k=" << k0 + l << " q=" << q << " i=" << i;
         }
@@ -77,15 +77,53 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
   }
 }
 
+// A draw of D axes (four steps, 4 D normals) is the D one-block draws D q .. D q + D - 1 end to
+// end, for the scalar and the packed paths alike: D blocks per draw generalise the UAV's three
+// (whose normals the other tests pin to Random123 and Box-Muller).
+template <int D>
+void expect_draw_is_its_blocks(const noise::Stream& stream) {
+  for (std::uint32_t q = 0; q < 5; ++q) {
+    for (std::uint32_t k0 = 0; k0 < 64; k0 += simd::kFloatLanes) {
+      simd::PackU32 k;
+      for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
+      simd::PackF zp[noise::kNormalsPerDrawOf<D>];
+      noise::normals_step_quad<simd::PackF, D>(stream, k, q, zp);
+      for (int l = 0; l < simd::kFloatLanes; ++l) {
+        float z[noise::kNormalsPerDrawOf<D>];
+        noise::normals_step_quad<float, D>(stream, k[l], q, z);
+        for (int b = 0; b < D; ++b) {
+          float block[noise::kNormalsPerDrawOf<1>];
+          noise::normals_step_quad<float, 1>(stream, k[l], D * q + static_cast<std::uint32_t>(b), block);
+          for (int i = 0; i < 4; ++i) {
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(z[4 * b + i]), std::bit_cast<std::uint32_t>(block[i]))
+                << "D=" << D << " k=" << k[l] << " q=" << q << " block " << b;
+            ASSERT_EQ(std::bit_cast<std::uint32_t>(zp[4 * b + i][l]), std::bit_cast<std::uint32_t>(block[i]))
+                << "packed, D=" << D << " k=" << k[l] << " q=" << q << " block " << b;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(Normals, ADrawOfDAxesIsDBlocks) {
+  const noise::Stream stream = noise::make_stream({5, 2, 8});
+  expect_draw_is_its_blocks<1>(stream);
+  expect_draw_is_its_blocks<2>(stream);
+  expect_draw_is_its_blocks<3>(stream);
+  expect_draw_is_its_blocks<5>(stream);
+  expect_draw_is_its_blocks<8>(stream);
+}
+
 TEST(Normals, DependOnlyOnSampleAndStep) {
   const noise::Stream stream = noise::make_stream({9, 0, 0});
-  float a[noise::kNormalsPerDraw], b[noise::kNormalsPerDraw], c[noise::kNormalsPerDraw],
-      d[noise::kNormalsPerDraw];
+  float a[noise::kNormalsPerDrawOf<3>], b[noise::kNormalsPerDrawOf<3>], c[noise::kNormalsPerDrawOf<3>],
+      d[noise::kNormalsPerDrawOf<3>];
   draw(stream, 10, 3, a);
   draw(stream, 10, 3, b);
   draw(stream, 11, 3, c);
   draw(stream, 10, 4, d);
-  for (int i = 0; i < noise::kNormalsPerDraw; ++i) {
+  for (int i = 0; i < noise::kNormalsPerDrawOf<3>; ++i) {
     EXPECT_EQ(a[i], b[i]);
     EXPECT_NE(a[i], c[i]);
     EXPECT_NE(a[i], d[i]);
@@ -104,7 +142,7 @@ TEST(Normals, AreBoxMullerOfTheDrawsPhiloxWords) {
   double max_rel = 0, max_abs_z = 0;
   for (std::uint32_t k = 0; k < 20000; ++k) {
     for (std::uint32_t q = 0; q < 3; ++q) {
-      float z[noise::kNormalsPerDraw];
+      float z[noise::kNormalsPerDrawOf<3>];
       draw(stream, k, q, z);
       for (std::uint32_t b = 0; b < 3; ++b) {
         const auto w = philox({{k, 3 * q + b, stream.ctr2, stream.ctr3}}, philox_key);
@@ -138,7 +176,7 @@ TEST(Normals, HaveZeroMeanUnitVarianceAndNoCorrelation) {
   double cross01 = 0, cross02 = 0, max_abs = 0;
   for (int k = 0; k < n / 8; ++k) {
     for (std::uint32_t t = 0; t < 8; ++t) {
-      float draw_z[noise::kNormalsPerDraw];
+      float draw_z[noise::kNormalsPerDrawOf<3>];
       draw(stream, static_cast<std::uint32_t>(k), t / noise::kStepsPerDraw, draw_z);
       const float* z = draw_z + 3 * (t % noise::kStepsPerDraw);
       for (int i = 0; i < 3; ++i) {

@@ -31,7 +31,7 @@ inline PicProblem rich_problem() {
 
 inline PicConfig rich_config(int samples, int horizon) {
   PicConfig c = benchmark_config(samples, horizon);
-  c.sigma = Vec3(1.0, 0.7, 0.4);
+  c.sigma = {1.0, 0.7, 0.4};
   c.lambda = 20.0;
   c.smoothing = 0.3;
   c.importance_sampling_scale = 0.7;
@@ -61,8 +61,8 @@ inline void expect_close(double a, double b, double tol, const char* what) {
 // Iterates both samplers side by side (with a shift in between): the first iteration's rollout
 // costs are bitwise equal (same nominal, same per-sample arithmetic); weights, statistics and the
 // nominal agree to rounding (the sums over samples run in different orders).
-template <class Problem>
-void expect_fast_equals_reference(BasicSampler<Problem>& fast, BasicSampler<Problem>& ref, const Problem& problem,
+template <class Problem, int D>
+void expect_fast_equals_reference(BasicSampler<Problem, D>& fast, BasicSampler<Problem, D>& ref, const Problem& problem,
                                   int iterations) {
   const int horizon = ref.config().horizon;
   for (int it = 0; it < iterations; ++it) {
@@ -83,19 +83,19 @@ void expect_fast_equals_reference(BasicSampler<Problem>& fast, BasicSampler<Prob
       expect_close(fast.weights()[k], ref.weights()[k], 1e-12, "weight");
     }
     for (int t = 0; t < horizon; ++t) {
-      for (int i = 0; i < 3; ++i) expect_close(fast.nominal()[t][i], ref.nominal()[t][i], 1e-12, "nominal");
+      for (int i = 0; i < D; ++i) expect_close(fast.nominal()[t][i], ref.nominal()[t][i], 1e-12, "nominal");
     }
     fast.shift();
     ref.shift();
   }
   double moved = 0;  // the comparison is not between two zero sequences
-  for (const Vec3& u : ref.nominal()) moved += u.norm();
+  for (const auto& u : ref.nominal()) moved += u.norm();
   EXPECT_GT(moved, 0.1);
 }
 
 // Every sampler gives bitwise the same statistics, nominal and weights on every iteration.
-template <class Problem>
-void expect_bitwise_identical(const std::vector<std::unique_ptr<BasicSampler<Problem>>>& samplers,
+template <class Problem, int D>
+void expect_bitwise_identical(const std::vector<std::unique_ptr<BasicSampler<Problem, D>>>& samplers,
                               const Problem& problem, int iterations) {
   const int horizon = samplers[0]->config().horizon;
   for (int it = 0; it < iterations; ++it) {
@@ -109,7 +109,7 @@ void expect_bitwise_identical(const std::vector<std::unique_ptr<BasicSampler<Pro
       EXPECT_EQ(s0.weight_entropy, sj.weight_entropy);
       EXPECT_EQ(s0.lambda, sj.lambda);
       for (int t = 0; t < horizon; ++t) {
-        for (int i = 0; i < 3; ++i) ASSERT_EQ(samplers[0]->nominal()[t][i], samplers[j]->nominal()[t][i]);
+        for (int i = 0; i < D; ++i) ASSERT_EQ(samplers[0]->nominal()[t][i], samplers[j]->nominal()[t][i]);
       }
       const auto w0 = samplers[0]->weights(), wj = samplers[j]->weights();
       ASSERT_EQ(w0.size(), wj.size());
