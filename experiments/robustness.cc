@@ -17,21 +17,21 @@ using nlohmann::json;
 // One comparison of a paper table: treated against ablated on one metric, per UAV.
 struct Comparison {
   const char* table;
-  std::vector<std::string> uavs;  ///< "" is the whole run
+  UavRows uavs;  ///< the whole run, or every UAV the family's records hold
   const char* metric;
   Variant treated, ablated;
 };
 
 const std::vector<Comparison>& comparisons() {
   static const std::vector<Comparison> list = {
-      {"los", {""}, "occluded_percent", Variant::kFull, Variant::kNoLos},
-      {"los", {""}, "occluded_percent", Variant::kPaperLos, Variant::kNoLos},
-      {"los", {""}, "occluded_percent", Variant::kPredictiveLos, Variant::kNoLos},
-      {"los", {""}, "occluded_percent", Variant::kPredictiveLos, Variant::kFull},
-      {"distance", {"aux1", "aux2"}, "distance_error_mean_m", Variant::kFull, Variant::kNoDistance},
-      {"distance", {"aux1", "aux2"}, "distance_error_max_m", Variant::kFull, Variant::kNoDistance},
-      {"pic", {"main", "aux1", "aux2"}, "path_length_m", Variant::kFull, Variant::kPid},
-      {"pic", {""}, "occluded_percent", Variant::kFull, Variant::kPid},
+      {"los", UavRows::kRun, "occluded_percent", Variant::kFull, Variant::kNoLos},
+      {"los", UavRows::kRun, "occluded_percent", Variant::kPaperLos, Variant::kNoLos},
+      {"los", UavRows::kRun, "occluded_percent", Variant::kPredictiveLos, Variant::kNoLos},
+      {"los", UavRows::kRun, "occluded_percent", Variant::kPredictiveLos, Variant::kFull},
+      {"distance", UavRows::kAux, "distance_error_mean_m", Variant::kFull, Variant::kNoDistance},
+      {"distance", UavRows::kAux, "distance_error_max_m", Variant::kFull, Variant::kNoDistance},
+      {"pic", UavRows::kMainAndAux, "path_length_m", Variant::kFull, Variant::kPid},
+      {"pic", UavRows::kRun, "occluded_percent", Variant::kFull, Variant::kPid},
   };
   return list;
 }
@@ -84,9 +84,11 @@ json build_robustness_table(const std::vector<RunRecord>& records) {
       families.insert(r.scenario);
     }
   json table = json::array();
+  std::map<std::string, std::vector<const RunRecord*>> by_family;
+  for (const auto& r : family_runs) by_family[r.scenario].push_back(&r);
   for (const Comparison& c : comparisons())
     for (const std::string& family : families)
-      for (const std::string& uav : c.uavs) {
+      for (const std::string& uav : uav_rows(by_family[family], c.uavs)) {
         const std::string treated = to_string(c.treated), ablated = to_string(c.ablated);
         const PairedEffect e = paired_effect(family_runs, family, uav, c.metric, treated, ablated);
         if (e.differences.empty()) continue;

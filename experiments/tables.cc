@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "experiments/paper_values.h"
+#include "experiments/run_output.h"
 #include "experiments/variant.h"
 
 namespace sightline {
@@ -35,11 +36,18 @@ std::vector<std::string> scenario_order(const Groups& groups) {
   return out;  // std::map order: s1_..., s2_..., which is the paper's order
 }
 
-void add_rows(json& table, const std::string& table_name, const Groups& groups,
-              const std::vector<std::string>& uavs, const std::vector<std::string>& metrics,
-              const std::vector<std::string>& variants) {
+// The records of every variant of `scenario`.
+std::vector<const RunRecord*> scenario_records(const Groups& groups, const std::string& scenario) {
+  std::vector<const RunRecord*> out;
+  for (const auto& [key, rs] : groups)
+    if (key.first == scenario) out.insert(out.end(), rs.begin(), rs.end());
+  return out;
+}
+
+void add_rows(json& table, const std::string& table_name, const Groups& groups, UavRows uav_set,
+              const std::vector<std::string>& metrics, const std::vector<std::string>& variants) {
   for (const auto& scenario : scenario_order(groups))
-    for (const auto& uav : uavs)
+    for (const auto& uav : uav_rows(scenario_records(groups, scenario), uav_set))
       for (const auto& metric : metrics)
         for (const auto& variant : variants) {
           const auto it = groups.find({scenario, variant});
@@ -66,6 +74,15 @@ void add_rows(json& table, const std::string& table_name, const Groups& groups,
 }
 
 }  // namespace
+
+std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, UavRows rows) {
+  if (rows == UavRows::kRun) return {""};
+  std::size_t uavs = 0;
+  for (const RunRecord* r : records) uavs = std::max(uavs, r->uavs.size());
+  std::vector<std::string> out;
+  for (std::size_t i = rows == UavRows::kAux ? 1 : 0; i < uavs; ++i) out.push_back(uav_name(static_cast<int>(i)));
+  return out;
+}
 
 double student_t_975(int df) {
   static const double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262,
@@ -126,12 +143,14 @@ Tables build_tables(const std::vector<RunRecord>& records) {
   t.los = json::array();
   t.distance = json::array();
   t.pic = json::array();
-  add_rows(t.los, "los", groups, {""}, {"occluded_percent"}, {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kPredictiveLos),
+  add_rows(t.los, "los", groups, UavRows::kRun, {"occluded_percent"},
+           {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kPredictiveLos),
             to_string(Variant::kFull)});
-  add_rows(t.distance, "distance", groups, {"aux1", "aux2"},
-           {"distance_error_max_m", "distance_error_mean_m"}, {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
-  add_rows(t.pic, "pic", groups, {"main", "aux1", "aux2"}, {"path_length_m"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
-  add_rows(t.pic, "pic", groups, {""}, {"occluded_percent"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
+  add_rows(t.distance, "distance", groups, UavRows::kAux, {"distance_error_max_m", "distance_error_mean_m"},
+           {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
+  add_rows(t.pic, "pic", groups, UavRows::kMainAndAux, {"path_length_m"},
+           {to_string(Variant::kPid), to_string(Variant::kFull)});
+  add_rows(t.pic, "pic", groups, UavRows::kRun, {"occluded_percent"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
   t.robustness = build_robustness_table(records);
   return t;
 }

@@ -33,12 +33,24 @@ PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::str
                            const std::string& uav, const std::string& metric, const std::string& treated,
                            const std::string& ablated);
 
+/// Which UAVs a comparison has rows for.
+enum class UavRows {
+  kRun,         ///< one row for the whole run (uav "")
+  kAux,         ///< a row per aux UAV
+  kMainAndAux,  ///< a row for the main UAV, then one per aux UAV
+};
+
+/// The row UAVs of `rows` for a scenario whose records are `records`: "main", "aux1" ..
+/// "auxN" with N the most aux UAVs any of them holds (a three-aux scenario gets aux3 rows), or
+/// {""} for kRun. Never a fixed list: every UAV of every run is in the tables.
+std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, UavRows rows);
+
 /// `x` with `digits` decimals, as the report prints numbers.
 std::string fixed_digits(double x, int digits = 2);
 
 struct Tables {
   nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los, predictive_los and full
-  nlohmann::json distance;  ///< Table III: distance errors per aux UAV, no_distance vs full
+  nlohmann::json distance;  ///< Table III: distance errors per aux UAV (every one), no_distance vs full
   nlohmann::json pic;       ///< Table IV: path lengths per UAV and occluded_percent, pid vs full
   /// The same comparisons over random families' instances: per family and row, the paired
   /// effect and the fraction of instances in which treated is lower (experiments/robustness.cc).

@@ -11,19 +11,28 @@ writes DIR/precision.json and DIR/precision.md."""
 import argparse
 import json
 import os
+import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from autotune_runs import summary  # noqa: E402  (the project's mean and 95% t interval)
 
-# (table, ablated variant, runs.jsonl metric keys): the comparisons the tables make.
+# (table, ablated variant, runs.jsonl metric keys for a scenario's aux UAVs): the comparisons the
+# tables make, every aux UAV the scenario's records hold (aux1 .. auxN).
 COMPARISONS = [
-    ("II (LoS)", "no_los", ["occluded_percent"]),
-    ("II (LoS)", "paper_los", ["occluded_percent"]),
-    ("II (LoS)", "predictive_los", ["occluded_percent"]),
-    ("III (distance)", "no_distance", [f"aux{i}_distance_error_{s}_m" for i in (1, 2) for s in ("mean", "max")]),
-    ("IV (PIC)", "pid", ["occluded_percent"] + [f"{u}_path_length_m" for u in ("main", "aux1", "aux2")]),
+    ("II (LoS)", "no_los", lambda aux: ["occluded_percent"]),
+    ("II (LoS)", "paper_los", lambda aux: ["occluded_percent"]),
+    ("II (LoS)", "predictive_los", lambda aux: ["occluded_percent"]),
+    ("III (distance)", "no_distance", lambda aux: [f"{u}_distance_error_{s}_m" for u in aux for s in ("mean", "max")]),
+    ("IV (PIC)", "pid", lambda aux: ["occluded_percent"] + [f"{u}_path_length_m" for u in ["main"] + aux]),
 ]
+
+
+def aux_uavs(runs, scenario):
+    """aux1 .. auxN, every aux UAV the scenario's records name, in order."""
+    names = {m.group(1) for (sc, _, _), r in runs.items() if sc == scenario
+             for m in [re.fullmatch(r"(aux\d+)_path_length_m", k) for k in r] if m}
+    return sorted(names, key=lambda n: int(n[3:]))
 
 
 def fail(message):
@@ -67,8 +76,9 @@ def compare(double_runs, float_runs):
     scenarios = sorted({sc for (sc, _, _) in double_runs})
     rows = []
     for scenario in scenarios:
+        aux = aux_uavs(double_runs, scenario)
         for table, ablated, metrics in COMPARISONS:
-            for metric in metrics:
+            for metric in metrics(aux):
                 d = paired(double_runs, scenario, ablated, metric)
                 f = paired(float_runs, scenario, ablated, metric)
                 if d is None or f is None:

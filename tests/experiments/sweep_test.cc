@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -89,6 +90,61 @@ TEST(Sweep, TablesAgreeWithTheRuns) {
   const std::string report = read_file(spec.out / "report.md");
   EXPECT_NE(report.find("reconstructions"), std::string::npos);
   EXPECT_NE(report.find("Table II"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// A scenario with three aux UAVs: Tables III and IV (and the report) have a row for each, none
+// left out, for the fixed scenario and for a random family's instances alike.
+TEST(Sweep, EveryAuxUavHasItsRowsInEveryPerUavTable) {
+  const fs::path dir = fresh_dir("three_aux");
+  // The family merge-patches s1_trees (arrays are replaced whole): it gets the same three.
+  json aux = json::parse(read_file(fs::path(builtin_scenario_dir()) / "s1_trees.json"))["aux"];
+  aux.push_back(json::object({{"start", json::array({12.0, 3.0, 8.0})}}));
+  for (const std::string name : {"s1_trees", "s1_trees_random"}) {
+    json doc = json::parse(read_file(fs::path(builtin_scenario_dir()) / (name + ".json")));
+    doc["name"] = name + "_three_aux";
+    doc["steps"] = 20;
+    doc["aux"] = aux;
+    std::ofstream(dir / (name + "_three_aux.json")) << doc.dump(2);
+  }
+  SweepSpec spec = tiny_spec(dir);
+  spec.scenarios = {(dir / "s1_trees_three_aux.json").string()};
+  spec.variants = {Variant::kFull, Variant::kNoDistance, Variant::kPid};
+  run_sweep(spec);
+  const auto uav_metrics = [](const json& table) {
+    std::set<std::pair<std::string, std::string>> out;
+    for (const auto& row : table)
+      if (!row["uav"].is_null()) out.insert({row["uav"].get<std::string>(), row["metric"].get<std::string>()});
+    return out;
+  };
+  using Set = std::set<std::pair<std::string, std::string>>;
+  EXPECT_EQ(uav_metrics(json::parse(read_file(spec.out / "table_distance.json"))),
+            (Set{{"aux1", "distance_error_max_m"}, {"aux1", "distance_error_mean_m"},
+                 {"aux2", "distance_error_max_m"}, {"aux2", "distance_error_mean_m"},
+                 {"aux3", "distance_error_max_m"}, {"aux3", "distance_error_mean_m"}}));
+  EXPECT_EQ(uav_metrics(json::parse(read_file(spec.out / "table_pic.json"))),
+            (Set{{"main", "path_length_m"}, {"aux1", "path_length_m"}, {"aux2", "path_length_m"},
+                 {"aux3", "path_length_m"}}));
+  EXPECT_NE(read_file(spec.out / "report.md").find("| aux3 | distance_error_mean_m |"), std::string::npos);
+  const std::vector<RunRecord> records = [&] {
+    std::vector<RunRecord> out;
+    for (const json& r : read_run_records(spec.out / "runs.jsonl", false)) out.push_back(RunRecord::from_json(r, "runs"));
+    return out;
+  }();
+  std::vector<const RunRecord*> pointers;
+  for (const RunRecord& r : records) pointers.push_back(&r);
+  EXPECT_EQ(uav_rows(pointers, UavRows::kAux), (std::vector<std::string>{"aux1", "aux2", "aux3"}));
+  EXPECT_EQ(uav_rows(pointers, UavRows::kMainAndAux), (std::vector<std::string>{"main", "aux1", "aux2", "aux3"}));
+  EXPECT_EQ(uav_rows(pointers, UavRows::kRun), std::vector<std::string>{""});
+
+  SweepSpec family = spec;
+  family.scenarios = {(dir / "s1_trees_random_three_aux.json").string()};
+  family.out = dir / "family";
+  run_sweep(family);
+  std::set<std::string> robust_uavs;
+  for (const auto& row : json::parse(read_file(family.out / "table_robustness.json")))
+    if (!row["uav"].is_null() && row["table"] == "distance") robust_uavs.insert(row["uav"].get<std::string>());
+  EXPECT_EQ(robust_uavs, (std::set<std::string>{"aux1", "aux2", "aux3"}));
   fs::remove_all(dir);
 }
 
