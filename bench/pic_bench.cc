@@ -76,7 +76,7 @@ void BM_NoiseDraw(benchmark::State& state) {
     for (int first = 0; first < samples; first += kGroup) {
       simd::PackU32 index;
       for (int l = 0; l < kGroup; ++l) index[l] = static_cast<std::uint32_t>(first + l);
-      noise::normals_group_rows<float>(stream, index, horizon, rows.data());
+      noise::normals_group_rows<float, 3>(stream, index, horizon, rows.data());
       benchmark::ClobberMemory();  // every group's stores happen, as the kernel's do
     }
   }

@@ -40,7 +40,8 @@ inline void step_model(T p[3], T v[3], const T u[3], simd::Element<T> dt, simd::
 }
 
 /// One step with quadratic drag `drag` (1/m) and an already clamped acceleration u: the drag
-/// -c |v| v of the step's starting velocity, explicit Euler (stable while c |v| dt < 2).
+/// -c |v| v of the step's starting velocity, explicit Euler (the drag alone never reverses v
+/// while c |v| dt < 1; the closed loop refuses c v_max dt >= 1).
 template <class T>
 inline void step_model_drag(T p[3], T v[3], const T u[3], simd::Element<T> dt, simd::Element<T> max_speed,
                             simd::Element<T> drag) {

@@ -370,6 +370,12 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
       if (!m) r.fail(model.path(), concat("unknown model (expected one of ", model.range(), ")"), *v);
       c.uav_model.model = *m;
     }
+    // A drag given to the model without drag is refused, not ignored.
+    if (c.uav_model.model != pic::UavModel::kDoubleIntegratorDrag && c.uav_model.drag_per_m != 0.0)
+      r.fail("/sampler/drag_per_m",
+             concat("is the drag of ", pic::to_string(pic::UavModel::kDoubleIntegratorDrag), ", but sampler/model is ",
+                    pic::to_string(c.uav_model.model)),
+             json(c.uav_model.drag_per_m));
   }
   if (const json* t = r.find(doc, "thc")) {
     if (const json* v = r.find(*t, los_margin_key().key.c_str()))

@@ -88,7 +88,7 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::U
     add_weighted(d.weighted_terms, r.terms, wk);
     clamped += r.clamped;
   }
-  d.clamped_fraction = static_cast<double>(clamped) / (3.0 * config.samples * config.horizon);
+  d.clamped_fraction = static_cast<double>(clamped) / (static_cast<double>(pic::Sampler::kControlDim) * config.samples * config.horizon);
 
   std::vector<int> order(static_cast<std::size_t>(config.samples));
   std::iota(order.begin(), order.end(), 0);

@@ -79,13 +79,18 @@ std::string verdict(const RowPair& p, const std::vector<RunRecord>& records, con
   return effect + " | " + agrees;
 }
 
+// A table of treated against ablated per row. `against_paper`: with the paper's two columns and
+// whether the direction agrees; off for two variants of ours that the paper has one column for
+// (its effect there is 0 by construction, so a verdict would mean nothing).
 void render_table(std::ostringstream& md, const json& table, const std::vector<RunRecord>& records,
                   const std::string& treated, const std::string& ablated, bool with_uav,
-                  const std::string& what, Tally& tally) {
+                  const std::string& what, Tally& tally, bool against_paper = true) {
   md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated << " (ours) | " << treated
-     << " (ours) | paper " << ablated << " | paper " << treated << " | effect " << treated << " − " << ablated
-     << " [95% CI] | direction agrees |\n";
-  md << "|---|" << (with_uav ? "---|---|" : "") << "---|---|---|---|---|---|\n";
+     << " (ours) |";
+  if (against_paper) md << " paper " << ablated << " | paper " << treated << " |";
+  md << " effect " << treated << " − " << ablated << " [95% CI] |" << (against_paper ? " direction agrees |" : "")
+     << "\n";
+  md << "|---|" << (with_uav ? "---|---|" : "") << (against_paper ? "---|---|---|---|---|---|\n" : "---|---|---|\n");
   for (const RowPair& p : pair_rows(table, treated, ablated)) {
     if (!p.full || !p.ablated) continue;
     if (p.full->at("metric") != what && what != "*") continue;
@@ -93,8 +98,13 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<R
     if (with_uav)
       md << " " << (p.full->at("uav").is_null() ? "all" : p.full->at("uav").get<std::string>())
          << " | " << p.full->at("metric").get<std::string>() << " |";
-    md << " " << pm(*p.ablated) << " | " << pm(*p.full) << " | " << paper(*p.ablated) << " | "
-       << paper(*p.full) << " | " << verdict(p, records, treated, ablated, tally) << " |\n";
+    const std::string v = verdict(p, records, treated, ablated, tally);
+    md << " " << pm(*p.ablated) << " | " << pm(*p.full) << " | ";
+    if (against_paper) {
+      md << paper(*p.ablated) << " | " << paper(*p.full) << " | " << v << " |\n";
+    } else {
+      md << v.substr(0, v.find(" | ")) << " |\n";
+    }
   }
 }
 
@@ -120,7 +130,8 @@ void render_paper_tables(std::ostringstream& md, const Tables& tables, const std
   summary_line(md, "Table II, the paper's Task 3 (% occluded)", t2p, to_string(Variant::kPaperLos));
   md << "**What the wider margin buys:** the paired effect of our margin over the paper's "
         "(full − paper_los) on the same seeds:\n\n";
-  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kPaperLos), false, "*", t2m);
+  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kPaperLos), false, "*", t2m,
+               false);
   md << "\nfull is lower than paper_los in " << t2m.full_lower << "/" << t2m.rows << " scenarios ("
      << t2m.significant << " with a 95% CI excluding 0). The paper's p2 alone does not keep the cone "
         "clear: a sphere whose clearance of p2 is in [0, r (1/cos(θ/2) − 1)) can still overlap the "
@@ -134,13 +145,14 @@ void render_paper_tables(std::ostringstream& md, const Tables& tables, const std
           "clearance and the one predicted `thc/los_prediction_s` ahead, every body (the obstacles' "
           "centres, the aux and the main UAV, so the cone too) extrapolated at constant velocity "
           "(sightline's docs/model.md, \"THC\"): a row switches on before a moving obstacle reaches "
-          "the zone, not once it is there. Against Task 3 off:\n\n";
+          "the zone, not once it is there. Against Task 3 off (the paper's column is its Task 3 active: it "
+          "has no predictive variant):\n\n";
     render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kNoLos), false, "*",
                  t2q);
     summary_line(md, "Table II, the predictive Task 3 (% occluded)", t2q, to_string(Variant::kPredictiveLos));
     md << "And its paired effect over full (predictive_los − full) on the same seeds:\n\n";
     render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kFull), false, "*",
-                 t2qf);
+                 t2qf, false);
     md << "\npredictive_los is lower than full in " << t2qf.full_lower << "/" << t2qf.rows << " scenarios ("
        << t2qf.significant << " with a 95% CI excluding 0).\n\n";
   }

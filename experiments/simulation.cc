@@ -57,6 +57,19 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   return c;
 }
 
+void check_drag(const ControllerConfig& config, const Scenario& scenario) {
+  for (const auto& [key, c] : {std::pair{"plant/drag_per_m", config.plant.drag_per_m},
+                               std::pair{"sampler/drag_per_m", config.uav_model.drag_per_m}}) {
+    SIGHTLINE_CHECK(std::isfinite(c) && c >= 0.0, key, ": must be finite and >= 0 (got ", shortest(c), ")");
+    for (const MotionBounds* b : {&scenario.main.bounds, &scenario.aux_bounds}) {
+      const double reach = c * b->max_speed * scenario.dt;
+      SIGHTLINE_CHECK(reach < 1.0, key, ": ", shortest(c), " per m reverses a ", shortest(b->max_speed),
+                      " m/s UAV's velocity within one ", shortest(scenario.dt), " s step of ", scenario.name,
+                      " (c v_max dt = ", shortest(reach), ", must be < 1)");
+    }
+  }
+}
+
 pic::UavModelParams ControllerConfig::default_uav_model() {
   pic::UavModelParams m;
   m.obstacle_margin_m = 0.5;
@@ -114,6 +127,7 @@ struct ClosedLoop::Impl {
     arena.initialize(threads);
     config.pic.validate();
     config.uav_model.validate();
+    check_drag(config, s);
     const int n = 1 + static_cast<int>(s.aux.size());
     uavs.resize(n);
     uavs[0].p = s.main.start;

@@ -22,14 +22,14 @@ namespace sightline {
 class DiagnosticsCollector;  // experiments/diagnostics.h
 class Progress;              // experiments/progress.h
 
-/// Everything about the controllers that is not part of the scenario. Defaults are the
-/// configuration every table is produced with; the same for every scenario.
 /// The simulated airframe, every UAV's (the main one included): what an experiment varies
 /// beside the controller.
 struct PlantParams {
   double drag_per_m = 0.0;  ///< quadratic drag c: v' = u - c |v| v (core/dynamics.h); 0 is the paper's
 };
 
+/// Everything about the controllers that is not part of the scenario, and the plant's airframe.
+/// Defaults are the configuration every table is produced with; the same for every scenario.
 struct ControllerConfig {
   pic::PicConfig pic = default_pic_config();  ///< every UAV's sampler
   /// The model every UAV's sampler plans with (weights: the aux UAVs'; max_speed is the plant's,
@@ -77,6 +77,12 @@ struct RunResult {
   RunTimings timings;
   SamplerSummary sampler;
 };
+
+/// Throws InputError naming the key when `config` cannot fly `scenario`: a drag (the plant's,
+/// `plant/drag_per_m`, or the samplers', `sampler/drag_per_m`) that is negative, not finite, or
+/// so large that c v_max dt >= 1 for a UAV's speed limit v_max (explicit Euler would reverse
+/// the velocity within a step). The sweep and the run check it before writing anything.
+void check_drag(const ControllerConfig& config, const Scenario& scenario);
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
 /// (scenario, variant, seed, config); `threads` changes only the speed. A random family flies

@@ -177,6 +177,7 @@ void run_sweep(const SweepSpec& spec) {
   std::map<std::string, Scenario> scenarios;
   for (const auto& s : spec.scenarios) scenarios.emplace(s, load_scenario(s));
   spec.config.pic.validate();
+  for (const auto& [arg, s] : scenarios) check_drag(spec.config, s);
   const std::vector<RunKey> plan = plan_runs(spec);
   // Every random instance drawn first (a few microseconds each): a family that cannot give one
   // for some seed fails before anything is written.

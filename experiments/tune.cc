@@ -185,7 +185,11 @@ ControllerConfig tune_cell_config(const ControllerConfig& base, const json& valu
   return apply_controller_config(doc, source, base, false);
 }
 
-void check_tune_spec(const TuneSpec& spec) { build_cells(spec); }
+void check_tune_spec(const TuneSpec& spec) {
+  const std::vector<Cell> cells = build_cells(spec);
+  const Scenario scenario = load_scenario(spec.scenario);
+  for (const Cell& cell : cells) check_drag(cell.config, scenario);
+}
 
 nlohmann::json run_tune(const TuneSpec& spec) {
   std::vector<Cell> cells = build_cells(spec);

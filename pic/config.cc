@@ -81,7 +81,7 @@ void UavModelParams::validate() const {
   SIGHTLINE_CHECK(max_speed > 0.0, kModel, ": max_speed: must be > 0 (got ", max_speed, ")");
   const auto check = [&](double value, const std::string& field) {
     SIGHTLINE_CHECK(std::isfinite(value) && value >= 0.0, kModel, ": ", field, ": must be finite and >= 0 (got ",
-                    value, ")");
+                    shortest(value), ")");
   };
   check(obstacle_margin_m, "obstacle_margin_m");
   for (int t = 0; t < UavCostTerms::kCount; ++t) check(weights[t], std::string("weights.") + UavCostTerms::kTable[t].name);

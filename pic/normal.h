@@ -231,9 +231,9 @@ inline constexpr int kNormalsPerDrawOf = D * kStepsPerDraw;
 /// the Box-Muller pairs 2b (radius word x0, angle word x1) and 2b + 1 (x2, x3); pair j gives
 /// z[2j] = r cos and z[2j + 1] = r sin, and z[D s + axis] belongs to step 4q + s. F is float (one
 /// sample) or simd::PackF (kFloatLanes samples).
-template <class F, int D = 3>
+template <class F, int D>
 [[gnu::always_inline]] inline void normals_step_quad(const Stream& stream, simd::Bits<F> k, std::uint32_t q,
-                                                     F z[kNormalsPerDrawOf<D>]) {
+                                                     F (&z)[kNormalsPerDrawOf<D>]) {
   static_assert(std::is_same_v<simd::Element<F>, float>, "the normals are drawn in single precision");
   static_assert(D >= 1 && D <= kMaxControlDim, "the samplers draw 1 to kMaxControlDim axes per step");
   simd::Bits<F> words[D][4];
@@ -260,7 +260,7 @@ template <class F, int D = 3>
 /// The normals of the kFloatLanes samples k at steps 0 .. h - 1 of D axes, as the fast kernel
 /// draws a group's noise: rows[(D t + axis) * kFloatLanes + lane], in E (float, or double widened
 /// exactly).
-template <class E, int D = 3>
+template <class E, int D>
 [[gnu::always_inline]] inline void normals_group_rows(const Stream& stream, simd::PackU32 k, int h, E* rows) {
   constexpr int kRow = simd::kFloatLanes;
   for (int q = 0; kStepsPerDraw * q < h; ++q) {

@@ -33,15 +33,18 @@ def fail(message):
     sys.exit(2)
 
 
-def aux_path_length(record):
-    """The mean path length of the run's aux UAVs (every auxN the record has)."""
-    lengths = [v for k, v in record.items() if re.fullmatch(r"aux\d+_path_length_m", k)]
-    return sum(lengths) / len(lengths)
+def aux_mean(metric):
+    """The mean of `metric` over the run's aux UAVs (every auxN_<metric> the record has)."""
+    def value(record):
+        xs = [v for k, v in record.items() if re.fullmatch(rf"aux\d+_{metric}", k)]
+        return sum(xs) / len(xs)
+    return value
 
 
 METRICS = {
     "occluded_percent": ("% occluded", lambda r: r["occluded_percent"]),
-    "aux_path_length_m": ("aux path length (m)", aux_path_length),
+    "aux_path_length_m": ("aux path length (m)", aux_mean("path_length_m")),
+    "aux_distance_error_mean_m": ("aux distance error (m)", aux_mean("distance_error_mean_m")),
 }
 
 
@@ -57,7 +60,7 @@ def sweep(binary, out, name, doc, args):
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "controller.json", json.dumps(doc, indent=2) + "\n")
-    extra = ["--samples", args.samples] if args.samples else []
+    extra = ["--samples", args.samples] if args.samples is not None else []
     code, _, err = cli(binary, "sweep", "--scenarios", ",".join(args.families), "--variants", "full", "--seeds",
                        args.seeds, "--threads", args.threads, "--quiet", "--config", folder / "controller.json",
                        "--out", folder, *extra)
@@ -107,7 +110,7 @@ def rows_for(base, naive, matched, families):
     return rows
 
 
-def markdown(rows, pairs):
+def markdown(rows):
     out = ["| plant drag c (1/m) | metric | c = 0 | naive planner | matched planner "
            "| naive − (c = 0) [95% CI] | matched − naive [95% CI] |",
            "|---|---|---|---|---|---|---|"]
@@ -123,7 +126,8 @@ def markdown(rows, pairs):
             n = sum(1 for e in mine if e["ci95_low"] is not None and (e["ci95_low"] > 0 or e["ci95_high"] < 0))
             counts.append(f"{label} {n}/{len(mine)}")
         excluding.append(f"{name}: {', '.join(counts)}")
-    return ("\n".join(out) + f"\n\n{pairs} paired (family, seed) instances per cell. Rows whose 95% CI "
+    pairs = sorted({r["naive_minus_baseline"]["n"] for r in rows})
+    return ("\n".join(out) + f"\n\n{' or '.join(map(str, pairs))} paired (family, seed) instances per cell. Rows whose 95% CI "
             f"excludes 0: {'; '.join(excluding)}.\n")
 
 
@@ -132,8 +136,10 @@ def report_section(pooled_md):
             "Every UAV flies with quadratic drag v' = u − c |v| v (`plant/drag_per_m`); the full controller's "
             "samplers plan either with the paper's drag-free model (*naive*) or with `double_integrator_drag` at "
             "the plant's c (*matched*), over the five random families. The effects are paired over the same "
-            "(family, seed) instances; each family's rows are in `drag/drag.md`. THC's saturation bounds the "
-            "commanded acceleration only, so it does not compensate the drag (docs/model.md, \"Plant drag\").\n\n"
+            "(family, seed) instances; each family's rows are in `drag/drag.md`. THC has no drag feed-forward and "
+            "its saturation is computed drag-free (docs/model.md, \"Plant drag\"). naive − (c = 0) holds both the "
+            "slower flight drag causes and the planner's mismatch; matched − naive is what modelling the drag "
+            "changes. The distance error is how well the aux UAVs hold the viewpoint distance (Task 2's aim).\n\n"
             f"{pooled_md}{END}\n")
 
 
@@ -166,6 +172,8 @@ def main():
         fail(f"--drags: each must be finite and > 0; 0 is the baseline (got {args.drags})")
     if args.seeds < 2:
         fail(f"--seeds: need at least 2 for an interval (got {args.seeds})")
+    if args.samples is not None and args.samples < 1:
+        fail(f"--samples: must be >= 1 (got {args.samples})")
     if args.threads < 1:
         fail(f"--threads: must be >= 1 (got {args.threads})")
     if args.report and not os.path.isfile(args.report):
@@ -173,8 +181,10 @@ def main():
     binary = sightline_binary()
     out = pathlib.Path(args.out)
     base = sweep(binary, out, "naive_0", config(0.0, False), args)
-    naive = {c: sweep(binary, out, f"naive_{c:g}", config(c, False), args) for c in drags}
-    matched = {c: sweep(binary, out, f"matched_{c:g}", config(c, True), args) for c in drags}
+    if len(set(map(repr, drags))) != len(drags):
+        fail(f"--drags: each once (got {args.drags})")
+    naive = {c: sweep(binary, out, f"naive_{c!r}", config(c, False), args) for c in drags}
+    matched = {c: sweep(binary, out, f"matched_{c!r}", config(c, True), args) for c in drags}
 
     families = args.families
     pooled = rows_for(base, naive, matched, families)
@@ -182,10 +192,10 @@ def main():
     table = {"schema": "sightline.drag_study/1", "families": families, "seeds": args.seeds, "drags_per_m": drags,
              "variant": "full", "samples": args.samples, "pooled": pooled, "by_family": by_family}
     write_atomic(out / "table_drag.json", json.dumps(table, indent=2) + "\n")
-    pooled_md = markdown(pooled, len(families) * args.seeds)
+    pooled_md = markdown(pooled)
     md = ["# Plant drag study\n", f"## Pooled over {', '.join(families)}\n", pooled_md]
     for f in families:
-        md += [f"## {f}\n", markdown(by_family[f], args.seeds)]
+        md += [f"## {f}\n", markdown(by_family[f])]
     write_atomic(out / "drag.md", "\n".join(md))
     if args.report:
         put_section(args.report, report_section(pooled_md))

@@ -188,6 +188,7 @@ int cmd_run() {
                     "--rollouts: the pid variant samples no rollouts (got ", rollouts, ")");
     diagnostics.emplace(rollouts, s.dt);
   }
+  check_drag(config, s);
   prepare_output_dir(opts.out);
   Progress progress(static_cast<std::size_t>(s.steps), true, "run", "steps", /*terminal_only=*/true);
   const RunResult run =

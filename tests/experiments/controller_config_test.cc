@@ -244,7 +244,8 @@ INSTANTIATE_TEST_SUITE_P(
                 with_schema(R"("sampler": {"model": "double_integrator_drag", "drag_per_m": -1})"),
                 "/sampler/drag_per_m: must be >= 0 (got -1)"},
         BadFile{"drag_without_drag_model", with_schema(R"("sampler": {"drag_per_m": 0.1})"),
-                "/sampler: drag_per_m: 0.1 is the drag of double_integrator_drag, but the model is double_integrator"},
+                "/sampler/drag_per_m: is the drag of double_integrator_drag, but sampler/model is double_integrator "
+                "(got 0.1)"},
         BadFile{"too_many_sample_steps", with_schema(R"("sampler": {"samples": 16777216, "horizon": 100})"),
                 "/sampler: samples * horizon: must be <= 100000000 (got 16777216 * 100 = 1677721600)"}),
     [](const ::testing::TestParamInfo<BadFile>& info) { return std::string(info.param.name); });

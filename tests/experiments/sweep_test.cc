@@ -148,6 +148,31 @@ TEST(Sweep, EveryAuxUavHasItsRowsInEveryPerUavTable) {
   fs::remove_all(dir);
 }
 
+// A drag that would reverse a UAV's velocity within one step is refused before anything is
+// written, naming the key; so is a negative one set through the library.
+TEST(Sweep, TooMuchDragIsRefusedBeforeAnythingIsWritten) {
+  const fs::path dir = fresh_dir("drag");
+  SweepSpec spec = tiny_spec(dir);
+  spec.config.plant.drag_per_m = 4.0;  // 4 per m * 3 m/s * 0.1 s = 1.2
+  try {
+    run_sweep(spec);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("plant/drag_per_m: 4 per m reverses a 3 m/s UAV's velocity within one 0.1 s "
+                                          "step of s1_trees (c v_max dt = 1.2000000000000002, must be < 1)", 0),
+              0u)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(spec.out));
+  spec.config.plant.drag_per_m = 0.0;
+  spec.config.uav_model.model = pic::UavModel::kDoubleIntegratorDrag;
+  spec.config.uav_model.drag_per_m = -0.5;
+  EXPECT_THROW(check_drag(spec.config, load_scenario(spec.scenarios[0])), InputError);
+  spec.config.uav_model.drag_per_m = 0.2;
+  EXPECT_NO_THROW(check_drag(spec.config, load_scenario(spec.scenarios[0])));
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, ResumedSweepGivesIdenticalTables) {
   const fs::path dir = fresh_dir("resume");
   SweepSpec spec = tiny_spec(dir);

@@ -53,8 +53,8 @@ TEST(NoiseStream, KeyDependsOnSeedUavAndStep) {
 }
 
 // The normals of four steps, one sample at a time or kFloatLanes at once.
-void draw(const noise::Stream& stream, std::uint32_t k, std::uint32_t q, float z[noise::kNormalsPerDrawOf<3>]) {
-  noise::normals_step_quad<float>(stream, k, q, z);
+void draw(const noise::Stream& stream, std::uint32_t k, std::uint32_t q, float (&z)[noise::kNormalsPerDrawOf<3>]) {
+  noise::normals_step_quad<float, 3>(stream, k, q, z);
 }
 
 TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
@@ -64,7 +64,7 @@ TEST(Normals, ScalarAndPackedPathsAgreeBitwise) {
       simd::PackU32 k;
       for (int l = 0; l < simd::kFloatLanes; ++l) k[l] = k0 + static_cast<std::uint32_t>(l);
       simd::PackF zp[noise::kNormalsPerDrawOf<3>];
-      noise::normals_step_quad<simd::PackF>(stream, k, q, zp);
+      noise::normals_step_quad<simd::PackF, 3>(stream, k, q, zp);
       for (int l = 0; l < simd::kFloatLanes; ++l) {
         float z[noise::kNormalsPerDrawOf<3>];
         draw(stream, k0 + static_cast<std::uint32_t>(l), q, z);

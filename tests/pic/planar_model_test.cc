@@ -153,6 +153,21 @@ TEST(PlanarModel, BitwiseIdenticalAcrossThreadsInDoubleAndFloat) {
   for (int k = 0; k < c.samples; ++k) ASSERT_EQ(fast->costs()[k], ref->costs()[k]) << k;
 }
 
+// Both axes are planned: from rest at the origin, the first control heads for the goal (4, 3).
+TEST(PlanarModel, BothControlAxesHeadForTheGoal) {
+  PicConfig c = planar_config(Precision::kDouble, 2048);
+  c.adaptive_ess_fraction = 0.2;
+  PlanarProblem problem = planar_problem();
+  problem.v[0] = 0.0;
+  problem.discs.clear();
+  auto sampler = make_fast_sampler(c, PlanarModel{}, 2);
+  for (std::uint64_t it = 0; it < 10; ++it) sampler->iterate(problem, NoiseKey{8, 0, it});
+  const Eigen::Vector2d u = sampler->first_control();
+  EXPECT_GT(u.x(), 0.5) << u.transpose();
+  EXPECT_GT(u.y(), 0.3) << u.transpose();
+  EXPECT_GT(u.x(), u.y()) << u.transpose();  // the goal is farther along x
+}
+
 TEST(PlanarModel, ConfigurationMustGiveOneNoiseStdPerControl) {
   PicConfig c = planar_config(Precision::kDouble, 16);
   c.sigma = {1.0, 1.0, 1.0};

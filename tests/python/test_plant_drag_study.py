@@ -27,14 +27,16 @@ def test_effects_are_the_paired_differences_and_the_report_section_is_replaced(t
     drag = tmp_path / "drag"
     base, naive, matched = runs(drag / "naive_0"), runs(drag / "naive_0.2"), runs(drag / "matched_0.2")
     # The three configurations differ where they should: the plant's drag, then the planner's model.
-    assert base[1]["config_hash"] != naive[1]["config_hash"] != matched[1]["config_hash"]
+    assert len({base[1]["config_hash"], naive[1]["config_hash"], matched[1]["config_hash"]}) == 3
     assert json.loads((drag / "matched_0.2" / "controller.json").read_text())["sampler"] == {
         "model": "double_integrator_drag", "drag_per_m": 0.2}
     assert naive[1]["aux1_path_length_m"] != base[1]["aux1_path_length_m"]  # the drag changed the flight
     table = json.loads((drag / "table_drag.json").read_text())
     rows = {r["metric"]: r for r in table["pooled"]}
     for metric, value in [("occluded_percent", lambda r: r["occluded_percent"]),
-                          ("aux_path_length_m", lambda r: (r["aux1_path_length_m"] + r["aux2_path_length_m"]) / 2)]:
+                          ("aux_path_length_m", lambda r: (r["aux1_path_length_m"] + r["aux2_path_length_m"]) / 2),
+                          ("aux_distance_error_mean_m",
+                           lambda r: (r["aux1_distance_error_mean_m"] + r["aux2_distance_error_mean_m"]) / 2)]:
         d_naive = [value(naive[s]) - value(base[s]) for s in (1, 2)]
         d_matched = [value(matched[s]) - value(naive[s]) for s in (1, 2)]
         assert abs(rows[metric]["naive_minus_baseline"]["mean"] - sum(d_naive) / 2) < 1e-12
