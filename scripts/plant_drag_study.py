@@ -41,10 +41,11 @@ def aux_mean(metric):
     return value
 
 
+# name: (label, value of a record, decimals shown)
 METRICS = {
-    "occluded_percent": ("% occluded", lambda r: r["occluded_percent"]),
-    "aux_path_length_m": ("aux path length (m)", aux_mean("path_length_m")),
-    "aux_distance_error_mean_m": ("aux distance error (m)", aux_mean("distance_error_mean_m")),
+    "occluded_percent": ("% occluded", lambda r: r["occluded_percent"], 2),
+    "aux_path_length_m": ("aux path length (m)", aux_mean("path_length_m"), 2),
+    "aux_distance_error_mean_m": ("aux distance error (m)", aux_mean("distance_error_mean_m"), 3),
 }
 
 
@@ -86,12 +87,13 @@ def mean_of(runs, metric, families):
     return summary([value(r) for k, r in sorted(runs.items()) if k[0] in families])
 
 
-def show(s, signed=True):
+def show(s, digits, signed=True):
+    d = digits
     if s["ci95_low"] is None:
-        return f"{s['mean']:+.2f}" if signed else f"{s['mean']:.2f}"
+        return f"{s['mean']:+.{d}f}" if signed else f"{s['mean']:.{d}f}"
     if not signed:
-        return f"{s['mean']:.2f} ± {s['mean'] - s['ci95_low']:.2f}"
-    return f"{s['mean']:+.2f} [{s['ci95_low']:+.2f}, {s['ci95_high']:+.2f}]"
+        return f"{s['mean']:.{d}f} ± {s['mean'] - s['ci95_low']:.{d}f}"
+    return f"{s['mean']:+.{d}f} [{s['ci95_low']:+.{d}f}, {s['ci95_high']:+.{d}f}]"
 
 
 def rows_for(base, naive, matched, families):
@@ -115,13 +117,14 @@ def markdown(rows):
            "| naive − (c = 0) [95% CI] | matched − naive [95% CI] |",
            "|---|---|---|---|---|---|---|"]
     for r in rows:
-        out.append(f"| {r['drag_per_m']:g} | {METRICS[r['metric']][0]} | {show(r['baseline'], False)} "
-                   f"| {show(r['naive'], False)} | {show(r['matched'], False)} "
-                   f"| {show(r['naive_minus_baseline'])} | {show(r['matched_minus_naive'])} |")
+        label, _, d = METRICS[r["metric"]]
+        out.append(f"| {r['drag_per_m']:g} | {label} | {show(r['baseline'], d, False)} "
+                   f"| {show(r['naive'], d, False)} | {show(r['matched'], d, False)} "
+                   f"| {show(r['naive_minus_baseline'], d)} | {show(r['matched_minus_naive'], d)} |")
     excluding = []
     for effect_key, name in (("naive_minus_baseline", "naive − (c = 0)"), ("matched_minus_naive", "matched − naive")):
         counts = []
-        for metric, (label, _) in METRICS.items():
+        for metric, (label, _, _) in METRICS.items():
             mine = [r[effect_key] for r in rows if r["metric"] == metric]
             n = sum(1 for e in mine if e["ci95_low"] is not None and (e["ci95_low"] > 0 or e["ci95_high"] < 0))
             counts.append(f"{label} {n}/{len(mine)}")
