@@ -1,4 +1,5 @@
 #include "experiments/cli/commands.h"
+#include "experiments/cli/export_sqlite.h"
 
 #include <algorithm>
 #include <charconv>
@@ -42,6 +43,8 @@ struct Options {
   int shard = -1, num_shards = -1;
   bool quiet = false;
   std::vector<std::string> merge_dirs;
+  std::string sqlite_file, study;  // export
+  bool append = false;
   // tune's axes as given ("v1,v2,..."), parsed by parse_tune_axis so every axis reports alike.
   std::map<std::string, std::string> tune_axes;  // flag -> text
   std::vector<std::string> tune_sets;            // --set key=v1,v2 (repeatable)
@@ -243,6 +246,20 @@ int cmd_merge() {
   return 0;
 }
 
+int cmd_export() {
+  ExportSpec spec;
+  spec.dirs.assign(opts.merge_dirs.begin(), opts.merge_dirs.end());
+  spec.file = opts.sqlite_file;
+  spec.study = opts.study.empty() ? std::filesystem::absolute(spec.dirs.front()).lexically_normal().filename().string()
+                                  : opts.study;
+  if (spec.study.empty()) spec.study = std::filesystem::absolute(spec.dirs.front()).parent_path().filename().string();
+  spec.append = opts.append;
+  spec.allow_mixed_revisions = opts.allow_mixed_revisions;
+  const std::size_t runs = export_sqlite(spec);
+  std::cerr << "export: " << runs << " runs of study '" << spec.study << "' -> " << opts.sqlite_file << "\n";
+  return 0;
+}
+
 int cmd_replay() {
   write_replay(opts.replay_run, opts.compare, opts.out);
   return 0;
@@ -344,6 +361,15 @@ void register_commands(CLI::App& app) {
   merge->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
                   "Accept runs recorded by other build revisions (the report lists them)");
   handlers[merge] = cmd_merge;
+
+  auto* exporter = app.add_subcommand("export", "Write sweep directories' runs, metrics and tables to an SQLite database");
+  exporter->add_option("dirs", opts.merge_dirs, "Directories holding runs*.jsonl")->required();
+  exporter->add_option("--sqlite", opts.sqlite_file, "The database file (created when missing)")->required();
+  exporter->add_option("--study", opts.study, "The name the rows are filed under (default: the first directory's name)");
+  exporter->add_flag("--append", opts.append, "Add the study to a file that holds others");
+  exporter->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
+                     "Accept runs recorded by other build revisions");
+  handlers[exporter] = cmd_export;
 
   auto* tune = app.add_subcommand(
       "tune", "Grid over K, H, sigma, a temperature and configuration keys for the full variant; write tune.json");

@@ -1,0 +1,25 @@
+// `sightline export DIR... --sqlite FILE`: a sweep's runs, their metrics per UAV and the tables'
+// rows as an SQLite database (the form OMPL's benchmark database and Planner Arena use), for
+// queries across runs (docs/experiments.md, "Results as a database").
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace sightline::cli {
+
+struct ExportSpec {
+  std::vector<std::filesystem::path> dirs;  ///< sweep directories (runs*.jsonl), as `merge` reads them
+  std::filesystem::path file;               ///< the database, created when missing
+  std::string study;                        ///< the name the rows are filed under
+  bool append = false;                      ///< allow a file that already holds another study
+  bool allow_mixed_revisions = false;
+};
+
+/// Writes the study's rows in one transaction: an existing study of the same name is replaced
+/// (re-exporting gives the same rows), another study in the file is an InputError unless
+/// `append`. Returns the number of runs written.
+std::size_t export_sqlite(const ExportSpec& spec);
+
+}  // namespace sightline::cli
