@@ -137,6 +137,27 @@ TEST(PredictiveLos, ObstacleHeadingIntoTheConeActivatesThePredictiveTaskOnly) {
   EXPECT_EQ(compose(in, Vec3::Zero(), kOnlyLos, predictive(0.2)).of(TaskId::kLos).rows, 0);
 }
 
+// Inside the zone now and falling further: both controllers have the row, and the predictive
+// one's spring acts on the lesser, predicted clearance, so it pushes away harder; an obstacle
+// rising out of the zone leaves the predictive row as the plain one (the current clearance is
+// the lesser).
+TEST(PredictiveLos, SpringActsOnTheLesserClearance) {
+  const ThcInput falling = crossing_scene(2.5, Vec3(0, -1, 0));  // clearance 1.33 m now, 0.83 m in 0.5 s
+  const ThcOutput plain = compose(falling, Vec3::Zero(), kOnlyLos, ThcParams{});
+  const ThcOutput ahead = compose(falling, Vec3::Zero(), kOnlyLos, predictive(0.5));
+  ASSERT_EQ(plain.of(TaskId::kLos).rows, 1);
+  ASSERT_EQ(ahead.of(TaskId::kLos).rows, 1);
+  EXPECT_GE(ahead.los_row_activation[0], plain.los_row_activation[0]);
+  EXPECT_LT(plain.accel.y(), 0.0);
+  EXPECT_LT(ahead.accel.y(), plain.accel.y() - 0.1) << plain.accel.transpose() << " / " << ahead.accel.transpose();
+
+  const ThcInput rising = crossing_scene(2.5, Vec3(0, 1, 0));
+  const ThcOutput plain_rising = compose(rising, Vec3::Zero(), kOnlyLos, ThcParams{});
+  const ThcOutput ahead_rising = compose(rising, Vec3::Zero(), kOnlyLos, predictive(0.5));
+  EXPECT_EQ(ahead_rising.accel, plain_rising.accel);
+  EXPECT_EQ(ahead_rising.los_row_activation[0], plain_rising.los_row_activation[0]);
+}
+
 TEST(PredictiveLos, TheConeMovesWithBothUavs) {
   // A still obstacle, and the two UAVs climbing together at 2 m/s: the cone rises into it.
   ThcInput in = crossing_scene(3.5, Vec3::Zero());
