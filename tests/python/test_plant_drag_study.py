@@ -33,10 +33,15 @@ def test_effects_are_the_paired_differences_and_the_report_section_is_replaced(t
     assert naive[1]["aux1_path_length_m"] != base[1]["aux1_path_length_m"]  # the drag changed the flight
     table = json.loads((drag / "table_drag.json").read_text())
     rows = {r["metric"]: r for r in table["pooled"]}
+    aux = sorted({k.split("_", 1)[0] for k in base[1] if k.startswith("aux") and k.endswith("_path_length_m")})
+    assert len(aux) >= 2  # the family's aux UAVs, as its records name them
+
+    def aux_mean(metric):
+        return lambda r: sum(r[f"{u}_{metric}"] for u in aux) / len(aux)
+
     for metric, value in [("occluded_percent", lambda r: r["occluded_percent"]),
-                          ("aux_path_length_m", lambda r: (r["aux1_path_length_m"] + r["aux2_path_length_m"]) / 2),
-                          ("aux_distance_error_mean_m",
-                           lambda r: (r["aux1_distance_error_mean_m"] + r["aux2_distance_error_mean_m"]) / 2)]:
+                          ("aux_path_length_m", aux_mean("path_length_m")),
+                          ("aux_distance_error_mean_m", aux_mean("distance_error_mean_m"))]:
         d_naive = [value(naive[s]) - value(base[s]) for s in (1, 2)]
         d_matched = [value(matched[s]) - value(naive[s]) for s in (1, 2)]
         assert abs(rows[metric]["naive_minus_baseline"]["mean"] - sum(d_naive) / 2) < 1e-12
