@@ -137,6 +137,11 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/core/data_dir.cc PROPERTIES CO
   "SIGHTLINE_SCENARIO_SUBDIR=\"${SIGHTLINE_SCENARIO_SUBDIR}\";SIGHTLINE_INSTALLED_SCENARIO_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/scenarios\"")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/scenarios/ DESTINATION ${SIGHTLINE_SCENARIO_SUBDIR}
         FILES_MATCHING PATTERN "*.json")
+# Built-in studies (experiments/study.h) sit beside the scenarios, found as their sibling folder.
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/experiments/studies
+     ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/sightline/studies SYMBOLIC)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sightline/studies
+        FILES_MATCHING PATTERN "*.json")
 
 # Every run record names the build's revision so any result can be replayed exactly.
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short=12 HEAD

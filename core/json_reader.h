@@ -35,10 +35,14 @@ json parse_json(const std::string& text, const std::string& source);
 // Typed access to the parsed document; every failure names the source, the path and the value.
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  /// `prefix` is where the document read sits in a larger one ("/variants/5/config"): every
+  /// path a failure names starts with it.
+  explicit Reader(std::string source, std::string prefix = "")
+      : source_(std::move(source)), prefix_(std::move(prefix)) {}
 
   [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw InputError(concat(source_, ": ", path.empty() ? "/" : one_line(path), ": ", problem));
+    const std::string full = prefix_ + path;
+    throw InputError(concat(source_, ": ", full.empty() ? "/" : one_line(full), ": ", problem));
   }
   [[noreturn]] void fail(const std::string& path, const std::string& problem, const json& got) const {
     fail(path, concat(problem, " (got ", show(got), ")"));
@@ -122,12 +126,13 @@ class Reader {
   }
   const json& require(const json& obj, const std::string& path, const char* key) const {
     const json* v = find(obj, key);
-    if (v == nullptr) fail(path.empty() ? "/" : path, concat("missing required key '", key, "'"));
+    if (v == nullptr) fail(path, concat("missing required key '", key, "'"));
     return *v;
   }
 
  private:
   std::string source_;
+  std::string prefix_;
 };
 
 inline void read_if(const Reader& r, const json& obj, const std::string& path, const char* key, double& out,

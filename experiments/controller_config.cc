@@ -315,8 +315,8 @@ json controller_config_json(const ControllerConfig& config) {
 }
 
 ControllerConfig apply_controller_config(const json& doc, const std::string& source, ControllerConfig base,
-                                         bool require_schema) {
-  const Reader r(source);
+                                         bool require_schema, const std::string& path_prefix) {
+  const Reader r(source, path_prefix);
   ControllerConfig c = base;
   double ints[2] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon)};
   const std::vector<BoundKey> keys = bound_keys(c, ints);
@@ -392,7 +392,7 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
     } catch (const InputError& e) {
       std::string what = e.what();
       if (what.rfind(prefix, 0) == 0) what = what.substr(std::strlen(prefix));
-      throw InputError(concat(source, ": ", section, what));
+      throw InputError(concat(source, ": ", path_prefix, section, what));
     }
   }
   return c;
@@ -438,10 +438,14 @@ ControllerConfig load_controller_config(const std::string& path) {
   return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, defaults, true);
 }
 
-ControllerConfig effective_config(const ControllerConfig& config, Variant variant) {
-  ControllerConfig c = config;
-  if (const auto& margin = variant_spec(variant).los_margin) c.thc.los_margin = *margin;
-  if (variant_spec(variant).los_predictive) c.thc.los_predictive = true;
+ControllerConfig effective_config(const ControllerConfig& config, const VariantSpec& variant) {
+  // A study checked the overrides when it was loaded; a variant built in code is checked here.
+  ControllerConfig c = variant.config.empty()
+                           ? config
+                           : apply_controller_config(variant.config, concat("variant ", variant.name, ": config"),
+                                                     config, false);
+  if (variant.los_margin) c.thc.los_margin = *variant.los_margin;
+  if (variant.los_predictive) c.thc.los_predictive = true;
   return c;
 }
 

@@ -60,9 +60,11 @@ nlohmann::json controller_config_json(const ControllerConfig& config);
 /// errors. Unknown keys (with a did-you-mean), wrong types, NaN, infinity, values out of range
 /// and a wrong schema string throw one-line InputErrors naming the JSON path and the value.
 /// The schema is required when `require_schema` (files), optional otherwise (Python dicts).
-/// Naming `lambda` without `ess_target` fixes the temperature, as `--lambda` does.
+/// Naming `lambda` without `ess_target` fixes the temperature, as `--lambda` does. `path_prefix`
+/// is where `doc` sits in a larger file (a study's "/variants/5/config"): errors name the full path.
 ControllerConfig apply_controller_config(const nlohmann::json& doc, const std::string& source,
-                                         ControllerConfig base, bool require_schema);
+                                         ControllerConfig base, bool require_schema,
+                                         const std::string& path_prefix = "");
 
 /// Sampler settings given one by one (the CLI's sampler flags, the Python Sampler's keywords);
 /// unset ones keep the configuration's values.
@@ -84,8 +86,8 @@ void apply_sampler_overrides(const SamplerOverrides& overrides, pic::PicConfig& 
 /// Reads a `sightline.controller/1` file on top of the defaults.
 ControllerConfig load_controller_config(const std::string& path);
 
-/// The configuration a run of `variant` actually uses: the variant's override (e.g. `paper_los`
-/// sets the Task 3 margin mode to the paper's) applied on top of `config`.
-ControllerConfig effective_config(const ControllerConfig& config, Variant variant);
+/// The configuration a run of `variant` actually uses: its `config` keys, then its own factors
+/// (e.g. `paper_los` sets the Task 3 margin mode to the paper's), on top of `config`.
+ControllerConfig effective_config(const ControllerConfig& config, const VariantSpec& variant);
 
 }  // namespace sightline

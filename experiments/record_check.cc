@@ -18,6 +18,8 @@ void RecordCheck::expect_scenario(const std::string& scenario, const std::string
   scenario_[scenario] = {hash, source};
 }
 
+void RecordCheck::expect_study(const std::string& hash, const std::string& source) { study_[""] = {hash, source}; }
+
 void RecordCheck::check_field(const nlohmann::json& record, const char* field, std::map<std::string, Seen>& seen,
                               const std::string& group, const std::string& where, const std::string& what,
                               const char* hint) {
@@ -40,6 +42,12 @@ void RecordCheck::check(const nlohmann::json& record, const std::string& file, s
   check_field(record, "base_config_hash", base_config_, "", where, "controller configuration", "");
   check_field(record, "config_hash", config_, variant, where, "controller configuration", "");
   check_field(record, "scenario_hash", scenario_, scenario, where, "scenario content", "");
+  // A run of no study file has no study_hash: it is never mixed with a study's runs either.
+  const std::string study = record.value("study_hash", "");
+  const auto [at, fresh] = study_.emplace("", Seen{study, where});
+  if (!fresh && at->second.value != study)
+    throw InputError(concat(where, ": study_hash: differs from ", at->second.source, " (got '", jsonio::one_line(study),
+                            "', expected '", at->second.value, "'): runs of another study are never mixed"));
   if (allow_mixed_revisions_) {
     const auto it = record.find("git_revision");
     if (it != record.end() && it->is_string()) revisions_.insert(it->get<std::string>());

@@ -23,6 +23,8 @@ class RecordCheck {
   void expect_base_config(const std::string& hash, const std::string& source);
   void expect_config(const std::string& variant, const std::string& hash, const std::string& source);
   void expect_scenario(const std::string& scenario, const std::string& hash, const std::string& source);
+  /// The study's hash ("" for runs of no study file: a record without study_hash).
+  void expect_study(const std::string& hash, const std::string& source);
 
   /// Checks one record, read from `file` at `line`; its values become the expectation for what
   /// follows where none was set.
@@ -40,7 +42,7 @@ class RecordCheck {
                    const std::string& group, const std::string& where, const std::string& what, const char* hint);
 
   bool allow_mixed_revisions_;
-  std::map<std::string, Seen> revision_, base_config_, config_, scenario_;
+  std::map<std::string, Seen> revision_, base_config_, config_, scenario_, study_;
   std::set<std::string> revisions_;
 };
 

@@ -1,12 +1,13 @@
 // report.md: the paper's tables side by side with ours.
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "experiments/tables.h"
-#include "experiments/variant.h"
 
 namespace sightline {
 namespace {
@@ -84,7 +85,7 @@ std::string verdict(const RowPair& p, const std::vector<RunRecord>& records, con
 // (its effect there is 0 by construction, so a verdict would mean nothing).
 void render_table(std::ostringstream& md, const json& table, const std::vector<RunRecord>& records,
                   const std::string& treated, const std::string& ablated, bool with_uav,
-                  const std::string& what, Tally& tally, bool against_paper = true) {
+                  const std::function<bool(const json& row)>& rows, Tally& tally, bool against_paper) {
   md << "| scenario |" << (with_uav ? " UAV | metric |" : "") << " " << ablated << " (ours) | " << treated
      << " (ours) |";
   if (against_paper) md << " paper " << ablated << " | paper " << treated << " |";
@@ -93,7 +94,7 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<R
   md << "|---|" << (with_uav ? "---|---|" : "") << (against_paper ? "---|---|---|---|---|---|\n" : "---|---|---|\n");
   for (const RowPair& p : pair_rows(table, treated, ablated)) {
     if (!p.full || !p.ablated) continue;
-    if (p.full->at("metric") != what && what != "*") continue;
+    if (!rows(*p.full)) continue;
     md << "| " << p.full->at("scenario").get<std::string>() << " |";
     if (with_uav)
       md << " " << (p.full->at("uav").is_null() ? "all" : p.full->at("uav").get<std::string>())
@@ -108,131 +109,94 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<R
   }
 }
 
-void summary_line(std::ostringstream& md, const std::string& what, const Tally& t,
-                  const std::string& treated = to_string(Variant::kFull)) {
-  md << "\n**Summary:** " << what << ": " << treated << " is lower in " << t.full_lower << "/" << t.rows
-     << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
-     << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows
-     << " rows.\n\n";
+// A row of the comparison's metrics and UAVs.
+bool in_comparison(const Comparison& c, const json& row) {
+  if (std::find(c.metrics.begin(), c.metrics.end(), row.at("metric").get<std::string>()) == c.metrics.end()) return false;
+  const std::string uav = row.at("uav").is_null() ? "all" : row.at("uav").get<std::string>();
+  for (const std::string& t : c.uavs)
+    if (t == uav || (t == "aux" && uav.rfind("aux", 0) == 0)) return true;
+  return false;
 }
 
-// Tables II-IV over the fixed scenarios, side by side with the paper's, and why rows differ.
-void render_paper_tables(std::ostringstream& md, const Tables& tables, const std::vector<RunRecord>& records) {
-  Tally t2, t2p, t2m, t2q, t2qf, t3, t4, t4o;
-  md << "## Table II: % of time occluded, Task 3 (LoS avoidance) inactive vs active\n\n"
-     << "`full` runs our cone-safe Task 3 (the threshold raised by r (1/cos(θ/2) − 1) so that the "
-        "whole cone stays clear, plus a 1.5 m activation buffer); `paper_los` runs the paper's "
-        "(the clearance of p2 alone, switching on below γ and driven to γ). Both are compared with "
-        "the paper's \"Task 3 active\" column.\n\n";
-  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kNoLos), false, "*", t2);
-  summary_line(md, "Table II (% occluded)", t2);
-  render_table(md, tables.los, records, to_string(Variant::kPaperLos), to_string(Variant::kNoLos), false, "*", t2p);
-  summary_line(md, "Table II, the paper's Task 3 (% occluded)", t2p, to_string(Variant::kPaperLos));
-  md << "**What the wider margin buys:** the paired effect of our margin over the paper's "
-        "(full − paper_los) on the same seeds:\n\n";
-  render_table(md, tables.los, records, to_string(Variant::kFull), to_string(Variant::kPaperLos), false, "*", t2m,
-               false);
-  md << "\nfull is lower than paper_los in " << t2m.full_lower << "/" << t2m.rows << " scenarios ("
-     << t2m.significant << " with a 95% CI excluding 0). The paper's p2 alone does not keep the cone "
-        "clear: a sphere whose clearance of p2 is in [0, r (1/cos(θ/2) − 1)) can still overlap the "
-        "cone's slant surface, and a switch at γ leaves no room to brake before it.\n\n";
-  // Predictive Task 3: its rows only when the sweep ran it.
-  bool predictive = false;
-  for (const auto& row : tables.los)
-    if (row.at("variant") == to_string(Variant::kPredictiveLos)) predictive = true;
-  if (predictive) {
-    md << "**What looking ahead buys:** `predictive_los` runs full's Task 3 on the lesser of the current "
-          "clearance and the one predicted `thc/los_prediction_s` ahead, every body (the obstacles' "
-          "centres, the aux and the main UAV, so the cone too) extrapolated at constant velocity "
-          "(sightline's docs/model.md, \"THC\"): a row switches on before a moving obstacle reaches "
-          "the zone, not once it is there. Against Task 3 off (the paper's column is its Task 3 active: it "
-          "has no predictive variant):\n\n";
-    render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kNoLos), false, "*",
-                 t2q);
-    summary_line(md, "Table II, the predictive Task 3 (% occluded)", t2q, to_string(Variant::kPredictiveLos));
-    md << "And its paired effect over full (predictive_los − full) on the same seeds:\n\n";
-    render_table(md, tables.los, records, to_string(Variant::kPredictiveLos), to_string(Variant::kFull), false, "*",
-                 t2qf, false);
-    md << "\npredictive_los is lower than full in " << t2qf.full_lower << "/" << t2qf.rows << " scenarios ("
-       << t2qf.significant << " with a 95% CI excluding 0).\n\n";
-  }
+// Whether the paper's values tell the two variants apart in some row: a comparison of two of
+// our variants that share the paper's column has an effect of 0 there by construction.
+bool against_paper(const json& table, const std::string& treated, const std::string& ablated) {
+  for (const RowPair& p : pair_rows(table, treated, ablated))
+    if (p.full && p.ablated && !p.full->at("paper").is_null() && !p.ablated->at("paper").is_null() &&
+        p.full->at("paper") != p.ablated->at("paper"))
+      return true;
+  return false;
+}
 
-  md << "## Table III: distance error to the viewpoint distance (m), Task 2 inactive vs active\n\n";
-  render_table(md, tables.distance, records, to_string(Variant::kFull), to_string(Variant::kNoDistance), true, "*", t3);
-  Tally t3mean;
-  for (const RowPair& p : pair_rows(tables.distance, to_string(Variant::kFull), to_string(Variant::kNoDistance)))
-    if (p.full && p.ablated && p.full->at("metric") == "distance_error_mean_m") {
-      verdict(p, records, to_string(Variant::kFull), to_string(Variant::kNoDistance), t3mean);
+// The label of a comparison in its summary: the table's title up to its colon, and the metrics.
+std::string label(const StudyTable& table, const Comparison& c) {
+  std::string metrics;
+  for (const auto& m : c.metrics) metrics += (metrics.empty() ? "" : ", ") + m;
+  return table.title.substr(0, table.title.find(':')) + " (" + metrics + ")";
+}
+
+// One table of the study: each of its comparisons with its prose, table and summary lines.
+void render_study_table(std::ostringstream& md, const StudyTable& st, const json& table,
+                        const std::vector<RunRecord>& records, const Study& study, std::vector<std::string>& disagree) {
+  md << "## " << st.title << "\n\n";
+  for (const Comparison& c : study.comparisons) {
+    if (c.table != st.name) continue;
+    if (!c.text.empty()) md << c.text << "\n\n";
+    const bool paper = against_paper(table, c.treated, c.ablated);
+    const bool with_uav = c.uavs != std::vector<std::string>{"all"};
+    Tally t;
+    render_table(md, table, records, c.treated, c.ablated, with_uav, [&](const json& row) { return in_comparison(c, row); },
+                 t, paper);
+    if (paper) {
+      md << "\n**Summary:** " << label(st, c) << ": " << c.treated << " is lower in " << t.full_lower << "/" << t.rows
+         << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
+         << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows << " rows.\n\n";
+    } else {
+      md << "\n" << c.treated << " is lower than " << c.ablated << " in " << t.full_lower << "/" << t.rows << " rows ("
+         << t.significant << " with a 95% CI excluding 0).\n\n";
     }
-  summary_line(md, "Table III (all rows)", t3);
-  md << "Mean-error rows only: full is lower in " << t3mean.full_lower << "/" << t3mean.rows
-     << ".\n\n";
-
-  md << "## Table IV: path length (m) and % occluded, PID vs PIC for Task 4\n\n";
-  render_table(md, tables.pic, records, to_string(Variant::kFull), to_string(Variant::kPid), true, "path_length_m", t4);
-  summary_line(md, "Table IV (path length)", t4);
-  render_table(md, tables.pic, records, to_string(Variant::kFull), to_string(Variant::kPid), true, "occluded_percent", t4o);
-  summary_line(md, "Table IV (% occluded)", t4o);
-
-  // Why rows disagree: the mechanisms behind them, said once per table that has such rows.
-  bool full_occluded = false;  // above 1% in some scenario
-  for (const auto& row : tables.los)
-    if (row.at("variant") == to_string(Variant::kFull) && row.at("mean").get<double>() > 1.0) full_occluded = true;
-  const bool any_disagreement = t2.agree < t2.paper_rows || full_occluded || t3.agree < t3.paper_rows ||
-                                t4.agree < t4.paper_rows || t4o.agree < t4o.paper_rows;
-  if (any_disagreement) md << "## Where the results fall short or disagree with the paper, and why\n\n";
-  if (full_occluded)
-    md << "- Table II, occlusion left in full: with priority kept under saturation, a fast "
-        "obstacle's Task 3 request is scaled as one vector (direction kept) after Task 2 has taken "
-        "its share, where a per-axis clamp of the composed command gave Task 3 more acceleration "
-        "along the box's diagonals; s2's flying obstacles then cross aux1's cone for a few steps. "
-        "A run that starts occluded (s4's aux1) needs its first steps to clear the cone.\n";
-  if (t2.agree < t2.paper_rows)
-    md << "- Table II: a scenario where Task 3 does not lower occlusion means an obstacle crossed "
-          "the line of sight close to the main UAV, where rotating about it barely moves the "
-          "cone (sightline's docs/model.md, \"THC\").\n";
-  if (t3.agree < t3.paper_rows)
-    md << "- Table III: the paper has rows where Task 2 made the error larger (one run each). "
-       << (t3.full_lower == t3.rows ? "Here Task 2 lowers every error: " : "Here Task 2 lowers most errors: ")
-       << "without it, Task 3 keeps the cone clear by flying the "
-          "aux UAV toward the main UAV (a shorter cone), which only collision avoidance stops, "
-          "about 2 m away; so the mean errors without Task 2 are about 2 m, not the paper's 0.3-0.6 m.\n";
-  if (t4.agree < t4.paper_rows)
-    md << "- Table IV, path length: the PID baseline gets the same information as PIC (the "
-          "viewpoint and its velocity) with critically damped gains, and most of an aux UAV's "
-          "path is flown by Tasks 1-3, which both variants share, so the two laws' path "
-          "lengths differ modestly, in both directions. The paper's rows where PIC was longer are "
-          "single runs.\n";
-  if (t4o.agree < t4o.paper_rows)
-    md << "- Table IV, % occluded: both variants run Task 3, which keeps both at or near 0% in "
-          "most scenarios, so Task 4's law barely matters for occlusion here; the paper's PID rows "
-          "were occluded 4.7-34.5% of the time.\n";
+    if (c.metrics.size() > 1) {
+      for (const std::string& metric : c.metrics) {
+        Tally m;
+        for (const RowPair& p : pair_rows(table, c.treated, c.ablated))
+          if (p.full && p.ablated && in_comparison(c, *p.full) && p.full->at("metric") == metric)
+            (void)verdict(p, records, c.treated, c.ablated, m);
+        md << "- " << metric << " rows only: " << c.treated << " is lower in " << m.full_lower << "/" << m.rows << ".\n";
+      }
+      md << "\n";
+    }
+    if (paper && t.agree < t.paper_rows && !c.if_disagrees.empty()) disagree.push_back(c.if_disagrees);
+  }
 }
 
 }  // namespace
 
-std::string render_report(const Tables& tables, const std::vector<RunRecord>& records) {
+std::string render_report(const Tables& tables, const std::vector<RunRecord>& records, const Study& study) {
   std::ostringstream md;
   int seeds = 0;
-  for (const json* t : {&tables.los, &tables.robustness})
-    for (const auto& row : *t) seeds = std::max(seeds, row.at("n").get<int>());
-  int collisions_full = 0, runs_full = 0, outside_world = 0;
+  for (const auto& [name, rows] : tables.fixed)
+    for (const auto& row : rows) seeds = std::max(seeds, row.at("n").get<int>());
+  for (const auto& row : tables.robustness) seeds = std::max(seeds, row.at("n").get<int>());
+  std::map<std::string, std::pair<int, int>> collisions;  // variant -> (steps, runs)
+  int outside_world = 0;
   for (const auto& r : records) {
     outside_world += r.steps_outside_world;
-    if (r.variant == Variant::kFull) {
-      ++runs_full;
-      collisions_full += r.collisions;
-    }
+    collisions[r.variant].first += r.collisions;
+    ++collisions[r.variant].second;
   }
-  md << "# sightline: the paper's ablation tables, reproduced\n\n"
-     << "Ours: mean ± half-width of the 95% Student-t confidence interval over " << seeds
-     << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
-        "full − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
+  md << "# sightline: study `" << study.name << "`\n\n";
+  if (!study.description.empty()) md << study.description << "\n\n";
+  md << "Ours: mean ± half-width of the 95% Student-t confidence interval over up to "
+     << seeds << " seeds per cell. The paper: one run per cell. *Effect* is the paired difference "
+        "treated − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
         "no coordinates, so obstacle and waypoint positions are ours (see "
         "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
-     << "Collisions in the full variant: " << collisions_full << " steps over " << runs_full
-     << " runs. Steps with a UAV outside the world box (shrunk by the UAV radius), every variant: "
-     << outside_world << " over " << records.size() << " runs.\n\n";
+     << "Collisions (UAV-steps in contact), per variant:";
+  for (const VariantSpec& v : study.variants)
+    if (collisions.count(v.name))
+      md << " " << v.name << " " << collisions[v.name].first << " over " << collisions[v.name].second << " runs;";
+  md << " steps with a UAV outside the world box (shrunk by the UAV radius), every variant: " << outside_world
+     << " over " << records.size() << " runs.\n\n";
   // Only a merge or resume with --allow-mixed-revisions gets here with more than one.
   std::set<std::string> revisions;
   for (const auto& r : records)
@@ -242,9 +206,15 @@ std::string render_report(const Tables& tables, const std::vector<RunRecord>& re
     for (const auto& rev : revisions) md << " `" << rev << "`";
     md << ".\n\n";
   }
-
-  if (!tables.los.empty() || !tables.distance.empty() || !tables.pic.empty()) render_paper_tables(md, tables, records);
-  md << render_robustness(tables.robustness, records);
+  std::vector<std::string> disagree;
+  for (const auto& [name, rows] : tables.fixed)
+    if (!rows.empty()) render_study_table(md, *study.table(name), rows, records, study, disagree);
+  if (!disagree.empty()) {
+    md << "## Where the results disagree with the paper, and why\n\n";
+    for (const auto& d : disagree) md << "- " << d << "\n";
+    md << "\n";
+  }
+  md << render_robustness(tables.robustness, records, study);
   return md.str();
 }
 

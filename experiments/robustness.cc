@@ -7,41 +7,18 @@
 #include <sstream>
 
 #include "experiments/tables.h"
-#include "experiments/variant.h"
 
 namespace sightline {
 namespace {
 
 using nlohmann::json;
 
-// One comparison of a paper table: treated against ablated on one metric, per UAV.
-struct Comparison {
-  const char* table;
-  UavRows uavs;  ///< the whole run, or every UAV the family's records hold
-  const char* metric;
-  Variant treated, ablated;
-};
-
-const std::vector<Comparison>& comparisons() {
-  static const std::vector<Comparison> list = {
-      {"los", UavRows::kRun, "occluded_percent", Variant::kFull, Variant::kNoLos},
-      {"los", UavRows::kRun, "occluded_percent", Variant::kPaperLos, Variant::kNoLos},
-      {"los", UavRows::kRun, "occluded_percent", Variant::kPredictiveLos, Variant::kNoLos},
-      {"los", UavRows::kRun, "occluded_percent", Variant::kPredictiveLos, Variant::kFull},
-      {"distance", UavRows::kAux, "distance_error_mean_m", Variant::kFull, Variant::kNoDistance},
-      {"distance", UavRows::kAux, "distance_error_max_m", Variant::kFull, Variant::kNoDistance},
-      {"pic", UavRows::kMainAndAux, "path_length_m", Variant::kFull, Variant::kPid},
-      {"pic", UavRows::kRun, "occluded_percent", Variant::kFull, Variant::kPid},
-  };
-  return list;
-}
-
 constexpr double kTie = 1e-9;  // |difference| at or below this is a tie
 
 json ci(const Summary& s) { return s.n >= 2 ? json::array({s.ci95_low, s.ci95_high}) : json(nullptr); }
 
 Summary variant_summary(const std::vector<RunRecord>& records, const std::string& scenario,
-                        const std::string& uav, const std::string& metric, Variant v) {
+                        const std::string& uav, const std::string& metric, const std::string& v) {
   std::map<std::uint64_t, double> by_seed;
   for (const auto& r : records)
     if (r.scenario == scenario && r.variant == v)
@@ -75,7 +52,7 @@ std::string fixed_counterpart(const std::string& family) {
 
 }  // namespace
 
-json build_robustness_table(const std::vector<RunRecord>& records) {
+json build_robustness_table(const std::vector<RunRecord>& records, const Study& study) {
   std::vector<RunRecord> family_runs;
   std::set<std::string> families;
   for (const auto& r : records)
@@ -86,24 +63,27 @@ json build_robustness_table(const std::vector<RunRecord>& records) {
   json table = json::array();
   std::map<std::string, std::vector<const RunRecord*>> by_family;
   for (const auto& r : family_runs) by_family[r.scenario].push_back(&r);
-  for (const Comparison& c : comparisons())
-    for (const std::string& family : families)
-      for (const std::string& uav : uav_rows(by_family[family], c.uavs)) {
-        const std::string treated = to_string(c.treated), ablated = to_string(c.ablated);
-        const PairedEffect e = paired_effect(family_runs, family, uav, c.metric, treated, ablated);
+  for (const Comparison& c : study.comparisons) {
+    if (!c.families) continue;  // a comparison of the fixed scenarios only
+    for (const std::string& metric : c.metrics)
+      for (const std::string& family : families)
+        for (const std::string& uav : uav_rows(by_family[family], c.uavs)) {
+        const std::string& treated = c.treated;
+        const std::string& ablated = c.ablated;
+        const PairedEffect e = paired_effect(family_runs, family, uav, metric, treated, ablated);
         if (e.differences.empty()) continue;
         int lower = 0, ties = 0;
         for (double d : e.differences) {
           if (d < -kTie) ++lower;
           else if (d <= kTie) ++ties;
         }
-        const Summary t = variant_summary(family_runs, family, uav, c.metric, c.treated);
-        const Summary a = variant_summary(family_runs, family, uav, c.metric, c.ablated);
+        const Summary t = variant_summary(family_runs, family, uav, metric, treated);
+        const Summary a = variant_summary(family_runs, family, uav, metric, ablated);
         const double n = static_cast<double>(e.differences.size());
         table.push_back({{"table", c.table},
                          {"scenario", family},
                          {"uav", uav.empty() ? json(nullptr) : json(uav)},
-                         {"metric", c.metric},
+                         {"metric", metric},
                          {"treated", treated},
                          {"ablated", ablated},
                          {"n", e.summary.n},
@@ -115,11 +95,12 @@ json build_robustness_table(const std::vector<RunRecord>& records) {
                          {"effect_ci95", ci(e.summary)},
                          {"treated_lower_fraction", lower / n},
                          {"tie_fraction", ties / n}});
-      }
+        }
+  }
   return table;
 }
 
-std::string render_robustness(const json& robustness, const std::vector<RunRecord>& records) {
+std::string render_robustness(const json& robustness, const std::vector<RunRecord>& records, const Study& study) {
   if (robustness.empty()) return "";
   std::ostringstream md;
   md << "## Robustness over random instances\n\n"
@@ -144,13 +125,12 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
        << ", " << redraws[family].second << ");";
   md << "\n\n";
 
-  const std::map<std::string, std::string> titles = {
-      {"los", "Table II over instances: % of time occluded"},
-      {"distance", "Table III over instances: distance error (m)"},
-      {"pic", "Table IV over instances: path length (m) and % occluded, PIC (full) vs PID"}};
   int with_fixed = 0, wider = 0;
-  for (const char* table : {"los", "distance", "pic"}) {
-    md << "### " << titles.at(table) << "\n\n"
+  for (const StudyTable& st : study.tables) {
+    const std::string& table = st.name;
+    if (std::none_of(robustness.begin(), robustness.end(), [&](const json& row) { return row.at("table") == table; }))
+      continue;
+    md << "### " << st.title << ", over instances\n\n"
        << "| family | UAV | metric | ablated | treated | ablated (mean ± CI) | treated (mean ± CI) | "
           "effect treated − ablated [95% CI] | lower in | ties | fixed scenario's effect [95% CI] |\n"
        << "|---|---|---|---|---|---|---|---|---|---|---|\n";

@@ -27,9 +27,9 @@ nlohmann::json vecs(const std::vector<Vec3>& xs) {
 }
 
 // What every run file starts with: its schema and the run it belongs to.
-nlohmann::json run_header(const char* schema, const Scenario& scenario, Variant variant,
+nlohmann::json run_header(const char* schema, const Scenario& scenario, const VariantSpec& variant,
                           std::uint64_t seed) {
-  return {{"schema", schema}, {"scenario", scenario.name}, {"variant", to_string(variant)},
+  return {{"schema", schema}, {"scenario", scenario.name}, {"variant", variant.name},
           {"seed", seed}};
 }
 
@@ -48,7 +48,7 @@ nlohmann::json sampler_summary_json(const SamplerSummary& s) {
   return j;
 }
 
-nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed,
                                const RunResult& run) {
   const Trajectory& tr = run.trajectory;
   nlohmann::json j = run_header("sightline.trajectory/1", scenario, variant, seed);
@@ -80,7 +80,7 @@ nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::u
   return j;
 }
 
-nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed,
                             const RunResult& run) {
   const RunMetrics& m = run.metrics;
   nlohmann::json j = run_header("sightline.metrics/1", scenario, variant, seed);

@@ -19,11 +19,11 @@ std::string uav_name(int index);
 /// `sightline.trajectory/1`: times, every UAV's p and v per step, per-aux occlusion and
 /// intersection volume per step, obstacle centers per step. No timings: the same seed gives
 /// byte-identical files for any thread count.
-nlohmann::json trajectory_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed,
                                const RunResult& run);
 
 /// `sightline.metrics/1`: the run's metrics, its timings, seed, variant and git revision.
-nlohmann::json metrics_json(const Scenario& scenario, Variant variant, std::uint64_t seed,
+nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed,
                             const RunResult& run);
 
 /// What the aux UAVs' samplers did: iterations, whether the temperature adapted, its mean and

@@ -12,12 +12,13 @@ namespace {
 
 using nlohmann::json;
 
-constexpr const char* kHashes[] = {"git_revision", "base_config_hash", "config_hash", "scenario_hash"};
+constexpr const char* kHashes[] = {"git_revision", "base_config_hash", "config_hash", "scenario_hash", "study_hash"};
 
 std::string* hash_field(RunRecord& r, const std::string& name) {
   if (name == "git_revision") return &r.git_revision;
   if (name == "base_config_hash") return &r.base_config_hash;
   if (name == "config_hash") return &r.config_hash;
+  if (name == "study_hash") return &r.study_hash;
   return &r.scenario_hash;
 }
 
@@ -26,10 +27,11 @@ std::string* hash_field(RunRecord& r, const std::string& name) {
 json RunRecord::to_json() const {
   json r;
   r["scenario"] = scenario;
-  r["variant"] = to_string(variant);
+  r["variant"] = variant;
   r["seed"] = seed;
   RunRecord copy = *this;
-  for (const char* h : kHashes) r[h] = *hash_field(copy, h);
+  for (const char* h : kHashes)
+    if (std::string(h) != "study_hash" || !study_hash.empty()) r[h] = *hash_field(copy, h);
   r["occluded_percent"] = occluded_percent;
   r["collisions"] = collisions;
   r["steps_outside_world"] = steps_outside_world;
@@ -51,8 +53,24 @@ json RunRecord::to_json() const {
   return r;
 }
 
+const std::vector<std::string>& RunRecord::run_metrics() {
+  static const std::vector<std::string> names = {"occluded_percent", "collisions", "steps_outside_world"};
+  return names;
+}
+
+const std::vector<std::string>& RunRecord::uav_metrics() {
+  static const std::vector<std::string> names = {"path_length_m", "min_clearance_m", "occluded_percent",
+                                                 "distance_error_max_m", "distance_error_mean_m"};
+  return names;
+}
+
 std::optional<double> RunRecord::metric(const std::string& uav, const std::string& name) const {
-  if (uav.empty()) return name == "occluded_percent" ? std::optional<double>(occluded_percent) : std::nullopt;
+  if (uav.empty()) {
+    if (name == "occluded_percent") return occluded_percent;
+    if (name == "collisions") return collisions;
+    if (name == "steps_outside_world") return steps_outside_world;
+    return std::nullopt;
+  }
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     if (uav_name(static_cast<int>(i)) != uav) continue;
     const Uav& u = uavs[i];
@@ -73,11 +91,8 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   RunRecord out;
   out.scenario = r.string(r.require(doc, "", "scenario"), "/scenario");
   const json& variant = r.require(doc, "", "variant");
-  try {
-    out.variant = parse_variant(r.string(variant, "/variant"), where + ": /variant");
-  } catch (const InputError&) {
-    r.fail("/variant", concat("unknown variant (expected one of ", variant_names(), ")"), variant);
-  }
+  out.variant = r.string(variant, "/variant");
+  if (out.variant.empty()) r.fail("/variant", "must not be empty", variant);
   const json& seed = r.require(doc, "", "seed");
   if (!seed.is_number_unsigned()) r.fail("/seed", "expected a non-negative integer", seed);
   out.seed = seed.get<std::uint64_t>();
@@ -112,7 +127,7 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   return out;
 }
 
-RunRecord make_run_record(const Scenario& scenario, Variant variant, std::uint64_t seed,
+RunRecord make_run_record(const Scenario& scenario, const std::string& variant, std::uint64_t seed,
                           const ControllerConfig& base, const RunResult& run) {
   const RunMetrics& m = run.metrics;
   RunRecord r;

@@ -16,12 +16,13 @@ namespace sightline {
 
 struct RunRecord {
   std::string scenario;
-  Variant variant = Variant::kFull;
+  std::string variant = "full";  ///< a built-in variant's name or a study's own
   std::uint64_t seed = 1;
   std::string git_revision;
   std::string base_config_hash;  ///< the sweep's configuration, before the variant's override
   std::string config_hash;       ///< the effective configuration
   std::string scenario_hash;
+  std::string study_hash;        ///< the study the run belongs to ("" for a sweep without one)
   /// A random family's run: the draws rejected before its instance; empty for a fixed scenario.
   std::optional<int> instance_redraws;
   double occluded_percent = 0;
@@ -41,10 +42,13 @@ struct RunRecord {
   double control_step_ms_max = 0;
   double wall_s = 0;
 
-  /// A table metric: `uav` "" (the whole run), "main", "aux1", ...; `metric` occluded_percent,
-  /// path_length_m, min_clearance_m, distance_error_max_m or distance_error_mean_m. Empty where
-  /// the run has no such UAV or the UAV no such metric (the main UAV has no distance error).
+  /// A table metric: `uav` "" (the whole run: run_metrics()), "main", "aux1", ... (uav_metrics()).
+  /// Empty where the run has no such UAV or the UAV no such metric (the main UAV has no
+  /// distance error).
   std::optional<double> metric(const std::string& uav, const std::string& metric) const;
+  /// The metrics of the whole run, and of one UAV (the aux UAVs have all, the main UAV the first two).
+  static const std::vector<std::string>& run_metrics();
+  static const std::vector<std::string>& uav_metrics();
 
   nlohmann::json to_json() const;
   /// Reads a record; a missing or mistyped field is an InputError "<where>: <path>: ...".
@@ -53,7 +57,7 @@ struct RunRecord {
 };
 
 /// The record of a finished run of `scenario` under the sweep's configuration `base`.
-RunRecord make_run_record(const Scenario& scenario, Variant variant, std::uint64_t seed,
+RunRecord make_run_record(const Scenario& scenario, const std::string& variant, std::uint64_t seed,
                           const ControllerConfig& base, const RunResult& run);
 
 }  // namespace sightline

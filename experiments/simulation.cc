@@ -103,12 +103,12 @@ Instance instantiate(const Scenario& s, std::uint64_t seed) {
 struct ClosedLoop::Impl {
   const Instance drawn;
   const Scenario& scenario = drawn.scenario;
-  const VariantSpec& spec;
+  const VariantSpec spec;
   const std::uint64_t seed;
   const ControllerConfig config;
   int k = 0;
   std::vector<UavState> uavs;                     // [0] main, then aux
-  std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (empty for PID)
+  std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (null where Task 4 is PID)
   std::vector<pic::UavModelParams> model;          // what pic[i] plans with
   std::vector<thc::PidReach> pid;                  // per UAV
   std::vector<thc::ThcController> thc;             // per UAV
@@ -120,8 +120,8 @@ struct ClosedLoop::Impl {
   DiagnosticsCollector* diagnostics = nullptr;
   tbb::task_arena arena;  // the UAVs' plans of one step run in it side by side
 
-  Impl(const Scenario& family, Variant v, std::uint64_t sd, int threads, const ControllerConfig& c)
-      : drawn(instantiate(family, sd)), spec(variant_spec(v)), seed(sd), config(effective_config(c, v)) {
+  Impl(const Scenario& family, const VariantSpec& v, std::uint64_t sd, int threads, const ControllerConfig& c)
+      : drawn(instantiate(family, sd)), spec(v), seed(sd), config(effective_config(c, v)) {
     const Scenario& s = scenario;
     SIGHTLINE_CHECK(threads >= 1, "threads: must be at least 1 (got ", threads, ")");
     arena.initialize(threads);
@@ -140,15 +140,16 @@ struct ClosedLoop::Impl {
     for (int i = 0; i < n; ++i) {
       thc.emplace_back(config.thc, i == 0 ? main_stack : aux_stack);
       pid.emplace_back(config.pid);
-      if (spec.reach == ReachLaw::kPic) {
-        const MotionBounds& b = bounds(i);
+      const MotionBounds& b = bounds(i);
+      pic::UavModelParams& m = model.emplace_back(config.uav_model);
+      m.max_speed = b.max_speed;  // the plant's (core/dynamics.h)
+      if (i == 0) m.weights = config.main_weights;
+      pic.emplace_back(nullptr);
+      if (spec.reach(i) == ReachLaw::kPic) {
         pic::PicConfig pc = config.pic;
         pc.dt = s.dt;
         pc.max_accel = b.max_accel;
-        pic::UavModelParams& m = model.emplace_back(config.uav_model);
-        m.max_speed = b.max_speed;  // the plant's (core/dynamics.h)
-        if (i == 0) m.weights = config.main_weights;
-        pic.push_back(pic::make_fast_sampler(pc, m, threads));
+        pic.back() = pic::make_fast_sampler(pc, m, threads);
       }
     }
     aux_temperature.reserve(static_cast<std::size_t>(s.steps) * (n - 1));
@@ -191,7 +192,7 @@ struct ClosedLoop::Impl {
   // Both laws get the same information: the goal and how fast it moves (an aux UAV's viewpoint
   // moves with the main UAV; a waypoint is still). Touches UAV i's own sampler or PID only.
   Reach reach(int i, const Vec3& goal, const Vec3& goal_velocity, const std::vector<Obstacle>& obstacles) {
-    if (spec.reach == ReachLaw::kPid) return {pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity), {}};
+    if (!pic[i]) return {pid[i].accel(uavs[i], goal, scenario.dt, goal_velocity), {}};
     const pic::PicProblem problem = pic_problem(i, goal, goal_velocity, obstacles);
     const pic::NoiseKey key = noise_key(i);
     if (diagnostics) diagnostics->before_iterate(*pic[i]);
@@ -224,22 +225,27 @@ struct ClosedLoop::Impl {
     return u;
   }
 
-  // Every UAV's PIC iteration of this step in one parallel region of the arena.
+  // Every PIC UAV's iteration of this step in one parallel region of the arena; PID UAVs after.
   std::vector<Reach> reach_all(const std::vector<Vec3>& goal, const std::vector<Vec3>& goal_velocity,
                                const std::vector<Obstacle>& obstacles) {
     const int n = static_cast<int>(pic.size());
     std::vector<pic::PicProblem> problems;
     std::vector<pic::NoiseKey> keys;
     std::vector<pic::Sampler*> samplers;
-    for (int i = 0; i < n; ++i) {
-      problems.push_back(pic_problem(i, goal[i], goal_velocity[i], obstacles));
-      keys.push_back(noise_key(i));
-      samplers.push_back(pic[i].get());
-    }
+    std::vector<int> planned;
+    for (int i = 0; i < n; ++i)
+      if (pic[i]) {
+        problems.push_back(pic_problem(i, goal[i], goal_velocity[i], obstacles));
+        keys.push_back(noise_key(i));
+        samplers.push_back(pic[i].get());
+        planned.push_back(i);
+      }
     const std::vector<pic::IterationStats> stats =
         pic::iterate_together<pic::PicProblem>(samplers, problems, keys, arena);
     std::vector<Reach> out(n);
-    for (int i = 0; i < n; ++i) out[i] = {take_first_control(i), stats[i]};
+    for (std::size_t j = 0; j < planned.size(); ++j) out[planned[j]] = {take_first_control(planned[j]), stats[j]};
+    for (int i = 0; i < n; ++i)
+      if (!pic[i]) out[i] = reach(i, goal[i], goal_velocity[i], obstacles);
     return out;
   }
 
@@ -303,7 +309,7 @@ struct ClosedLoop::Impl {
     // from this step's states alone, so all samplers' blocks share one parallel region (a
     // sampler's result does not depend on its threads); the diagnostics hooks want them one at
     // a time, each followed by its THC step.
-    const bool together = spec.reach == ReachLaw::kPic && diagnostics == nullptr && arena.max_concurrency() > 1;
+    const bool together = spec.samples() && diagnostics == nullptr && arena.max_concurrency() > 1;
     std::vector<Reach> u4 = together ? reach_all(goal, goal_velocity, obstacles) : std::vector<Reach>(n);
     for (int i = 0; i < n; ++i) {
       if (!together) u4[i] = reach(i, goal[i], goal_velocity[i], obstacles);
@@ -312,7 +318,7 @@ struct ClosedLoop::Impl {
       if (i == 0) accel[0] += scenario.main.operator_noise_mps2 * operator_noise(seed, k);
       if (diagnostics) diagnostics->record(k, i, goal[i], out);
     }
-    if (spec.reach == ReachLaw::kPic)
+    if (spec.reach_aux == ReachLaw::kPic)
       for (int i = 1; i < n; ++i) {
         aux_temperature.push_back(u4[i].stats.lambda);
         aux_ess_sum += u4[i].stats.effective_sample_size;
@@ -340,7 +346,7 @@ struct ClosedLoop::Impl {
   }
 };
 
-ClosedLoop::ClosedLoop(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+ClosedLoop::ClosedLoop(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                        const ControllerConfig& config)
     : impl_(std::make_unique<Impl>(scenario, variant, seed, threads, config)) {}
 ClosedLoop::~ClosedLoop() = default;
@@ -353,7 +359,7 @@ const Scenario& ClosedLoop::instance() const { return impl_->scenario; }
 std::optional<int> ClosedLoop::instance_redraws() const { return impl_->drawn.redraws; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
-RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();

@@ -89,7 +89,7 @@ void check_drag(const ControllerConfig& config, const Scenario& scenario);
 /// its instance for `seed` (draw_instance), the same for every variant.
 /// `diagnostics`, when given, receives every step's sampler and THC state (off by default);
 /// `progress`, when given, counts the control steps.
-RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
                    Progress* progress = nullptr);
 
@@ -97,7 +97,7 @@ RunResult simulate(const Scenario& scenario, Variant variant, std::uint64_t seed
 /// be stepped.
 class ClosedLoop {
  public:
-  ClosedLoop(const Scenario& scenario, Variant variant, std::uint64_t seed, int threads,
+  ClosedLoop(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
              const ControllerConfig& config);
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;

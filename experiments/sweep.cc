@@ -84,9 +84,12 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
   SIGHTLINE_CHECK(spec.shard >= 0 && spec.shard < spec.num_shards,
                   "--shard: must be in [0, ", spec.num_shards, ") (got ", spec.shard, ")");
   std::vector<RunKey> all;
-  for (const auto& s : spec.scenarios)
-    for (Variant v : spec.variants)
-      for (int seed = 1; seed <= spec.seeds; ++seed) all.push_back({s, v, static_cast<std::uint64_t>(seed)});
+  for (const auto& s : spec.scenarios) {
+    const auto own = spec.scenario_seeds.find(s);
+    const int seeds = own == spec.scenario_seeds.end() ? spec.seeds : own->second;
+    for (const VariantSpec& v : spec.variants)
+      for (int seed = 1; seed <= seeds; ++seed) all.push_back({s, v.name, static_cast<std::uint64_t>(seed)});
+  }
   std::vector<RunKey> mine;
   for (std::size_t i = 0; i < all.size(); ++i)
     if (static_cast<int>(i % spec.num_shards) == spec.shard) mine.push_back(all[i]);
@@ -95,6 +98,25 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
 
 json run_record(const RunKey& key, const Scenario& scenario, const ControllerConfig& base, const RunResult& run) {
   return make_run_record(scenario, key.variant, key.seed, base, run).to_json();
+}
+
+SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::optional<int> seeds_override) {
+  SweepSpec spec;
+  spec.study = study;
+  spec.variants = study.variants;
+  spec.seeds = seeds_override ? *seeds_override : study.seeds;
+  for (const StudyScenario& s : study.scenarios) {
+    spec.scenarios.push_back(s.name);
+    if (s.seeds && !seeds_override) spec.scenario_seeds[s.name] = *s.seeds;
+  }
+  spec.config = apply_controller_config(study.config, "study " + study.name, base, false, "/config");
+  return spec;
+}
+
+Study study_of_dir(const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / "study.json";
+  std::error_code ec;
+  return std::filesystem::exists(file, ec) ? load_study(file.string()) : load_study("paper");
 }
 
 std::vector<json> read_run_records(const std::filesystem::path& path, bool repair,
@@ -134,6 +156,12 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
 std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs, bool allow_mixed_revisions) {
   std::map<std::string, json> unique;  // deduplicated by (scenario, variant, seed)
   RecordCheck check(allow_mixed_revisions);
+  // Every directory's study.json (where it has one) is the study its records name.
+  for (const auto& dir : dirs) {
+    std::error_code ec;
+    if (std::filesystem::exists(dir / "study.json", ec))
+      check.expect_study(load_study((dir / "study.json").string()).hash(), (dir / "study.json").string());
+  }
   for (const auto& dir : dirs) {
     SIGHTLINE_CHECK(std::filesystem::is_directory(dir), dir.string(), ": not a directory");
     std::vector<std::filesystem::path> files;
@@ -157,16 +185,16 @@ std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& 
   return records;
 }
 
-void write_tables(const std::vector<json>& lines, const std::filesystem::path& out) {
+void write_tables(const std::vector<json>& lines, const std::filesystem::path& out, const Study& study,
+                  bool write_study) {
   std::vector<RunRecord> records;
   records.reserve(lines.size());
   for (const json& line : lines) records.push_back(RunRecord::from_json(line, (out / "runs").string()));
-  const Tables t = build_tables(records);
-  write_file_atomic(out / "table_los.json", t.los.dump(2) + "\n");
-  write_file_atomic(out / "table_distance.json", t.distance.dump(2) + "\n");
-  write_file_atomic(out / "table_pic.json", t.pic.dump(2) + "\n");
+  const Tables t = build_tables(records, study);
+  if (write_study) write_file_atomic(out / "study.json", study.to_json().dump(2) + "\n");
+  for (const auto& [name, rows] : t.fixed) write_file_atomic(out / ("table_" + name + ".json"), rows.dump(2) + "\n");
   write_file_atomic(out / "table_robustness.json", t.robustness.dump(2) + "\n");
-  write_file_atomic(out / "report.md", render_report(t, records));
+  write_file_atomic(out / "report.md", render_report(t, records, study));
 }
 
 void run_sweep(const SweepSpec& spec) {
@@ -176,13 +204,22 @@ void run_sweep(const SweepSpec& spec) {
   // Load every scenario first: a bad one fails before anything is written.
   std::map<std::string, Scenario> scenarios;
   for (const auto& s : spec.scenarios) scenarios.emplace(s, load_scenario(s));
+  std::map<std::string, const VariantSpec*> variants;
+  for (const VariantSpec& v : spec.variants) variants[v.name] = &v;
+  const Study study = spec.study ? *spec.study : load_study("paper");
+  if (spec.study) {
+    std::vector<int> aux;
+    for (const auto& [arg, s] : scenarios) aux.push_back(static_cast<int>(s.aux.size()));
+    check_study_uavs(study, "study " + study.name, aux);
+  }
+  const std::string study_hash = spec.study ? study.hash() : "";
   spec.config.pic.validate();
   for (const auto& [arg, s] : scenarios) check_drag(spec.config, s);
   const std::vector<RunKey> plan = plan_runs(spec);
   // Every random instance drawn first (a few microseconds each): a family that cannot give one
   // for some seed fails before anything is written.
   for (const RunKey& k : plan)
-    if (k.variant == spec.variants.front()) (void)draw_instance(scenarios.at(k.scenario), k.seed);
+    if (k.variant == spec.variants.front().name) (void)draw_instance(scenarios.at(k.scenario), k.seed);
   prepare_output_dir(spec.out);
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);
@@ -193,7 +230,9 @@ void run_sweep(const SweepSpec& spec) {
     const std::string self = "this sweep";
     check.expect_revision(git_revision(), self);
     check.expect_base_config(config_hash(spec.config), self);
-    for (Variant v : all_variants()) check.expect_config(to_string(v), config_hash(effective_config(spec.config, v)), self);
+    for (const VariantSpec& v : builtin_variants()) check.expect_config(v.name, config_hash(effective_config(spec.config, v)), self);
+    for (const VariantSpec& v : spec.variants) check.expect_config(v.name, config_hash(effective_config(spec.config, v)), self);
+    check.expect_study(study_hash, spec.study ? "this sweep's study" : "this sweep (no study file)");
     for (const auto& [arg, s] : scenarios) check.expect_scenario(s.name, scenario_hash(s), self);
     std::vector<std::size_t> lines;
     const std::vector<json> existing = read_run_records(runs_path, false, &lines);
@@ -203,7 +242,7 @@ void run_sweep(const SweepSpec& spec) {
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;
   for (const auto& k : plan)
-    if (!done.count(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed)))
+    if (!done.count(key_string(scenarios.at(k.scenario).name, k.variant, k.seed)))
       todo.push_back(k);
 
   Progress progress(todo.size(), spec.progress, "sweep", "runs");
@@ -214,15 +253,17 @@ void run_sweep(const SweepSpec& spec) {
     tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t i) {
       const RunKey& k = todo[i];
       const Scenario& s = scenarios.at(k.scenario);
-      const RunResult run = simulate(s, k.variant, k.seed, 1, spec.config);
-      appender.append(run_record(k, s, spec.config, run).dump());
+      const RunResult run = simulate(s, *variants.at(k.variant), k.seed, 1, spec.config);
+      RunRecord record = make_run_record(s, k.variant, k.seed, spec.config, run);
+      record.study_hash = study_hash;
+      appender.append(record.to_json().dump());
       progress.done_one();
     });
   });
   if (spec.num_shards > 1) return;  // a shard's tables would be partial: `sightline merge` writes them
   // The tables cover exactly this sweep's runs, whatever else the runs file holds.
   std::set<std::string> planned;
-  for (const auto& k : plan) planned.insert(key_string(scenarios.at(k.scenario).name, to_string(k.variant), k.seed));
+  for (const auto& k : plan) planned.insert(key_string(scenarios.at(k.scenario).name, k.variant, k.seed));
   // Each run once, as `sightline merge` does, even if the file was assembled by hand.
   std::vector<json> records;
   std::set<std::string> taken;
@@ -230,7 +271,7 @@ void run_sweep(const SweepSpec& spec) {
     const std::string key = key_string(r);
     if (planned.count(key) && taken.insert(key).second) records.push_back(std::move(r));
   }
-  write_tables(records, spec.out);
+  write_tables(records, spec.out, study, spec.study.has_value());
 }
 
 }  // namespace sightline

@@ -4,26 +4,34 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "experiments/simulation.h"
+#include "experiments/study.h"
 #include "experiments/variant.h"
 
 namespace sightline {
 
 struct RunKey {
   std::string scenario;
-  Variant variant = Variant::kFull;
+  std::string variant = "full";  ///< a name of SweepSpec::variants
   std::uint64_t seed = 1;
 };
 
 struct SweepSpec {
   std::vector<std::string> scenarios;   ///< built-in names or paths
-  std::vector<Variant> variants = all_variants();
+  std::vector<VariantSpec> variants = builtin_variants();
   int seeds = 20;                       ///< seeds 1..seeds
+  std::map<std::string, int> scenario_seeds;  ///< a scenario's own seeds, replacing `seeds` for it
+  /// The study whose comparisons make the tables. A sweep from a study file (study_sweep)
+  /// records its hash in every run and writes it to `out`/study.json; without one the built-in
+  /// `paper` study's comparisons make the tables.
+  std::optional<Study> study;
   int threads = 1;                      ///< runs in flight at once
   int shard = 0;                        ///< this shard's index in [0, num_shards)
   int num_shards = 1;
@@ -69,8 +77,18 @@ void run_sweep(const SweepSpec& spec);
 std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesystem::path>& dirs,
                                                 bool allow_mixed_revisions = false);
 
-/// Writes table_los.json, table_distance.json, table_pic.json, table_robustness.json and report.md into `out`,
-/// each atomically. They hold no timings: the same runs give byte-identical files.
-void write_tables(const std::vector<nlohmann::json>& records, const std::filesystem::path& out);
+/// The sweep of a study: its scenarios, variants and seeds (every scenario `seeds_override`
+/// seeds when given), its study-wide `config` on top of `base`.
+SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::optional<int> seeds_override);
+
+/// The study a sweep directory's runs belong to: its study.json, or the built-in `paper` study
+/// for a directory without one.
+Study study_of_dir(const std::filesystem::path& dir);
+
+/// Writes table_<table>.json for each table of the study's comparisons, table_robustness.json
+/// and report.md into `out`, each atomically, and the study itself to study.json when the runs
+/// are a study's. They hold no timings: the same runs give byte-identical files.
+void write_tables(const std::vector<nlohmann::json>& records, const std::filesystem::path& out, const Study& study,
+                  bool write_study);
 
 }  // namespace sightline

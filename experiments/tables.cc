@@ -7,9 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "experiments/paper_values.h"
 #include "experiments/run_output.h"
-#include "experiments/variant.h"
 
 namespace sightline {
 namespace {
@@ -23,7 +21,7 @@ using Groups = std::map<std::pair<std::string, std::string>, std::vector<const R
 Groups group_records(const std::vector<RunRecord>& records) {
   Groups groups;
   for (const auto& r : records)
-    if (!r.instance_redraws) groups[{r.scenario, to_string(r.variant)}].push_back(&r);
+    if (!r.instance_redraws) groups[{r.scenario, r.variant}].push_back(&r);
   for (auto& [key, rs] : groups)
     std::sort(rs.begin(), rs.end(), [](const RunRecord* a, const RunRecord* b) { return a->seed < b->seed; });
   return groups;
@@ -44,10 +42,10 @@ std::vector<const RunRecord*> scenario_records(const Groups& groups, const std::
   return out;
 }
 
-void add_rows(json& table, const std::string& table_name, const Groups& groups, UavRows uav_set,
-              const std::vector<std::string>& metrics, const std::vector<std::string>& variants) {
+void add_rows(json& table, const std::string& table_name, const Groups& groups, const std::vector<std::string>& uavs,
+              const std::vector<std::string>& metrics, const std::vector<std::string>& variants, const Study& study) {
   for (const auto& scenario : scenario_order(groups))
-    for (const auto& uav : uav_rows(scenario_records(groups, scenario), uav_set))
+    for (const auto& uav : uav_rows(scenario_records(groups, scenario), uavs))
       for (const auto& metric : metrics)
         for (const auto& variant : variants) {
           const auto it = groups.find({scenario, variant});
@@ -67,20 +65,51 @@ void add_rows(json& table, const std::string& table_name, const Groups& groups, 
           row["ci95_low"] = s.n >= 2 ? json(s.ci95_low) : json(nullptr);
           row["ci95_high"] = s.n >= 2 ? json(s.ci95_high) : json(nullptr);
           row["n"] = s.n;
-          const auto paper = paper_value(table_name, scenario, uav, metric, variant);
+          const auto paper = study.paper_value(table_name, scenario, uav, metric, variant);
           row["paper"] = paper ? json(*paper) : json(nullptr);
           table.push_back(std::move(row));
         }
 }
 
+// One table's rows: a block per distinct UAV list of its comparisons, in first-use order, each
+// with the union of their metrics (by name) and of their variants (in the study's order).
+json table_rows(const std::string& name, const Groups& groups, const Study& study) {
+  std::vector<std::vector<std::string>> blocks;
+  for (const Comparison& c : study.comparisons)
+    if (c.table == name && std::find(blocks.begin(), blocks.end(), c.uavs) == blocks.end()) blocks.push_back(c.uavs);
+  json table = json::array();
+  for (const auto& uavs : blocks) {
+    std::set<std::string> metrics, named;
+    for (const Comparison& c : study.comparisons)
+      if (c.table == name && c.uavs == uavs) {
+        metrics.insert(c.metrics.begin(), c.metrics.end());
+        named.insert(c.treated);
+        named.insert(c.ablated);
+      }
+    std::vector<std::string> variants;
+    for (const VariantSpec& v : study.variants)
+      if (named.count(v.name)) variants.push_back(v.name);
+    add_rows(table, name, groups, uavs, {metrics.begin(), metrics.end()}, variants, study);
+  }
+  return table;
+}
+
 }  // namespace
 
-std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, UavRows rows) {
-  if (rows == UavRows::kRun) return {""};
+std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, const std::vector<std::string>& tokens) {
   std::size_t uavs = 0;
   for (const RunRecord* r : records) uavs = std::max(uavs, r->uavs.size());
   std::vector<std::string> out;
-  for (std::size_t i = rows == UavRows::kAux ? 1 : 0; i < uavs; ++i) out.push_back(uav_name(static_cast<int>(i)));
+  for (const std::string& t : tokens) {
+    if (t == "all") {
+      out.push_back("");
+    } else if (t == "aux") {
+      for (std::size_t i = 1; i < uavs; ++i) out.push_back(uav_name(static_cast<int>(i)));
+    } else {
+      for (std::size_t i = 0; i < uavs; ++i)
+        if (uav_name(static_cast<int>(i)) == t) out.push_back(t);
+    }
+  }
   return out;
 }
 
@@ -110,8 +139,8 @@ PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::str
   for (const auto& r : records) {
     const auto x = r.metric(uav, metric);
     if (r.scenario != scenario || !x) continue;
-    if (to_string(r.variant) == treated) full[r.seed] = *x;
-    if (to_string(r.variant) == ablated) other[r.seed] = *x;
+    if (r.variant == treated) full[r.seed] = *x;
+    if (r.variant == ablated) other[r.seed] = *x;
   }
   PairedEffect e;
   for (const auto& [seed, x] : full)
@@ -137,21 +166,11 @@ Summary summarize(const std::vector<double>& xs) {
   return s;
 }
 
-Tables build_tables(const std::vector<RunRecord>& records) {
+Tables build_tables(const std::vector<RunRecord>& records, const Study& study) {
   const Groups groups = group_records(records);
   Tables t;
-  t.los = json::array();
-  t.distance = json::array();
-  t.pic = json::array();
-  add_rows(t.los, "los", groups, UavRows::kRun, {"occluded_percent"},
-           {to_string(Variant::kNoLos), to_string(Variant::kPaperLos), to_string(Variant::kPredictiveLos),
-            to_string(Variant::kFull)});
-  add_rows(t.distance, "distance", groups, UavRows::kAux, {"distance_error_max_m", "distance_error_mean_m"},
-           {to_string(Variant::kNoDistance), to_string(Variant::kFull)});
-  add_rows(t.pic, "pic", groups, UavRows::kMainAndAux, {"path_length_m"},
-           {to_string(Variant::kPid), to_string(Variant::kFull)});
-  add_rows(t.pic, "pic", groups, UavRows::kRun, {"occluded_percent"}, {to_string(Variant::kPid), to_string(Variant::kFull)});
-  t.robustness = build_robustness_table(records);
+  for (const StudyTable& table : study.tables) t.fixed.emplace_back(table.name, table_rows(table.name, groups, study));
+  t.robustness = build_robustness_table(records, study);
   return t;
 }
 

@@ -1,5 +1,5 @@
-// The paper's Tables II-IV from run records, with 95% confidence intervals over seeds, and the
-// side-by-side report (report.md).
+// A study's tables from run records, with 95% confidence intervals over seeds, and the report
+// (report.md) that sets them beside the paper's.
 #pragma once
 
 #include <string>
@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/run_record.h"
+#include "experiments/study.h"
 
 namespace sightline {
 
@@ -33,45 +34,43 @@ PairedEffect paired_effect(const std::vector<RunRecord>& records, const std::str
                            const std::string& uav, const std::string& metric, const std::string& treated,
                            const std::string& ablated);
 
-/// Which UAVs a comparison has rows for.
-enum class UavRows {
-  kRun,         ///< one row for the whole run (uav "")
-  kAux,         ///< a row per aux UAV
-  kMainAndAux,  ///< a row for the main UAV, then one per aux UAV
-};
-
-/// The row UAVs of `rows` for a scenario whose records are `records`: "main", "aux1" ..
-/// "auxN" with N the most aux UAVs any of them holds (a three-aux scenario gets aux3 rows), or
-/// {""} for kRun. Never a fixed list: every UAV of every run is in the tables.
-std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, UavRows rows);
+/// The row UAVs of a comparison's `uavs` tokens (experiments/study.h) for a scenario whose
+/// records are `records`: "all" gives "" (the whole run), "aux" every aux UAV any of them holds
+/// (aux1 .. auxN: a three-aux scenario gets aux3 rows), a name itself where some record has it.
+/// Never a fixed list: every UAV of every run is in the tables.
+std::vector<std::string> uav_rows(const std::vector<const RunRecord*>& records, const std::vector<std::string>& tokens);
 
 /// `x` with `digits` decimals, as the report prints numbers.
 std::string fixed_digits(double x, int digits = 2);
 
 struct Tables {
-  nlohmann::json los;       ///< Table II: occluded_percent, no_los vs paper_los, predictive_los and full
-  nlohmann::json distance;  ///< Table III: distance errors per aux UAV (every one), no_distance vs full
-  nlohmann::json pic;       ///< Table IV: path lengths per UAV and occluded_percent, pid vs full
+  /// Each table of the study's comparisons over the fixed scenarios, in the study's order:
+  /// (name, rows {table, scenario, uav, metric, variant, mean, ci95_low, ci95_high, n, paper}).
+  std::vector<std::pair<std::string, nlohmann::json>> fixed;
   /// The same comparisons over random families' instances: per family and row, the paired
   /// effect and the fraction of instances in which treated is lower (experiments/robustness.cc).
   nlohmann::json robustness;
 };
 
-/// Builds the tables from flat run records (see sweep.h). Tables II-IV hold the fixed
-/// scenarios' runs, `robustness` the random families'. Records are grouped by (scenario,
-/// variant) and reduced in seed order, so the tables do not depend on the order of the records.
-/// Rows whose variant has no runs are left out.
-Tables build_tables(const std::vector<RunRecord>& records);
+/// Builds the tables of `study`'s comparisons from flat run records (see sweep.h). A table
+/// holds, per block of comparisons with the same UAVs (in first-use order), per scenario, row
+/// UAV, metric (by name) and variant (in the study's order), one row; the random families' runs
+/// go to `robustness`. Records are grouped by (scenario, variant) and reduced in seed order, so
+/// the tables do not depend on the order of the records. Rows whose variant has no runs are
+/// left out.
+Tables build_tables(const std::vector<RunRecord>& records, const Study& study);
 
 /// The robustness table of the random families' records (fixed scenarios' records are ignored).
-nlohmann::json build_robustness_table(const std::vector<RunRecord>& records);
+nlohmann::json build_robustness_table(const std::vector<RunRecord>& records, const Study& study);
 
 /// report.md's "Robustness over random instances" section ("" without family runs); `records`
 /// may hold the fixed scenarios too, whose effects it shows beside their families'.
-std::string render_robustness(const nlohmann::json& robustness, const std::vector<RunRecord>& records);
+std::string render_robustness(const nlohmann::json& robustness, const std::vector<RunRecord>& records,
+                              const Study& study);
 
-/// report.md: the three tables in the paper's layout, ours (mean +/- CI) beside the paper's,
-/// whether the direction of each effect agrees, and one summary line per table.
-std::string render_report(const Tables& tables, const std::vector<RunRecord>& records);
+/// report.md: each table of the study, ours (mean +/- CI) beside the paper's where the study
+/// carries its values, whether the direction of each effect agrees, and one summary line per
+/// comparison.
+std::string render_report(const Tables& tables, const std::vector<RunRecord>& records, const Study& study);
 
 }  // namespace sightline

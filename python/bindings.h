@@ -23,8 +23,8 @@ void bind_rollout(py::module_& m);
 /// A scenario argument: a sightline.Scenario, or a built-in name or path (str or os.PathLike)
 /// read with load_scenario.
 Scenario scenario_arg(const py::object& scenario);
-/// A variant name, read by parse_variant (so every variant the library knows is accepted).
-Variant variant_arg(const std::string& variant);
+/// A built-in variant's name, read by parse_builtin_variant.
+const VariantSpec& variant_arg(const std::string& variant);
 /// A seed: an int in [0, 2^64).
 std::uint64_t seed_arg(const py::object& seed);
 /// Sampler threads: 0 means every core, as in the CLI.

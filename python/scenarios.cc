@@ -37,7 +37,7 @@ Scenario scenario_arg(const py::object& scenario) {
                           py::str(py::type::of(scenario).attr("__name__")).cast<std::string>(), ")"));
 }
 
-Variant variant_arg(const std::string& variant) { return parse_variant(variant, "variant"); }
+const VariantSpec& variant_arg(const std::string& variant) { return parse_builtin_variant(variant, "variant"); }
 
 std::uint64_t seed_arg(const py::object& seed) {
   if (py::isinstance<py::int_>(seed) && !py::isinstance<py::bool_>(seed)) {
@@ -116,7 +116,7 @@ void bind_scenarios(py::module_& m) {
   m.def("builtin_scenario_dir", &builtin_scenario_dir, "The folder the built-in scenarios are read from.");
   m.def("variants", [] {
     std::vector<std::string> names;
-    for (Variant v : all_variants()) names.emplace_back(to_string(v));
+    for (const VariantSpec& v : builtin_variants()) names.push_back(v.name);
     return names;
   }, "Names of the controller variants (the paper's ablation study).");
 }

@@ -43,12 +43,12 @@ struct Run {
   py::dict metrics;
 };
 
-Run make_run(const Scenario& scenario, Variant variant, std::uint64_t seed, const RunResult& result) {
+Run make_run(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, const RunResult& result) {
   const Trajectory& tr = result.trajectory;
   const int states = tr.num_states();
   Run run;
   run.scenario = scenario.name;
-  run.variant = to_string(variant);
+  run.variant = variant.name;
   run.seed = seed;
   run.t = py::array_t<double>(states);
   auto t = run.t.mutable_unchecked<1>();
@@ -130,7 +130,7 @@ class PyClosedLoop {
 
  private:
   const Scenario scenario_;
-  const Variant variant_;
+  const VariantSpec variant_;
   const std::uint64_t seed_;
   const ControllerConfig config_;
   std::unique_ptr<ClosedLoop> loop_;
@@ -168,7 +168,7 @@ void bind_simulation(py::module_& m) {
       [](const py::object& scenario, const std::string& variant, const py::object& seed, int threads,
          const py::object& config) {
         const Scenario s = scenario_arg(scenario);
-        const Variant v = variant_arg(variant);
+        const VariantSpec& v = variant_arg(variant);
         const std::uint64_t sd = seed_arg(seed);
         const int n = threads_arg(threads);
         const ControllerConfig c = controller_config(config);

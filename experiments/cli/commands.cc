@@ -22,6 +22,7 @@
 #include "experiments/replay.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
+#include "experiments/study.h"
 #include "experiments/sweep.h"
 #include "experiments/tune.h"
 
@@ -40,10 +41,12 @@ struct Options {
   std::vector<std::string> scenarios;
   std::vector<std::string> variants;
   int seeds = 20;
+  bool seeds_given = false;
   int shard = -1, num_shards = -1;
   bool quiet = false;
   std::vector<std::string> merge_dirs;
   std::string sqlite_file, study;  // export
+  std::string study_file;          // sweep and run --study: a sightline.study/1 file or built-in name
   bool append = false;
   // tune's axes as given ("v1,v2,..."), parsed by parse_tune_axis so every axis reports alike.
   std::map<std::string, std::string> tune_axes;  // flag -> text
@@ -179,16 +182,30 @@ int default_threads() {
 
 int cmd_run() {
   const Scenario s = load_scenario(opts.scenario);
-  const Variant variant = parse_variant(opts.variant);
+  // A built-in variant, or with --study one of the study's under its study-wide configuration.
+  std::optional<Study> study;
+  if (!opts.study_file.empty()) study = load_study(opts.study_file);
+  VariantSpec variant;
+  ControllerConfig config = controller_config();
+  if (study) {
+    const VariantSpec* v = study->variant(opts.variant);
+    std::string names;
+    for (const VariantSpec& x : study->variants) names += (names.empty() ? "" : ", ") + x.name;
+    SIGHTLINE_CHECK(v != nullptr, "--variant: not a variant of study ", study->name, " (got '", opts.variant,
+                    "'; expected one of ", names, ")");
+    variant = *v;
+    config = study_sweep(*study, config, std::nullopt).config;
+  } else {
+    variant = parse_builtin_variant(opts.variant);
+  }
   const int threads = opts.threads > 0 ? opts.threads : default_threads();
-  const ControllerConfig config = controller_config();
   std::optional<DiagnosticsCollector> diagnostics;
   if (opts.diagnostics || opts.rollouts) {
     const int rollouts = opts.rollouts.value_or(0);
     SIGHTLINE_CHECK(rollouts >= 0 && rollouts <= config.pic.samples,
                     "--rollouts: must be between 0 and the sample count ", config.pic.samples, " (got ", rollouts, ")");
-    SIGHTLINE_CHECK(rollouts == 0 || variant != Variant::kPid,
-                    "--rollouts: the pid variant samples no rollouts (got ", rollouts, ")");
+    SIGHTLINE_CHECK(rollouts == 0 || variant.reach_aux == ReachLaw::kPic,
+                    "--rollouts: the ", variant.name, " variant's aux UAVs sample no rollouts (got ", rollouts, ")");
     diagnostics.emplace(rollouts, s.dt);
   }
   check_drag(config, s);
@@ -200,7 +217,7 @@ int cmd_run() {
   write_file_atomic(dir / "trajectory.json", trajectory_json(s, variant, opts.seed, run).dump() + "\n");
   if (diagnostics) write_file_atomic(dir / "diagnostics.jsonl", diagnostics->jsonl());
   write_file_atomic(dir / "metrics.json", metrics_json(s, variant, opts.seed, run).dump(2) + "\n");
-  std::cerr << s.name << " " << to_string(variant) << " seed " << opts.seed << ": occluded "
+  std::cerr << s.name << " " << variant.name << " seed " << opts.seed << ": occluded "
             << run.metrics.occluded_percent << "%, collisions " << run.metrics.collisions
             << ", control step " << run.timings.control_step_ms_mean << " ms mean\n";
   return 0;
@@ -219,18 +236,27 @@ int env_int(const char* name, int fallback) {
 
 int cmd_sweep() {
   SweepSpec spec;
-  spec.scenarios = expand_scenario_params(opts.scenarios.empty() ? paper_scenario_names() : opts.scenarios, opts.params);
-  if (!opts.variants.empty()) {
-    spec.variants.clear();
-    for (const auto& v : opts.variants) spec.variants.push_back(parse_variant(v, "--variants"));
+  if (!opts.study_file.empty()) {
+    // The study says what runs; the flags that would say it too are refused, not merged.
+    SIGHTLINE_CHECK(opts.scenarios.empty() && opts.variants.empty() && opts.params.empty(),
+                    "--study: the study names the scenarios and variants (drop --scenarios, --variants and --param)");
+    spec = study_sweep(load_study(opts.study_file), controller_config(),
+                       opts.seeds_given ? std::optional<int>(opts.seeds) : std::nullopt);
+  } else {
+    spec.scenarios =
+        expand_scenario_params(opts.scenarios.empty() ? paper_scenario_names() : opts.scenarios, opts.params);
+    if (!opts.variants.empty()) {
+      spec.variants.clear();
+      for (const auto& v : opts.variants) spec.variants.push_back(parse_builtin_variant(v, "--variants"));
+    }
+    spec.seeds = opts.seeds;
+    spec.config = controller_config();
   }
-  spec.seeds = opts.seeds;
   spec.threads = opts.threads > 0 ? opts.threads : env_int("SLURM_CPUS_PER_TASK", default_threads());
   spec.num_shards = opts.num_shards >= 0 ? opts.num_shards : env_int("SLURM_ARRAY_TASK_COUNT", 1);
   spec.shard = opts.shard >= 0 ? opts.shard : env_int("SLURM_ARRAY_TASK_ID", 0);
   spec.out = opts.out;
   spec.progress = !opts.quiet;
-  spec.config = controller_config();
   spec.allow_mixed_revisions = opts.allow_mixed_revisions;
   run_sweep(spec);
   return 0;
@@ -240,8 +266,12 @@ int cmd_merge() {
   std::vector<std::filesystem::path> dirs(opts.merge_dirs.begin(), opts.merge_dirs.end());
   const auto records = collect_run_records(dirs, opts.allow_mixed_revisions);
   SIGHTLINE_CHECK(!records.empty(), "merge: no run records found in the given directories");
+  // The study of the first directory that has one (the records check has made them agree).
+  std::optional<Study> study;
+  for (const auto& dir : dirs)
+    if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
   prepare_output_dir(opts.out);
-  write_tables(records, opts.out);
+  write_tables(records, opts.out, study ? *study : load_study("paper"), study.has_value());
   std::cerr << "merge: " << records.size() << " runs -> " << opts.out << "\n";
   return 0;
 }
@@ -322,7 +352,8 @@ void register_commands(CLI::App& app) {
 
   auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");
   run->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
-  run->add_option("--variant", opts.variant, variant_names())->capture_default_str();
+  run->add_option("--variant", opts.variant, variant_names() + ", or with --study a variant of the study")->capture_default_str();
+  run->add_option("--study", opts.study_file, "A sightline.study/1 file or built-in study whose --variant to run");
   run->add_option("--seed", opts.seed, "Random seed (operator noise, PIC sampling)")->capture_default_str()->check(at_least(0));
   run->add_option("--threads", opts.threads, "Sampler threads (default: every core)")->check(at_least(0));
   run->add_option("--out", opts.out, "Output directory")->required();
@@ -344,7 +375,10 @@ void register_commands(CLI::App& app) {
       ->expected(1)->take_all();
   sweep->add_option("--variants", opts.variants, "Comma-separated variants (default: every one: " + variant_names() + ")")
       ->delimiter(',');
-  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N)")->capture_default_str()->check(at_least(1));
+  sweep->add_option("--study", opts.study_file,
+                    "A sightline.study/1 file or a built-in study's name (paper): its scenarios, variants, seeds and tables");
+  sweep->add_option("--seeds", opts.seeds, "Seeds per cell (seeds 1..N; with --study, every scenario's, replacing the file's)")
+      ->capture_default_str()->check(at_least(1))->each([](const std::string&) { opts.seeds_given = true; });
   sweep->add_option("--threads", opts.threads, "Runs in parallel (default: SLURM_CPUS_PER_TASK or every core)")->check(at_least(0));
   sweep->add_option("--shard", opts.shard, "This shard's index (default: SLURM_ARRAY_TASK_ID or 0)")->check(at_least(0));
   sweep->add_option("--num-shards", opts.num_shards, "Number of shards (default: SLURM_ARRAY_TASK_COUNT or 1)")->check(at_least(1));

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "core/error.h"
 #include "experiments/run_output.h"
+#include "experiments/study.h"
 #include "experiments/run_record.h"
 #include "experiments/sweep.h"
 #include "experiments/tables.h"
@@ -158,8 +160,8 @@ void insert_comparisons(Database& db, const std::string& study, const Tables& ta
   Database::Statement table_row(db,
                                 "INSERT INTO comparisons (study, kind, tbl, scenario, uav, metric, variant, mean, "
                                 "ci95_low, ci95_high, n, paper) VALUES (?, 'table', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  for (const json* table : {&tables.los, &tables.distance, &tables.pic})
-    for (const json& row : *table) {
+  for (const auto& [name, rows] : tables.fixed)
+    for (const json& row : rows) {
       table_row.bind(1, study);
       int i = 2;
       for (const char* key : {"table", "scenario", "uav", "metric", "variant", "mean", "ci95_low", "ci95_high", "n",
@@ -194,7 +196,10 @@ std::size_t export_sqlite(const ExportSpec& spec) {
   SIGHTLINE_CHECK(!docs.empty(), "export: no run records found in the given directories");
   std::vector<RunRecord> records;
   for (const json& d : docs) records.push_back(RunRecord::from_json(d, "export"));
-  const Tables tables = build_tables(records);
+  std::optional<Study> study;
+  for (const auto& dir : spec.dirs)
+    if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
+  const Tables tables = build_tables(records, study ? *study : load_study("paper"));
   std::string sources;
   for (const auto& d : spec.dirs) {
     if (!sources.empty()) sources += '\n';
@@ -229,7 +234,7 @@ std::size_t export_sqlite(const ExportSpec& spec) {
                             "base_config_hash, scenario_hash, revision, wall_s) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     Database::Statement metric(db, "INSERT INTO metrics (run_id, uav, role, metric, value) VALUES (?, ?, ?, ?, ?)");
     for (const RunRecord& r : records) {
-      run.bind(1, spec.study).bind(2, r.scenario).bind(3, std::string(to_string(r.variant)));
+      run.bind(1, spec.study).bind(2, r.scenario).bind(3, r.variant);
       run.bind(4, static_cast<long long>(r.seed));
       if (r.instance_redraws) {
         run.bind(5, static_cast<long long>(*r.instance_redraws));

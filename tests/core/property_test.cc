@@ -141,7 +141,7 @@ void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, c
     for (double v : a.intersection_volume_m3) EXPECT_TRUE(std::isfinite(v) && v >= 0) << what << ": " << v;
   }
   const SamplerSummary& sampler = run.sampler;
-  if (variant_spec(variant).reach == ReachLaw::kPic) {
+  if (variant_spec(variant).reach_aux == ReachLaw::kPic) {
     // One iteration per aux UAV and step; each ESS lies in [1, K]; temperatures are positive.
     EXPECT_EQ(sampler.iterations, s.steps * (uavs - 1)) << what;
     EXPECT_GE(sampler.ess_mean, 1.0 - 1e-9) << what;

@@ -18,10 +18,10 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
   const VariantSpec& full = variant_spec(Variant::kFull);
   for (Variant v : all_variants()) {
     const VariantSpec& s = variant_spec(v);
-    EXPECT_EQ(parse_variant(s.name), v);
+    EXPECT_EQ(&parse_builtin_variant(s.name), &s);
     ASSERT_TRUE(full.aux_tasks_off.empty());
     const int differences = static_cast<int>(s.aux_tasks_off.size()) + (s.los_margin != full.los_margin) +
-                            (s.reach != full.reach) + (s.los_predictive != full.los_predictive);
+                            (s.reach_main != full.reach_main || s.reach_aux != full.reach_aux) + (s.los_predictive != full.los_predictive);
     EXPECT_EQ(differences, v == Variant::kFull ? 0 : 1) << s.name;
   }
   EXPECT_EQ(variant_spec(Variant::kNoLos).aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kLos});

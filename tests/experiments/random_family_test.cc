@@ -20,6 +20,7 @@
 #include "experiments/run_record.h"
 #include "experiments/simulation.h"
 #include "experiments/sweep.h"
+#include "experiments/study.h"
 #include "experiments/tables.h"
 #include "tests/experiments/support.h"
 
@@ -137,7 +138,8 @@ TEST_F(RandomFamily, ShardsGiveTheRecordsOfTheWholeSweep) {
   // The robustness table pairs these runs by seed: its effect is the mean paired difference.
   std::vector<RunRecord> records;
   for (const json& r : read_run_records(dir_ / "whole" / "runs.jsonl", false)) records.push_back(RunRecord::from_json(r, "runs"));
-  const json table = build_robustness_table(records);
+  const Study paper = load_study("paper");
+  const json table = build_robustness_table(records, paper);
   bool found = false;
   const std::string dense = "forest[density=0.008]";  // the family's name, with its parameter
   for (const json& row : table) {
@@ -152,7 +154,8 @@ TEST_F(RandomFamily, ShardsGiveTheRecordsOfTheWholeSweep) {
     EXPECT_DOUBLE_EQ(row.at("treated_lower_fraction").get<double>(), lower / 3.0);
   }
   EXPECT_TRUE(found);
-  EXPECT_TRUE(build_tables(records).los.empty());  // the paper's tables hold fixed scenarios only
+  for (const auto& [name, rows] : build_tables(records, paper).fixed)
+    EXPECT_TRUE(rows.empty()) << name;  // the paper's tables hold fixed scenarios only
 }
 
 TEST_F(RandomFamily, SampleIsDeterministicAndItsInstanceReplaysTheSeed) {

@@ -133,9 +133,10 @@ TEST(Sweep, EveryAuxUavHasItsRowsInEveryPerUavTable) {
   }();
   std::vector<const RunRecord*> pointers;
   for (const RunRecord& r : records) pointers.push_back(&r);
-  EXPECT_EQ(uav_rows(pointers, UavRows::kAux), (std::vector<std::string>{"aux1", "aux2", "aux3"}));
-  EXPECT_EQ(uav_rows(pointers, UavRows::kMainAndAux), (std::vector<std::string>{"main", "aux1", "aux2", "aux3"}));
-  EXPECT_EQ(uav_rows(pointers, UavRows::kRun), std::vector<std::string>{""});
+  EXPECT_EQ(uav_rows(pointers, {"aux"}), (std::vector<std::string>{"aux1", "aux2", "aux3"}));
+  EXPECT_EQ(uav_rows(pointers, {"main", "aux"}), (std::vector<std::string>{"main", "aux1", "aux2", "aux3"}));
+  EXPECT_EQ(uav_rows(pointers, {"all"}), std::vector<std::string>{""});
+  EXPECT_EQ(uav_rows(pointers, {"aux3", "aux4"}), std::vector<std::string>{"aux3"});  // only UAVs the runs have
 
   SweepSpec family = spec;
   family.scenarios = {(dir / "s1_trees_random_three_aux.json").string()};
@@ -237,7 +238,7 @@ TEST(Sweep, ShardsPartitionThePlan) {
   spec.num_shards = 4;
   for (int i = 0; i < 4; ++i) {
     spec.shard = i;
-    for (const auto& k : plan_runs(spec)) seen.push_back(k.scenario + to_string(k.variant) + std::to_string(k.seed));
+    for (const auto& k : plan_runs(spec)) seen.push_back(k.scenario + k.variant + std::to_string(k.seed));
   }
   ASSERT_EQ(seen.size(), all.size());
   std::sort(seen.begin(), seen.end());
@@ -376,7 +377,7 @@ TEST(NeverMixed, RecordsCarryTheirHashes) {
   const auto records = read_run_records(spec.out / "runs.jsonl", false);
   ASSERT_EQ(records.size(), 2u);
   for (const auto& r : records) {
-    const Variant v = parse_variant(r["variant"]);
+    const VariantSpec& v = parse_builtin_variant(r["variant"]);
     EXPECT_EQ(r["config_hash"], config_hash(effective_config(spec.config, v)));
     EXPECT_EQ(r["base_config_hash"], config_hash(spec.config));
     EXPECT_EQ(r["scenario_hash"], scenario_hash(load_scenario(spec.scenarios[0])));
