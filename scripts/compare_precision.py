@@ -1,9 +1,10 @@
 """Do float32 rollouts reproduce the tables' directions? Reads two sweeps of the same scenarios
 and seeds, one per precision (`sightline sweep` and `sightline sweep --precision float`), and
-for every scenario and every comparison of Tables II-IV (the ablated variant against full, per
-UAV where the table has one) forms the paired difference full - ablated over seeds with its 95%
-Student-t interval in each precision. A row agrees when both means have the same sign; a row
-whose double interval excludes zero keeps its significance when the float one does too.
+for every scenario and every comparison of the double sweep's study (its study.json; the
+built-in paper study's for a sweep without one: experiments/studies/paper.json) forms the
+paired difference treated - ablated over seeds, per UAV where the comparison has them, with its
+95% Student-t interval in each precision. A row agrees when both means have the same sign; a
+row whose double interval excludes zero keeps its significance when the float one does too.
 
     /usr/bin/python3 scripts/compare_precision.py DOUBLE_SWEEP FLOAT_SWEEP --out DIR
 
@@ -17,15 +18,26 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from autotune_runs import summary  # noqa: E402  (the project's mean and 95% t interval)
 
-# (table, ablated variant, runs.jsonl metric keys for a scenario's aux UAVs): the comparisons the
-# tables make, every aux UAV the scenario's records hold (aux1 .. auxN).
-COMPARISONS = [
-    ("II (LoS)", "no_los", lambda aux: ["occluded_percent"]),
-    ("II (LoS)", "paper_los", lambda aux: ["occluded_percent"]),
-    ("II (LoS)", "predictive_los", lambda aux: ["occluded_percent"]),
-    ("III (distance)", "no_distance", lambda aux: [f"{u}_distance_error_{s}_m" for u in aux for s in ("mean", "max")]),
-    ("IV (PIC)", "pid", lambda aux: ["occluded_percent"] + [f"{u}_path_length_m" for u in ["main"] + aux]),
-]
+STUDIES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "experiments", "studies")
+
+
+def load_comparisons(sweep_dir):
+    """The comparisons of the sweep's study (sightline.study/1)."""
+    path = os.path.join(sweep_dir, "study.json")
+    if not os.path.exists(path):
+        path = os.path.join(STUDIES, "paper.json")
+    with open(path) as f:
+        return json.load(f)["comparisons"]
+
+
+def metric_keys(comparison, aux):
+    """The runs.jsonl keys of a comparison's metrics for a scenario whose aux UAVs are `aux`."""
+    keys = []
+    for uav in [comparison["uavs"]] if isinstance(comparison["uavs"], str) else comparison["uavs"]:
+        names = [None] if uav == "all" else aux if uav == "aux" else [uav]
+        for metric in comparison["metrics"]:
+            keys += [metric if u is None else f"{u}_{metric}" for u in names]
+    return keys
 
 
 def aux_uavs(runs, scenario):
@@ -57,10 +69,10 @@ def load_runs(sweep_dir):
     return runs
 
 
-def paired(runs, scenario, ablated, metric):
-    seeds = sorted(s for (sc, v, s) in runs if sc == scenario and v == "full")
-    diffs = [runs[(scenario, "full", s)][metric] - runs[(scenario, ablated, s)][metric]
-             for s in seeds if (scenario, ablated, s) in runs]
+def paired(runs, scenario, treated, ablated, metric):
+    seeds = sorted(s for (sc, v, s) in runs if sc == scenario and v == treated)
+    diffs = [runs[(scenario, treated, s)][metric] - runs[(scenario, ablated, s)][metric]
+             for s in seeds if (scenario, ablated, s) in runs and metric in runs[(scenario, treated, s)]]
     return summary(diffs) if diffs else None
 
 
@@ -72,19 +84,19 @@ def sign(x):
     return (x > 0) - (x < 0)
 
 
-def compare(double_runs, float_runs):
+def compare(double_runs, float_runs, comparisons):
     scenarios = sorted({sc for (sc, _, _) in double_runs})
     rows = []
     for scenario in scenarios:
         aux = aux_uavs(double_runs, scenario)
-        for table, ablated, metrics in COMPARISONS:
-            for metric in metrics(aux):
-                d = paired(double_runs, scenario, ablated, metric)
-                f = paired(float_runs, scenario, ablated, metric)
+        for c in comparisons:
+            for metric in metric_keys(c, aux):
+                d = paired(double_runs, scenario, c["treated"], c["ablated"], metric)
+                f = paired(float_runs, scenario, c["treated"], c["ablated"], metric)
                 if d is None or f is None:
                     continue
-                rows.append({"table": table, "scenario": scenario, "ablated": ablated, "metric": metric,
-                             "double": d, "float": f,
+                rows.append({"table": c["table"], "scenario": scenario, "treated": c["treated"],
+                             "ablated": c["ablated"], "metric": metric, "double": d, "float": f,
                              "same_direction": sign(d["mean"]) == sign(f["mean"]),
                              "double_significant": significant(d), "float_significant": significant(f)})
     return rows
@@ -101,16 +113,16 @@ def markdown(rows):
     sig = [r for r in rows if r["double_significant"]]
     kept = sum(r["float_significant"] and r["same_direction"] for r in sig)
     lines = ["# Float32 rollouts against double: the tables' directions", "",
-             "Paired differences full - ablated over seeds, 95% Student-t intervals; the same scenarios "
+             "Paired differences treated - ablated over seeds, 95% Student-t intervals; the same scenarios "
              "and seeds in both precisions.", "",
              f"- Same direction (sign of the mean) in {agree} of {len(rows)} rows.",
              f"- Of the {len(sig)} rows whose double interval excludes 0, {kept} exclude 0 in float too, "
              "with the same sign.", "",
-             "| table | scenario | ablated | metric | double | float | same direction |",
-             "|---|---|---|---|---|---|---|"]
+             "| table | scenario | treated | ablated | metric | double | float | same direction |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         mark = "yes" if r["same_direction"] else "**no**"
-        lines.append(f"| {r['table']} | {r['scenario']} | {r['ablated']} | {r['metric']} | {show(r['double'])}"
+        lines.append(f"| {r['table']} | {r['scenario']} | {r['treated']} | {r['ablated']} | {r['metric']} | {show(r['double'])}"
                      f"{' *' if r['double_significant'] else ''} | {show(r['float'])}"
                      f"{' *' if r['float_significant'] else ''} | {mark} |")
     lines += ["", "\\* the interval excludes 0."]
@@ -123,9 +135,9 @@ def main():
     parser.add_argument("float_sweep")
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
-    rows = compare(load_runs(args.double_sweep), load_runs(args.float_sweep))
+    rows = compare(load_runs(args.double_sweep), load_runs(args.float_sweep), load_comparisons(args.double_sweep))
     if not rows:
-        fail("the two sweeps share no scenario with full and an ablated variant")
+        fail("the two sweeps share no scenario with both variants of a comparison")
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "precision.json"), "w") as f:
         json.dump(rows, f, indent=1, sort_keys=True)

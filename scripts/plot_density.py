@@ -12,10 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-STYLE = {"no_los": ("tab:red", "Task 3 inactive (no_los)"),
-         "paper_los": ("tab:green", "the paper's Task 3 (paper_los)"),
-         "predictive_los": ("tab:orange", "predictive Task 3 (predictive_los)"),
-         "full": ("tab:blue", "cone-safe Task 3 (full)")}
+COLORS = ["tab:red", "tab:green", "tab:orange", "tab:blue", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 NAME = re.compile(r"^(?P<family>[^\[]+)\[density=(?P<density>[^\],]+)\]$")
 
 
@@ -51,9 +48,9 @@ def density_figure(sweep_dir, out_png):
         raise SystemExit(f"plot.py density: no runs of a family with a density parameter in {sweep_dir}")
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     n = 0
-    for variant, (color, label) in STYLE.items():
-        if variant not in data:
-            continue
+    # Every variant that ran, by name, so that a variant keeps its colour from run to run.
+    for i, variant in enumerate(sorted(data)):
+        color, label = COLORS[i % len(COLORS)], variant
         ds = sorted(data[variant])
         stats_ = [mean_ci(data[variant][d]) for d in ds]
         means = np.array([m for m, _ in stats_])
