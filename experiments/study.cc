@@ -219,6 +219,36 @@ std::string read_text(const std::string& path) {
   return text.str();
 }
 
+bool builtin_name(const std::string& name) {
+  return name.find('/') == std::string::npos && std::filesystem::path(name).extension() != ".json";
+}
+
+std::string study_path(const std::string& name_or_path, const std::filesystem::path& relative_to) {
+  if (builtin_name(name_or_path)) return builtin_study_dir() + "/" + name_or_path + ".json";
+  const std::filesystem::path p(name_or_path);
+  return (p.is_relative() && !relative_to.empty() ? relative_to / p : p).string();
+}
+
+// The document with its `from` resolved: the parent study's document (its own `from` resolved
+// first) merge-patched (RFC 7386) with this one's keys.
+json resolved_document(const json& doc, const std::string& source, const std::filesystem::path& dir, int depth) {
+  if (!doc.is_object() || !doc.contains("from")) return doc;
+  const Reader r(source);
+  const std::string from = r.string(doc.at("from"), "/from");
+  if (depth >= 8) r.fail("/from", "studies derive from one another more than 8 deep (a cycle?)", doc.at("from"));
+  const std::string path = study_path(from, dir);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    r.fail("/from", concat("no such study (", jsonio::one_line(path), ")"), doc.at("from"));
+  const std::string shown = jsonio::one_line(path);
+  json merged = resolved_document(jsonio::parse_json(read_text(path), shown), shown,
+                                  std::filesystem::path(path).parent_path(), depth + 1);
+  json patch = doc;
+  patch.erase("from");
+  merged.merge_patch(patch);
+  return merged;
+}
+
 }  // namespace
 
 std::string builtin_study_dir() {
@@ -274,8 +304,9 @@ std::string Study::hash() const {
   return content_hash(doc);
 }
 
-Study parse_study(const json& doc, const std::string& source) {
+Study parse_study(const json& given, const std::string& source) {
   const Reader r(source);
+  const json doc = resolved_document(given, source, std::filesystem::path(source).parent_path(), 0);
   r.object(doc, "", {"schema", "name", "description", "seeds", "scenarios", "variants", "comparisons", "tables", "config"});
   const json& schema = r.require(doc, "", "schema");
   if (r.string(schema, "/schema") != kStudySchema)
@@ -355,9 +386,8 @@ Study parse_study(const json& doc, const std::string& source) {
 }
 
 Study load_study(const std::string& name_or_path) {
-  const bool builtin = name_or_path.find('/') == std::string::npos &&
-                       std::filesystem::path(name_or_path).extension() != ".json";
-  const std::string path = builtin ? builtin_study_dir() + "/" + name_or_path + ".json" : name_or_path;
+  const bool builtin = builtin_name(name_or_path);
+  const std::string path = study_path(name_or_path, {});
   std::error_code ec;
   if (builtin && !std::filesystem::exists(path, ec)) {
     std::vector<std::string> names;

@@ -192,9 +192,15 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
   for (const json& line : lines) records.push_back(RunRecord::from_json(line, (out / "runs").string()));
   const Tables t = build_tables(records, study);
   if (write_study) write_file_atomic(out / "study.json", study.to_json().dump(2) + "\n");
+  Study shown = study;  // a sweep of no study file reports as itself, with the paper's comparisons
+  if (!write_study) {
+    shown.name = "sweep";
+    shown.description = concat("A sweep without a study file: its tables are the comparisons of the built-in study `",
+                               study.name, "` whose variants ran.");
+  }
   for (const auto& [name, rows] : t.fixed) write_file_atomic(out / ("table_" + name + ".json"), rows.dump(2) + "\n");
   write_file_atomic(out / "table_robustness.json", t.robustness.dump(2) + "\n");
-  write_file_atomic(out / "report.md", render_report(t, records, study));
+  write_file_atomic(out / "report.md", render_report(t, records, shown));
 }
 
 void run_sweep(const SweepSpec& spec) {

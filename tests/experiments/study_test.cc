@@ -74,6 +74,36 @@ TEST(Study, PaperReadsBackFromItsStudyJson) {
   EXPECT_EQ(again.hash(), paper.hash());
 }
 
+TEST(Study, AStudyFromAnotherTakesItsKeysAndReplacesWhatItNames) {
+  const Study paper = load_study("paper");
+  const Study fl = load_study("float");
+  EXPECT_EQ(fl.name, "float");
+  EXPECT_EQ(fl.scenarios.size(), 5u);  // its own list replaces the paper's (arrays are replaced whole)
+  EXPECT_EQ(fl.variants.size(), paper.variants.size());
+  EXPECT_EQ(fl.to_json()["comparisons"], paper.to_json()["comparisons"]);
+  EXPECT_EQ(fl.to_json()["tables"], paper.to_json()["tables"]);
+  EXPECT_EQ(study_sweep(fl, ControllerConfig{}, std::nullopt).config.pic.precision, pic::Precision::kFloat);
+  EXPECT_EQ(parse_study(fl.to_json(), "study.json").hash(), fl.hash());  // study.json needs no parent
+  // A study file beside its parent names it by a relative path.
+  const fs::path dir = fresh_dir("from");
+  std::ofstream(dir / "base.json") << user_study("s1_trees").dump();
+  std::ofstream(dir / "child.json") << R"({"schema": "sightline.study/1", "from": "base.json", "name": "child", "seeds": 3})";
+  const Study child = load_study((dir / "child.json").string());
+  EXPECT_EQ(child.seeds, 3);
+  EXPECT_EQ(child.variants.size(), 6u);
+  std::ofstream(dir / "loop.json") << R"({"schema": "sightline.study/1", "from": "loop.json", "name": "loop"})";
+  std::ofstream(dir / "orphan.json") << R"({"schema": "sightline.study/1", "from": "nowhere.json", "name": "o"})";
+  for (const char* bad : {"loop.json", "orphan.json"}) {
+    try {
+      (void)load_study((dir / bad).string());
+      ADD_FAILURE() << bad << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(": /from: "), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Study, DerivedVariantsSpellOutTheirChangesAndReadBack) {
   const Study s = parse_study(user_study("s1_trees"), "my.json");
   const VariantSpec& mixed = *s.variant("pic_main_pid_aux");
@@ -300,7 +330,7 @@ TEST(StudyCli, ABadStudyExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run_cli("sweep --study " + (dir / "torn.json").string() + " --out " + (dir / "out").string(), &err), 2);
   EXPECT_NE(err.find("torn.json"), std::string::npos) << err;
   EXPECT_EQ(run_cli("sweep --study no_such_study --out " + (dir / "out").string(), &err), 2);
-  EXPECT_NE(err.find("not a built-in study (paper"), std::string::npos) << err;
+  EXPECT_NE(err.find("not a built-in study (density, float, paper)"), std::string::npos) << err;
   // The study names what runs: --variants beside it is refused, not merged.
   EXPECT_EQ(run_cli("sweep --study paper --variants full --out " + (dir / "out").string(), &err), 2);
   EXPECT_NE(err.find("--study"), std::string::npos) << err;
