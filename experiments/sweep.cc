@@ -153,6 +153,30 @@ std::vector<json> read_run_records(const std::filesystem::path& path, bool repai
   return records;
 }
 
+json read_configs(const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / "configs.json";
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return json::object();
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string shown = jsonio::one_line(file.string());
+  const json doc = jsonio::parse_json(text.str(), shown);
+  const jsonio::Reader r(shown);
+  if (!doc.is_object()) r.fail("", "expected an object: configuration hash -> sightline.controller/1 document", doc);
+  for (const auto& [hash, config] : doc.items())
+    if (content_hash(config) != hash)
+      r.fail("/" + jsonio::pointer_token(hash), "the configuration does not hash to its key (edited by hand?)",
+             json(content_hash(config)));
+  return doc;
+}
+
+void write_configs(const std::filesystem::path& dir, const json& configs) {
+  json all = read_configs(dir);
+  all.update(configs);
+  write_file_atomic(dir / "configs.json", all.dump(2) + "\n");
+}
+
 std::vector<json> collect_run_records(const std::vector<std::filesystem::path>& dirs, bool allow_mixed_revisions) {
   std::map<std::string, json> unique;  // deduplicated by (scenario, variant, seed)
   RecordCheck check(allow_mixed_revisions);
@@ -244,6 +268,13 @@ void run_sweep(const SweepSpec& spec) {
     const std::vector<json> existing = read_run_records(runs_path, false, &lines);
     for (std::size_t i = 0; i < existing.size(); ++i) check.check(existing[i], runs_path.string(), lines[i]);
   }
+  // Every configuration this sweep's runs name, by hash (sightline export's `configs` table).
+  json configs = {{config_hash(spec.config), controller_config_json(spec.config)}};
+  for (const VariantSpec& v : spec.variants) {
+    const ControllerConfig c = effective_config(spec.config, v);
+    configs[config_hash(c)] = controller_config_json(c);
+  }
+  write_configs(spec.out, configs);
   std::set<std::string> done;
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;

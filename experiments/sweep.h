@@ -81,6 +81,13 @@ std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesyste
 /// seeds when given), its study-wide `config` on top of `base`.
 SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::optional<int> seeds_override);
 
+/// DIR/configs.json: every configuration the sweep's runs name (the base one and each variant's
+/// effective one), as `sightline.controller/1` documents keyed by their hash; {} when missing.
+/// A document that does not hash to its key is an InputError.
+nlohmann::json read_configs(const std::filesystem::path& dir);
+/// Adds `configs` to DIR/configs.json (atomically; the same hash is the same document).
+void write_configs(const std::filesystem::path& dir, const nlohmann::json& configs);
+
 /// The study a sweep directory's runs belong to: its study.json, or the built-in `paper` study
 /// for a directory without one.
 Study study_of_dir(const std::filesystem::path& dir);

@@ -270,7 +270,10 @@ int cmd_merge() {
   std::optional<Study> study;
   for (const auto& dir : dirs)
     if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
+  nlohmann::json configs = nlohmann::json::object();
+  for (const auto& dir : dirs) configs.update(read_configs(dir));
   prepare_output_dir(opts.out);
+  if (!configs.empty()) write_configs(opts.out, configs);
   write_tables(records, opts.out, study ? *study : load_study("paper"), study.has_value());
   std::cerr << "merge: " << records.size() << " runs -> " << opts.out << "\n";
   return 0;

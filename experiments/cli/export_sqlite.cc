@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <optional>
 #include <string>
 #include <utility>
@@ -41,6 +42,8 @@ CREATE TABLE IF NOT EXISTS comparisons (
   metric TEXT NOT NULL, variant TEXT, treated TEXT, ablated TEXT, mean REAL, ci95_low REAL,
   ci95_high REAL, n INTEGER, paper REAL, effect_mean REAL, effect_ci95_low REAL,
   effect_ci95_high REAL, treated_lower_fraction REAL, tie_fraction REAL);
+CREATE TABLE IF NOT EXISTS configs (
+  study TEXT NOT NULL, hash TEXT NOT NULL, config TEXT NOT NULL, PRIMARY KEY (study, hash));
 )sql";
 
 struct DbCloser {
@@ -200,6 +203,8 @@ std::size_t export_sqlite(const ExportSpec& spec) {
   for (const auto& dir : spec.dirs)
     if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
   const Tables tables = build_tables(records, study ? *study : load_study("paper"));
+  json configs = json::object();
+  for (const auto& dir : spec.dirs) configs.update(read_configs(dir));
   std::string sources;
   for (const auto& d : spec.dirs) {
     if (!sources.empty()) sources += '\n';
@@ -221,6 +226,7 @@ std::size_t export_sqlite(const ExportSpec& spec) {
   try {
     for (const char* sql : {"DELETE FROM metrics WHERE run_id IN (SELECT id FROM runs WHERE study = ?)",
                             "DELETE FROM runs WHERE study = ?", "DELETE FROM comparisons WHERE study = ?",
+                            "DELETE FROM configs WHERE study = ?",
                             "DELETE FROM studies WHERE name = ?"}) {
       Database::Statement s(db, sql);
       s.bind(1, spec.study);
@@ -257,6 +263,16 @@ std::size_t export_sqlite(const ExportSpec& spec) {
       }
     }
     insert_comparisons(db, spec.study, tables);
+    // Each configuration a run names, as its sweep recorded it (configs.json); a directory from
+    // before sweeps wrote them has none to give.
+    std::set<std::string> named;
+    for (const RunRecord& r : records) named.insert({r.config_hash, r.base_config_hash});
+    Database::Statement config(db, "INSERT INTO configs (study, hash, config) VALUES (?, ?, ?)");
+    for (const auto& [hash, doc] : configs.items())
+      if (named.count(hash)) {
+        config.bind(1, spec.study).bind(2, hash).bind(3, doc.dump());
+        config.step();
+      }
     db.exec("COMMIT");
   } catch (...) {
     db.rollback();

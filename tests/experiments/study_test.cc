@@ -166,6 +166,14 @@ TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
   k256.pic.samples = 256;
   EXPECT_EQ(config_of.at("k256"), config_hash(k256));
   EXPECT_NE(config_of.at("los_first"), config_of.at("full"));
+  // configs.json holds each of them whole, keyed by its hash; an edited one is refused.
+  const json configs = read_configs(spec.out);
+  for (const auto& [variant, hash] : config_of) EXPECT_TRUE(configs.contains(hash)) << variant;
+  EXPECT_EQ(configs.at(config_of.at("k256")).at("sampler").at("samples"), 256);
+  json edited = configs;
+  edited[config_of.at("k256")]["sampler"]["samples"] = 512;
+  std::ofstream(dir / "configs.json") << edited.dump();
+  EXPECT_THROW(read_configs(dir), InputError);
 
   // Tables III and IV's rows: every aux UAV, aux3 included; the study's own table too.
   std::set<std::string> uavs;

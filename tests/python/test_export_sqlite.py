@@ -30,6 +30,11 @@ def test_runs_metrics_and_comparisons_round_trip(tmp_path):
     records = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
     assert rows(db, "SELECT COUNT(*) FROM runs") == [(len(records),)]
     assert rows(db, "SELECT DISTINCT study FROM runs") == [("s",)]
+    # Every configuration a run names, as the sweep ran it (configs.json): K = 64 in each.
+    configs = rows(db, "SELECT hash, config FROM configs")
+    assert {h for h, _ in configs} == {r[k] for r in records for k in ("config_hash", "base_config_hash")}
+    assert all(json.loads(c)["sampler"]["samples"] == 64 for _, c in configs)
+    assert json.loads((out / "configs.json").read_text()).keys() >= {h for h, _ in configs}
     # Every UAV of every run, each metric as the record holds it.
     for r in records:
         (run_id,) = rows(db, f"SELECT id FROM runs WHERE scenario = '{r['scenario']}' AND variant = '{r['variant']}' "
@@ -50,7 +55,7 @@ def test_runs_metrics_and_comparisons_round_trip(tmp_path):
     assert rows(db, "SELECT COUNT(*) FROM comparisons WHERE kind = 'robustness'") == [(len(robustness),)]
 
     # Re-exporting gives the same rows; another study is refused without --append, added with it.
-    dump = lambda: [rows(db, f"SELECT * FROM {t} ORDER BY 1, 2, 3, 4") for t in ("runs", "metrics", "comparisons")]
+    dump = lambda: [sorted(map(repr, rows(db, f"SELECT * FROM {t}"))) for t in ("runs", "metrics", "comparisons", "configs")]
     before = dump()
     assert run_cli("export", str(out), "--sqlite", str(db)) == (0, f"export: {len(records)} runs of study 's' -> {db}\n")
     assert dump() == before
