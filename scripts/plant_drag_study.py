@@ -1,19 +1,20 @@
-"""What a planner that ignores the airframe's drag costs: the full controller on the five random
-scenario families with the plant's quadratic drag c (`plant/drag_per_m`) at each of DRAGS, planned
-once by the paper's drag-free double integrator ("naive") and once by `double_integrator_drag`
-with the plant's c ("matched"); c = 0 is the baseline both share. Every configuration flies the
-same seeds, so each effect is a paired difference over (family, seed) with its 95% Student-t
-interval, as the report's tables form theirs.
+"""What a planner that ignores the airframe's drag costs: pools a drag study's runs (a
+`sightline.study/1` file; the built-in `drag`, experiments/studies/drag.json) over its random
+families. The study's variants are the full controller with the plant's quadratic drag c
+(`plant/drag_per_m`), planned once by the paper's drag-free double integrator ("naive") and once
+by `double_integrator_drag` at the plant's c ("matched"), and one variant without drag, the
+baseline both share. Every variant flies the same seeds, so each effect is a paired difference
+over (family, seed) with its 95% Student-t interval, as the report's tables form theirs; the
+metrics are pooled over the aux UAVs, which the study's own tables (table_robustness.json) give
+one by one.
 
-    /usr/bin/python3 scripts/plant_drag_study.py --out DIR [--seeds N] [--threads N] [--report REPORT.md]
-        [--families A,B] [--drags C1,C2] [--samples K]   (a smaller study: tests, a quick look)
+    /usr/bin/python3 scripts/plant_drag_study.py --out DIR [--study FILE] [--seeds N] [--threads N] [--report REPORT.md]
 
-writes DIR/<naive|matched>_<c>/ (each a `sightline sweep`), DIR/table_drag.json and DIR/drag.md;
-with --report, puts drag.md's pooled table into REPORT.md between its markers (replacing an
-older copy, or appending the section)."""
+runs `sightline sweep --study` into DIR and writes DIR/drag_pooled.json and DIR/drag.md; with
+--report, puts drag.md's pooled table into REPORT.md between its markers (replacing an older
+copy, or appending the section)."""
 import argparse
 import json
-import math
 import os
 import pathlib
 import re
@@ -22,9 +23,6 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from autotune_runs import cli, sightline_binary, summary, write_atomic  # noqa: E402
 
-FAMILIES = ["s1_trees_random", "s2_flying_obstacles_random", "s3_tall_trees_random", "s4_task_switch_random",
-            "s5_figure_eight_random"]
-DRAGS = [0.05, 0.1, 0.2]  # per m; 0 is the baseline
 BEGIN, END = "<!-- plant-drag:begin -->", "<!-- plant-drag:end -->"
 
 
@@ -49,30 +47,60 @@ METRICS = {
 }
 
 
-def config(plant_drag, matched):
-    doc = {"schema": "sightline.controller/1", "plant": {"drag_per_m": plant_drag}}
-    if matched:
-        doc["sampler"] = {"model": "double_integrator_drag", "drag_per_m": plant_drag}
-    return doc
+def drag_of(variant):
+    """(plant c, whether the sampler models it) of a study.json variant, or None for another change."""
+    if isinstance(variant, str):
+        return (0.0, False) if variant == "full" else None
+    if variant.get("from") != "full" or set(variant) - {"name", "from", "what", "config"}:
+        return None
+    config = variant.get("config", {})
+    if set(config) - {"plant", "sampler"} or set(config.get("plant", {})) - {"drag_per_m"}:
+        return None
+    c = config.get("plant", {}).get("drag_per_m", 0.0)
+    sampler = config.get("sampler", {})
+    if not sampler:
+        return (c, False)
+    if sampler == {"model": "double_integrator_drag", "drag_per_m": c} and c > 0:
+        return (c, True)
+    return None
 
 
-def sweep(binary, out, name, doc, args):
-    """Runs one sweep of the full controller over the families; returns {(family, seed): record}."""
-    folder = out / name
-    folder.mkdir(parents=True, exist_ok=True)
-    write_atomic(folder / "controller.json", json.dumps(doc, indent=2) + "\n")
-    extra = ["--samples", args.samples] if args.samples is not None else []
-    code, _, err = cli(binary, "sweep", "--scenarios", ",".join(args.families), "--variants", "full", "--seeds",
-                       args.seeds, "--threads", args.threads, "--quiet", "--config", folder / "controller.json",
-                       "--out", folder, *extra)
+def variants_by_drag(study):
+    """The baseline's name and {c: (naive name, matched name)} of a drag study; exit 2 otherwise."""
+    base, naive, matched = None, {}, {}
+    for v in study["variants"]:
+        name = v if isinstance(v, str) else v["name"]
+        d = drag_of(v)
+        if d is None:
+            fail(f"{study['name']}: variant {name} is not the full controller under a plant drag")
+        c, models = d
+        if c == 0:
+            if base is not None:
+                fail(f"{study['name']}: two variants without drag ({base}, {name})")
+            base = name
+        else:
+            (matched if models else naive)[c] = name
+    if base is None:
+        fail(f"{study['name']}: no variant without drag (the baseline)")
+    if not naive or set(naive) != set(matched):
+        fail(f"{study['name']}: each drag needs a naive and a matched variant (naive {sorted(naive)}, "
+             f"matched {sorted(matched)})")
+    return base, {c: (naive[c], matched[c]) for c in sorted(naive)}
+
+
+def sweep(binary, out, args):
+    """Runs the study; returns its study.json and {variant: {(family, seed): record}}."""
+    seeds = ["--seeds", args.seeds] if args.seeds is not None else []
+    code, _, err = cli(binary, "sweep", "--study", args.study, *seeds, "--threads", args.threads, "--quiet",
+                       "--out", out)
     if code != 0:
-        fail(f"sightline sweep ({name}): exit {code}: {err}")
+        fail(f"sightline sweep --study {args.study}: exit {code}: {err.strip()}")
     runs = {}
-    with open(folder / "runs.jsonl") as f:
+    with open(out / "runs.jsonl") as f:
         for line in f:
             r = json.loads(line)
-            runs[(r["scenario"], r["seed"])] = r
-    return runs
+            runs.setdefault(r["variant"], {})[(r["scenario"], r["seed"])] = r
+    return json.loads((out / "study.json").read_text()), runs
 
 
 def effect(a, b, metric, families):
@@ -139,7 +167,8 @@ def report_section(pooled_md):
             "Every UAV flies with quadratic drag v' = u − c |v| v (`plant/drag_per_m`); the full controller's "
             "samplers plan either with the paper's drag-free model (*naive*) or with `double_integrator_drag` at "
             "the plant's c (*matched*), over the five random families. The effects are paired over the same "
-            "(family, seed) instances; each family's rows are in `drag/drag.md`. THC has no drag feed-forward and "
+            "(family, seed) instances (the `drag` study, experiments/studies/drag.json); each family's rows are in "
+            "`drag/drag.md`. THC has no drag feed-forward and "
             "its saturation is computed drag-free (docs/model.md, \"Plant drag\"). naive − (c = 0) holds both the "
             "slower flight drag causes and the planner's mismatch; matched − naive is what modelling the drag "
             "changes. The distance error is how well the aux UAVs hold the viewpoint distance (Task 2's aim).\n\n"
@@ -159,42 +188,32 @@ def put_section(report_path, section):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True)
-    ap.add_argument("--seeds", type=int, default=6)
+    ap.add_argument("--study", default="drag")
+    ap.add_argument("--seeds", type=int)
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--report")
-    ap.add_argument("--families", default=",".join(FAMILIES))
-    ap.add_argument("--drags", default=",".join(f"{c:g}" for c in DRAGS))
-    ap.add_argument("--samples", type=int)
     args = ap.parse_args()
-    args.families = args.families.split(",")
-    try:
-        drags = [float(c) for c in args.drags.split(",")]
-    except ValueError:
-        fail(f"--drags: expected numbers (got {args.drags})")
-    if not all(c > 0 and math.isfinite(c) for c in drags):
-        fail(f"--drags: each must be finite and > 0; 0 is the baseline (got {args.drags})")
-    if args.seeds < 2:
+    if args.seeds is not None and args.seeds < 2:
         fail(f"--seeds: need at least 2 for an interval (got {args.seeds})")
-    if args.samples is not None and args.samples < 1:
-        fail(f"--samples: must be >= 1 (got {args.samples})")
     if args.threads < 1:
         fail(f"--threads: must be >= 1 (got {args.threads})")
     if args.report and not os.path.isfile(args.report):
         fail(f"--report: {args.report}: no such file")
     binary = sightline_binary()
     out = pathlib.Path(args.out)
-    base = sweep(binary, out, "naive_0", config(0.0, False), args)
-    if len(set(map(repr, drags))) != len(drags):
-        fail(f"--drags: each once (got {args.drags})")
-    naive = {c: sweep(binary, out, f"naive_{c!r}", config(c, False), args) for c in drags}
-    matched = {c: sweep(binary, out, f"matched_{c!r}", config(c, True), args) for c in drags}
+    study, runs = sweep(binary, out, args)
+    base_name, by_drag = variants_by_drag(study)
+    base = runs.get(base_name, {})
+    naive = {c: runs.get(n, {}) for c, (n, _) in by_drag.items()}
+    matched = {c: runs.get(m, {}) for c, (_, m) in by_drag.items()}
 
-    families = args.families
+    families = sorted({family for family, _ in base})
     pooled = rows_for(base, naive, matched, families)
     by_family = {f: rows_for(base, naive, matched, [f]) for f in families}
-    table = {"schema": "sightline.drag_study/1", "families": families, "seeds": args.seeds, "drags_per_m": drags,
-             "variant": "full", "samples": args.samples, "pooled": pooled, "by_family": by_family}
-    write_atomic(out / "table_drag.json", json.dumps(table, indent=2) + "\n")
+    seeds = max(seed for _, seed in base)
+    table = {"schema": "sightline.drag_study/1", "study": study["name"], "families": families, "seeds": seeds,
+             "drags_per_m": sorted(by_drag), "baseline": base_name, "pooled": pooled, "by_family": by_family}
+    write_atomic(out / "drag_pooled.json", json.dumps(table, indent=2) + "\n")
     pooled_md = markdown(pooled)
     md = ["# Plant drag study\n", f"## Pooled over {', '.join(families)}\n", pooled_md]
     for f in families:

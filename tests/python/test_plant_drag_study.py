@@ -7,31 +7,46 @@ from conftest import ROOT
 SCRIPT = ROOT / "scripts" / "plant_drag_study.py"
 
 
-def study(tmp_path, *flags):
-    return subprocess.run(["/usr/bin/python3", str(SCRIPT), "--out", str(tmp_path / "drag"), "--families",
-                           "s1_trees_random", "--drags", "0.2", "--seeds", "2", "--samples", "64", "--threads", "2",
-                           *flags], capture_output=True, text=True)
+def small_study(tmp_path, variants=None):
+    """The built-in drag study cut to one family, the drag 0.2 and K = 64."""
+    doc = json.loads((ROOT / "experiments" / "studies" / "drag.json").read_text())
+    doc["name"], doc["seeds"] = "small_drag", 2
+    doc["scenarios"] = ["s1_trees_random"]
+    doc["variants"] = variants or [v for v in doc["variants"] if v == "full" or v["name"].endswith("_0.2")]
+    doc["comparisons"] = [c for c in doc["comparisons"] if c["treated"].endswith("_0.2")]
+    doc["config"] = {"sampler": {"samples": 64}}
+    path = tmp_path / "small_drag.json"
+    path.write_text(json.dumps(doc))
+    return path
 
 
-def runs(folder):
-    with open(folder / "runs.jsonl") as f:
-        return {r["seed"]: r for r in map(json.loads, f)}
+def study(tmp_path, path, *flags):
+    return subprocess.run(["/usr/bin/python3", str(SCRIPT), "--out", str(tmp_path / "drag"), "--study", str(path),
+                           "--threads", "2", *flags], capture_output=True, text=True)
 
 
 def test_effects_are_the_paired_differences_and_the_report_section_is_replaced(tmp_path):
     report = tmp_path / "report.md"
     report.write_text("# A report\n")
+    path = small_study(tmp_path)
     for _ in range(2):  # a second study replaces the section, it does not add one
-        done = study(tmp_path, "--report", str(report))
+        done = study(tmp_path, path, "--report", str(report))
         assert done.returncode == 0, done.stderr
     drag = tmp_path / "drag"
-    base, naive, matched = runs(drag / "naive_0"), runs(drag / "naive_0.2"), runs(drag / "matched_0.2")
+    runs = {}
+    with open(drag / "runs.jsonl") as f:
+        for r in map(json.loads, f):
+            runs.setdefault(r["variant"], {})[r["seed"]] = r
+    base, naive, matched = runs["full"], runs["naive_0.2"], runs["matched_0.2"]
     # The three configurations differ where they should: the plant's drag, then the planner's model.
     assert len({base[1]["config_hash"], naive[1]["config_hash"], matched[1]["config_hash"]}) == 3
-    assert json.loads((drag / "matched_0.2" / "controller.json").read_text())["sampler"] == {
-        "model": "double_integrator_drag", "drag_per_m": 0.2}
+    configs = json.loads((drag / "configs.json").read_text())
+    assert configs[matched[1]["config_hash"]]["sampler"]["model"] == "double_integrator_drag"
+    assert configs[matched[1]["config_hash"]]["plant"] == {"drag_per_m": 0.2}
+    assert configs[naive[1]["config_hash"]]["sampler"]["model"] == "double_integrator"
     assert naive[1]["aux1_path_length_m"] != base[1]["aux1_path_length_m"]  # the drag changed the flight
-    table = json.loads((drag / "table_drag.json").read_text())
+    table = json.loads((drag / "drag_pooled.json").read_text())
+    assert table["drags_per_m"] == [0.2] and table["baseline"] == "full" and table["seeds"] == 2
     rows = {r["metric"]: r for r in table["pooled"]}
     aux = sorted({k.split("_", 1)[0] for k in base[1] if k.startswith("aux") and k.endswith("_path_length_m")})
     assert len(aux) >= 2  # the family's aux UAVs, as its records name them
@@ -53,11 +68,17 @@ def test_effects_are_the_paired_differences_and_the_report_section_is_replaced(t
     assert "| 0.2 | % occluded |" in text
 
 
-def test_bad_drags_are_one_line_and_exit_two(tmp_path):
-    for drags, message in [("0", "--drags: each must be finite and > 0; 0 is the baseline (got 0)"),
-                           ("x", "--drags: expected numbers (got x)")]:
-        done = subprocess.run(["/usr/bin/python3", str(SCRIPT), "--out", str(tmp_path / "drag"), "--drags", drags],
-                              capture_output=True, text=True)
-        assert done.returncode == 2
-        assert done.stderr == f"plant_drag_study.py: {message}\n"
-        assert not (tmp_path / "drag").exists()
+def test_a_study_that_is_not_a_drag_study_is_one_line_and_exit_two(tmp_path):
+    # Without its matched variant, the drag 0.2 has no pair.
+    path = small_study(tmp_path, ["full", {"name": "naive_0.2", "from": "full", "config": {"plant": {"drag_per_m": 0.2}}}])
+    doc = json.loads(path.read_text())
+    doc["comparisons"] = [c for c in doc["comparisons"] if c["treated"] == "naive_0.2"]
+    path.write_text(json.dumps(doc))
+    done = study(tmp_path, path)
+    assert done.returncode == 2
+    assert done.stderr == "plant_drag_study.py: small_drag: each drag needs a naive and a matched variant " \
+                          "(naive [0.2], matched [])\n", done.stderr
+    done = study(tmp_path, tmp_path / "nowhere.json", "--seeds", "1")
+    assert done.returncode == 2 and done.stderr == "plant_drag_study.py: --seeds: need at least 2 for an interval (got 1)\n"
+    done = study(tmp_path, tmp_path / "nowhere.json")
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and "nowhere.json" in done.stderr, done.stderr
