@@ -283,8 +283,12 @@ int cmd_export() {
   ExportSpec spec;
   spec.dirs.assign(opts.merge_dirs.begin(), opts.merge_dirs.end());
   spec.file = opts.sqlite_file;
-  spec.study = opts.study.empty() ? std::filesystem::absolute(spec.dirs.front()).lexically_normal().filename().string()
-                                  : opts.study;
+  // Default: the name of the study the runs belong to, else the first directory's name.
+  std::string named;
+  for (const auto& dir : spec.dirs)
+    if (named.empty() && std::filesystem::exists(dir / "study.json")) named = load_study((dir / "study.json").string()).name;
+  if (named.empty()) named = std::filesystem::absolute(spec.dirs.front()).lexically_normal().filename().string();
+  spec.study = opts.study.empty() ? named : opts.study;
   if (spec.study.empty()) spec.study = std::filesystem::absolute(spec.dirs.front()).parent_path().filename().string();
   spec.append = opts.append;
   spec.allow_mixed_revisions = opts.allow_mixed_revisions;
@@ -402,7 +406,7 @@ void register_commands(CLI::App& app) {
   auto* exporter = app.add_subcommand("export", "Write sweep directories' runs, metrics and tables to an SQLite database");
   exporter->add_option("dirs", opts.merge_dirs, "Directories holding runs*.jsonl")->required();
   exporter->add_option("--sqlite", opts.sqlite_file, "The database file (created when missing)")->required();
-  exporter->add_option("--study", opts.study, "The name the rows are filed under (default: the first directory's name)");
+  exporter->add_option("--study", opts.study, "The name the rows are filed under (default: the runs' study, else the first directory's name)");
   exporter->add_flag("--append", opts.append, "Add the study to a file that holds others");
   exporter->add_flag("--allow-mixed-revisions", opts.allow_mixed_revisions,
                      "Accept runs recorded by other build revisions");

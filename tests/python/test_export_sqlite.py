@@ -82,3 +82,19 @@ def test_bad_input_is_one_line_and_exit_two(tmp_path):
     code, err = run_cli("export", str(out), "--sqlite", str(not_db))
     assert code == 2 and err == f"{not_db}: not an SQLite database\n", err
     assert not_db.read_text() == "not a database, " * 200
+
+
+def test_a_study_s_runs_are_filed_under_its_name(tmp_path):
+    doc = {"schema": "sightline.study/1", "name": "tiny_study", "seeds": 2, "scenarios": ["s1_trees_random"],
+           "variants": ["full", {"name": "k32", "from": "full", "config": {"sampler": {"samples": 32}}}],
+           "comparisons": [{"table": "k", "treated": "k32", "ablated": "full", "metrics": ["occluded_percent"],
+                            "uavs": "all"}],
+           "config": {"sampler": {"samples": 64}}}
+    (tmp_path / "tiny.json").write_text(json.dumps(doc))
+    out, db = tmp_path / "dir_name", tmp_path / "r.sqlite"
+    code, err = run_cli("sweep", "--study", str(tmp_path / "tiny.json"), "--threads", "2", "--quiet", "--out", str(out))
+    assert code == 0, err
+    assert run_cli("export", str(out), "--sqlite", str(db)) == (0, f"export: 4 runs of study 'tiny_study' -> {db}\n")
+    assert rows(db, "SELECT variant, COUNT(*) FROM runs GROUP BY variant ORDER BY variant") == [("full", 2), ("k32", 2)]
+    samples = {json.loads(c)["sampler"]["samples"] for (c,) in rows(db, "SELECT config FROM configs")}
+    assert samples == {32, 64}
