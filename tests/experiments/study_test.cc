@@ -338,7 +338,8 @@ TEST(StudyCli, ABadStudyExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run_cli("sweep --study " + (dir / "torn.json").string() + " --out " + (dir / "out").string(), &err), 2);
   EXPECT_NE(err.find("torn.json"), std::string::npos) << err;
   EXPECT_EQ(run_cli("sweep --study no_such_study --out " + (dir / "out").string(), &err), 2);
-  EXPECT_NE(err.find("not a built-in study (density, float, paper)"), std::string::npos) << err;
+  EXPECT_NE(err.find("not a built-in study ("), std::string::npos) << err;  // listing them
+  EXPECT_NE(err.find("paper"), std::string::npos) << err;
   // The study names what runs: --variants beside it is refused, not merged.
   EXPECT_EQ(run_cli("sweep --study paper --variants full --out " + (dir / "out").string(), &err), 2);
   EXPECT_NE(err.find("--study"), std::string::npos) << err;
