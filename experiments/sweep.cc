@@ -275,6 +275,8 @@ void run_sweep(const SweepSpec& spec) {
     configs[config_hash(c)] = controller_config_json(c);
   }
   write_configs(spec.out, configs);
+  // Written before any run, so that every shard's directory says which study its runs are.
+  if (spec.study) write_file_atomic(spec.out / "study.json", study.to_json().dump(2) + "\n");
   std::set<std::string> done;
   for (const auto& r : read_run_records(runs_path, true)) done.insert(key_string(r));
   std::vector<RunKey> todo;

@@ -218,6 +218,33 @@ TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
   fs::remove_all(dir);
 }
 
+TEST(Study, ShardsOfAStudyMergeIntoTheUnshardedTables) {
+  const fs::path dir = fresh_dir("shards");
+  json doc = user_study(three_aux_scenario(dir).string());
+  doc["variants"] = json::array({"full", "no_distance", doc["variants"][3]});
+  doc["comparisons"].erase(2);
+  const Study study = parse_study(doc, "my.json");
+  SweepSpec whole = study_sweep(study, ControllerConfig{}, std::nullopt);
+  whole.threads = 2;
+  whole.progress = false;
+  whole.out = dir / "whole";
+  run_sweep(whole);
+  SweepSpec shard = whole;
+  shard.out = dir / "shards";
+  shard.num_shards = 3;
+  for (int i = 0; i < 3; ++i) {
+    shard.shard = i;
+    run_sweep(shard);
+  }
+  EXPECT_EQ(load_study((shard.out / "study.json").string()).hash(), study.hash());  // each shard's directory says it
+  const std::string merge = std::string(SIGHTLINE_BIN_DIR) + "/sightline merge " + shard.out.string() + " --out " +
+                            (dir / "merged").string() + " >/dev/null 2>&1";
+  ASSERT_EQ(std::system(merge.c_str()), 0);
+  for (const char* file : {"table_distance.json", "table_pic.json", "table_robustness.json", "report.md", "study.json"})
+    EXPECT_EQ(read_file(dir / "merged" / file), read_file(whole.out / file)) << file;
+  fs::remove_all(dir);
+}
+
 TEST(Study, AComparisonOfAUavNoScenarioHasIsRefusedBeforeAnyRun) {
   const fs::path dir = fresh_dir("absent_uav");
   json doc = user_study("s1_trees");
