@@ -27,14 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::fresh_dir;
 using test::read_file;
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("sightline_study_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 // The issue's example study: full, no_distance and three variants of a user's own.
 json user_study(const std::string& scenario) {
@@ -85,7 +80,7 @@ TEST(Study, AStudyFromAnotherTakesItsKeysAndReplacesWhatItNames) {
   EXPECT_EQ(study_sweep(fl, ControllerConfig{}, std::nullopt).config.pic.precision, pic::Precision::kFloat);
   EXPECT_EQ(parse_study(fl.to_json(), "study.json").hash(), fl.hash());  // study.json needs no parent
   // A study file beside its parent names it by a relative path.
-  const fs::path dir = fresh_dir("from");
+  const fs::path dir = fresh_dir("study_from");
   std::ofstream(dir / "base.json") << user_study("s1_trees").dump();
   std::ofstream(dir / "child.json") << R"({"schema": "sightline.study/1", "from": "base.json", "name": "child", "seeds": 3})";
   const Study child = load_study((dir / "child.json").string());
@@ -140,7 +135,7 @@ fs::path three_aux_scenario(const fs::path& dir) {
 }
 
 TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
-  const fs::path dir = fresh_dir("three_aux");
+  const fs::path dir = fresh_dir("study_three_aux");
   const Study study = parse_study(user_study(three_aux_scenario(dir).string()), "my.json");
   SweepSpec spec = study_sweep(study, ControllerConfig{}, std::nullopt);
   spec.threads = 2;
@@ -219,7 +214,7 @@ TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
 }
 
 TEST(Study, ShardsOfAStudyMergeIntoTheUnshardedTables) {
-  const fs::path dir = fresh_dir("shards");
+  const fs::path dir = fresh_dir("study_shards");
   json doc = user_study(three_aux_scenario(dir).string());
   doc["variants"] = json::array({"full", "no_distance", doc["variants"][3]});
   doc["comparisons"].erase(2);
@@ -246,7 +241,7 @@ TEST(Study, ShardsOfAStudyMergeIntoTheUnshardedTables) {
 }
 
 TEST(Study, AComparisonOfAUavNoScenarioHasIsRefusedBeforeAnyRun) {
-  const fs::path dir = fresh_dir("absent_uav");
+  const fs::path dir = fresh_dir("study_absent_uav");
   json doc = user_study("s1_trees");
   doc["comparisons"][0]["uavs"] = json::array({"aux1", "aux3"});
   SweepSpec spec = study_sweep(parse_study(doc, "my.json"), ControllerConfig{}, std::nullopt);
@@ -352,7 +347,7 @@ int run_cli(const std::string& args, std::string* err = nullptr) {
 }
 
 TEST(StudyCli, ABadStudyExitsTwoWithOneLineAndWritesNothing) {
-  const fs::path dir = fresh_dir("cli");
+  const fs::path dir = fresh_dir("study_cli");
   json doc = user_study("s1_trees");
   doc["variants"][5]["config"]["sampler"]["samples"] = "many";
   std::ofstream(dir / "bad.json") << doc.dump(2);

@@ -1,11 +1,13 @@
-// What several experiment tests share: reading a file whole, and a sampler small enough for
-// closed-loop runs in milliseconds.
+// What several experiment tests share: reading a file whole, a fresh temporary folder, and a
+// sampler small enough for closed-loop runs in milliseconds.
 #pragma once
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <unistd.h>
 
 #include "experiments/simulation.h"
 
@@ -16,6 +18,15 @@ inline std::string read_file(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// An empty folder of its own under the temporary directory, named by `name` and the process.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sightline_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 /// The default configuration with K samples and an H-step horizon.

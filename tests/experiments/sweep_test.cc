@@ -27,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+using test::fresh_dir;
 using test::read_file;
 
 // A built-in scenario cut to a few steps, written to `dir`, so a sweep takes seconds.
@@ -41,12 +42,6 @@ fs::path short_scenario(const fs::path& dir, const std::string& name, int steps)
   return path;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("sightline_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 SweepSpec tiny_spec(const fs::path& dir) {
   SweepSpec spec;
