@@ -113,10 +113,12 @@ SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::opt
   return spec;
 }
 
-Study study_of_dir(const std::filesystem::path& dir) {
-  const std::filesystem::path file = dir / "study.json";
-  std::error_code ec;
-  return std::filesystem::exists(file, ec) ? load_study(file.string()) : load_study("paper");
+std::optional<Study> study_of_dirs(const std::vector<std::filesystem::path>& dirs) {
+  for (const auto& dir : dirs) {
+    std::error_code ec;
+    if (std::filesystem::exists(dir / "study.json", ec)) return load_study((dir / "study.json").string());
+  }
+  return std::nullopt;
 }
 
 std::vector<json> read_run_records(const std::filesystem::path& path, bool repair,

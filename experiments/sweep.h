@@ -88,9 +88,9 @@ nlohmann::json read_configs(const std::filesystem::path& dir);
 /// Adds `configs` to DIR/configs.json (atomically; the same hash is the same document).
 void write_configs(const std::filesystem::path& dir, const nlohmann::json& configs);
 
-/// The study a sweep directory's runs belong to: its study.json, or the built-in `paper` study
-/// for a directory without one.
-Study study_of_dir(const std::filesystem::path& dir);
+/// The study sweep directories' runs belong to: the study.json of the first that has one (the
+/// records check makes them agree), or none for runs of no study file.
+std::optional<Study> study_of_dirs(const std::vector<std::filesystem::path>& dirs);
 
 /// Writes table_<table>.json for each table of the study's comparisons, table_robustness.json
 /// and report.md into `out`, each atomically, and the study itself to study.json when the runs

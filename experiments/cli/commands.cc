@@ -266,10 +266,7 @@ int cmd_merge() {
   std::vector<std::filesystem::path> dirs(opts.merge_dirs.begin(), opts.merge_dirs.end());
   const auto records = collect_run_records(dirs, opts.allow_mixed_revisions);
   SIGHTLINE_CHECK(!records.empty(), "merge: no run records found in the given directories");
-  // The study of the first directory that has one (the records check has made them agree).
-  std::optional<Study> study;
-  for (const auto& dir : dirs)
-    if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
+  const std::optional<Study> study = study_of_dirs(dirs);
   nlohmann::json configs = nlohmann::json::object();
   for (const auto& dir : dirs) configs.update(read_configs(dir));
   prepare_output_dir(opts.out);
@@ -284,10 +281,9 @@ int cmd_export() {
   spec.dirs.assign(opts.merge_dirs.begin(), opts.merge_dirs.end());
   spec.file = opts.sqlite_file;
   // Default: the name of the study the runs belong to, else the first directory's name.
-  std::string named;
-  for (const auto& dir : spec.dirs)
-    if (named.empty() && std::filesystem::exists(dir / "study.json")) named = load_study((dir / "study.json").string()).name;
-  if (named.empty()) named = std::filesystem::absolute(spec.dirs.front()).lexically_normal().filename().string();
+  const std::optional<Study> study = study_of_dirs(spec.dirs);
+  const std::string named =
+      study ? study->name : std::filesystem::absolute(spec.dirs.front()).lexically_normal().filename().string();
   spec.study = opts.study.empty() ? named : opts.study;
   if (spec.study.empty()) spec.study = std::filesystem::absolute(spec.dirs.front()).parent_path().filename().string();
   spec.append = opts.append;

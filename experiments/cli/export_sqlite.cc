@@ -199,9 +199,7 @@ std::size_t export_sqlite(const ExportSpec& spec) {
   SIGHTLINE_CHECK(!docs.empty(), "export: no run records found in the given directories");
   std::vector<RunRecord> records;
   for (const json& d : docs) records.push_back(RunRecord::from_json(d, "export"));
-  std::optional<Study> study;
-  for (const auto& dir : spec.dirs)
-    if (!study && std::filesystem::exists(dir / "study.json")) study = load_study((dir / "study.json").string());
+  const std::optional<Study> study = study_of_dirs(spec.dirs);
   const Tables tables = build_tables(records, study ? *study : load_study("paper"));
   json configs = json::object();
   for (const auto& dir : spec.dirs) configs.update(read_configs(dir));
