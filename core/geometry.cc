@@ -369,4 +369,13 @@ double intersection_volume(const FovCone& cone, const Vec3& center, double radiu
   return std::max(volume, 0.0);
 }
 
+bool view_occluded(const Vec3& aux, const Vec3& main, double half_angle_rad, const std::vector<Obstacle>& obstacles) {
+  if (aux == main)
+    return std::any_of(obstacles.begin(), obstacles.end(),
+                       [&](const Obstacle& o) { return (o.center - aux).norm() <= o.radius; });
+  const FovCone cone = make_fov_cone(aux, main, half_angle_rad);
+  return std::any_of(obstacles.begin(), obstacles.end(),
+                     [&](const Obstacle& o) { return cone_intersects_sphere(cone, o.center, o.radius); });
+}
+
 }  // namespace sightline

@@ -4,6 +4,8 @@
 // UAV, half-angle theta/2, cut by the plane through the main UAV perpendicular to the axis.
 #pragma once
 
+#include <vector>
+
 #include "core/types.h"
 
 namespace sightline {
@@ -58,6 +60,11 @@ double distance_to_cone(const FovCone& cone, const Vec3& point);
 
 /// True when the point lies in the solid cone (boundary included).
 bool cone_contains(const FovCone& cone, const Vec3& point);
+
+/// True when the aux UAV's view of the main UAV meets one of `obstacles` (centers as given), as
+/// the metrics judge occlusion: the exact cone-sphere test, and for a zero-length cone (aux on
+/// the main UAV) whether that point lies in an obstacle.
+bool view_occluded(const Vec3& aux, const Vec3& main, double half_angle_rad, const std::vector<Obstacle>& obstacles);
 
 /// Volume of (cone /\ sphere) in m^3, by slicing along the axis: each slice is the lens of the
 /// cone's section disk and the sphere's section disk, integrated with Gauss-Legendre on the axial

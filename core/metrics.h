@@ -28,6 +28,11 @@ struct AuxMetrics {
   double occluded_percent = 0;
   double distance_error_max_m = 0;              ///< max_k | ||p_aux - p_main|| - alpha |
   double distance_error_mean_m = 0;
+  /// Sensed obstacles (core/perception.h): % of states (of steps + 1) at which the UAV believed
+  /// its view clear while it was occluded, and pairs of state and in-range obstacle absent from
+  /// its belief. Both 0 with perfect sensing.
+  double believed_clear_occluded_percent = 0;
+  int missed_obstacle_steps = 0;
 };
 
 struct RunMetrics {

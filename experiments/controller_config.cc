@@ -24,7 +24,7 @@ using jsonio::Reader;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHalfPi = std::numbers::pi / 2;
 constexpr long long kMaxConfigFileBytes = 1 << 20;
-const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "plant", "thc", "damping", "pid", "viewpoints"};
+const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "plant", "thc", "damping", "pid", "viewpoints", "perception"};
 
 // A key bound to the field it sets in one configuration.
 struct BoundKey {
@@ -106,6 +106,18 @@ const ConfigKey& los_margin_key() {
   return k;
 }
 
+const ConfigKey& shared_key() {
+  static const ConfigKey k = [] {
+    ConfigKey b;
+    b.section = "perception";
+    b.key = "shared";
+    b.kind = Kind::kBoolean;
+    b.what = "the aux UAVs pool their detections into one team map (inverse-variance fusion)";
+    return b;
+  }();
+  return k;
+}
+
 // A weight key per term of the UAV model's table (pic/cost_terms.h), bound to its weight.
 void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeights& w) {
   const std::vector<ConfigKey> keys = cost_weight_keys(section, pic::UavCostTerms::kTable);
@@ -169,6 +181,31 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
                             std::pair{"right_elevation_rad", &c.viewpoints.right_elevation_rad},
                             std::pair{"top_elevation_rad", &c.viewpoints.top_elevation_rad}})
     out.push_back({number("viewpoints", key, -kHalfPi, kHalfPi, false, false, "elevation of the view"), field});
+  PerceptionParams& s = c.perception;
+  out.push_back({with_kind(positive("perception", "range_m",
+                                    "an aux UAV sees an obstacle whose surface is this close (null: unlimited)"),
+                           Kind::kNumberOrNull),
+                 &s.range_m});
+  out.push_back({number("perception", "detection_probability", 0, 1, false, false,
+                        "each obstacle in range is detected with this probability each step"),
+                 &s.detection_probability});
+  out.push_back({non_negative("perception", "miss_burst_s",
+                              "mean length of a miss burst (a two-state Markov miss process); 0: independent misses"),
+                 &s.miss_burst_s});
+  out.push_back({non_negative("perception", "position_sd_m", "sd a of a detected center's error per axis, a + b distance"),
+                 &s.position_sd_m});
+  out.push_back({non_negative("perception", "position_sd_per_m", "its growth b with the distance to the surface"),
+                 &s.position_sd_per_m});
+  out.push_back({non_negative("perception", "radius_sd_m", "sd of a detected radius's error"), &s.radius_sd_m});
+  out.push_back({non_negative("perception", "track_memory_s",
+                              "a track not re-detected is kept this long, predicted at its estimated velocity"),
+                 &s.track_memory_s});
+  out.push_back({non_negative("perception", "inflation_sd",
+                              "the aux UAVs' tasks and samplers inflate a believed radius by this many posterior sds"),
+                 &s.inflation_sd});
+  out.push_back({non_negative("perception", "accel_sd_mps2",
+                              "the tracks' constant-velocity Kalman filter: white acceleration sd (process noise)"),
+                 &s.accel_sd_mps2});
   out.push_back({positive("", "uav_radius_m", "UAVs collide closer than twice this; walls are this far in"),
                  &c.uav_radius_m});
   return out;
@@ -208,6 +245,10 @@ std::string path_of(const std::string& section, const std::string& key) {
 
 void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out) {
   const std::string path = path_of(k.section, k.key);
+  if (k.kind == Kind::kNumberOrNull && v.is_null()) {
+    out = kInf;
+    return;
+  }
   const double x = r.number(v, path);
   if (k.kind == Kind::kInteger && x != std::floor(x)) r.fail(path, "must be an integer", v);
   const bool above = k.lo_open ? x > k.lo : x >= k.lo;
@@ -241,9 +282,11 @@ std::string ConfigKey::range() const {
     return kind == Kind::kChoice ? out : "each of " + out + " once";
   }
   const std::string l = jsonio::show_number(lo), h = jsonio::show_number(hi);
+  if (kind == Kind::kBoolean) return "true, false";
   std::string out = hi == kInf ? concat(lo_open ? "> " : ">= ", l)
                                : concat(lo_open ? "(" : "[", l, ", ", h, hi_open ? ")" : "]");
   if (kind == Kind::kInteger) out += " integer";
+  if (kind == Kind::kNumberOrNull) out += ", or null";
   if (kind == Kind::kVector3) out = "each " + out;
   return out;
 }
@@ -271,6 +314,7 @@ std::vector<ConfigKey> controller_config_keys() {
       out.push_back(precision_key());
       out.push_back(model_key());
     }
+    if (b.key.path() == "/perception/accel_sd_mps2") out.push_back(shared_key());
     if (b.key.path() == "/thc/los_buffer_m") {
       out.push_back(los_margin_key());
       out.push_back(task_order_key());
@@ -302,6 +346,7 @@ json controller_config_json(const ControllerConfig& config) {
   for (const BoundKey& b : bound_keys(c, ints)) {
     json& at = b.key.section.empty() ? doc : doc[b.key.section];
     if (b.key.kind == Kind::kInteger) at[b.key.key] = static_cast<long long>(*b.value);
+    else if (b.key.kind == Kind::kNumberOrNull && std::isinf(*b.value)) at[b.key.key] = nullptr;
     else at[b.key.key] = *b.value;
   }
   doc[sigma_key().section][sigma_key().key] = c.pic.sigma;
@@ -311,6 +356,7 @@ json controller_config_json(const ControllerConfig& config) {
   json order = json::array();
   for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
   doc[task_order_key().section][task_order_key().key] = std::move(order);
+  doc[shared_key().section][shared_key().key] = c.perception.shared;
   return doc;
 }
 
@@ -381,6 +427,12 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
     if (const json* v = r.find(*t, los_margin_key().key.c_str()))
       c.thc.los_margin = parse_margin(r, *v, los_margin_key().path());
     if (const json* v = r.find(*t, task_order_key().key.c_str())) c.thc.task_order = parse_task_order(r, *v);
+  }
+  if (const json* p = r.find(doc, "perception")) {
+    if (const json* v = r.find(*p, shared_key().key.c_str())) {
+      if (!v->is_boolean()) r.fail(shared_key().path(), "expected true or false", *v);
+      c.perception.shared = v->get<bool>();
+    }
   }
   // Combinations the single keys cannot catch (K * H too large), under the section's path.
   for (const auto& [section, prefix, validate] :

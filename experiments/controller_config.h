@@ -28,6 +28,8 @@ struct ConfigKey {
     kVector3,  ///< three numbers, each in the range, or one number for all three
     kChoice,   ///< one of `choices`
     kChoiceList,  ///< a list of distinct `choices`
+    kNumberOrNull,  ///< a number in the range, or null for none (stored as +infinity)
+    kBoolean,       ///< true or false
   };
   std::string section;   ///< "sampler", "thc", ... ("" for the top level)
   std::string key;       ///< with its unit: "collision_buffer_m"

@@ -205,6 +205,27 @@ json trajectory_data(const fs::path& file) {
       }
       u["occluded"] = f32(occluded);
       u["volume_m3"] = f32(volume);
+      // Its belief, when its sensing was not perfect: per state a count, then (id, x, y, z, radius)
+      // of each believed obstacle, state after state.
+      if (const auto it = uavs[i].find("believed_obstacles"); it != uavs[i].end()) {
+        const json* believed = &*it;
+        const std::string bp = path + ".believed_obstacles";
+        r.array(*believed, bp, n);
+        std::vector<double> counts, entries;
+        for (std::size_t k = 0; k < n; ++k) {
+          const std::string pk = concat(bp, "[", k, "]");
+          const json& seen = r.array((*believed)[k], pk);
+          counts.push_back(static_cast<double>(seen.size()));
+          for (std::size_t t = 0; t < seen.size(); ++t) {
+            const std::string pt = concat(pk, "[", t, "]");
+            entries.push_back(r.number(r.member(seen[t], pt, "id"), pt + ".id"));
+            r.points(json::array({r.member(seen[t], pt, "c")}), pt + ".c", 1, entries);
+            entries.push_back(r.positive(r.member(seen[t], pt, "radius"), pt + ".radius"));
+          }
+        }
+        u["believed_counts"] = f32(counts);
+        u["believed"] = f32(entries);
+      }
     }
     run["uavs"].push_back(std::move(u));
   }

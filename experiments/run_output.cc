@@ -69,6 +69,19 @@ nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& vari
       const AuxMetrics& a = run.metrics.aux[i - 1];
       u["occluded"] = a.occluded;
       u["intersection_volume_m3"] = a.intersection_volume_m3;
+      // What it believed, state by state, when its sensing was not perfect.
+      if (!run.beliefs.empty()) {
+        nlohmann::json states = nlohmann::json::array();
+        for (const Belief& b : run.beliefs[i - 1]) {
+          nlohmann::json seen = nlohmann::json::array();
+          for (std::size_t t = 0; t < b.ids.size(); ++t) {
+            const Vec3& c = b.obstacles[t].center;
+            seen.push_back({{"id", b.ids[t]}, {"c", {c.x(), c.y(), c.z()}}, {"radius", b.obstacles[t].radius}});
+          }
+          states.push_back(std::move(seen));
+        }
+        u["believed_obstacles"] = std::move(states);
+      }
     }
     uavs.push_back(std::move(u));
   }
@@ -105,6 +118,8 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
       u["occluded_percent"] = a.occluded_percent;
       u["distance_error_max_m"] = a.distance_error_max_m;
       u["distance_error_mean_m"] = a.distance_error_mean_m;
+      u["believed_clear_occluded_percent"] = a.believed_clear_occluded_percent;
+      u["missed_obstacle_steps"] = a.missed_obstacle_steps;
     }
     uavs.push_back(std::move(u));
   }

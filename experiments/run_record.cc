@@ -44,6 +44,8 @@ json RunRecord::to_json() const {
       r[u + "_occluded_percent"] = uavs[i].occluded_percent;
       r[u + "_distance_error_max_m"] = uavs[i].distance_error_max_m;
       r[u + "_distance_error_mean_m"] = uavs[i].distance_error_mean_m;
+      r[u + "_believed_clear_occluded_percent"] = uavs[i].believed_clear_occluded_percent;
+      r[u + "_missed_obstacle_steps"] = uavs[i].missed_obstacle_steps;
     }
   }
   r["sampler"] = sampler;
@@ -59,8 +61,10 @@ const std::vector<std::string>& RunRecord::run_metrics() {
 }
 
 const std::vector<std::string>& RunRecord::uav_metrics() {
-  static const std::vector<std::string> names = {"path_length_m", "min_clearance_m", "occluded_percent",
-                                                 "distance_error_max_m", "distance_error_mean_m"};
+  static const std::vector<std::string> names = {"path_length_m",        "min_clearance_m",
+                                                 "occluded_percent",     "distance_error_max_m",
+                                                 "distance_error_mean_m", "believed_clear_occluded_percent",
+                                                 "missed_obstacle_steps"};
   return names;
 }
 
@@ -80,6 +84,8 @@ std::optional<double> RunRecord::metric(const std::string& uav, const std::strin
     if (name == "occluded_percent") return u.occluded_percent;
     if (name == "distance_error_max_m") return u.distance_error_max_m;
     if (name == "distance_error_mean_m") return u.distance_error_mean_m;
+    if (name == "believed_clear_occluded_percent") return u.believed_clear_occluded_percent;
+    if (name == "missed_obstacle_steps") return u.missed_obstacle_steps;
     return std::nullopt;
   }
   return std::nullopt;
@@ -115,6 +121,10 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
       uav.occluded_percent = number(u + "_occluded_percent");
       uav.distance_error_max_m = number(u + "_distance_error_max_m");
       uav.distance_error_mean_m = number(u + "_distance_error_mean_m");
+      // Records written before sensed obstacles flew with perfect sensing: both were 0.
+      if (doc.contains(u + "_believed_clear_occluded_percent"))
+        uav.believed_clear_occluded_percent = number(u + "_believed_clear_occluded_percent");
+      if (doc.contains(u + "_missed_obstacle_steps")) uav.missed_obstacle_steps = count((u + "_missed_obstacle_steps").c_str());
     }
     out.uavs.push_back(uav);
   }
@@ -150,6 +160,8 @@ RunRecord make_run_record(const Scenario& scenario, const std::string& variant, 
       u.occluded_percent = m.aux[i - 1].occluded_percent;
       u.distance_error_max_m = m.aux[i - 1].distance_error_max_m;
       u.distance_error_mean_m = m.aux[i - 1].distance_error_mean_m;
+      u.believed_clear_occluded_percent = m.aux[i - 1].believed_clear_occluded_percent;
+      u.missed_obstacle_steps = m.aux[i - 1].missed_obstacle_steps;
     }
     r.uavs.push_back(u);
   }

@@ -35,6 +35,8 @@ struct RunRecord {
     double occluded_percent = 0;
     double distance_error_max_m = 0;
     double distance_error_mean_m = 0;
+    double believed_clear_occluded_percent = 0;  ///< sensed obstacles (core/metrics.h)
+    int missed_obstacle_steps = 0;
   };
   std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
   nlohmann::json sampler;

@@ -1,14 +1,15 @@
 #include "experiments/simulation.h"
 
-#include <Random123/philox.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "core/error.h"
+#include "core/philox_normals.h"
 #include "core/randomize.h"
 #include "experiments/controller_config.h"
 #include "experiments/diagnostics.h"
@@ -22,18 +23,8 @@ namespace {
 // Seeded operator noise on the main UAV: three standard normals per step from Philox keyed by
 // (seed, stream) with the step in the counter, so runs differ by seed and replay exactly.
 Vec3 operator_noise(std::uint64_t seed, std::uint64_t step) {
-  using Philox = r123::Philox4x64;
-  const Philox::key_type key = {{seed, 0x6f70657261746f72ull /* "operator" */}};
-  const Philox::ctr_type ctr = {{step, 0, 0, 0}};
-  const Philox::ctr_type r = Philox()(ctr, key);
-  auto uniform = [](std::uint64_t x) {  // (0, 1], never 0 so log is finite
-    return (static_cast<double>(x >> 11) + 1.0) * 0x1.0p-53;
-  };
-  const double r0 = std::sqrt(-2.0 * std::log(uniform(r[0])));
-  const double r1 = std::sqrt(-2.0 * std::log(uniform(r[2])));
-  const double two_pi = 6.283185307179586;
-  return {r0 * std::cos(two_pi * uniform(r[1])), r0 * std::sin(two_pi * uniform(r[1])),
-          r1 * std::cos(two_pi * uniform(r[3]))};
+  const auto n = philox_normals(philox_block(seed, 0x6f70657261746f72ull /* "operator" */, {step, 0, 0, 0}));
+  return {n[0], n[1], n[2]};
 }
 
 // The q-quantile of sorted values, interpolating linearly between order statistics.
@@ -57,7 +48,8 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   return c;
 }
 
-void check_drag(const ControllerConfig& config, const Scenario& scenario) {
+void check_flyable(const ControllerConfig& config, const Scenario& scenario) {
+  config.perception.check_step(scenario.dt, scenario.name);
   for (const auto& [key, c] : {std::pair{"plant/drag_per_m", config.plant.drag_per_m},
                                std::pair{"sampler/drag_per_m", config.uav_model.drag_per_m}}) {
     SIGHTLINE_CHECK(std::isfinite(c) && c >= 0.0, key, ": must be finite and >= 0 (got ", shortest(c), ")");
@@ -119,6 +111,8 @@ struct ClosedLoop::Impl {
   double aux_ess_sum = 0;
   DiagnosticsCollector* diagnostics = nullptr;
   tbb::task_arena arena;  // the UAVs' plans of one step run in it side by side
+  std::optional<Perception> perception;          // none with perfect sensing
+  std::vector<std::vector<Belief>> beliefs;      // [aux][k]
 
   Impl(const Scenario& family, const VariantSpec& v, std::uint64_t sd, int threads, const ControllerConfig& c)
       : drawn(instantiate(family, sd)), spec(v), seed(sd), config(effective_config(c, v)) {
@@ -127,7 +121,7 @@ struct ClosedLoop::Impl {
     arena.initialize(threads);
     config.pic.validate();
     config.uav_model.validate();
-    check_drag(config, s);
+    check_flyable(config, s);
     const int n = 1 + static_cast<int>(s.aux.size());
     uavs.resize(n);
     uavs[0].p = s.main.start;
@@ -163,6 +157,11 @@ struct ClosedLoop::Impl {
     for (auto& row : traj.v) row.reserve(s.steps + 1);
     traj.obstacle_centers.assign(s.obstacles.size(), {});
     for (const auto& o : s.obstacles) traj.obstacle_radius.push_back(o.radius);
+    if (!config.perception.perfect()) {
+      perception.emplace(config.perception, n - 1, static_cast<int>(s.obstacles.size()), s.dt, seed);
+      beliefs.assign(n - 1, {});
+      for (auto& row : beliefs) row.reserve(s.steps + 1);
+    }
     record();
   }
 
@@ -174,6 +173,7 @@ struct ClosedLoop::Impl {
     return now;
   }
 
+  // Records the state, and what the aux UAVs sense of it (their control at this step uses it).
   void record() {
     for (std::size_t i = 0; i < uavs.size(); ++i) {
       traj.p[i].push_back(uavs[i].p);
@@ -181,6 +181,17 @@ struct ClosedLoop::Impl {
     }
     for (std::size_t o = 0; o < scenario.obstacles.size(); ++o)
       traj.obstacle_centers[o].push_back(scenario.obstacles[o].center_at(k * scenario.dt));
+    if (!perception) return;
+    std::vector<Vec3> aux;
+    for (std::size_t i = 1; i < uavs.size(); ++i) aux.push_back(uavs[i].p);
+    perception->sense(k, aux, obstacles_now());
+    for (std::size_t a = 0; a < beliefs.size(); ++a) beliefs[a].push_back(perception->belief(static_cast<int>(a)));
+  }
+
+  // The obstacles UAV i's controller acts on: the truth for the main UAV and with perfect
+  // sensing, else the aux UAV's belief.
+  const std::vector<Obstacle>& known(int i, const std::vector<Obstacle>& truth) const {
+    return i == 0 || !perception ? truth : perception->belief(i - 1).obstacles;
   }
 
   struct Reach {
@@ -226,6 +237,7 @@ struct ClosedLoop::Impl {
   }
 
   // Every PIC UAV's iteration of this step in one parallel region of the arena; PID UAVs after.
+  // `obstacles` are the true ones; each UAV plans with what it knows of them.
   std::vector<Reach> reach_all(const std::vector<Vec3>& goal, const std::vector<Vec3>& goal_velocity,
                                const std::vector<Obstacle>& obstacles) {
     const int n = static_cast<int>(pic.size());
@@ -235,7 +247,7 @@ struct ClosedLoop::Impl {
     std::vector<int> planned;
     for (int i = 0; i < n; ++i)
       if (pic[i]) {
-        problems.push_back(pic_problem(i, goal[i], goal_velocity[i], obstacles));
+        problems.push_back(pic_problem(i, goal[i], goal_velocity[i], known(i, obstacles)));
         keys.push_back(noise_key(i));
         samplers.push_back(pic[i].get());
         planned.push_back(i);
@@ -245,7 +257,7 @@ struct ClosedLoop::Impl {
     std::vector<Reach> out(n);
     for (std::size_t j = 0; j < planned.size(); ++j) out[planned[j]] = {take_first_control(planned[j]), stats[j]};
     for (int i = 0; i < n; ++i)
-      if (!pic[i]) out[i] = reach(i, goal[i], goal_velocity[i], obstacles);
+      if (!pic[i]) out[i] = reach(i, goal[i], goal_velocity[i], known(i, obstacles));
     return out;
   }
 
@@ -312,8 +324,8 @@ struct ClosedLoop::Impl {
     const bool together = spec.samples() && diagnostics == nullptr && arena.max_concurrency() > 1;
     std::vector<Reach> u4 = together ? reach_all(goal, goal_velocity, obstacles) : std::vector<Reach>(n);
     for (int i = 0; i < n; ++i) {
-      if (!together) u4[i] = reach(i, goal[i], goal_velocity[i], obstacles);
-      const thc::ThcOutput out = thc[i].step(thc_input(i, obstacles), u4[i].u, scenario.dt);
+      if (!together) u4[i] = reach(i, goal[i], goal_velocity[i], known(i, obstacles));
+      const thc::ThcOutput out = thc[i].step(thc_input(i, known(i, obstacles)), u4[i].u, scenario.dt);
       accel[i] = out.accel;
       if (i == 0) accel[0] += scenario.main.operator_noise_mps2 * operator_noise(seed, k);
       if (diagnostics) diagnostics->record(k, i, goal[i], out);
@@ -357,7 +369,25 @@ SamplerSummary ClosedLoop::sampler_summary() const { return impl_->summary(); }
 const ControllerConfig& ClosedLoop::config() const { return impl_->config; }
 const Scenario& ClosedLoop::instance() const { return impl_->scenario; }
 std::optional<int> ClosedLoop::instance_redraws() const { return impl_->drawn.redraws; }
+const std::vector<std::vector<Belief>>& ClosedLoop::beliefs() const { return impl_->beliefs; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
+
+RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario) {
+  RunResult result;
+  result.config = loop.config();
+  result.instance_redraws = loop.instance_redraws();
+  result.trajectory = loop.trajectory();
+  const ControllerConfig& flown = result.config;
+  result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(), scenario.viewpoint_distance_m,
+                                   flown.uav_radius_m);
+  result.metrics.steps_outside_world =
+      steps_outside_box(result.trajectory, scenario.world_min, scenario.world_max, flown.uav_radius_m);
+  result.sampler = loop.sampler_summary();
+  result.beliefs = loop.beliefs();
+  add_perception_metrics(result.metrics, result.trajectory, result.beliefs, flown.perception.range_m,
+                         scenario.fov_half_angle_rad());
+  return result;
+}
 
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress) {
@@ -365,25 +395,18 @@ RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::ui
   const auto start = Clock::now();
   ClosedLoop loop(scenario, variant, seed, threads, config);
   loop.set_diagnostics(diagnostics);
-  RunResult result;
-  result.config = loop.config();
-  result.instance_redraws = loop.instance_redraws();
-  double sum_ms = 0;
+  double sum_ms = 0, max_ms = 0;
   for (int k = 0; k < scenario.steps; ++k) {
     const auto t0 = Clock::now();
     loop.step();
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     sum_ms += ms;
-    result.timings.control_step_ms_max = std::max(result.timings.control_step_ms_max, ms);
+    max_ms = std::max(max_ms, ms);
     if (progress != nullptr) progress->done_one();
   }
+  RunResult result = run_so_far(loop, scenario);
   result.timings.control_step_ms_mean = scenario.steps > 0 ? sum_ms / scenario.steps : 0.0;
-  result.trajectory = loop.trajectory();
-  result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(),
-                                   scenario.viewpoint_distance_m, config.uav_radius_m);
-  result.metrics.steps_outside_world =
-      steps_outside_box(result.trajectory, scenario.world_min, scenario.world_max, config.uav_radius_m);
-  result.sampler = loop.sampler_summary();
+  result.timings.control_step_ms_max = max_ms;
   result.timings.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return result;
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/metrics.h"
+#include "core/perception.h"
 #include "core/scenario.h"
 #include "experiments/variant.h"
 #include "pic/config.h"
@@ -42,6 +43,8 @@ struct ControllerConfig {
   thc::ThcParams thc;
   thc::PidGains pid = default_pid_gains();
   thc::ViewpointParams viewpoints;
+  /// What the aux UAVs' controllers know of the obstacles (the main UAV's knows them exactly).
+  PerceptionParams perception;
   double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this; walls are this far out
 
   static pic::PicConfig default_pic_config();
@@ -76,13 +79,16 @@ struct RunResult {
   RunMetrics metrics;
   RunTimings timings;
   SamplerSummary sampler;
+  /// Each aux UAV's belief at every state ([aux][k]); empty with perfect sensing (belief = truth).
+  std::vector<std::vector<Belief>> beliefs;
 };
 
-/// Throws InputError naming the key when `config` cannot fly `scenario`: a drag (the plant's,
+/// Throws InputError naming the key when `config` cannot fly `scenario`: a miss burst the
+/// scenario's step cannot realise (PerceptionParams::check_step), or a drag (the plant's,
 /// `plant/drag_per_m`, or the samplers', `sampler/drag_per_m`) that is negative, not finite, or
 /// so large that c v_max dt >= 1 for a UAV's speed limit v_max (explicit Euler would reverse
 /// the velocity within a step). The sweep and the run check it before writing anything.
-void check_drag(const ControllerConfig& config, const Scenario& scenario);
+void check_flyable(const ControllerConfig& config, const Scenario& scenario);
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
 /// (scenario, variant, seed, config); `threads` changes only the speed. A random family flies
@@ -92,6 +98,13 @@ void check_drag(const ControllerConfig& config, const Scenario& scenario);
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
                    Progress* progress = nullptr);
+
+class ClosedLoop;
+
+/// The run `loop` has flown so far: the configuration it runs, its trajectory, its metrics
+/// (against the true obstacles, judged by that configuration), sampler summary, beliefs and
+/// instance redraws. Timings are the caller's to fill.
+RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario);
 
 /// One simulated control step for all UAVs, exposed for the benchmark: a loop object that can
 /// be stepped.
@@ -114,6 +127,8 @@ class ClosedLoop {
   const Scenario& instance() const;
   /// Draws rejected before the instance (empty for a fixed scenario).
   std::optional<int> instance_redraws() const;
+  /// Each aux UAV's belief at every state so far ([aux][k]); empty with perfect sensing.
+  const std::vector<std::vector<Belief>>& beliefs() const;
   /// Sends every later step's diagnostics to `sink` (nullptr: off, the default).
   void set_diagnostics(DiagnosticsCollector* sink);
 

@@ -246,7 +246,7 @@ void run_sweep(const SweepSpec& spec) {
   }
   const std::string study_hash = spec.study ? study.hash() : "";
   spec.config.pic.validate();
-  for (const auto& [arg, s] : scenarios) check_drag(spec.config, s);
+  for (const auto& [arg, s] : scenarios) check_flyable(spec.config, s);
   const std::vector<RunKey> plan = plan_runs(spec);
   // Every random instance drawn first (a few microseconds each): a family that cannot give one
   // for some seed fails before anything is written.

@@ -188,7 +188,7 @@ ControllerConfig tune_cell_config(const ControllerConfig& base, const json& valu
 void check_tune_spec(const TuneSpec& spec) {
   const std::vector<Cell> cells = build_cells(spec);
   const Scenario scenario = load_scenario(spec.scenario);
-  for (const Cell& cell : cells) check_drag(cell.config, scenario);
+  for (const Cell& cell : cells) check_flyable(cell.config, scenario);
 }
 
 nlohmann::json run_tune(const TuneSpec& spec) {

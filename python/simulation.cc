@@ -110,13 +110,7 @@ class PyClosedLoop {
     RunResult result;
     {
       py::gil_scoped_release released;
-      result.config = loop_->config();
-      result.trajectory = loop_->trajectory();
-      result.metrics = compute_metrics(result.trajectory, scenario_.fov_half_angle_rad(),
-                                       scenario_.viewpoint_distance_m, config_.uav_radius_m);
-      result.metrics.steps_outside_world = steps_outside_box(result.trajectory, scenario_.world_min,
-                                                             scenario_.world_max, config_.uav_radius_m);
-      result.sampler = loop_->sampler_summary();
+      result = run_so_far(*loop_, scenario_);
       const int steps = loop_->current_step();
       result.timings.control_step_ms_mean = steps > 0 ? step_ms_sum_ / steps : 0.0;
       result.timings.control_step_ms_max = step_ms_max_;

@@ -13,30 +13,22 @@ one by one.
 runs `sightline sweep --study` into DIR and writes DIR/drag_pooled.json and DIR/drag.md; with
 --report, puts drag.md's pooled table into REPORT.md between its markers (replacing an older
 copy, or appending the section)."""
-import argparse
+import functools
 import json
 import os
 import pathlib
-import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from autotune_runs import cli, sightline_binary, summary, write_atomic  # noqa: E402
+import study_pool  # noqa: E402
+from autotune_runs import sightline_binary, write_atomic  # noqa: E402
+from study_pool import aux_mean, excludes_zero, show  # noqa: E402
 
 BEGIN, END = "<!-- plant-drag:begin -->", "<!-- plant-drag:end -->"
 
 
-def fail(message):
-    print(f"plant_drag_study.py: {message}", file=sys.stderr)
-    sys.exit(2)
-
-
-def aux_mean(metric):
-    """The mean of `metric` over the run's aux UAVs (every auxN_<metric> the record has)."""
-    def value(record):
-        xs = [v for k, v in record.items() if re.fullmatch(rf"aux\d+_{metric}", k)]
-        return sum(xs) / len(xs)
-    return value
+PROG = "plant_drag_study.py"
+fail = functools.partial(study_pool.fail, PROG)
 
 
 # name: (label, value of a record, decimals shown)
@@ -88,40 +80,12 @@ def variants_by_drag(study):
     return base, {c: (naive[c], matched[c]) for c in sorted(naive)}
 
 
-def sweep(binary, out, args):
-    """Runs the study; returns its study.json and {variant: {(family, seed): record}}."""
-    seeds = ["--seeds", args.seeds] if args.seeds is not None else []
-    code, _, err = cli(binary, "sweep", "--study", args.study, *seeds, "--threads", args.threads, "--quiet",
-                       "--out", out)
-    if code != 0:
-        fail(f"sightline sweep --study {args.study}: exit {code}: {err.strip()}")
-    runs = {}
-    with open(out / "runs.jsonl") as f:
-        for line in f:
-            r = json.loads(line)
-            runs.setdefault(r["variant"], {})[(r["scenario"], r["seed"])] = r
-    return json.loads((out / "study.json").read_text()), runs
-
-
 def effect(a, b, metric, families):
-    """Paired mean of metric(a) - metric(b) over the (family, seed) pairs both hold."""
-    value = METRICS[metric][1]
-    keys = sorted(k for k in a if k in b and k[0] in families)
-    return summary([value(a[k]) - value(b[k]) for k in keys])
+    return study_pool.effect(a, b, METRICS[metric][1], families)
 
 
 def mean_of(runs, metric, families):
-    value = METRICS[metric][1]
-    return summary([value(r) for k, r in sorted(runs.items()) if k[0] in families])
-
-
-def show(s, digits, signed=True):
-    d = digits
-    if s["ci95_low"] is None:
-        return f"{s['mean']:+.{d}f}" if signed else f"{s['mean']:.{d}f}"
-    if not signed:
-        return f"{s['mean']:.{d}f} ± {s['mean'] - s['ci95_low']:.{d}f}"
-    return f"{s['mean']:+.{d}f} [{s['ci95_low']:+.{d}f}, {s['ci95_high']:+.{d}f}]"
+    return study_pool.mean_of(runs, METRICS[metric][1], families)
 
 
 def rows_for(base, naive, matched, families):
@@ -154,7 +118,7 @@ def markdown(rows):
         counts = []
         for metric, (label, _, _) in METRICS.items():
             mine = [r[effect_key] for r in rows if r["metric"] == metric]
-            n = sum(1 for e in mine if e["ci95_low"] is not None and (e["ci95_low"] > 0 or e["ci95_high"] < 0))
+            n = sum(1 for e in mine if excludes_zero(e))
             counts.append(f"{label} {n}/{len(mine)}")
         excluding.append(f"{name}: {', '.join(counts)}")
     pairs = sorted({r["naive_minus_baseline"]["n"] for r in rows})
@@ -175,33 +139,9 @@ def report_section(pooled_md):
             f"{pooled_md}{END}\n")
 
 
-def put_section(report_path, section):
-    text = pathlib.Path(report_path).read_text()
-    if BEGIN in text and END in text:
-        start, stop = text.index(BEGIN), text.index(END) + len(END) + 1
-        text = text[:start] + section + text[stop:]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section
-    write_atomic(report_path, text)
-
-
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--study", default="drag")
-    ap.add_argument("--seeds", type=int)
-    ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
-    ap.add_argument("--report")
-    args = ap.parse_args()
-    if args.seeds is not None and args.seeds < 2:
-        fail(f"--seeds: need at least 2 for an interval (got {args.seeds})")
-    if args.threads < 1:
-        fail(f"--threads: must be >= 1 (got {args.threads})")
-    if args.report and not os.path.isfile(args.report):
-        fail(f"--report: {args.report}: no such file")
-    binary = sightline_binary()
-    out = pathlib.Path(args.out)
-    study, runs = sweep(binary, out, args)
+def write(out, study, runs, report=None):
+    """DIR/drag_pooled.json, DIR/drag.md and, given `report`, its section, from the study's runs."""
+    out = pathlib.Path(out)
     base_name, by_drag = variants_by_drag(study)
     base = runs.get(base_name, {})
     naive = {c: runs.get(n, {}) for c, (n, _) in by_drag.items()}
@@ -219,8 +159,15 @@ def main():
     for f in families:
         md += [f"## {f}\n", markdown(by_family[f])]
     write_atomic(out / "drag.md", "\n".join(md))
-    if args.report:
-        put_section(args.report, report_section(pooled_md))
+    if report:
+        study_pool.put_section(report, BEGIN, END, report_section(pooled_md))
+
+
+def main():
+    args = study_pool.checked(PROG, study_pool.arguments(__doc__, "drag"))
+    out = pathlib.Path(args.out)
+    study, runs = study_pool.sweep(PROG, sightline_binary(), out, args)
+    write(out, study, runs, args.report)
 
 
 if __name__ == "__main__":

@@ -146,14 +146,12 @@ struct MetricRow {
   double value;
 };
 std::vector<MetricRow> metric_rows(const RunRecord& r) {
-  std::vector<MetricRow> out = {{std::nullopt, "run", "occluded_percent", r.occluded_percent},
-                                {std::nullopt, "run", "collisions", static_cast<double>(r.collisions)},
-                                {std::nullopt, "run", "steps_outside_world", static_cast<double>(r.steps_outside_world)}};
+  std::vector<MetricRow> out;
+  for (const std::string& metric : RunRecord::run_metrics()) out.push_back({std::nullopt, "run", metric, *r.metric("", metric)});
   for (std::size_t i = 0; i < r.uavs.size(); ++i) {
     const std::string name = uav_name(static_cast<int>(i));
     const std::string role = i == 0 ? "main" : "aux";
-    for (const char* metric : {"path_length_m", "min_clearance_m", "occluded_percent", "distance_error_max_m",
-                               "distance_error_mean_m"})
+    for (const std::string& metric : RunRecord::uav_metrics())
       if (const auto x = r.metric(name, metric)) out.push_back({name, role, metric, *x});
   }
   return out;

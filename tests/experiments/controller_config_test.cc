@@ -3,6 +3,7 @@
 // tell configurations and scenario contents apart.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -95,6 +96,33 @@ TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {
   expected["thc"]["los_margin"] = "paper";
   EXPECT_EQ(controller_config_json(c), expected);
   EXPECT_NE(config_hash(c), config_hash(kDefaults));
+}
+
+// The unlimited range is null in the file, printed and read back as null; every perception key
+// round-trips and changes the hash.
+TEST(ControllerConfig, PerceptionIsReadWrittenAndHashed) {
+  json expected = controller_config_json(kDefaults);
+  EXPECT_TRUE(expected["perception"]["range_m"].is_null());
+  EXPECT_FALSE(expected["perception"]["shared"].get<bool>());
+  EXPECT_TRUE(kDefaults.perception.perfect());
+  const ControllerConfig c = load_controller_config(
+      write_file("perception.json",
+                 with_schema(R"("perception": {"range_m": 8, "detection_probability": 0.8, "miss_burst_s": 1,
+                   "position_sd_m": 0.5, "position_sd_per_m": 0.02, "radius_sd_m": 0.1, "track_memory_s": 0.5,
+                   "inflation_sd": 2, "accel_sd_mps2": 0.2, "shared": true})"))
+          .string());
+  EXPECT_FALSE(c.perception.perfect());
+  EXPECT_EQ(c.perception.range_m, 8.0);
+  EXPECT_TRUE(c.perception.shared);
+  expected["perception"] = {{"range_m", 8.0}, {"detection_probability", 0.8}, {"miss_burst_s", 1.0},
+                            {"position_sd_m", 0.5}, {"position_sd_per_m", 0.02}, {"radius_sd_m", 0.1},
+                            {"track_memory_s", 0.5}, {"inflation_sd", 2.0}, {"accel_sd_mps2", 0.2}, {"shared", true}};
+  EXPECT_EQ(controller_config_json(c), expected);
+  EXPECT_NE(config_hash(c), config_hash(kDefaults));
+  // null sets the range back to unlimited.
+  const ControllerConfig back = apply_controller_config(json::parse(R"({"perception": {"range_m": null}})"), "t", c, false);
+  EXPECT_TRUE(std::isinf(back.perception.range_m));
+  EXPECT_TRUE(controller_config_json(back)["perception"]["range_m"].is_null());
 }
 
 TEST(ControllerConfig, PrecisionIsReadWrittenAndHashed) {
@@ -197,7 +225,23 @@ INSTANTIATE_TEST_SUITE_P(
                 "/sampler/sampels: unknown key 'sampels' (did you mean 'samples'?)"},
         BadFile{"unknown_section", with_schema(R"("optimizer": {})"),
                 "/optimizer: unknown key 'optimizer' (known keys: schema, sampler, aux_weights, main_weights, plant, thc, "
-                "damping, pid, viewpoints, uav_radius_m)"},
+                "damping, pid, viewpoints, perception, uav_radius_m)"},
+        BadFile{"negative_range", with_schema(R"("perception": {"range_m": -1})"),
+                "/perception/range_m: must be > 0 (got -1)"},
+        BadFile{"range_type", with_schema(R"("perception": {"range_m": "far"})"),
+                "/perception/range_m: expected a number (got \"far\")"},
+        BadFile{"negative_sd", with_schema(R"("perception": {"position_sd_m": -0.5})"),
+                "/perception/position_sd_m: must be >= 0 (got -0.5)"},
+        BadFile{"negative_radius_sd", with_schema(R"("perception": {"radius_sd_m": -1e-3})"),
+                "/perception/radius_sd_m: must be >= 0 (got -0.001)"},
+        BadFile{"probability", with_schema(R"("perception": {"detection_probability": 1.5})"),
+                "/perception/detection_probability: must be in [0, 1] (got 1.5)"},
+        BadFile{"shared_type", with_schema(R"("perception": {"shared": "yes"})"),
+                "/perception/shared: expected true or false (got \"yes\")"},
+        BadFile{"shared_number", with_schema(R"("perception": {"shared": 1})"),
+                "/perception/shared: expected true or false (got 1)"},
+        BadFile{"perception_typo", with_schema(R"("perception": {"range": 8})"),
+                "/perception/range: unknown key 'range' (did you mean 'range_m'?)"},
         BadFile{"wrong_type", with_schema(R"("sampler": {"samples": "many"})"),
                 "/sampler/samples: expected a number (got \"many\")"},
         BadFile{"not_integer", with_schema(R"("sampler": {"horizon": 2.5})"),

@@ -163,9 +163,9 @@ TEST(Sweep, TooMuchDragIsRefusedBeforeAnythingIsWritten) {
   spec.config.plant.drag_per_m = 0.0;
   spec.config.uav_model.model = pic::UavModel::kDoubleIntegratorDrag;
   spec.config.uav_model.drag_per_m = -0.5;
-  EXPECT_THROW(check_drag(spec.config, load_scenario(spec.scenarios[0])), InputError);
+  EXPECT_THROW(check_flyable(spec.config, load_scenario(spec.scenarios[0])), InputError);
   spec.config.uav_model.drag_per_m = 0.2;
-  EXPECT_NO_THROW(check_drag(spec.config, load_scenario(spec.scenarios[0])));
+  EXPECT_NO_THROW(check_flyable(spec.config, load_scenario(spec.scenarios[0])));
   fs::remove_all(dir);
 }
 

@@ -7,7 +7,9 @@
 #      slider on the step asked for, the panel's active tasks in each UAV's stack order as the
 #      file names them, no console error, no request leaving the page; the same
 #      for a --compare page of full against no_los;
-#   3. a 900-step run with three aux UAVs and --rollouts 4 gives a page under 20 MB.
+#   3. a 900-step run with three aux UAVs, --rollouts 4 and noisy sensing gives a page under 20 MB;
+#   4. a run with noisy sensing: each aux UAV's believed obstacles drawn where trajectory.json
+#      puts them, hidden by their toggle (believed_test.mjs).
 # Screenshots and pages stay in ARTIFACT_DIR.
 #
 # Usage: tests/viewer/replay_test.sh SIGHTLINE_BINARY VIEWER_BUILD_DIR ARTIFACT_DIR
@@ -77,8 +79,10 @@ node -e '
   s.aux.push({ start: [8, 12, 9] });
   fs.writeFileSync(process.argv[2], JSON.stringify(s));
 ' "$root/experiments/scenarios/s5_figure_eight.json" "$art/s5_three_aux.json"
+sensed="$art/sensed.json"
+echo '{"schema": "sightline.controller/1", "perception": {"position_sd_m": 0.5, "detection_probability": 0.8, "range_m": 12}}' >"$sensed"
 "$bin" run --scenario "$art/s5_three_aux.json" --variant full --seed 1 --threads 2 --samples 256 \
-  --rollouts 4 --out "$art/s5_three_aux" 2>/dev/null
+  --rollouts 4 --config "$sensed" --out "$art/s5_three_aux" 2>/dev/null
 "$bin" replay "$art/s5_three_aux" --out "$art/s5_three_aux.html"
 size=$(stat -c %s "$art/s5_three_aux.html")
 states=$(grep -o '"states":[0-9]*' "$art/s5_three_aux.html" | head -1)
@@ -86,6 +90,17 @@ if ((size < 20 * 1024 * 1024)) && [[ "$states" == '"states":901' ]]; then
   ok "900 steps, 3 aux UAVs, 4 rollouts: page of $size bytes"
 else
   bad "900-step page: $size bytes, $states"
+fi
+
+# 4. Believed obstacles of a sensed run.
+"$bin" run --scenario s2_flying_obstacles --variant full --seed 1 --threads 2 --config "$sensed" \
+  --out "$art/s2_sensed" 2>/dev/null
+"$bin" replay "$art/s2_sensed" --out "$art/s2_sensed.html"
+if node "$root/tests/viewer/believed_test.mjs" "$viewer/node_modules" "$art" "$art/s2_sensed/trajectory.json" \
+    "$art/s2_sensed.html"; then
+  ok "believed obstacles drawn (screenshot in $art/believed.png)"
+else
+  bad "believed obstacles"
 fi
 
 echo "replay_test: $passed passed, $failed failed" >&2

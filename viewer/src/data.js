@@ -33,6 +33,19 @@ function loadDiagnostics(raw) {
   };
 }
 
+// An aux UAV's believed obstacles: per state, the offset of its first entry in `entries`
+// (id, x, y, z, radius each) and how many there are.
+function loadBelief(counts, entries) {
+  const first = new Int32Array(counts.length);
+  let at = 0, most = 0;
+  for (let k = 0; k < counts.length; k++) {
+    first[k] = at;
+    at += counts[k];
+    most = Math.max(most, counts[k]);
+  }
+  return { counts, first, entries, most };
+}
+
 export function loadRun(raw) {
   return {
     label: raw.label,
@@ -51,6 +64,7 @@ export function loadRun(raw) {
       p: decodeF32(u.p),
       occluded: u.occluded ? decodeF32(u.occluded) : null,
       volume: u.volume_m3 ? decodeF32(u.volume_m3) : null,
+      believed: u.believed_counts ? loadBelief(decodeF32(u.believed_counts), decodeF32(u.believed)) : null,
     })),
     obstacles: raw.obstacles.map((o) => ({ radius: o.radius, c: decodeF32(o.c) })),
     diagnostics: loadDiagnostics(raw.diagnostics),

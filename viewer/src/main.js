@@ -58,7 +58,9 @@ class Replay {
     speed.addEventListener('change', () => (this.speed = Number(speed.value)));
     controls.append(this.playButton, this.slider, this.timeLabel, el('span', {}, 'speed'), speed);
     this.toggles = {};
-    for (const [name, label] of [['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'], ['rollouts', 'rollouts']]) {
+    const layers = [['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'], ['rollouts', 'rollouts']];
+    if (this.runs.some((r) => r.uavs.some((u) => u.believed))) layers.push(['believed', 'believed obstacles']);
+    for (const [name, label] of layers) {
       const box = el('input', { type: 'checkbox', id: `sl-show-${name}` });
       box.checked = true;
       box.addEventListener('change', () => {
@@ -73,7 +75,8 @@ class Replay {
     this.legend = el('p', { class: 'sl-muted' },
       'Drag to orbit, scroll to zoom, right-drag to pan. Space: play/pause; ←/→: one step. ' +
       'Cones: each aux UAV\'s field of view toward the main UAV, red while occluded. ' +
-      'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high).');
+      'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high). ' +
+      'Believed obstacles (sensed runs): each aux UAV\'s belief as wireframe spheres in its colour.');
     root.append(this.viewsEl, this.panel, controls);
     document.body.appendChild(root);
     this.labels = this.runs.map((r) => {
@@ -198,6 +201,11 @@ function main() {
     coneScreenBoxes: () => replay.viewports().map((vp, i) => replay.views[i].coneScreenBoxes(replay.camera, vp)),
     /// Each run's part of the canvas, in CSS pixels.
     viewports: () => replay.viewports(),
+    /// Per run and sensed aux UAV, the believed obstacles drawn now: [x, y, z, radius] each.
+    believedDrawn: () => replay.views.map((v) => v.beliefs.map((b) => ({
+      aux: v.run.uavs[b.aux].name,
+      spheres: b.meshes.filter((m) => m.visible).map((m) => [m.position.x, m.position.y, m.position.z, m.scale.x]),
+    }))),
     ready: true,
   };
 }

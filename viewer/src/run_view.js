@@ -36,11 +36,12 @@ export class RunView {
   constructor(run) {
     this.run = run;
     this.scene = new THREE.Scene();
-    this.layers = { trails: [], cones: [], viewpoints: [], rollouts: [] };
+    this.layers = { trails: [], cones: [], viewpoints: [], rollouts: [], believed: [] };
     this.addLightsAndWorld();
     this.addObstacles();
     this.addUavs();
     this.addCones();
+    this.addBeliefs();
     this.addDiagnostics();
     this.step = -1;
   }
@@ -120,6 +121,40 @@ export class RunView {
     }
   }
 
+  // Each aux UAV's believed obstacles (sensed, not known): ghost spheres in its colour beside the
+  // true ones, as many meshes as its largest belief, the unused ones hidden.
+  addBeliefs() {
+    const sphere = new THREE.SphereGeometry(1, 24, 12);
+    this.beliefs = [];
+    this.run.uavs.forEach((u, i) => {
+      if (!u.believed) return;
+      const material = new THREE.MeshBasicMaterial({ color: uavColor(i), wireframe: true, transparent: true, opacity: 0.45 });
+      const meshes = [];
+      for (let j = 0; j < u.believed.most; j++) {
+        const mesh = new THREE.Mesh(sphere, material);
+        this.scene.add(mesh);
+        this.layers.believed.push(mesh);
+        meshes.push(mesh);
+      }
+      this.beliefs.push({ aux: i, meshes });
+    });
+  }
+
+  updateBeliefs(k) {
+    for (const b of this.beliefs) {
+      const { counts, first, entries } = this.run.uavs[b.aux].believed;
+      b.meshes.forEach((mesh, j) => {
+        const shown = j < counts[k];
+        mesh.userData.believed = shown; // the layer toggle keeps this state
+        mesh.visible = shown && this.beliefsVisible !== false;
+        if (!shown) return;
+        const e = 5 * (first[k] + j);
+        mesh.position.set(entries[e + 1], entries[e + 2], entries[e + 3]);
+        mesh.scale.setScalar(entries[e + 4]);
+      });
+    }
+  }
+
   addDiagnostics() {
     const diag = this.run.diagnostics;
     this.viewpoints = [];
@@ -149,6 +184,11 @@ export class RunView {
   }
 
   setLayerVisible(name, visible) {
+    if (name === 'believed') {
+      this.beliefsVisible = visible;
+      for (const obj of this.layers.believed) obj.visible = visible && obj.userData.believed === true;
+      return;
+    }
     for (const obj of this.layers[name]) obj.visible = visible;
     if (name === 'cones') this.conesVisible = visible;
   }
@@ -182,6 +222,7 @@ export class RunView {
       const radius = Math.max(length * tanHalf, 1e-6);
       c.mesh.scale.set(radius, Math.max(length, 1e-6), radius);
     }
+    this.updateBeliefs(k);
     this.updateDiagnostics(k);
   }
 
