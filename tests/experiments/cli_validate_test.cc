@@ -230,6 +230,43 @@ TEST_F(CliValidate, BadPredictionHorizonExitsTwoAndWritesNothing) {
   }
 }
 
+// The perception section: a negative range or sd, a probability outside [0, 1], a non-boolean
+// `shared`, and a miss burst the scenario's step cannot realise: one line naming the key and the
+// value, exit 2, before any output directory exists.
+TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"("range_m": -8)", "/perception/range_m: must be > 0 (got -8)"},
+      {R"("position_sd_m": -0.5)", "/perception/position_sd_m: must be >= 0 (got -0.5)"},
+      {R"("position_sd_per_m": -1)", "/perception/position_sd_per_m: must be >= 0 (got -1)"},
+      {R"("detection_probability": 1.2)", "/perception/detection_probability: must be in [0, 1] (got 1.2)"},
+      {R"("detection_probability": -0.1)", "/perception/detection_probability: must be in [0, 1] (got -0.1)"},
+      {R"("shared": "yes")", "/perception/shared: expected true or false (got \"yes\")"}};
+  for (const auto& [body, message] : cases) {
+    const fs::path file = write("bad.json", std::string(R"({"schema": "sightline.controller/1", "perception": {)") + body + "}}");
+    for (const char* cmd : {"run", "sweep", "config"}) {
+      std::vector<std::string> args = {cmd, "--config", file.string()};
+      if (std::string(cmd) != "config") args.insert(args.end(), {"--out", (dir_ / "out").string()});
+      if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << cmd << " " << body;
+      EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << body;
+      EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << body;
+    }
+  }
+  const fs::path burst = write("burst.json", R"({"schema": "sightline.controller/1",
+      "perception": {"detection_probability": 0.2, "miss_burst_s": 0.1}})");
+  for (const char* cmd : {"run", "sweep"}) {
+    std::vector<std::string> args = {cmd, "--config", burst.string(), "--out", (dir_ / "out").string(), "--scenarios", "s1_trees"};
+    if (std::string(cmd) == "run") args[5] = "--scenario";
+    const Outcome o = run(args);
+    EXPECT_EQ(o.exit_code, 2) << cmd;
+    EXPECT_EQ(o.err, "perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability 0.2 and the 0.1 s "
+                     "step of s1_trees (got 0.1)\n")
+        << cmd;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
+  }
+}
+
 // predictive_los runs every built-in scenario (the random families draw seed 1's instance), and
 // its trajectory.json keeps the schema: the occlusion recomputed from the file's positions and
 // obstacles alone is the one metrics.json reports.
