@@ -283,9 +283,21 @@ if(SIGHTLINE_BUILD_VIEWER)
     WORKING_DIRECTORY ${SIGHTLINE_VIEWER_DIR}
     DEPENDS ${SIGHTLINE_VIEWER_DIR}/node_modules/.package-lock.json ${viewer_sources}
     COMMENT "esbuild: viewer bundle")
-  add_custom_target(sightline_viewer ALL DEPENDS ${viewer_bundle})
+  # `replay --video` renders with these two scripts beside the bundle, and finds puppeteer-core in
+  # the build tree's node_modules (or SIGHTLINE_NODE_MODULES).
+  set(viewer_scripts)
+  foreach(script video.mjs browser.mjs)
+    set(copied ${PROJECT_BINARY_DIR}/${SIGHTLINE_VIEWER_SUBDIR}/${script})
+    add_custom_command(OUTPUT ${copied}
+      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/viewer/${script} ${copied}
+      DEPENDS ${CMAKE_SOURCE_DIR}/viewer/${script})
+    list(APPEND viewer_scripts ${copied})
+  endforeach()
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay_video.cc PROPERTIES COMPILE_DEFINITIONS
+    "SIGHTLINE_BUILD_NODE_MODULES=\"${SIGHTLINE_VIEWER_DIR}/node_modules\"")
+  add_custom_target(sightline_viewer ALL DEPENDS ${viewer_bundle} ${viewer_scripts})
   add_dependencies(sightline sightline_viewer)
-  install(FILES ${viewer_bundle} DESTINATION ${SIGHTLINE_VIEWER_SUBDIR})
+  install(FILES ${viewer_bundle} ${viewer_scripts} DESTINATION ${SIGHTLINE_VIEWER_SUBDIR})
   if(SIGHTLINE_BUILD_TESTS)
     # Headless Chromium opens a replay page and checks what it draws (tests/viewer).
     add_test(NAME viewer COMMAND bash ${CMAKE_SOURCE_DIR}/tests/viewer/replay_test.sh

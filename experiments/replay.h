@@ -29,3 +29,25 @@ void write_replay(const std::filesystem::path& run_dir, const std::filesystem::p
 std::filesystem::path viewer_bundle_path();
 
 }  // namespace sightline
+
+namespace sightline {
+
+/// `sightline replay --video` / `--frames`: the page rendered frame by frame in headless Chromium
+/// (viewer/video.mjs, installed beside the bundle), frame i at time i / fps from the run's start
+/// to its end, so the frame count is floor(duration fps) + 1 and the times are fixed.
+struct VideoOptions {
+  std::filesystem::path video;   ///< an H.264 MP4 encoded by ffmpeg (empty: none)
+  std::filesystem::path frames;  ///< the PNG frames and frames.json instead (empty: none)
+  int fps = 30;
+  int width = 1280, height = 720;
+  bool progress = true;  ///< a bar on a terminal
+};
+
+/// Reads and validates the run(s), finds node, puppeteer-core, Chromium and (for a video) ffmpeg,
+/// and writes the video or the frames. A missing tool, a bad fps or size, or a bad run is an
+/// InputError of one line naming it, before anything is written; the video appears whole
+/// (encoded to a temporary name, then renamed) or not at all.
+void write_replay_video(const std::filesystem::path& run_dir, const std::filesystem::path& compare_dir,
+                        const VideoOptions& options);
+
+}  // namespace sightline

@@ -7,14 +7,14 @@ import path from 'node:path';
 export const VIEWPORT = { width: 1280, height: 800 };
 
 /// Chromium with software WebGL (SwiftShader): no GPU needed.
-export async function launchChromium(nodeModules) {
+export async function launchChromium(nodeModules, window = VIEWPORT) {
   const require = createRequire(path.join(path.resolve(nodeModules), 'noop.js'));
   const puppeteer = require('puppeteer-core');
   return puppeteer.launch({
     executablePath: process.env.SIGHTLINE_CHROMIUM || '/usr/bin/chromium',
     headless: true,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
-           `--window-size=${VIEWPORT.width},${VIEWPORT.height}`],
+           `--window-size=${window.width},${window.height}`],
   });
 }
 

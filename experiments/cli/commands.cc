@@ -1,6 +1,7 @@
 #include "experiments/cli/commands.h"
 #include "experiments/cli/export_sqlite.h"
 
+#include <cstdio>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -62,6 +63,8 @@ struct Options {
   bool diagnostics = false;
   std::optional<int> rollouts;
   std::string replay_run, compare;
+  std::string video, frames, video_size = "1280x720";  // replay --video / --frames
+  int video_fps = 30;
   bool config_keys = false;  // config --keys: the key table of docs/configuration.md
 };
 Options opts;
@@ -294,7 +297,25 @@ int cmd_export() {
 }
 
 int cmd_replay() {
-  write_replay(opts.replay_run, opts.compare, opts.out);
+  const int outputs = !opts.out.empty() + !opts.video.empty() + !opts.frames.empty();
+  SIGHTLINE_CHECK(outputs == 1, "replay: give one of --out PAGE.html, --video OUT.mp4 and --frames DIR");
+  if (!opts.out.empty()) {
+    write_replay(opts.replay_run, opts.compare, opts.out);
+    return 0;
+  }
+  VideoOptions video;
+  video.video = opts.video;
+  video.frames = opts.frames;
+  video.fps = opts.video_fps;
+  int width = 0, height = 0;
+  char extra = 0;
+  SIGHTLINE_CHECK(std::sscanf(opts.video_size.c_str(), "%dx%d%c", &width, &height, &extra) == 2,
+                  "replay: --size: expected WIDTHxHEIGHT (got '", opts.video_size, "')");
+  video.width = width;
+  video.height = height;
+  video.progress = !opts.quiet;
+  write_replay_video(opts.replay_run, opts.compare, video);
+  std::cerr << "replay: " << (opts.video.empty() ? opts.frames : opts.video) << "\n";
   return 0;
 }
 
@@ -434,7 +455,14 @@ void register_commands(CLI::App& app) {
   auto* replay = app.add_subcommand("replay", "Write one self-contained HTML page that replays a run in 3-D");
   replay->add_option("run_dir", opts.replay_run, "Directory of a run (trajectory.json, diagnostics.jsonl if any)")->required();
   replay->add_option("--compare", opts.compare, "A second run shown side by side, in step");
-  replay->add_option("--out", opts.out, "Output HTML file")->required();
+  replay->add_option("--out", opts.out, "Output HTML file");
+  replay->add_option("--video", opts.video,
+                     "Render the page frame by frame in headless Chromium into this H.264 MP4 (needs node, "
+                     "puppeteer-core, Chromium and ffmpeg)");
+  replay->add_option("--frames", opts.frames, "Write the frames as PNGs (and frames.json) into this new folder instead");
+  replay->add_option("--fps", opts.video_fps, "Frames per simulated second of --video and --frames")->capture_default_str();
+  replay->add_option("--size", opts.video_size, "Frame size WIDTHxHEIGHT of --video and --frames")->capture_default_str();
+  replay->add_flag("--quiet", opts.quiet, "No progress on stderr");
   handlers[replay] = cmd_replay;
 }
 

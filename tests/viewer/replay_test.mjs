@@ -114,7 +114,8 @@ try {
       if (want) check(c.red > 150, `${name} step ${k}: ${c.aux}'s cone box holds ${c.red} red pixels (> 150)`);
       else check(c.teal > 150, `${name} step ${k}: ${c.aux}'s cone box holds ${c.teal} teal pixels (> 150)`);
     }
-    if (name === 'occluded') check(s.counts.all.red > 300, `occluded step ${k}: ${s.counts.all.red} red pixels on the canvas (> 300)`);
+    // Red on the 3-D canvas is the occluded cones' (the camera panes below take a third of the height).
+    if (name === 'occluded') check(s.counts.all.red > 150, `occluded step ${k}: ${s.counts.all.red} red pixels on the canvas (> 150)`);
     else check(s.counts.all.red < 10, `clear step ${k}: ${s.counts.all.red} red pixels on the canvas (< 10)`);
     const panel = await page.$$eval('#sl-panel tr[data-uav] .sl-los', (tds) => tds.map((td) => td.textContent));
     check(panel.length === aux.length && panel.every((text, i) => text.startsWith(aux[i].occluded[k] ? 'occluded' : 'clear')),

@@ -9,7 +9,12 @@
 #      for a --compare page of full against no_los;
 #   3. a 900-step run with three aux UAVs, --rollouts 4 and noisy sensing gives a page under 20 MB;
 #   4. a run with noisy sensing: each aux UAV's believed obstacles drawn where trajectory.json
-#      puts them, hidden by their toggle (believed_test.mjs).
+#      puts them, hidden by their toggle (believed_test.mjs);
+#   5. the camera panes tested by pixels against the occlusion flags, failing when misaimed, and
+#      at least 240 px square for four aux UAVs (panes_test.mjs);
+#   6. replay --video and --frames: the frame count ffprobe reads, frames.json's times, and a
+#      missing node, puppeteer-core, Chromium or ffmpeg, a bad --fps or --size: one line, exit 2,
+#      nothing written.
 # Screenshots and pages stay in ARTIFACT_DIR.
 #
 # Usage: tests/viewer/replay_test.sh SIGHTLINE_BINARY VIEWER_BUILD_DIR ARTIFACT_DIR
@@ -102,6 +107,75 @@ if node "$root/tests/viewer/believed_test.mjs" "$viewer/node_modules" "$art" "$a
 else
   bad "believed obstacles"
 fi
+
+# 5. Camera panes. Pages with four panes: s1 with four aux UAVs, and full against no_los.
+node -e '
+  const fs = require("fs");
+  const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
+  s.name = "s1_four_aux";
+  s.steps = 40;
+  s.aux.push({ start: [2, 12, 6] }, { start: [2, 16, 6] });
+  fs.writeFileSync(process.argv[2], JSON.stringify(s));
+' "$root/experiments/scenarios/s1_trees.json" "$art/s1_four_aux.json"
+"$bin" run --scenario "$art/s1_four_aux.json" --variant full --seed 1 --threads 2 --samples 256 \
+  --out "$art/s1_four_aux" 2>/dev/null
+"$bin" replay "$art/s1_four_aux" --out "$art/s1_four_aux.html"
+if node "$root/tests/viewer/panes_test.mjs" "$viewer/node_modules" "$art" "$run/trajectory.json" "$art/replay.html" \
+    "$art/s1_four_aux.html" "$art/compare.html"; then
+  ok "camera panes agree with the occlusion flags by pixels (screenshots in $art)"
+else
+  bad "camera panes"
+fi
+
+# 6. Video and frames of a 2 s run: 2 s at 30 frames per second is 61 frames, at t = i / 30.
+node -e '
+  const fs = require("fs");
+  const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
+  s.name = "s1_short";
+  s.steps = 20;
+  for (const sw of s.main.task_schedule || []) sw.step = Math.min(sw.step, 20);
+  fs.writeFileSync(process.argv[2], JSON.stringify(s));
+' "$root/experiments/scenarios/s1_trees.json" "$art/s1_short.json"
+short="$art/s1_short_run"
+"$bin" run --scenario "$art/s1_short.json" --variant full --seed 1 --threads 2 --samples 256 --out "$short" 2>/dev/null
+"$bin" replay "$short" --video "$art/short.mp4" --quiet
+frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,codec_name,width,height \
+  -of csv=p=0 "$art/short.mp4" 2>&1 || true)
+if [[ "$frames" == "h264,1280,720,61" ]]; then ok "replay --video: ffprobe reads $frames"; else bad "replay --video: ffprobe reads '$frames'"; fi
+"$bin" replay "$short" --frames "$art/short_frames" --fps 10 --size 640x360 --quiet
+"$bin" replay "$short" --frames "$art/short_frames_again" --fps 10 --size 640x360 --quiet
+pngs=$(find "$art/short_frames" -name 'frame_*.png' | wc -l)
+times=$(node -e 'const f = require(process.argv[1]); console.log(f.frames.map((x) => x.t).join(","), f.fps, f.width, f.height)' \
+  "$art/short_frames/frames.json")
+want=$(node -e 'console.log(Array.from({ length: 21 }, (_, i) => i / 10).join(","), 10, 640, 360)')
+if [[ $pngs == 21 && "$times" == "$want" ]] && cmp -s "$art/short_frames/frames.json" "$art/short_frames_again/frames.json"; then
+  ok "replay --frames: 21 PNGs at t = i / 10, the same frames.json twice"
+else
+  bad "replay --frames: $pngs PNGs, times '$times' (want '$want')"
+fi
+expect_video_refused() {  # description, the word the message must hold, then env and args
+  local what="$1" word="$2" rc=0
+  shift 2
+  rm -f "$art/refused.mp4"
+  env "$@" --video "$art/refused.mp4" --quiet 2>"$art/refused.err" || rc=$?
+  local lines leftovers
+  lines=$(wc -l <"$art/refused.err")
+  leftovers=$(find "$art" -maxdepth 1 -name '.sightline-video-*' | wc -l)
+  if [[ $rc == 2 && $lines == 1 && ! -e "$art/refused.mp4" && $leftovers == 0 ]] && grep -qF -- "$word" "$art/refused.err"; then
+    ok "$what: exit 2, '$(cat "$art/refused.err")'"
+  else
+    bad "$what: exit $rc, $lines lines, $leftovers scratch folders: $(cat "$art/refused.err")"
+  fi
+}
+nodeonly="$art/bin_node_only"
+mkdir -p "$nodeonly"
+ln -sf "$(command -v node)" "$nodeonly/node"
+expect_video_refused "no node" "node is missing" PATH=/nonexistent "$bin" replay "$short"
+expect_video_refused "no ffmpeg" "ffmpeg is missing" PATH="$nodeonly" "$bin" replay "$short"
+expect_video_refused "no puppeteer-core" "puppeteer-core is missing" SIGHTLINE_NODE_MODULES="$art/bin_node_only" "$bin" replay "$short"
+expect_video_refused "no Chromium" "Chromium is missing" SIGHTLINE_CHROMIUM=/nonexistent/chromium "$bin" replay "$short"
+expect_video_refused "bad --fps" "--fps" "$bin" replay "$short" --fps 0
+expect_video_refused "bad --size" "--size" "$bin" replay "$short" --size 1281x720
 
 echo "replay_test: $passed passed, $failed failed" >&2
 ((failed == 0))

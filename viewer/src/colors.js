@@ -7,6 +7,10 @@ export const GRID = 0x263040;
 export const OBSTACLE = 0x7d9a6a;
 export const CONE_CLEAR = 0x3fd6c6;
 export const CONE_OCCLUDED = 0xff1a1a;
+// The camera panes' flat colours: sky, ground and obstacles apart from each other and the UAVs.
+export const PANE_SKY = 0x9cc3e6;
+export const PANE_GROUND = 0x6b5a45;
+export const PANE_OBSTACLE = 0x2f7d32;
 export const UAV = [0xffa630, 0x4aa8ff, 0xb48cff, 0x5fe08a, 0xf5e663, 0xff8ad8, 0x9be7ff];
 
 export function uavColor(i) {

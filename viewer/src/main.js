@@ -1,11 +1,13 @@
 // The replay page: one or two runs side by side in one WebGL canvas (a viewport each, one shared
-// orbit camera), a time slider that keeps them in step, play/pause and speed, and the side panel.
+// orbit camera), each aux UAV's camera pane under them, a time slider that keeps them in step,
+// play/pause and speed, and the side panel.
 // window.sightlineReplay is a small hook for scripts (the browser test drives the page with it).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { readPageData } from './data.js';
 import { RunView } from './run_view.js';
 import { RunPanel } from './panel.js';
+import { PaneStrip } from './camera_panes.js';
 import { BACKGROUND } from './colors.js';
 import { injectStyle } from './style.js';
 
@@ -27,6 +29,7 @@ class Replay {
     this.speed = 1;
     this.buildLayout();
     this.views = runs.map((r) => new RunView(r));
+    this.strip = new PaneStrip(this.panesEl, runs);
     this.panels = runs.map((r, i) => new RunPanel(this.panel, r, i));
     this.panel.appendChild(this.legend);
     this.buildRenderer();
@@ -39,6 +42,7 @@ class Replay {
   buildLayout() {
     const root = el('div', { id: 'sl-root' });
     this.viewsEl = el('div', { id: 'sl-views' });
+    this.panesEl = el('div', { id: 'sl-panes' });
     this.panel = el('aside', { id: 'sl-panel' });
     const controls = el('div', { id: 'sl-controls' });
     this.playButton = el('button', { id: 'sl-play', type: 'button' }, 'Play');
@@ -58,13 +62,15 @@ class Replay {
     speed.addEventListener('change', () => (this.speed = Number(speed.value)));
     controls.append(this.playButton, this.slider, this.timeLabel, el('span', {}, 'speed'), speed);
     this.toggles = {};
-    const layers = [['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'], ['rollouts', 'rollouts']];
+    const layers = [['panes', 'camera panes'], ['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'],
+      ['rollouts', 'rollouts']];
     if (this.runs.some((r) => r.uavs.some((u) => u.believed))) layers.push(['believed', 'believed obstacles']);
     for (const [name, label] of layers) {
       const box = el('input', { type: 'checkbox', id: `sl-show-${name}` });
       box.checked = true;
       box.addEventListener('change', () => {
-        for (const v of this.views) v.setLayerVisible(name, box.checked);
+        if (name === 'panes') this.strip.setVisible(box.checked);
+        else for (const v of this.views) v.setLayerVisible(name, box.checked);
         this.render();
       });
       const lab = el('label');
@@ -75,9 +81,11 @@ class Replay {
     this.legend = el('p', { class: 'sl-muted' },
       'Drag to orbit, scroll to zoom, right-drag to pan. Space: play/pause; ←/→: one step. ' +
       'Cones: each aux UAV\'s field of view toward the main UAV, red while occluded. ' +
+      'Camera panes: what each aux UAV\'s camera sees (the circle inscribed in a pane is its field of view), ' +
+      'framed red while occluded. ' +
       'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high). ' +
       'Believed obstacles (sensed runs): each aux UAV\'s belief as wireframe spheres in its colour.');
-    root.append(this.viewsEl, this.panel, controls);
+    root.append(this.viewsEl, this.panel, this.panesEl, controls);
     document.body.appendChild(root);
     this.labels = this.runs.map((r) => {
       const label = el('div', { class: 'sl-view-label' }, r.label);
@@ -120,11 +128,13 @@ class Replay {
     this.slider.value = String(this.step);
     const t = this.clock.t[this.step];
     this.timeLabel.textContent = `t = ${t.toFixed(2)} s  (step ${this.step})`;
-    this.views.forEach((v, i) => {
+    const steps = this.views.map((v, i) => {
       const s = v.stepAt(t);
       v.update(s);
       this.panels[i].update(s);
+      return s;
     });
+    this.strip.update(steps);
     this.render();
   }
 
@@ -180,6 +190,7 @@ class Replay {
       this.renderer.render(this.views[i].scene, this.camera);
       this.labels[i].style.left = `${vp.x + 8}px`;
     });
+    this.strip.render();
   }
 }
 
@@ -195,6 +206,14 @@ function main() {
       return replay.step;
     },
     getStep: () => replay.step,
+    /// The slider's run from its first state to its last, in seconds.
+    duration: (replay.steps - 1) * replay.clock.dt,
+    /// Shows the state of the slider's run nearest time t (s); returns its index.
+    setTime(t) {
+      replay.pause();
+      replay.setStep(Math.round(t / replay.clock.dt));
+      return replay.step;
+    },
     play: () => replay.play(),
     pause: () => replay.pause(),
     /// Per run, the aux UAVs' cones as drawn: occluded or not, and their box in CSS pixels.
@@ -206,6 +225,47 @@ function main() {
       aux: v.run.uavs[b.aux].name,
       spheres: b.meshes.filter((m) => m.visible).map((m) => [m.position.x, m.position.y, m.position.z, m.scale.x]),
     }))),
+    /// Per pane (run, aux UAV): the occlusion its frame shows and its obstacle pixels inside the
+    /// inscribed circle shrunk and grown by `margin` pixels, read back from WebGL.
+    paneObstaclePixels: (margin) => replay.strip.obstaclePixels(margin),
+    /// Each pane's square in CSS pixels (from its canvas's bottom left).
+    paneViewports: () => replay.strip.viewports(),
+    /// Turns every pane camera `deg` degrees off its axis (a test fixture; 0 aims it again).
+    setPaneMisaim(deg) {
+      replay.strip.setMisaim(deg);
+      replay.setStep(replay.step);
+    },
+    /// Median milliseconds of `frames` steps drawn, each waited for with a one-pixel read, over
+    /// interleaved frames: the whole page with the panes, the panes' share of it, and the page
+    /// without them (its 3-D views then take the panes' room).
+    frameTimes(frames) {
+      const gl = replay.renderer.getContext(), paneGl = replay.strip.renderer.getContext();
+      const one = new Uint8Array(4);
+      const sync = (c) => c.readPixels(0, 0, 1, 1, c.RGBA, c.UNSIGNED_BYTE, one);
+      const times = { withPanes: [], panes: [], withoutPanes: [] };
+      const shown = replay.strip.visible;
+      for (let f = 0; f < 2 * frames; f++) {
+        const panes = f % 2 === 0;
+        replay.strip.setVisible(panes);
+        const t0 = performance.now();
+        replay.setStep((f * 7) % replay.steps);  // updates every view and renders
+        sync(gl);
+        if (!panes) {
+          times.withoutPanes.push(performance.now() - t0);
+          continue;
+        }
+        sync(paneGl);
+        times.withPanes.push(performance.now() - t0);
+        const t1 = performance.now();
+        replay.strip.render();
+        sync(paneGl);
+        times.panes.push(performance.now() - t1);
+      }
+      replay.strip.setVisible(shown);
+      replay.render();
+      const median = (xs) => xs.sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+      return Object.fromEntries(Object.entries(times).map(([k, xs]) => [k, median(xs)]));
+    },
     ready: true,
   };
 }
