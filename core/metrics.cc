@@ -36,6 +36,13 @@ void check_trajectory(const Trajectory& traj, double fov_half_angle_rad,
                       ")");
     }
   }
+  if (!traj.u.empty()) {
+    SIGHTLINE_CHECK(traj.u.size() == traj.p.size(), "trajectory: u: number of UAVs differs from p (", traj.p.size(),
+                    ") (got ", traj.u.size(), ")");
+    for (size_t i = 0; i < traj.u.size(); ++i)
+      SIGHTLINE_CHECK(traj.u[i].size() + 1 == n, "trajectory: u[", i, "]: needs one command per step (", n - 1,
+                      ") (got ", traj.u[i].size(), ")");
+  }
   SIGHTLINE_CHECK(
       traj.obstacle_centers.size() == traj.obstacle_radius.size(),
       "trajectory: obstacle_centers: number of obstacles differs from obstacle_radius (",
@@ -97,6 +104,7 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
           if ((traj.obstacle_centers[o][k] - pos[k]).norm() <= traj.obstacle_radius[o])
             m.occluded[k] = true;
         }
+        if (m.occluded[k]) out.occluded[k] = true;
         continue;
       }
       const FovCone cone = make_fov_cone(pos[k], main[k], fov_half_angle_rad);
@@ -118,6 +126,21 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
   for (int u = 0; u < n_uavs; ++u) {
     for (int k = 0; k + 1 < n_states; ++k)
       out.path_length_m[u] += (traj.p[u][k + 1] - traj.p[u][k]).norm();
+  }
+
+  out.jerk_squared_mean_m2_per_s6.assign(n_uavs, 0.0);
+  out.control_change_mean_mps2.assign(n_uavs, 0.0);
+  for (int u = 0; u < static_cast<int>(traj.u.size()); ++u) {
+    const std::vector<Vec3>& cmd = traj.u[u];
+    if (cmd.size() < 2) continue;
+    double jerk = 0, change = 0;
+    for (size_t k = 0; k + 1 < cmd.size(); ++k) {
+      const Vec3 d = cmd[k + 1] - cmd[k];
+      jerk += (d / traj.dt).squaredNorm();
+      change += d.norm();
+    }
+    out.jerk_squared_mean_m2_per_s6[u] = jerk / static_cast<double>(cmd.size() - 1);
+    out.control_change_mean_mps2[u] = change / static_cast<double>(cmd.size() - 1);
   }
 
   // Clearances: UAV to obstacle surface, and UAV to UAV minus both UAVs' radii.

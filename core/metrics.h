@@ -17,6 +17,9 @@ struct Trajectory {
   std::vector<std::vector<Vec3>> v;                 ///< [uav][k]
   std::vector<std::vector<Vec3>> obstacle_centers;  ///< [obstacle][k]
   std::vector<double> obstacle_radius;              ///< [obstacle]
+  /// [uav][k] the acceleration the UAV's controller commanded at control step k (steps entries;
+  /// the main UAV's before its operator's noise). Optional: empty, the smoothness metrics are 0.
+  std::vector<std::vector<Vec3>> u;
 
   int num_states() const { return p.empty() ? 0 : static_cast<int>(p.front().size()); }
   int num_aux() const { return p.empty() ? 0 : static_cast<int>(p.size()) - 1; }
@@ -40,6 +43,10 @@ struct RunMetrics {
   double occluded_percent = 0;           ///< of the steps+1 states
   std::vector<double> path_length_m;     ///< [uav] sum ||p(k+1) - p(k)||
   std::vector<double> min_clearance_m;   ///< [uav] min over k and obstacles/other UAVs of ||p - c|| - r
+  /// [uav] smoothness of the commanded acceleration u_k: the mean over k of ||(u_k+1 - u_k)/dt||^2
+  /// (squared jerk, m^2/s^6) and of ||u_k+1 - u_k|| (m/s^2); 0 with fewer than two commands.
+  std::vector<double> jerk_squared_mean_m2_per_s6;
+  std::vector<double> control_change_mean_mps2;
   std::vector<AuxMetrics> aux;           ///< [aux]
   int collisions = 0;                    ///< steps with a negative clearance for any UAV
   int steps_outside_world = 0;           ///< states with some UAV outside the world box (see below)

@@ -12,6 +12,21 @@ namespace {
 
 constexpr std::uint64_t kSensingDomain = 0x7065726365697665ull;  // "perceive"
 
+// The miss chain's transition probabilities per step: leaving a miss, entering one.
+struct MissChain {
+  double leave = 0, enter = 0;
+};
+MissChain miss_chain(const PerceptionParams& p, double dt_s) {
+  const double q = p.detection_probability;
+  MissChain c;
+  c.leave = p.miss_burst_s > 0 ? dt_s / p.miss_burst_s : 0;
+  c.enter = q > 0 ? c.leave * (1 - q) / q : 0;
+  return c;
+}
+
+// The distance from a UAV at `p` to the obstacle's surface (negative inside).
+double surface_distance(const Vec3& p, const Vec3& center, double radius) { return (p - center).norm() - radius; }
+
 }  // namespace
 
 bool PerceptionParams::perfect() const {
@@ -21,8 +36,8 @@ bool PerceptionParams::perfect() const {
 
 void PerceptionParams::check_step(double dt_s, const std::string& scenario) const {
   if (miss_burst_s == 0.0 || detection_probability == 0.0 || detection_probability == 1.0) return;
-  // The chain leaves a miss with probability dt / burst and enters one with
-  // (dt / burst) (1 - p) / p: both must be probabilities.
+  // miss_chain's two transition probabilities, dt / burst and (dt / burst) (1 - p) / p, must be
+  // probabilities.
   const double p = detection_probability;
   const double least = dt_s * std::max(1.0, (1.0 - p) / p);
   SIGHTLINE_CHECK(miss_burst_s >= least, "perception/miss_burst_s: must be 0 or at least ", sightline::shortest(least),
@@ -49,7 +64,7 @@ Perception::Perception(const PerceptionParams& params, int num_aux, int num_obst
       dt_(dt_s),
       seed_(seed),
       // Whole steps, so that 0.3 s at 0.1 s is three steps, not two and a rounding error.
-      memory_steps_(static_cast<int>(std::floor(params.track_memory_s / dt_s + 1e-9))),
+      memory_steps_(static_cast<int>(std::min(std::floor(params.track_memory_s / dt_s + 1e-9), 1e9))),
       missing_(num_aux, std::vector<char>(num_obstacles, 0)),
       tracks_(params.shared ? 1 : num_aux, std::vector<Track>(num_obstacles)),
       beliefs_(params.shared ? 1 : num_aux) {}
@@ -59,7 +74,7 @@ const Belief& Perception::belief(int aux) const { return beliefs_[p_.shared ? 0 
 void Perception::update(std::vector<Track>& tracks, int o, const Measurement& m, int step) {
   Track& t = tracks[o];
   if (t.live) {
-    // Constant velocity with white acceleration of sd q per step.
+    // Constant velocity with white acceleration of variance q, held over each step.
     const double dt = dt_, q = p_.accel_sd_mps2 * p_.accel_sd_mps2;
     t.x += t.v * dt;
     t.ppp += 2 * dt * t.ppv + dt * dt * t.pvv + q * dt * dt * dt * dt / 4;
@@ -78,7 +93,8 @@ void Perception::update(std::vector<Track>& tracks, int o, const Measurement& m,
     t.pvv = kNewTrackSpeedSd * kNewTrackSpeedSd;
   } else {
     const double s = t.ppp + m.variance;
-    if (s > 0) {  // s = 0: the prediction is exact (no noise, no process noise)
+    if (s == 0) t.x = m.z;  // no noise and no process noise: the detection is the centre
+    if (s > 0) {
       const double kp = t.ppp / s, kv = t.ppv / s;
       const Vec3 innovation = m.z - t.x;
       t.x += kp * innovation;
@@ -116,9 +132,7 @@ Belief Perception::belief_of(const std::vector<Track>& tracks) const {
 void Perception::sense(int step, const std::vector<Vec3>& aux_positions, const std::vector<Obstacle>& truth) {
   const int num_aux = static_cast<int>(aux_positions.size());
   const double p = p_.detection_probability;
-  // The miss chain's transition probabilities (check_step keeps them in [0, 1]).
-  const double leave_miss = p_.miss_burst_s > 0 ? dt_ / p_.miss_burst_s : 0;
-  const double enter_miss = p > 0 ? leave_miss * (1 - p) / p : 0;
+  const MissChain chain = miss_chain(p_, dt_);  // check_step keeps both in [0, 1]
   std::vector<Measurement> team(p_.shared ? num_obstacles_ : 0);
   for (int a = 0; a < num_aux; ++a) {
     for (int o = 0; o < num_obstacles_; ++o) {
@@ -126,9 +140,9 @@ void Perception::sense(int step, const std::vector<Vec3>& aux_positions, const s
       char& miss = missing_[a][o];
       // Independent misses; a chain's stationary law at the first state; certain ones.
       if (p_.miss_burst_s == 0 || step == 0 || p == 0 || p == 1) miss = draw.uniform >= p;
-      else miss = miss ? draw.uniform >= leave_miss : draw.uniform < enter_miss;
+      else miss = miss ? draw.uniform >= chain.leave : draw.uniform < chain.enter;
       const Obstacle& ob = truth[o];
-      const double distance = (aux_positions[a] - ob.center).norm() - ob.radius;
+      const double distance = surface_distance(aux_positions[a], ob.center, ob.radius);
       Measurement m;
       m.detected = distance <= p_.range_m && !miss;
       if (m.detected) {
@@ -174,7 +188,7 @@ void add_perception_metrics(RunMetrics& metrics, const Trajectory& traj, const s
       const Vec3& p = traj.p[a + 1][k];
       if (m.occluded[k] && !view_occluded(p, traj.p[0][k], fov_half_angle_rad, b.obstacles)) ++believed_clear_occluded;
       for (std::size_t o = 0; o < traj.obstacle_radius.size(); ++o) {
-        const bool in_range = (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o] <= range_m;
+        const bool in_range = surface_distance(p, traj.obstacle_centers[o][k], traj.obstacle_radius[o]) <= range_m;
         if (in_range && !std::binary_search(b.ids.begin(), b.ids.end(), static_cast<int>(o))) ++m.missed_obstacle_steps;
       }
     }

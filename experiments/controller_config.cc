@@ -50,6 +50,10 @@ ConfigKey number(const char* section, const char* key, double lo, double hi, boo
 ConfigKey non_negative(const char* section, const char* key, const char* what) {
   return number(section, key, 0, kInf, false, true, what);
 }
+// A non-negative perception value up to 1e6 (s, m, sds): beyond it a filter's variance overflows.
+ConfigKey bounded(const char* section, const char* key, const char* what) {
+  return number(section, key, 0, 1e6, false, false, what);
+}
 ConfigKey positive(const char* section, const char* key, const char* what) {
   return number(section, key, 0, kInf, true, true, what);
 }
@@ -189,21 +193,22 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
   out.push_back({number("perception", "detection_probability", 0, 1, false, false,
                         "each obstacle in range is detected with this probability each step"),
                  &s.detection_probability});
-  out.push_back({non_negative("perception", "miss_burst_s",
+  out.push_back({bounded("perception", "miss_burst_s",
                               "mean length of a miss burst (a two-state Markov miss process); 0: independent misses"),
                  &s.miss_burst_s});
-  out.push_back({non_negative("perception", "position_sd_m", "sd a of a detected center's error per axis, a + b distance"),
+  out.push_back({bounded("perception", "position_sd_m", "sd a of a detected center's error per axis, a + b distance"),
                  &s.position_sd_m});
-  out.push_back({non_negative("perception", "position_sd_per_m", "its growth b with the distance to the surface"),
-                 &s.position_sd_per_m});
-  out.push_back({non_negative("perception", "radius_sd_m", "sd of a detected radius's error"), &s.radius_sd_m});
-  out.push_back({non_negative("perception", "track_memory_s",
+  ConfigKey growth = bounded("perception", "position_sd_per_m", "its growth b with the distance to the surface");
+  growth.unit_text = "m/m";  // b multiplies a distance: no unit, whatever the suffix says
+  out.push_back({growth, &s.position_sd_per_m});
+  out.push_back({bounded("perception", "radius_sd_m", "sd of a detected radius's error"), &s.radius_sd_m});
+  out.push_back({bounded("perception", "track_memory_s",
                               "a track not re-detected is kept this long, predicted at its estimated velocity"),
                  &s.track_memory_s});
-  out.push_back({non_negative("perception", "inflation_sd",
+  out.push_back({bounded("perception", "inflation_sd",
                               "the aux UAVs' tasks and samplers inflate a believed radius by this many posterior sds"),
                  &s.inflation_sd});
-  out.push_back({non_negative("perception", "accel_sd_mps2",
+  out.push_back({bounded("perception", "accel_sd_mps2",
                               "the tracks' constant-velocity Kalman filter: white acceleration sd (process noise)"),
                  &s.accel_sd_mps2});
   out.push_back({positive("", "uav_radius_m", "UAVs collide closer than twice this; walls are this far in"),
@@ -292,6 +297,7 @@ std::string ConfigKey::range() const {
 }
 
 std::string ConfigKey::unit() const {
+  if (!unit_text.empty()) return unit_text;
   // The key names its unit (STYLE: units in names); longest suffixes first.
   static const std::pair<const char*, const char*> kSuffixes[] = {
       {"_per_s3", "1/s^3"}, {"_per_s2", "1/s^2"}, {"_per_s", "1/s"}, {"_mps2", "m/s^2"},

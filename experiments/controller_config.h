@@ -37,6 +37,7 @@ struct ConfigKey {
   double lo = 0, hi = 0; ///< the range of a number; open ends where lo_open / hi_open
   bool lo_open = false, hi_open = false;
   std::vector<std::string> choices;  ///< kChoice's names
+  std::string unit_text;             ///< the unit when the key's suffix does not say it
   const char* what = "";
 
   std::string path() const;   ///< "/sampler/samples"

@@ -45,8 +45,9 @@ struct VideoOptions {
 
 /// Reads and validates the run(s), finds node, puppeteer-core, Chromium and (for a video) ffmpeg,
 /// and writes the video or the frames. A missing tool, a bad fps or size, or a bad run is an
-/// InputError of one line naming it, before anything is written; the video appears whole
-/// (encoded to a temporary name, then renamed) or not at all.
+/// InputError of one line naming it, before anything is written; the video or the frames appear
+/// whole (made in a scratch folder beside them, then renamed) or not at all. A render stopped by
+/// a signal leaves its scratch folder (.sightline-video-*) behind.
 void write_replay_video(const std::filesystem::path& run_dir, const std::filesystem::path& compare_dir,
                         const VideoOptions& options);
 

@@ -101,10 +101,19 @@ void write_replay_video(const fs::path& run_dir, const fs::path& compare_dir, co
   SIGHTLINE_CHECK(o.video.empty() || !ffmpeg.empty(),
                   "replay --video: ffmpeg is missing (not on PATH; scripts/setup installs it; --frames DIR needs none)");
 
-  // The page first (it validates the runs), in a scratch folder beside the output.
-  const fs::path target = o.video.empty() ? o.frames : o.video;
+  // Where the output goes, checked before minutes of rendering: "DIR/" is DIR.
+  fs::path target = (o.video.empty() ? o.frames : o.video).lexically_normal();
+  if (!target.has_filename()) target = target.parent_path();
+  const char* flag = o.video.empty() ? "--frames" : "--video";
+  if (o.video.empty())
+    SIGHTLINE_CHECK(!fs::exists(target) || (fs::is_directory(target) && fs::is_empty(target)), "replay: --frames: ",
+                    target.string(), " exists and is not an empty folder");
+  else
+    SIGHTLINE_CHECK(!fs::is_directory(target), "replay: --video: ", target.string(), " is a folder");
+  // The page first (it validates the runs), in a scratch folder beside the output, so that the
+  // result is renamed into place.
   const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  prepare_output_dir(parent, o.video.empty() ? "--frames" : "--video");
+  prepare_output_dir(parent, flag);
   std::string pattern = (parent / ".sightline-video-XXXXXX").string();
   SIGHTLINE_CHECK(::mkdtemp(pattern.data()) != nullptr, "replay: cannot create a scratch folder in ", parent.string());
   const fs::path scratch(pattern);
@@ -132,15 +141,11 @@ void write_replay_video(const fs::path& run_dir, const fs::path& compare_dir, co
   SIGHTLINE_CHECK(status == 0, "replay: rendering the frames failed (node ", script.string(), " exited ", status, ")");
 
   if (o.video.empty()) {
-    // The frames go where asked, whole: into a fresh folder, renamed into place.
+    // The frames go where asked, whole: rendered into a fresh folder, renamed into place.
     std::error_code ec;
-    if (fs::exists(o.frames)) {
-      SIGHTLINE_CHECK(fs::is_directory(o.frames) && fs::is_empty(o.frames), "replay: --frames: ", o.frames.string(),
-                      " exists and is not an empty folder");
-      fs::remove(o.frames, ec);
-    }
-    fs::rename(frames, o.frames, ec);
-    SIGHTLINE_CHECK(!ec, "replay: --frames: cannot move the frames to ", o.frames.string(), " (", ec.message(), ")");
+    if (fs::exists(target)) fs::remove(target, ec);  // an empty folder (checked above)
+    fs::rename(frames, target, ec);
+    SIGHTLINE_CHECK(!ec, "replay: --frames: cannot move the frames to ", target.string(), " (", ec.message(), ")");
     return;
   }
   const fs::path encoded = scratch / "video.mp4";
@@ -151,12 +156,8 @@ void write_replay_video(const fs::path& run_dir, const fs::path& compare_dir, co
   SIGHTLINE_CHECK(ff == 0 && fs::is_regular_file(encoded), "replay: ffmpeg failed to encode ", o.video.string(),
                   " (exit ", ff, ")");
   std::error_code ec;
-  fs::rename(encoded, o.video, ec);
-  if (ec) {  // another file system: copy, then rename within the target's
-    const fs::path near = o.video.string() + ".tmp";
-    fs::copy_file(encoded, near, fs::copy_options::overwrite_existing);
-    fs::rename(near, o.video);
-  }
+  fs::rename(encoded, target, ec);  // the scratch folder is beside it: one file system
+  SIGHTLINE_CHECK(!ec, "replay: --video: cannot write ", target.string(), " (", ec.message(), ")");
 }
 
 }  // namespace sightline

@@ -113,6 +113,8 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
     u["role"] = i == 0 ? "main" : "aux";
     u["path_length_m"] = m.path_length_m[i];
     u["min_clearance_m"] = m.min_clearance_m[i];
+    u["jerk_squared_mean_m2_per_s6"] = m.jerk_squared_mean_m2_per_s6[i];
+    u["control_change_mean_mps2"] = m.control_change_mean_mps2[i];
     if (i > 0) {
       const AuxMetrics& a = m.aux[i - 1];
       u["occluded_percent"] = a.occluded_percent;

@@ -22,6 +22,36 @@ std::string* hash_field(RunRecord& r, const std::string& name) {
   return &r.scenario_hash;
 }
 
+// Every UAV metric: its record field (auxN_<name>), where it lives, and whether only aux UAVs
+// have it. `since_perception`: records written before sensed obstacles lack it, and flew with
+// perfect sensing, where it is 0.
+struct UavField {
+  const char* name;
+  double RunRecord::Uav::*value;
+  bool aux_only = false;
+  bool integer = false;
+  bool since_perception = false;
+};
+using U = RunRecord::Uav;
+const UavField kUavFields[] = {
+    {"path_length_m", &U::path_length_m},
+    {"min_clearance_m", &U::min_clearance_m},
+    {"jerk_squared_mean_m2_per_s6", &U::jerk_squared_mean_m2_per_s6},
+    {"control_change_mean_mps2", &U::control_change_mean_mps2},
+    {"occluded_percent", &U::occluded_percent, true},
+    {"distance_error_max_m", &U::distance_error_max_m, true},
+    {"distance_error_mean_m", &U::distance_error_mean_m, true},
+    {"believed_clear_occluded_percent", &U::believed_clear_occluded_percent, true, false, true},
+    {"missed_obstacle_steps", &U::missed_obstacle_steps, true, true, true},
+};
+
+std::vector<std::string> uav_field_names(bool aux) {
+  std::vector<std::string> out;
+  for (const UavField& f : kUavFields)
+    if (aux || !f.aux_only) out.push_back(f.name);
+  return out;
+}
+
 }  // namespace
 
 json RunRecord::to_json() const {
@@ -38,14 +68,11 @@ json RunRecord::to_json() const {
   if (instance_redraws) r["instance_redraws"] = *instance_redraws;
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     const std::string u = uav_name(static_cast<int>(i));
-    r[u + "_path_length_m"] = uavs[i].path_length_m;
-    r[u + "_min_clearance_m"] = uavs[i].min_clearance_m;
-    if (i > 0) {
-      r[u + "_occluded_percent"] = uavs[i].occluded_percent;
-      r[u + "_distance_error_max_m"] = uavs[i].distance_error_max_m;
-      r[u + "_distance_error_mean_m"] = uavs[i].distance_error_mean_m;
-      r[u + "_believed_clear_occluded_percent"] = uavs[i].believed_clear_occluded_percent;
-      r[u + "_missed_obstacle_steps"] = uavs[i].missed_obstacle_steps;
+    for (const UavField& f : kUavFields) {
+      if (i == 0 && f.aux_only) continue;
+      const double x = uavs[i].*f.value;
+      if (f.integer) r[u + "_" + f.name] = static_cast<long long>(x);
+      else r[u + "_" + f.name] = x;
     }
   }
   r["sampler"] = sampler;
@@ -61,10 +88,12 @@ const std::vector<std::string>& RunRecord::run_metrics() {
 }
 
 const std::vector<std::string>& RunRecord::uav_metrics() {
-  static const std::vector<std::string> names = {"path_length_m",        "min_clearance_m",
-                                                 "occluded_percent",     "distance_error_max_m",
-                                                 "distance_error_mean_m", "believed_clear_occluded_percent",
-                                                 "missed_obstacle_steps"};
+  static const std::vector<std::string> names = uav_field_names(true);
+  return names;
+}
+
+const std::vector<std::string>& RunRecord::every_uav_metrics() {
+  static const std::vector<std::string> names = uav_field_names(false);
   return names;
 }
 
@@ -77,15 +106,8 @@ std::optional<double> RunRecord::metric(const std::string& uav, const std::strin
   }
   for (std::size_t i = 0; i < uavs.size(); ++i) {
     if (uav_name(static_cast<int>(i)) != uav) continue;
-    const Uav& u = uavs[i];
-    if (name == "path_length_m") return u.path_length_m;
-    if (name == "min_clearance_m") return u.min_clearance_m;
-    if (i == 0) return std::nullopt;
-    if (name == "occluded_percent") return u.occluded_percent;
-    if (name == "distance_error_max_m") return u.distance_error_max_m;
-    if (name == "distance_error_mean_m") return u.distance_error_mean_m;
-    if (name == "believed_clear_occluded_percent") return u.believed_clear_occluded_percent;
-    if (name == "missed_obstacle_steps") return u.missed_obstacle_steps;
+    for (const UavField& f : kUavFields)
+      if (name == f.name && (i > 0 || !f.aux_only)) return uavs[i].*f.value;
     return std::nullopt;
   }
   return std::nullopt;
@@ -115,16 +137,10 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   for (int i = 0; doc.contains(uav_name(i) + "_path_length_m"); ++i) {
     const std::string u = uav_name(i);
     Uav uav;
-    uav.path_length_m = number(u + "_path_length_m");
-    uav.min_clearance_m = number(u + "_min_clearance_m");
-    if (i > 0) {
-      uav.occluded_percent = number(u + "_occluded_percent");
-      uav.distance_error_max_m = number(u + "_distance_error_max_m");
-      uav.distance_error_mean_m = number(u + "_distance_error_mean_m");
-      // Records written before sensed obstacles flew with perfect sensing: both were 0.
-      if (doc.contains(u + "_believed_clear_occluded_percent"))
-        uav.believed_clear_occluded_percent = number(u + "_believed_clear_occluded_percent");
-      if (doc.contains(u + "_missed_obstacle_steps")) uav.missed_obstacle_steps = count((u + "_missed_obstacle_steps").c_str());
+    for (const UavField& f : kUavFields) {
+      const std::string key = u + "_" + f.name;
+      if ((i == 0 && f.aux_only) || (f.since_perception && !doc.contains(key))) continue;
+      uav.*f.value = f.integer ? count(key.c_str()) : number(key);
     }
     out.uavs.push_back(uav);
   }
@@ -156,6 +172,8 @@ RunRecord make_run_record(const Scenario& scenario, const std::string& variant, 
     RunRecord::Uav u;
     u.path_length_m = m.path_length_m[i];
     u.min_clearance_m = m.min_clearance_m[i];
+    u.jerk_squared_mean_m2_per_s6 = m.jerk_squared_mean_m2_per_s6[i];
+    u.control_change_mean_mps2 = m.control_change_mean_mps2[i];
     if (i > 0) {
       u.occluded_percent = m.aux[i - 1].occluded_percent;
       u.distance_error_max_m = m.aux[i - 1].distance_error_max_m;

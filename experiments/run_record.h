@@ -28,15 +28,18 @@ struct RunRecord {
   double occluded_percent = 0;
   int collisions = 0;
   int steps_outside_world = 0;
+  /// One UAV's metrics (core/metrics.h), each a field of the table in run_record.cc.
   struct Uav {
     double path_length_m = 0;
     double min_clearance_m = 0;
+    double jerk_squared_mean_m2_per_s6 = 0;
+    double control_change_mean_mps2 = 0;
     // Aux UAVs only (uavs[0] is the main UAV):
     double occluded_percent = 0;
     double distance_error_max_m = 0;
     double distance_error_mean_m = 0;
-    double believed_clear_occluded_percent = 0;  ///< sensed obstacles (core/metrics.h)
-    int missed_obstacle_steps = 0;
+    double believed_clear_occluded_percent = 0;
+    double missed_obstacle_steps = 0;  ///< a count
   };
   std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
   nlohmann::json sampler;
@@ -48,9 +51,11 @@ struct RunRecord {
   /// Empty where the run has no such UAV or the UAV no such metric (the main UAV has no
   /// distance error).
   std::optional<double> metric(const std::string& uav, const std::string& metric) const;
-  /// The metrics of the whole run, and of one UAV (the aux UAVs have all, the main UAV the first two).
+  /// The metrics of the whole run, of one UAV (the aux UAVs have all), and of every UAV (the
+  /// main UAV's).
   static const std::vector<std::string>& run_metrics();
   static const std::vector<std::string>& uav_metrics();
+  static const std::vector<std::string>& every_uav_metrics();
 
   nlohmann::json to_json() const;
   /// Reads a record; a missing or mistyped field is an InputError "<where>: <path>: ...".

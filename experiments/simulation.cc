@@ -153,8 +153,10 @@ struct ClosedLoop::Impl {
     traj.dt = s.dt;
     traj.p.assign(n, {});
     traj.v.assign(n, {});
+    traj.u.assign(n, {});
     for (auto& row : traj.p) row.reserve(s.steps + 1);
     for (auto& row : traj.v) row.reserve(s.steps + 1);
+    for (auto& row : traj.u) row.reserve(s.steps);
     traj.obstacle_centers.assign(s.obstacles.size(), {});
     for (const auto& o : s.obstacles) traj.obstacle_radius.push_back(o.radius);
     if (!config.perception.perfect()) {
@@ -327,6 +329,7 @@ struct ClosedLoop::Impl {
       if (!together) u4[i] = reach(i, goal[i], goal_velocity[i], known(i, obstacles));
       const thc::ThcOutput out = thc[i].step(thc_input(i, known(i, obstacles)), u4[i].u, scenario.dt);
       accel[i] = out.accel;
+      traj.u[i].push_back(out.accel);  // the command, before the operator's noise
       if (i == 0) accel[0] += scenario.main.operator_noise_mps2 * operator_noise(seed, k);
       if (diagnostics) diagnostics->record(k, i, goal[i], out);
     }

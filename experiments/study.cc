@@ -165,7 +165,8 @@ Comparison comparison(const Reader& r, const json& v, const std::string& path, c
     const std::string at = concat(path, "/metrics/", i);
     if (std::find(known.begin(), known.end(), c.metrics[i]) == known.end())
       r.fail(at, concat("unknown metric for ", whole_run ? "the whole run" : "a UAV", " (expected one of ", join(known), ")"), metrics[i]);
-    const bool aux_only = c.metrics[i] != "path_length_m" && c.metrics[i] != "min_clearance_m";
+    const std::vector<std::string>& every = RunRecord::every_uav_metrics();
+    const bool aux_only = std::find(every.begin(), every.end(), c.metrics[i]) == every.end();
     if (!whole_run && aux_only && std::count(c.uavs.begin(), c.uavs.end(), "main") > 0)
       r.fail(at, "the main UAV has no such metric (an aux UAV's: name \"aux\" in uavs)", metrics[i]);
     if (std::count(c.metrics.begin(), c.metrics.begin() + static_cast<long>(i), c.metrics[i]) > 0)

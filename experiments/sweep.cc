@@ -246,7 +246,19 @@ void run_sweep(const SweepSpec& spec) {
   }
   const std::string study_hash = spec.study ? study.hash() : "";
   spec.config.pic.validate();
+  // The configuration, and every variant's own (its overrides applied), can fly every scenario.
   for (const auto& [arg, s] : scenarios) check_flyable(spec.config, s);
+  for (const VariantSpec& v : spec.variants) {
+    if (v.config.empty()) continue;  // flies the configuration checked above
+    const ControllerConfig flown = effective_config(spec.config, v);
+    for (const auto& [arg, s] : scenarios) {
+      try {
+        check_flyable(flown, s);
+      } catch (const InputError& e) {
+        throw InputError(concat("variant ", v.name, ": ", e.what()));
+      }
+    }
+  }
   const std::vector<RunKey> plan = plan_runs(spec);
   // Every random instance drawn first (a few microseconds each): a family that cannot give one
   // for some seed fails before anything is written.

@@ -220,7 +220,7 @@ def report_section(study_name, pooled_md, sentences, family_md, figure_png):
             "true obstacles. Perfect sensing, belief equal to truth, is the paper's setting and each root "
             "variant's baseline; each level changes the sensing from it, and every variant flies the same "
             f"(family, seed) instances, so each effect is paired (the `{study_name}` study). *believed clear, "
-            "occluded* is the % of steps an aux UAV believed its view clear while it was truly occluded (mean "
+            "occluded* is the % of states (of steps + 1) at which an aux UAV believed its view clear while it was truly occluded (mean "
             "over the aux UAVs), *missed obstacle steps* the (step, in-range obstacle) pairs absent from an aux "
             "UAV's belief (summed over them), the clearance the least over them; a collision step is a step "
             f"with a UAV in contact. Each family's rows are in `{family_md}`; `{figure_png}` plots % occluded and "
@@ -275,7 +275,7 @@ def write(out, study, runs, report=None, figure_path=None):
         inflation = inflation_rows(pairs, roots, names, runs, families)
     except KeyError as e:
         fail(f"{out / 'runs.jsonl'}: a run has no {e.args[0]}")
-    seeds = max(seed for name in names.values() for _, seed in runs[name])
+    seeds = len({seed for name in names.values() for _, seed in runs[name]})
     table = {"schema": "sightline.perception_study/1", "study": study["name"], "families": families,
              "seeds": seeds, "roots": roots,
              "levels": [{"label": lab, "perception": p, "variants": {r: names[(lab, r)] for r in roots

@@ -1,7 +1,7 @@
 // Renders a replay page frame by frame in headless Chromium for `sightline replay --video` and
 // `--frames`: frame i shows time i / FPS (the state nearest it), from 0 to the run's end, at
-// WIDTH x HEIGHT. Writes DIR/frame_000000.png, ... and DIR/frames.json ({fps, frames: [{t,
-// step}]}), and prints "frame I N" on stdout after each.
+// WIDTH x HEIGHT. Writes DIR/frame_000000.png, ... and DIR/frames.json ({fps, width, height,
+// frames: [{t, step}]}), and prints "frame I N" on stdout after each.
 // Usage: node video.mjs NODE_MODULES PAGE.html DIR FPS WIDTH HEIGHT
 import fs from 'node:fs';
 import path from 'node:path';

@@ -211,7 +211,7 @@ int cmd_run() {
                     "--rollouts: the ", variant.name, " variant's aux UAVs sample no rollouts (got ", rollouts, ")");
     diagnostics.emplace(rollouts, s.dt);
   }
-  check_flyable(config, s);
+  check_flyable(effective_config(config, variant), s);
   prepare_output_dir(opts.out);
   Progress progress(static_cast<std::size_t>(s.steps), true, "run", "steps", /*terminal_only=*/true);
   const RunResult run =

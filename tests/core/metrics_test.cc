@@ -120,6 +120,29 @@ TEST(Metrics, NothingToClearIsInfinite) {
   EXPECT_EQ(m.occluded_percent, 0.0);
 }
 
+// The commands' smoothness by hand: aux 1 holds (1, 0, 0) then steps to (1, 2, 0) once; the
+// main UAV ramps x by 0.5 per step; aux 2 has no commands' change.
+TEST(Metrics, SmoothnessOfTheCommands) {
+  Trajectory t = hand_made();
+  t.u.assign(3, {});
+  for (int k = 0; k < 5; ++k) {
+    t.u[0].push_back(Vec3(0.5 * k, 0, 0));
+    t.u[1].push_back(k < 3 ? Vec3(1, 0, 0) : Vec3(1, 2, 0));
+    t.u[2].push_back(Vec3(0, 0, -1));
+  }
+  const RunMetrics m = compute_metrics(t, kHalfAngle, kAlpha, kUavRadius);
+  // Four changes each: main 0.5 every step; aux 1 one change of 2.
+  EXPECT_DOUBLE_EQ(m.control_change_mean_mps2[0], 0.5);
+  EXPECT_DOUBLE_EQ(m.jerk_squared_mean_m2_per_s6[0], 25.0);  // (0.5 / 0.1)^2
+  EXPECT_DOUBLE_EQ(m.control_change_mean_mps2[1], 0.5);
+  EXPECT_NEAR(m.jerk_squared_mean_m2_per_s6[1], 400.0 / 4, 1e-9);  // (2 / 0.1)^2 once in four
+  EXPECT_EQ(m.control_change_mean_mps2[2], 0.0);
+  EXPECT_EQ(m.jerk_squared_mean_m2_per_s6[2], 0.0);
+  // Without commands both are 0.
+  const RunMetrics none = compute_metrics(hand_made(), kHalfAngle, kAlpha, kUavRadius);
+  EXPECT_EQ(none.control_change_mean_mps2, std::vector<double>(3, 0.0));
+}
+
 TEST(Metrics, RejectsInconsistentInput) {
   const auto expect_rejected = [](const Trajectory& traj, const char* what) {
     try {
@@ -138,6 +161,10 @@ TEST(Metrics, RejectsInconsistentInput) {
   t = hand_made();
   t.obstacle_centers[1].push_back(Vec3::Zero());
   expect_rejected(t, "obstacle_centers[1]");
+  t = hand_made();
+  t.u.assign(3, std::vector<Vec3>(5, Vec3::Zero()));
+  t.u[1].pop_back();
+  expect_rejected(t, "u[1]: needs one command per step (5) (got 4)");
   t = hand_made();
   t.obstacle_radius.pop_back();
   expect_rejected(t, "obstacle_centers");

@@ -236,8 +236,8 @@ TEST_F(CliValidate, BadPredictionHorizonExitsTwoAndWritesNothing) {
 TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
   const std::pair<const char*, const char*> cases[] = {
       {R"("range_m": -8)", "/perception/range_m: must be > 0 (got -8)"},
-      {R"("position_sd_m": -0.5)", "/perception/position_sd_m: must be >= 0 (got -0.5)"},
-      {R"("position_sd_per_m": -1)", "/perception/position_sd_per_m: must be >= 0 (got -1)"},
+      {R"("position_sd_m": -0.5)", "/perception/position_sd_m: must be in [0, 1000000] (got -0.5)"},
+      {R"("position_sd_per_m": -1)", "/perception/position_sd_per_m: must be in [0, 1000000] (got -1)"},
       {R"("detection_probability": 1.2)", "/perception/detection_probability: must be in [0, 1] (got 1.2)"},
       {R"("detection_probability": -0.1)", "/perception/detection_probability: must be in [0, 1] (got -0.1)"},
       {R"("shared": "yes")", "/perception/shared: expected true or false (got \"yes\")"}};
@@ -265,6 +265,17 @@ TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
         << cmd;
     EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
   }
+  // A study variant's own perception is checked as the configuration's, naming the variant.
+  const fs::path study = write("bursty.json", R"({"schema": "sightline.study/1", "name": "bursty", "seeds": 1,
+      "scenarios": ["s1_trees"], "variants": ["full", {"name": "bursty", "from": "full",
+        "config": {"perception": {"detection_probability": 0.2, "miss_burst_s": 0.1}}}],
+      "comparisons": [{"table": "los", "treated": "bursty", "ablated": "full", "metrics": ["occluded_percent"],
+                       "uavs": "all"}]})");
+  const Outcome o = run({"sweep", "--study", study.string(), "--out", (dir_ / "out").string()});
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_EQ(o.err, "variant bursty: perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability "
+                   "0.2 and the 0.1 s step of s1_trees (got 0.1)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 // predictive_los runs every built-in scenario (the random families draw seed 1's instance), and

@@ -125,5 +125,20 @@ TEST(ClosedLoop, AuxUavSettlesAtTheEdgeOfAViewpointsShadow) {
   }
 }
 
+// Every UAV's commands are recorded once per step, and their smoothness is what the metrics say.
+TEST(ClosedLoop, RecordsEveryCommandForTheSmoothnessMetrics) {
+  const Scenario s = shortened("s1_trees", 50);
+  const RunResult r = simulate(s, Variant::kFull, 1, 2, small_config());
+  ASSERT_EQ(r.trajectory.u.size(), r.trajectory.p.size());
+  for (std::size_t i = 0; i < r.trajectory.u.size(); ++i) {
+    const std::vector<Vec3>& u = r.trajectory.u[i];
+    ASSERT_EQ(u.size(), 50u);
+    double change = 0;
+    for (std::size_t k = 0; k + 1 < u.size(); ++k) change += (u[k + 1] - u[k]).norm();
+    EXPECT_DOUBLE_EQ(r.metrics.control_change_mean_mps2[i], change / 49) << i;
+    EXPECT_GT(r.metrics.jerk_squared_mean_m2_per_s6[i], 0.0) << i;
+  }
+}
+
 }  // namespace
 }  // namespace sightline

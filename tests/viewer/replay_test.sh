@@ -143,7 +143,7 @@ frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream
   -of csv=p=0 "$art/short.mp4" 2>&1 || true)
 if [[ "$frames" == "h264,1280,720,61" ]]; then ok "replay --video: ffprobe reads $frames"; else bad "replay --video: ffprobe reads '$frames'"; fi
 "$bin" replay "$short" --frames "$art/short_frames" --fps 10 --size 640x360 --quiet
-"$bin" replay "$short" --frames "$art/short_frames_again" --fps 10 --size 640x360 --quiet
+"$bin" replay "$short" --frames "$art/short_frames_again/" --fps 10 --size 640x360 --quiet  # DIR/ is DIR
 pngs=$(find "$art/short_frames" -name 'frame_*.png' | wc -l)
 times=$(node -e 'const f = require(process.argv[1]); console.log(f.frames.map((x) => x.t).join(","), f.fps, f.width, f.height)' \
   "$art/short_frames/frames.json")
@@ -167,6 +167,21 @@ expect_video_refused() {  # description, the word the message must hold, then en
     bad "$what: exit $rc, $lines lines, $leftovers scratch folders: $(cat "$art/refused.err")"
   fi
 }
+# An output that cannot be written is refused before any frame is rendered.
+rc=0
+"$bin" replay "$short" --frames "$art/short_frames" --quiet 2>"$art/refused.err" || rc=$?
+if [[ $rc == 2 ]] && grep -qF "exists and is not an empty folder" "$art/refused.err"; then
+  ok "replay --frames into a folder with files: exit 2, '$(cat "$art/refused.err")'"
+else
+  bad "replay --frames into a folder with files: exit $rc: $(cat "$art/refused.err")"
+fi
+rc=0
+"$bin" replay "$short" --video "$art/short_frames" --quiet 2>"$art/refused.err" || rc=$?
+if [[ $rc == 2 ]] && grep -qF "is a folder" "$art/refused.err"; then
+  ok "replay --video onto a folder: exit 2, '$(cat "$art/refused.err")'"
+else
+  bad "replay --video onto a folder: exit $rc: $(cat "$art/refused.err")"
+fi
 nodeonly="$art/bin_node_only"
 mkdir -p "$nodeonly"
 ln -sf "$(command -v node)" "$nodeonly/node"
