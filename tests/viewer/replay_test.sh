@@ -153,11 +153,13 @@ if [[ $pngs == 21 && "$times" == "$want" ]] && cmp -s "$art/short_frames/frames.
 else
   bad "replay --frames: $pngs PNGs, times '$times' (want '$want')"
 fi
-expect_video_refused() {  # description, the word the message must hold, then env and args
+# Refused before any frame is rendered: one line naming what is wrong, exit 2, no video, no
+# scratch folder left.
+expect_refused() {  # description, the words the message must hold, then the command (env first)
   local what="$1" word="$2" rc=0
   shift 2
   rm -f "$art/refused.mp4"
-  env "$@" --video "$art/refused.mp4" --quiet 2>"$art/refused.err" || rc=$?
+  env "$@" --quiet 2>"$art/refused.err" || rc=$?
   local lines leftovers
   lines=$(wc -l <"$art/refused.err")
   leftovers=$(find "$art" -maxdepth 1 -name '.sightline-video-*' | wc -l)
@@ -167,30 +169,19 @@ expect_video_refused() {  # description, the word the message must hold, then en
     bad "$what: exit $rc, $lines lines, $leftovers scratch folders: $(cat "$art/refused.err")"
   fi
 }
-# An output that cannot be written is refused before any frame is rendered.
-rc=0
-"$bin" replay "$short" --frames "$art/short_frames" --quiet 2>"$art/refused.err" || rc=$?
-if [[ $rc == 2 ]] && grep -qF "exists and is not an empty folder" "$art/refused.err"; then
-  ok "replay --frames into a folder with files: exit 2, '$(cat "$art/refused.err")'"
-else
-  bad "replay --frames into a folder with files: exit $rc: $(cat "$art/refused.err")"
-fi
-rc=0
-"$bin" replay "$short" --video "$art/short_frames" --quiet 2>"$art/refused.err" || rc=$?
-if [[ $rc == 2 ]] && grep -qF "is a folder" "$art/refused.err"; then
-  ok "replay --video onto a folder: exit 2, '$(cat "$art/refused.err")'"
-else
-  bad "replay --video onto a folder: exit $rc: $(cat "$art/refused.err")"
-fi
 nodeonly="$art/bin_node_only"
 mkdir -p "$nodeonly"
 ln -sf "$(command -v node)" "$nodeonly/node"
-expect_video_refused "no node" "node is missing" PATH=/nonexistent "$bin" replay "$short"
-expect_video_refused "no ffmpeg" "ffmpeg is missing" PATH="$nodeonly" "$bin" replay "$short"
-expect_video_refused "no puppeteer-core" "puppeteer-core is missing" SIGHTLINE_NODE_MODULES="$art/bin_node_only" "$bin" replay "$short"
-expect_video_refused "no Chromium" "Chromium is missing" SIGHTLINE_CHROMIUM=/nonexistent/chromium "$bin" replay "$short"
-expect_video_refused "bad --fps" "--fps" "$bin" replay "$short" --fps 0
-expect_video_refused "bad --size" "--size" "$bin" replay "$short" --size 1281x720
+video=(--video "$art/refused.mp4")
+expect_refused "no node" "node is missing" PATH=/nonexistent "$bin" replay "$short" "${video[@]}"
+expect_refused "no ffmpeg" "ffmpeg is missing" PATH="$nodeonly" "$bin" replay "$short" "${video[@]}"
+expect_refused "no puppeteer-core" "puppeteer-core is missing" SIGHTLINE_NODE_MODULES="$nodeonly" "$bin" replay "$short" "${video[@]}"
+expect_refused "no Chromium" "Chromium is missing" SIGHTLINE_CHROMIUM=/nonexistent/chromium "$bin" replay "$short" "${video[@]}"
+expect_refused "bad --fps" "--fps" "$bin" replay "$short" "${video[@]}" --fps 0
+expect_refused "bad --size" "--size" "$bin" replay "$short" "${video[@]}" --size 1281x720
+expect_refused "--frames into a folder with files" "exists and is not an empty folder" "$bin" replay "$short" \
+  --frames "$art/short_frames"
+expect_refused "--video onto a folder" "is a folder" "$bin" replay "$short" --video "$art/short_frames"
 
 echo "replay_test: $passed passed, $failed failed" >&2
 ((failed == 0))
