@@ -4,8 +4,8 @@ the built-in `perception`, experiments/studies/perception.json) over its random 
 study's variants are root variants (built-ins, under perfect sensing, the paper's setting) and
 "levels": a root under a `perception` config and nothing else. The aux UAVs' controllers act on
 the obstacles they believe in, the metrics use the true ones. Every variant flies the same seeds,
-so each effect (a level against perfect sensing, or an inflated level against the same sensing
-without inflation, always of the same root) is a paired difference over (family, seed) with its
+so each effect (a level against perfect sensing, or a level that adds a remedy, radius inflation or
+track memory, against the same sensing without it, always of the same root) is a paired difference over (family, seed) with its
 95% Student-t interval, as the report's tables form theirs.
 
     /usr/bin/python3 scripts/perception_study.py --out DIR [--study FILE|NAME] [--seeds N] [--threads N] [--report REPORT.md] [--figure PNG]
@@ -105,12 +105,17 @@ def levels_of(study):
     return roots, list(levels.items()), names
 
 
-def inflation_pairs(levels):
-    """[(inflated level, the level with its perception config less inflation_sd, or None)]."""
-    def counterpart(p):
-        rest = {k: v for k, v in p.items() if k != "inflation_sd"}
+# perception key: what a level adding it to another level's sensing buys (the report says)
+REMEDIES = {"inflation_sd": "inflation", "track_memory_s": "track memory"}
+
+
+def remedy_pairs(levels):
+    """[(level, the level with its perception config less the remedy's key, or None, the key)] for every
+    level that sets a remedy's key."""
+    def counterpart(p, key):
+        rest = {k: v for k, v in p.items() if k != key}
         return next((lab for lab, q in levels if (q or {}) == rest), None)  # == so that 1 matches 1.0
-    return [(lab, counterpart(p)) for lab, p in levels if p and "inflation_sd" in p]
+    return [(lab, counterpart(p, key), key) for key in REMEDIES for lab, p in levels if p and key in p]
 
 
 def rows_for(roots, levels, names, runs, families):
@@ -129,17 +134,17 @@ def rows_for(roots, levels, names, runs, families):
     return rows
 
 
-def inflation_rows(pairs, roots, names, runs, families):
-    """The paired inflated − un-inflated level of each root that has both, for the headline metrics."""
+def remedy_rows(pairs, roots, names, runs, families):
+    """The paired level − its counterpart without the remedy, per root that has both, for the headline metrics."""
     rows = []
-    for lab, counterpart in pairs:
+    for lab, counterpart, key in pairs:
         for root in roots:
             if counterpart is None or (lab, root) not in names or (counterpart, root) not in names:
                 continue
             a, b = runs[names[(lab, root)]], runs[names[(counterpart, root)]]
             for metric in HEADLINE:
-                rows.append({"level": lab, "counterpart": counterpart, "root": root, "metric": metric,
-                             "inflated_minus_counterpart": effect(a, b, METRICS[metric][1], families)})
+                rows.append({"remedy": key, "level": lab, "counterpart": counterpart, "root": root, "metric": metric,
+                             "with_minus_without": effect(a, b, METRICS[metric][1], families)})
     return rows
 
 
@@ -175,8 +180,9 @@ def moves(e, what, d):
     return f"{said} ({show(e, d)}, a 95% CI {'excluding' if excludes_zero(e) else 'including'} 0)"
 
 
-def findings(rows, inflation, pairs, roots):
-    """The section's sentences, each from the numbers: what breaks under each root, what inflation buys."""
+def findings(rows, remedies, pairs, roots):
+    """The section's sentences, each from the numbers: what breaks under each root, what inflation (and
+    any other remedy the study has) buys."""
     out = []
     for root in roots:
         mine = [r for r in rows if r["root"] == root and r["minus_perfect"] is not None]
@@ -193,22 +199,23 @@ def findings(rows, inflation, pairs, roots):
             parts.append(part + (f"; {listed(down)} lower{'s' * (len(down) == 1)} it" if down else ""))
         out.append(f"- `{root}`, each level against perfect sensing, with a 95% CI excluding 0: {'; '.join(parts)}.")
     out.append("")
-    if not pairs:
+    if not any(key == "inflation_sd" for _, _, key in pairs):
         out.append("No level of the study inflates the believed radii (`inflation_sd`), so what inflation buys "
                    "is not measured here.")
-    for lab, counterpart in pairs:
+    for lab, counterpart, key in pairs:
+        remedy = REMEDIES[key]
         if counterpart is None:
-            out.append(f"The inflated level *{lab}* has no counterpart in the study (a level with the same perception "
-                       "config less `inflation_sd`), so what its inflation buys is not measured here.")
+            out.append(f"The level *{lab}* has no counterpart in the study (a level with the same perception "
+                       f"config less `{key}`), so what its {remedy} buys is not measured here.")
             continue
         said = []
         for root in roots:
-            mine = {r["metric"]: r["inflated_minus_counterpart"] for r in inflation
-                    if r["level"] == lab and r["counterpart"] == counterpart and r["root"] == root}
+            mine = {r["metric"]: r["with_minus_without"] for r in remedies
+                    if r["remedy"] == key and r["level"] == lab and r["root"] == root}
             if mine:
                 said.append(f"under `{root}` it " + " and ".join(
                     moves(mine[m], METRICS[m][0], METRICS[m][2]) for m in HEADLINE))
-        out.append(f"What inflation buys (*{lab}* against *{counterpart}*, paired, the same root): "
+        out.append(f"What {remedy} buys (*{lab}* against *{counterpart}*, paired, the same root): "
                    + ("; ".join(said) if said else "no root variant flies both levels") + ".")
     return "\n".join(out) + "\n"
 
@@ -268,11 +275,11 @@ def write(out, study, runs, report=None, figure_path=None):
         missing = sorted(set(families) - {f for f, _ in runs.get(name, {})})
         if missing:
             fail(f"{out / 'runs.jsonl'}: variant {name} has no run of {', '.join(missing)}")
-    pairs = inflation_pairs(levels)
+    pairs = remedy_pairs(levels)
     try:
         pooled = rows_for(roots, levels, names, runs, families)
         by_family = {f: rows_for(roots, levels, names, runs, [f]) for f in families}
-        inflation = inflation_rows(pairs, roots, names, runs, families)
+        remedies = remedy_rows(pairs, roots, names, runs, families)
     except KeyError as e:
         fail(f"{out / 'runs.jsonl'}: a run has no {e.args[0]}")
     seeds = len({seed for name in names.values() for _, seed in runs[name]})
@@ -280,7 +287,7 @@ def write(out, study, runs, report=None, figure_path=None):
              "seeds": seeds, "roots": roots,
              "levels": [{"label": lab, "perception": p, "variants": {r: names[(lab, r)] for r in roots
                                                                     if (lab, r) in names}} for lab, p in levels],
-             "pooled": pooled, "inflation": inflation, "by_family": by_family}
+             "pooled": pooled, "remedies": remedies, "by_family": by_family}
     write_atomic(out / "perception_pooled.json", json.dumps(table, indent=2) + "\n")
     pooled_md = markdown(pooled)
     md = ["# Perception study\n", f"## Pooled over {', '.join(families)}\n", pooled_md]
@@ -292,7 +299,7 @@ def write(out, study, runs, report=None, figure_path=None):
     if report:
         here = pathlib.Path(report).resolve().parent  # the report names the files relative to itself
         family_md, figure_png = (os.path.relpath(p.resolve(), here) for p in (out / "perception.md", figure_path))
-        sentences = findings(pooled, inflation, pairs, roots)
+        sentences = findings(pooled, remedies, pairs, roots)
         study_pool.put_section(report, BEGIN, END,
                                report_section(study["name"], pooled_md, sentences, family_md, figure_png))
 

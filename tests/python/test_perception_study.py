@@ -64,7 +64,7 @@ def test_variants_group_into_roots_and_levels_in_order_of_appearance():
     assert names[("perfect", "no_los")] == "no_los" and names[("σ0 0.5 m, inflation 2σ", "no_los")] == \
         "no_los_sd0.5_inflate2"
     assert ("range 8 m", "no_los") not in names  # a level need not be flown by every root
-    assert ps.inflation_pairs(levels) == [("σ0 0.5 m, inflation 2σ", "σ0 0.5 m")]
+    assert ps.remedy_pairs(levels) == [("σ0 0.5 m, inflation 2σ", "σ0 0.5 m", "inflation_sd")]
 
 
 @pytest.mark.parametrize("perception, text", [
@@ -134,12 +134,12 @@ def test_pooled_effects_are_the_paired_differences_and_the_files_are_determinist
     for metric, want in (("aux_believed_clear_occluded_percent", 3.0 / 6), ("aux_missed_obstacle_steps", 12 / 6),
                          ("aux_min_clearance_m", (0.4 + 5 * 1.0) / 6)):
         assert rows[("full", "σ0 0.5 m", metric)]["mean"]["mean"] == pytest.approx(want)
-    inflation = {(r["root"], r["metric"]): r for r in table["inflation"]}
+    inflation = {(r["root"], r["metric"]): r for r in table["remedies"] if r["remedy"] == "inflation_sd"}
     assert {r["counterpart"] for r in inflation.values()} == {"σ0 0.5 m"}
-    got = inflation[("no_los", "occluded_percent")]["inflated_minus_counterpart"]
+    got = inflation[("no_los", "occluded_percent")]["with_minus_without"]
     assert (got["mean"], got["ci95_low"], got["ci95_high"]) == pytest.approx(
         hand_summary([a - b for a, b in zip(INFLATED, SD)]))
-    assert inflation[("full", "collisions")]["inflated_minus_counterpart"]["mean"] == pytest.approx(-0.5)
+    assert inflation[("full", "collisions")]["with_minus_without"]["mean"] == pytest.approx(-0.5)
     by_family = {(r["root"], r["level"], r["metric"]): r for r in table["by_family"]["fb_random"]}
     assert by_family[("full", "σ0 0.5 m", "occluded_percent")]["minus_perfect"]["mean"] == pytest.approx(7 / 3)
     md = first["perception.md"].decode()
@@ -187,12 +187,33 @@ def test_an_inflated_level_without_its_counterpart_is_said_so(tmp_path):
     report = tmp_path / "report.md"
     report.write_text("# A report\n")
     ps.write(tmp_path, doc, runs_of(doc, lambda n, i: float(i)), report)
-    assert "The inflated level *σ0 0.5 m, inflation 2σ* has no counterpart in the study" in report.read_text()
+    assert "The level *σ0 0.5 m, inflation 2σ* has no counterpart in the study (a level with the same perception " \
+        "config less `inflation_sd`)" in report.read_text()
     doc = study("full", level("full_sd1", "full", position_sd_m=1.0))
     ps.write(tmp_path, doc, runs_of(doc, lambda n, i: float(i)), report)
     text = report.read_text()
     assert "No level of the study inflates the believed radii" in text and "no counterpart" not in text
     assert text.count(ps.BEGIN) == 1 and text.count("## Sensed obstacles") == 1  # replaced, not added
+
+
+def test_track_memory_against_the_same_bursts_is_what_memory_buys(tmp_path):
+    bursts = dict(detection_probability=0.8, miss_burst_s=1.0)
+    doc = study("full", level("full_burst", "full", **bursts),
+                level("full_burst_memory", "full", track_memory_s=1.0, **bursts))
+    roots, levels, names = ps.levels_of(doc)
+    assert ps.remedy_pairs(levels) == [("p_d 0.8, bursts 1 s, memory 1 s", "p_d 0.8, bursts 1 s", "track_memory_s")]
+    # Bursts raise % occluded by 2 on every instance; memory takes back 1.5 of it.
+    rise = {"full": 0.0, "full_burst": 2.0, "full_burst_memory": 0.5}
+    report = tmp_path / "report.md"
+    report.write_text("# A report\n")
+    ps.write(tmp_path, doc, runs_of(doc, lambda n, i: float(i) + rise[n]), report)
+    text = report.read_text()
+    assert "What track memory buys (*p_d 0.8, bursts 1 s, memory 1 s* against *p_d 0.8, bursts 1 s*, paired, the " \
+        "same root): under `full` it lowers % occluded (-1.50" in text
+    assert "No level of the study inflates the believed radii" in text
+    table = json.loads((tmp_path / "perception_pooled.json").read_text())
+    memory = [r for r in table["remedies"] if r["metric"] == "occluded_percent"]
+    assert len(memory) == 1 and memory[0]["with_minus_without"]["mean"] == pytest.approx(-1.5)
 
 
 def test_runs_without_the_belief_metrics_are_one_line_and_exit_two(tmp_path, capsys):
