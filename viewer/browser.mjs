@@ -3,6 +3,7 @@
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import path from 'node:path';
+import { pathToFileURL } from 'node:url';
 
 export const VIEWPORT = { width: 1280, height: 800 };
 
@@ -16,6 +17,18 @@ export async function launchChromium(nodeModules, window = VIEWPORT) {
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
            `--window-size=${window.width},${window.height}`],
   });
+}
+
+/// A replay page opened at `viewport` and ready (its hook set), with the errors it logs.
+export async function openReplay(browser, file, viewport = VIEWPORT) {
+  const page = await browser.newPage();
+  await page.setViewport(viewport);
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.goto(pathToFileURL(path.resolve(file)).href, { waitUntil: 'load' });
+  await page.waitForFunction(() => window.sightlineReplay && window.sightlineReplay.ready, { timeout: 30000 });
+  return { page, errors };
 }
 
 /// The middle of the longest stretch of states where pred(k) holds (away from its ends, so the

@@ -5,17 +5,13 @@
 // Usage: node video.mjs NODE_MODULES PAGE.html DIR FPS WIDTH HEIGHT
 import fs from 'node:fs';
 import path from 'node:path';
-import { pathToFileURL } from 'node:url';
-import { launchChromium } from './browser.mjs';
+import { launchChromium, openReplay } from './browser.mjs';
 
 const [nodeModules, page, dir, fpsArg, widthArg, heightArg] = process.argv.slice(2);
 const fps = Number(fpsArg), width = Number(widthArg), height = Number(heightArg);
 const browser = await launchChromium(nodeModules, { width, height });
 try {
-  const tab = await browser.newPage();
-  await tab.setViewport({ width, height });
-  await tab.goto(pathToFileURL(path.resolve(page)).href, { waitUntil: 'load' });
-  await tab.waitForFunction(() => window.sightlineReplay && window.sightlineReplay.ready, { timeout: 30000 });
+  const { page: tab } = await openReplay(browser, page, { width, height });
   const duration = await tab.evaluate(() => window.sightlineReplay.duration);
   const count = Math.floor(duration * fps + 1e-9) + 1;
   const frames = [];

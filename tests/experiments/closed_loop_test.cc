@@ -18,21 +18,8 @@ namespace {
 
 using nlohmann::json;
 
-// A built-in scenario's JSON document, to be edited by a test.
-json builtin_doc(const std::string& name) {
-  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / (name + ".json"));
-  std::stringstream s;
-  s << in.rdbuf();
-  return json::parse(s.str());
-}
-
-Scenario shortened(const std::string& name, int steps) {
-  json doc = builtin_doc(name);
-  doc["steps"] = steps;
-  for (auto& sw : doc["main"]["task_schedule"])
-    if (sw["step"].get<int>() > steps) sw["step"] = steps;
-  return parse_scenario(doc.dump(), name + " (shortened)");
-}
+using test::builtin_doc;
+using test::shortened;
 
 ControllerConfig small_config() { return test::small_config(256, 20); }
 

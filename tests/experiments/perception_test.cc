@@ -4,9 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -21,16 +18,7 @@ namespace {
 
 using nlohmann::json;
 
-Scenario shortened(const std::string& name, int steps) {
-  std::ifstream in(std::filesystem::path(builtin_scenario_dir()) / (name + ".json"));
-  std::stringstream text;
-  text << in.rdbuf();
-  json doc = json::parse(text.str());
-  doc["steps"] = steps;
-  for (auto& sw : doc["main"]["task_schedule"])
-    if (sw["step"].get<int>() > steps) sw["step"] = steps;
-  return parse_scenario(doc.dump(), name + " (shortened)");
-}
+using test::shortened;
 
 ControllerConfig with_perception(const json& section) {
   return apply_controller_config({{"perception", section}}, "test", test::small_config(256, 20), false);

@@ -1,5 +1,5 @@
-// What several experiment tests share: reading a file whole, a fresh temporary folder, and a
-// sampler small enough for closed-loop runs in milliseconds.
+// What several experiment tests share: reading a file whole, a fresh temporary folder, built-in
+// scenarios to edit or shorten, and a sampler small enough for closed-loop runs in milliseconds.
 #pragma once
 
 #include <filesystem>
@@ -9,6 +9,9 @@
 
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
+#include "core/scenario.h"
 #include "experiments/simulation.h"
 
 namespace sightline::test {
@@ -27,6 +30,20 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// A built-in scenario's JSON document, to be edited by a test.
+inline nlohmann::json builtin_doc(const std::string& name) {
+  return nlohmann::json::parse(read_file(std::filesystem::path(builtin_scenario_dir()) / (name + ".json")));
+}
+
+/// A built-in scenario cut to `steps` (its task switches past the end moved to it).
+inline Scenario shortened(const std::string& name, int steps) {
+  nlohmann::json doc = builtin_doc(name);
+  doc["steps"] = steps;
+  for (auto& sw : doc["main"]["task_schedule"])
+    if (sw["step"].get<int>() > steps) sw["step"] = steps;
+  return parse_scenario(doc.dump(), name + " (shortened)");
 }
 
 /// The default configuration with K samples and an H-step horizon.

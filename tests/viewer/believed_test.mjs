@@ -5,8 +5,7 @@
 // Usage: node believed_test.mjs NODE_MODULES ARTIFACT_DIR TRAJECTORY_JSON REPLAY_HTML
 import fs from 'node:fs';
 import path from 'node:path';
-import { pathToFileURL } from 'node:url';
-import { VIEWPORT, launchChromium } from '../../viewer/browser.mjs';
+import { launchChromium, openReplay } from '../../viewer/browser.mjs';
 
 const [nodeModules, artifacts, trajectoryPath, page_] = process.argv.slice(2);
 let failures = 0;
@@ -30,13 +29,7 @@ function same(drawn, believed) {
 
 const browser = await launchChromium(nodeModules);
 try {
-  const page = await browser.newPage();
-  await page.setViewport(VIEWPORT);
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(pathToFileURL(path.resolve(page_)).href, { waitUntil: 'load' });
-  await page.waitForFunction(() => window.sightlineReplay && window.sightlineReplay.ready, { timeout: 30000 });
+  const { page, errors } = await openReplay(browser, page_);
   // The states where the first aux UAV believes the fewest and the most obstacles, and the middle.
   const counts = aux[0].believed_obstacles.map((b) => b.length);
   const steps = [counts.indexOf(Math.min(...counts)), counts.indexOf(Math.max(...counts)), Math.floor(n / 2)];

@@ -4,15 +4,14 @@
 // flag: an occluded state has obstacle pixels within the circle grown by MARGIN pixels, a clear
 // one none within the circle shrunk by MARGIN. The same run with the pane cameras turned MISAIM
 // degrees off their axis must disagree (so the comparison can fail). Exits non-zero if a check
-// failed. Also prints the 3-D view's frame time with the panes on and off.
+// failed.
 //
 // Usage: node panes_test.mjs NODE_MODULES ARTIFACT_DIR TRAJECTORY_JSON REPLAY_HTML [PAGE.html ...]
 //   REPLAY_HTML replays the run of TRAJECTORY_JSON; each further page's panes (more aux UAVs, or
 //   two runs) must be at least 240 px square at 1280x800 too.
 import fs from 'node:fs';
 import path from 'node:path';
-import { pathToFileURL } from 'node:url';
-import { VIEWPORT, launchChromium } from '../../viewer/browser.mjs';
+import { launchChromium, openReplay } from '../../viewer/browser.mjs';
 
 export const MARGIN = 2;  // pixels at the circle: a sphere grazing the cone, and the tessellation
 const MISAIM = 10;         // degrees
@@ -30,17 +29,6 @@ const n = trajectory.t.length;
 const aux = trajectory.uavs.slice(1);
 
 // Every state's panes: [{aux, occluded, inner, outer}] per state.
-async function open(browser, file) {
-  const page = await browser.newPage();
-  await page.setViewport(VIEWPORT);
-  const errors = [];
-  page.on('pageerror', (e) => errors.push(String(e)));
-  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-  await page.goto(pathToFileURL(path.resolve(file)).href, { waitUntil: 'load' });
-  await page.waitForFunction(() => window.sightlineReplay && window.sightlineReplay.ready, { timeout: 30000 });
-  return { page, errors };
-}
-
 async function panesOverRun(page) {
   return page.evaluate((states, margin) => {
     const out = [];
@@ -69,7 +57,7 @@ function compare(states) {
 
 const browser = await launchChromium(nodeModules);
 try {
-  const { page, errors } = await open(browser, pagePath);
+  const { page, errors } = await openReplay(browser, pagePath);
   const sizes = await page.evaluate(() => window.sightlineReplay.paneViewports().map((v) => v.size));
   check(sizes.length === aux.length && sizes.every((s) => s >= 240), `a pane per aux UAV, each at least 240 px square (${sizes})`);
 
@@ -89,14 +77,10 @@ try {
   check(misaimed.disagree > 0, `misaimed by ${MISAIM} degrees, the comparison fails: ${misaimed.disagree} disagreements`);
   await page.evaluate(() => window.sightlineReplay.setPaneMisaim(0));
 
-  const t = await page.evaluate(() => window.sightlineReplay.frameTimes(40));
-  console.error(`panes_test.mjs: frame time (software WebGL, SwiftShader): ${t.withPanes.toFixed(1)} ms a step with the ` +
-    `panes, of which the panes ${t.panes.toFixed(1)} ms; ${t.withoutPanes.toFixed(1)} ms without them (the 3-D views then ` +
-    `fill their room); medians of 40 interleaved frames at ${VIEWPORT.width}x${VIEWPORT.height}`);
   check(errors.length === 0, `no console errors (${JSON.stringify(errors)})`);
 
   for (const file of morePages) {
-    const other = await open(browser, file);
+    const other = await openReplay(browser, file);
     const s = await other.page.evaluate(() => window.sightlineReplay.paneViewports().map((v) => v.size));
     check(s.length >= 3 && s.every((x) => x >= 240), `${path.basename(file)}: ${s.length} panes, each at least 240 px square (${s})`);
     await other.page.screenshot({ path: path.join(artifacts, `panes_${path.basename(file, '.html')}.png`) });

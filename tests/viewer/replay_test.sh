@@ -75,15 +75,19 @@ else
   bad "browser checks"
 fi
 
+# A built-in scenario edited by a JavaScript statement on its document `s`, written to a file.
+derive_scenario() {  # built-in name, output file, statement
+  node -e '
+    const fs = require("fs");
+    const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
+    new Function("s", process.argv[3])(s);
+    fs.writeFileSync(process.argv[2], JSON.stringify(s));
+  ' "$root/experiments/scenarios/$1.json" "$2" "$3"
+}
+
 # 3. Size of a long run's page: s5's 900 steps with a third aux UAV, four rollouts per UAV and
 # step. The page's size does not depend on the sample count, so a small K keeps this quick.
-node -e '
-  const fs = require("fs");
-  const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
-  s.name = "s5_three_aux";
-  s.aux.push({ start: [8, 12, 9] });
-  fs.writeFileSync(process.argv[2], JSON.stringify(s));
-' "$root/experiments/scenarios/s5_figure_eight.json" "$art/s5_three_aux.json"
+derive_scenario s5_figure_eight "$art/s5_three_aux.json" 's.name = "s5_three_aux"; s.aux.push({ start: [8, 12, 9] });'
 sensed="$art/sensed.json"
 echo '{"schema": "sightline.controller/1", "perception": {"position_sd_m": 0.5, "detection_probability": 0.8, "range_m": 12}}' >"$sensed"
 "$bin" run --scenario "$art/s5_three_aux.json" --variant full --seed 1 --threads 2 --samples 256 \
@@ -109,14 +113,8 @@ else
 fi
 
 # 5. Camera panes. Pages with four panes: s1 with four aux UAVs, and full against no_los.
-node -e '
-  const fs = require("fs");
-  const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
-  s.name = "s1_four_aux";
-  s.steps = 40;
-  s.aux.push({ start: [2, 12, 6] }, { start: [2, 16, 6] });
-  fs.writeFileSync(process.argv[2], JSON.stringify(s));
-' "$root/experiments/scenarios/s1_trees.json" "$art/s1_four_aux.json"
+derive_scenario s1_trees "$art/s1_four_aux.json" \
+  's.name = "s1_four_aux"; s.steps = 40; s.aux.push({ start: [2, 12, 6] }, { start: [2, 16, 6] });'
 "$bin" run --scenario "$art/s1_four_aux.json" --variant full --seed 1 --threads 2 --samples 256 \
   --out "$art/s1_four_aux" 2>/dev/null
 "$bin" replay "$art/s1_four_aux" --out "$art/s1_four_aux.html"
@@ -128,14 +126,8 @@ else
 fi
 
 # 6. Video and frames of a 2 s run: 2 s at 30 frames per second is 61 frames, at t = i / 30.
-node -e '
-  const fs = require("fs");
-  const s = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
-  s.name = "s1_short";
-  s.steps = 20;
-  for (const sw of s.main.task_schedule || []) sw.step = Math.min(sw.step, 20);
-  fs.writeFileSync(process.argv[2], JSON.stringify(s));
-' "$root/experiments/scenarios/s1_trees.json" "$art/s1_short.json"
+derive_scenario s1_trees "$art/s1_short.json" \
+  's.name = "s1_short"; s.steps = 20; for (const sw of s.main.task_schedule || []) sw.step = Math.min(sw.step, 20);'
 short="$art/s1_short_run"
 "$bin" run --scenario "$art/s1_short.json" --variant full --seed 1 --threads 2 --samples 256 --out "$short" 2>/dev/null
 "$bin" replay "$short" --video "$art/short.mp4" --quiet
