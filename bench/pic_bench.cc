@@ -17,18 +17,21 @@
 namespace sightline::pic {
 namespace {
 
-PicConfig config_in(Precision precision, int samples, int horizon) {
+// The benchmark configuration with `strategy` at its defaults (kernel: 10 support points).
+PicConfig config_in(Precision precision, int samples, int horizon,
+                    SamplingStrategy strategy = SamplingStrategy::kWhite) {
   PicConfig c = benchmark_config(samples, horizon);
   c.precision = precision;
+  c.strategy = strategy;
   return c;
 }
 
-template <Precision P>
+template <Precision P, SamplingStrategy S = SamplingStrategy::kWhite>
 void BM_PicIterationIn(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(0));
   const int horizon = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
-  auto sampler = make_fast_sampler(config_in(P, samples, horizon), threads);
+  auto sampler = make_fast_sampler(config_in(P, samples, horizon, S), threads);
   run_iterations(state, *sampler, benchmark_problem(), samples, horizon);
 }
 
@@ -45,6 +48,20 @@ void BM_PicIterationScalar(benchmark::State& state) { BM_PicIterationScalarIn<Pr
 // The same iteration with float rollouts (16 lanes per AVX-512 register; weights in double).
 void BM_PicIterationFloat(benchmark::State& state) { BM_PicIterationIn<Precision::kFloat>(state); }
 void BM_PicIterationFloatScalar(benchmark::State& state) { BM_PicIterationScalarIn<Precision::kFloat>(state); }
+// The sampling strategies (pic/sampling_strategy.h) at their defaults, against BM_PicIteration's
+// white noise: the same problem, K, H and threads.
+void BM_PicIterationSmooth(benchmark::State& state) {
+  BM_PicIterationIn<Precision::kDouble, SamplingStrategy::kSmooth>(state);
+}
+void BM_PicIterationKernel(benchmark::State& state) {
+  BM_PicIterationIn<Precision::kDouble, SamplingStrategy::kKernel>(state);
+}
+void BM_PicIterationColored(benchmark::State& state) {
+  BM_PicIterationIn<Precision::kDouble, SamplingStrategy::kColored>(state);
+}
+void BM_PicIterationKernelFloat(benchmark::State& state) {
+  BM_PicIterationIn<Precision::kFloat, SamplingStrategy::kKernel>(state);
+}
 
 // The machine's ceiling for BM_PicIteration/threads:2: one independent 1-thread sampler per
 // benchmark thread, nothing shared, items summed over threads. The 2-thread sampler's
@@ -105,6 +122,27 @@ BENCHMARK(BM_PicIterationScalar)
 BENCHMARK(BM_PicIterationFloat)
     ->ArgNames({"K", "H", "threads"})
     ->ArgsProduct({{1024, 4096, 16384}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK(BM_PicIterationSmooth)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{4096}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PicIterationKernel)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{4096}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PicIterationColored)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{4096}, {50}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PicIterationKernelFloat)
+    ->ArgNames({"K", "H", "threads"})
+    ->ArgsProduct({{4096}, {50}, {1, 2}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 

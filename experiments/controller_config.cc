@@ -87,6 +87,16 @@ const ConfigKey& precision_key() {
                                     "arithmetic of the samplers' rollouts: double, or float32 (float)");
   return k;
 }
+const ConfigKey& strategy_key() {
+  static const ConfigKey k = [] {
+    std::vector<std::string> names;
+    for (pic::SamplingStrategy s : pic::kSamplingStrategies) names.push_back(pic::to_string(s));
+    return choice("sampler", "strategy", std::move(names),
+                  "how the noise is drawn over the horizon: white, smooth (on the rate), kernel (interpolated), colored "
+                  "(low-passed)");
+  }();
+  return k;
+}
 const ConfigKey& model_key() {
   static const ConfigKey k = [] {
     std::vector<std::string> names;
@@ -128,9 +138,12 @@ void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeigh
   for (std::size_t t = 0; t < keys.size(); ++t) out.push_back({keys[t], &w[static_cast<int>(t)]});
 }
 
+// The integer keys stored as int (K, H, support points): bound through an array of doubles.
+constexpr int kIntKeys = 3;
+
 // Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
 // docs' table follow. K and H are integers stored as int: they are bound through `ints`.
-std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
+std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[kIntKeys]) {
   pic::PicConfig& p = c.pic;
   thc::ThcParams& t = c.thc;
   std::vector<BoundKey> out;
@@ -144,6 +157,17 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[2]) {
                  &p.importance_sampling_scale});
   out.push_back({number("sampler", "smoothing", 0, 1, false, true, "exponential smoothing of the nominal update"),
                  &p.smoothing});
+  out.push_back({positive("sampler", "rate_dt_s", "smooth: the sampled action is a + rate_dt_s (rate + noise)"),
+                 &p.rate_dt_s});
+  out.push_back({non_negative("sampler", "smoothness_weight", "smooth: w of w sum_t |a_{t+1} - a_t|^2 in every sample's cost"),
+                 &p.smoothness_weight});
+  out.push_back({integer("sampler", "support_points", 2, pic::PicConfig::kMaxSupportPoints,
+                         "kernel: M noise draws spread over the horizon and interpolated (at most H)"),
+                 &ints[2]});
+  out.push_back({positive("sampler", "kernel_width_steps", "kernel: the RBF interpolation's sigma"),
+                 &p.kernel_width_steps});
+  out.push_back({positive("sampler", "cutoff_hz", "colored: cutoff of the first-order low-pass over the horizon"),
+                 &p.cutoff_hz});
   out.push_back({non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"),
                  &c.uav_model.obstacle_margin_m});
   out.push_back({non_negative("sampler", "drag_per_m",
@@ -301,7 +325,8 @@ std::string ConfigKey::unit() const {
   // The key names its unit (STYLE: units in names); longest suffixes first.
   static const std::pair<const char*, const char*> kSuffixes[] = {
       {"_per_s3", "1/s^3"}, {"_per_s2", "1/s^2"}, {"_per_s", "1/s"}, {"_mps2", "m/s^2"},
-      {"_m_s", "m s"},      {"_per_m", "1/m"},    {"_rad", "rad"},   {"_m", "m"}, {"_s", "s"}};
+      {"_m_s", "m s"},      {"_per_m", "1/m"},    {"_rad", "rad"},   {"_steps", "steps"},
+      {"_hz", "Hz"},        {"_m", "m"},          {"_s", "s"}};
   for (const auto& [suffix, unit] : kSuffixes) {
     const std::size_t n = std::strlen(suffix);
     if (key.size() > n && key.compare(key.size() - n, n, suffix) == 0) return unit;
@@ -311,10 +336,11 @@ std::string ConfigKey::unit() const {
 
 std::vector<ConfigKey> controller_config_keys() {
   ControllerConfig c;
-  double ints[2];
+  double ints[kIntKeys];
   std::vector<ConfigKey> out;
   for (const BoundKey& b : bound_keys(c, ints)) {
     out.push_back(b.key);
+    if (b.key.path() == "/sampler/smoothing") out.push_back(strategy_key());
     if (b.key.path() == "/sampler/obstacle_margin_m") {
       out.push_back(sigma_key());
       out.push_back(precision_key());
@@ -347,7 +373,8 @@ std::string controller_config_keys_markdown() {
 
 json controller_config_json(const ControllerConfig& config) {
   ControllerConfig c = config;
-  double ints[2] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon)};
+  double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
+                           static_cast<double>(c.pic.support_points)};
   json doc = {{"schema", kControllerSchema}};
   for (const BoundKey& b : bound_keys(c, ints)) {
     json& at = b.key.section.empty() ? doc : doc[b.key.section];
@@ -358,6 +385,7 @@ json controller_config_json(const ControllerConfig& config) {
   doc[sigma_key().section][sigma_key().key] = c.pic.sigma;
   doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
   doc[model_key().section][model_key().key] = pic::to_string(c.uav_model.model);
+  doc[strategy_key().section][strategy_key().key] = pic::to_string(c.pic.strategy);
   doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
   json order = json::array();
   for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
@@ -370,7 +398,8 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
                                          bool require_schema, const std::string& path_prefix) {
   const Reader r(source, path_prefix);
   ControllerConfig c = base;
-  double ints[2] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon)};
+  double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
+                           static_cast<double>(c.pic.support_points)};
   const std::vector<BoundKey> keys = bound_keys(c, ints);
   // The known keys of each object, for the unknown-key check with its did-you-mean.
   std::map<std::string, std::vector<std::string>> known;
@@ -396,6 +425,7 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   }
   c.pic.samples = static_cast<int>(ints[0]);
   c.pic.horizon = static_cast<int>(ints[1]);
+  c.pic.support_points = static_cast<int>(ints[2]);
   if (const json* s = r.find(doc, "sampler")) {
     // A temperature given alone is used as given, as --lambda does.
     if (r.find(*s, "lambda") != nullptr && r.find(*s, "ess_target") == nullptr) c.pic.adaptive_ess_fraction = 0.0;
@@ -415,6 +445,12 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
       const std::optional<pic::Precision> p = pic::parse_precision(r.string(*v, precision.path()));
       if (!p) r.fail(precision.path(), "unknown precision (expected \"double\" or \"float\")", *v);
       c.pic.precision = *p;
+    }
+    const ConfigKey& strategy = strategy_key();
+    if (const json* v = r.find(*s, strategy.key.c_str())) {
+      const std::optional<pic::SamplingStrategy> st = pic::parse_sampling_strategy(r.string(*v, strategy.path()));
+      if (!st) r.fail(strategy.path(), concat("unknown strategy (expected one of ", strategy.range(), ")"), *v);
+      c.pic.strategy = *st;
     }
     const ConfigKey& model = model_key();
     if (const json* v = r.find(*s, model.key.c_str())) {

@@ -17,6 +17,7 @@ nlohmann::json vec_json(const Vec3& x) { return nlohmann::json::array({x.x(), x.
 void add_weighted(pic::CostTerms& sum, const pic::CostTerms& t, double w) {
   for (std::size_t i = 0; i < t.model.size(); ++i) sum.model[i] += w * t.model[i];
   sum.importance += w * t.importance;
+  sum.smoothness += w * t.smoothness;
 }
 
 nlohmann::json sampler_json(const SamplerDiagnostics& d) {
@@ -27,7 +28,8 @@ nlohmann::json sampler_json(const SamplerDiagnostics& d) {
                       {"lambda", d.stats.lambda},
                       {"weighted_cost", d.weighted_cost},
                       {"weighted_terms", cost_terms_json(pic::UavCostTerms::kTable, d.weighted_terms.model,
-                                                         d.weighted_terms.importance)},
+                                                         d.weighted_terms.importance,
+                                                         d.smooth ? &d.weighted_terms.smoothness : nullptr)},
                       {"clamped_fraction", d.clamped_fraction}};
   return j;
 }
@@ -56,11 +58,12 @@ nlohmann::json thc_json(const thc::ThcOutput& out) {
 }  // namespace
 
 nlohmann::json cost_terms_json(std::span<const pic::CostTermInfo> table, std::span<const double> values,
-                               double importance) {
+                               double importance, const double* smoothness) {
   SIGHTLINE_ASSERT(table.size() == values.size(), "a value per term");
   nlohmann::json out = nlohmann::json::object();
   for (std::size_t i = 0; i < table.size(); ++i) out[table[i].name] = values[i];
   out[kImportanceTerm] = importance;
+  if (smoothness != nullptr) out[kSmoothnessTerm] = *smoothness;
   return out;
 }
 
@@ -72,17 +75,19 @@ std::vector<std::string> cost_term_names(std::span<const pic::CostTermInfo> tabl
 }
 
 SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::UavModelParams& model,
-                                       const std::vector<Vec3>& nominal,
+                                       const std::vector<Vec3>& nominal, const std::vector<Vec3>& rate,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts) {
   const pic::PicConfig& config = sampler.config();
   const std::span<const double> weights = sampler.weights();
   const pic::noise::Stream stream = pic::noise::make_stream(key);
+  const pic::StrategyTables strategy = pic::make_strategy_tables(config);
   SamplerDiagnostics d;
   d.stats = stats;
+  d.smooth = strategy.smooth();
   long clamped = 0;
   for (int k = 0; k < config.samples; ++k) {
-    const pic::SampleRollout r = pic::scalar_rollout(config, model, nominal, problem, stream, k, false);
+    const pic::SampleRollout r = pic::scalar_rollout(config, strategy, model, nominal, rate, problem, stream, k, false);
     const double wk = weights[k];
     d.weighted_cost += wk * r.total;
     add_weighted(d.weighted_terms, r.terms, wk);
@@ -99,7 +104,7 @@ SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::U
   for (int i = 0; i < n; ++i) {
     const int k = order[i];
     d.rollouts.push_back(
-        {k, weights[k], pic::scalar_rollout(config, model, nominal, problem, stream, k, true).p});
+        {k, weights[k], pic::scalar_rollout(config, strategy, model, nominal, rate, problem, stream, k, true).p});
   }
   return d;
 }
@@ -109,12 +114,13 @@ DiagnosticsCollector::DiagnosticsCollector(int rollouts, double dt)
 
 void DiagnosticsCollector::before_iterate(const pic::Sampler& sampler) {
   nominal_ = sampler.nominal();
+  rate_ = sampler.rate();
 }
 
 void DiagnosticsCollector::after_iterate(const pic::Sampler& sampler, const pic::UavModelParams& model,
                                          const pic::PicProblem& problem, const pic::NoiseKey& key,
                                          const pic::IterationStats& stats) {
-  sampler_ = summarise_iteration(sampler, model, nominal_, problem, key, stats, rollouts_);
+  sampler_ = summarise_iteration(sampler, model, nominal_, rate_, problem, key, stats, rollouts_);
   has_sampler_ = true;
 }
 

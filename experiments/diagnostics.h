@@ -32,9 +32,13 @@ inline constexpr const char* kDiagnosticsSchema = "sightline.diagnostics/2";
 /// The sampler's own term of S_k beside a model's: gamma * sum_t u_nom_t^T Sigma^-1 eps_t.
 inline constexpr const char* kImportanceTerm = "importance";
 
-/// `weighted_terms` of a diagnostics line: each term of `table` by its name, then importance.
+/// The smooth sampling strategy's term of S_k: w sum_t |u_{t+1} - u_t|^2 (pic/sampling_strategy.h).
+inline constexpr const char* kSmoothnessTerm = "smoothness";
+
+/// `weighted_terms` of a diagnostics line: each term of `table` by its name, then importance, then
+/// smoothness when given (the smooth strategy).
 nlohmann::json cost_terms_json(std::span<const pic::CostTermInfo> table, std::span<const double> values,
-                               double importance);
+                               double importance, const double* smoothness = nullptr);
 /// The names `cost_terms_json` writes, in the table's order: what the replay page reads.
 std::vector<std::string> cost_term_names(std::span<const pic::CostTermInfo> table);
 
@@ -44,6 +48,7 @@ struct SamplerDiagnostics {
   double weighted_cost = 0;     ///< sum_k w_k S_k
   pic::CostTerms weighted_terms;     ///< sum_k w_k (term of S_k), per term
   double clamped_fraction = 0;  ///< of the K * H * 3 sampled control components
+  bool smooth = false;          ///< the smooth strategy: weighted_terms has its smoothness
   struct Rollout {
     int sample = 0;
     double weight = 0;
@@ -55,7 +60,7 @@ struct SamplerDiagnostics {
 
 /// Summarises the iteration the sampler just ran (its weights are read from it).
 SamplerDiagnostics summarise_iteration(const pic::Sampler& sampler, const pic::UavModelParams& model,
-                                       const std::vector<Vec3>& nominal,
+                                       const std::vector<Vec3>& nominal, const std::vector<Vec3>& rate,
                                        const pic::PicProblem& problem, const pic::NoiseKey& key,
                                        const pic::IterationStats& stats, int rollouts);
 
@@ -81,6 +86,7 @@ class DiagnosticsCollector {
   int rollouts_;
   double dt_;
   std::vector<Vec3> nominal_;
+  std::vector<Vec3> rate_;  // the smooth strategy's, else empty
   bool has_sampler_ = false;
   SamplerDiagnostics sampler_;
   std::string lines_;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "pic/sampling_strategy.h"
 
 namespace sightline::pic {
 namespace {
@@ -64,6 +65,45 @@ void PicConfig::validate() const {
   check_finite(smoothing, "smoothing");
   SIGHTLINE_CHECK(smoothing >= 0.0 && smoothing < 1.0, kSource,
                   ": smoothing: must be in [0, 1) (got ", smoothing, ")");
+  switch (strategy) {
+    case SamplingStrategy::kWhite:
+      break;
+    case SamplingStrategy::kSmooth:
+      check_positive(rate_dt_s, "rate_dt_s");
+      check_nonnegative(smoothness_weight, "smoothness_weight");
+      break;
+    case SamplingStrategy::kKernel: {
+      const int most = horizon < kMaxSupportPoints ? horizon : kMaxSupportPoints;
+      SIGHTLINE_CHECK(support_points >= 2 && support_points <= most, kSource, ": support_points: must be in [2, ",
+                      most, "] (the horizon ", horizon, ", at most ", kMaxSupportPoints, ") (got ", support_points, ")");
+      check_positive(kernel_width_steps, "kernel_width_steps");
+      (void)make_strategy_tables(*this);  // refuses a width whose kernel matrix is singular
+      break;
+    }
+    case SamplingStrategy::kColored:
+      check_positive(cutoff_hz, "cutoff_hz");
+      break;
+  }
+}
+
+const char* to_string(SamplingStrategy strategy) {
+  switch (strategy) {
+    case SamplingStrategy::kSmooth:
+      return "smooth";
+    case SamplingStrategy::kKernel:
+      return "kernel";
+    case SamplingStrategy::kColored:
+      return "colored";
+    case SamplingStrategy::kWhite:
+      break;
+  }
+  return "white";
+}
+
+std::optional<SamplingStrategy> parse_sampling_strategy(std::string_view name) {
+  for (SamplingStrategy s : kSamplingStrategies)
+    if (name == to_string(s)) return s;
+  return std::nullopt;
 }
 
 const char* to_string(UavModel model) {

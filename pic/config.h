@@ -34,6 +34,23 @@ std::optional<Precision> parse_precision(std::string_view name);
 template <class E>
 inline constexpr Precision kPrecisionOf = sizeof(E) == sizeof(float) ? Precision::kFloat : Precision::kDouble;
 
+/// How a sample's noise is drawn over the horizon (pic/sampling_strategy.h, docs/model.md,
+/// "Sampling strategies"):
+enum class SamplingStrategy {
+  kWhite,    ///< "white": an independent normal per step and axis (the paper's MPPI)
+  kSmooth,   ///< "smooth": noise on the control's rate, a smoothness cost (pytorch_mppi's SMPPI)
+  kKernel,   ///< "kernel": normals at support points, RBF-interpolated over the horizon (KMPPI)
+  kColored,  ///< "colored": white noise through a first-order low-pass filter over the horizon
+};
+
+/// "white", "smooth", "kernel" or "colored".
+const char* to_string(SamplingStrategy strategy);
+/// The strategy named `name`, nullopt for any other name.
+std::optional<SamplingStrategy> parse_sampling_strategy(std::string_view name);
+/// Every strategy, in the order of the configuration's choices.
+inline constexpr SamplingStrategy kSamplingStrategies[] = {SamplingStrategy::kWhite, SamplingStrategy::kSmooth,
+                                                           SamplingStrategy::kKernel, SamplingStrategy::kColored};
+
 /// MPPI settings, whatever the model: K, H, the temperature or its ESS target, gamma, the noise,
 /// the control box, the smoothing and the precision. The per-axis box [-max_accel, max_accel] is
 /// applied to every sampled control u = u_nom + eps; the noise used everywhere after that (rollout
@@ -63,9 +80,21 @@ struct PicConfig {
   double adaptive_ess_fraction = 0.0;
   double smoothing = 0.0;                   ///< in [0,1): exponential smoothing of the nominal update
   Precision precision = Precision::kDouble; ///< of the rollouts; double reproduces the paper's tables
+  static constexpr int kMaxSupportPoints = 256;  ///< kernel: the W table is H x M floats
+  SamplingStrategy strategy = SamplingStrategy::kWhite;
+  /// smooth: the sampled action is a_t + rate_dt_s (r_t + sigma z_t), r the nominal rate.
+  double rate_dt_s = 1.0;
+  /// smooth: weight w of w sum_t |a_{t+1} - a_t|^2 over each sample's actions.
+  double smoothness_weight = 1.0;
+  int support_points = 10;                  ///< kernel: M, spread evenly over steps 0 .. H - 1
+  double kernel_width_steps = 5.0;          ///< kernel: the RBF's sigma, in steps
+  double cutoff_hz = 1.0;                   ///< colored: the low-pass filter's cutoff frequency
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
   /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite, no sigma,
-  /// negative importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1).
+  /// negative importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1);
+  /// and the chosen strategy's own keys: rate_dt_s <= 0 or a negative smoothness_weight (smooth),
+  /// support_points outside [2, min(H, kMaxSupportPoints)] or kernel_width_steps <= 0 (kernel),
+  /// cutoff_hz <= 0 (colored). The other strategies' keys are not read.
   void validate() const;
 };
 

@@ -38,6 +38,7 @@
 #include "pic/nominal.h"
 #include "pic/normal.h"
 #include "pic/sampler.h"
+#include "pic/sampling_strategy.h"
 #include "pic/weights.h"
 
 // Packs are passed by value between inline functions only, so the AVX-512 argument ABI note does
@@ -54,6 +55,8 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
   using Base = NominalSampler<Problem, D>;
   using Base::config_;
   using Base::nominal_;
+  using Base::rate_;
+  using Base::strategy_;
   using E = typename Model::Scalar;
   using Pack = simd::PackOf<E>;  // rollout lanes
   using PackD = simd::PackD;     // lanes of the double sums
@@ -79,9 +82,11 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
   struct FreeDeleter {
     void operator()(E* p) const { std::free(p); }
   };
-  /// One arena slot's block scratch (see scratch_), a line apart from the next slot's pointer.
+  /// One arena slot's block scratch (see scratch_), a line apart from the next slot's pointers;
+  /// `drawn` holds a group's normals before they are shaped (kernel, colored).
   struct alignas(128) SlotScratch {
     std::unique_ptr<E[], FreeDeleter> eps;
+    AlignedVector<float> drawn;
   };
 
  public:
@@ -102,8 +107,11 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
       eps_.assign(static_cast<std::size_t>(D) * h * padded_, 0);
     } else {
       scratch_size_ = static_cast<std::size_t>(D) * h * kBlockSamples;
-      scratch_.resize(threads);  // each allocated by its thread on first use (run_task)
     }
+    scratch_.resize(threads);  // each allocated by its thread on first use (run_task)
+    // Float rollouts shape colored noise in place; the others draw into a group's own rows.
+    const bool in_place = strategy_.kind == SamplingStrategy::kColored && std::is_same_v<E, float>;
+    if (strategy_.shapes() && !in_place) drawn_size_ = static_cast<std::size_t>(D) * strategy_.draws * kGroupSamples;
     record_ = (kRecordHeader + D * h + 7) / 8 * 8;  // whole cache lines: no false sharing
     partials_.assign(static_cast<std::size_t>(blocks_) * record_, 0.0);
     block_scale_.assign(blocks_, 0.0);
@@ -147,15 +155,17 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
   int max_threads() const override { return slots_; }
 
   void run_task(int pass, int b) override {
+    const int slot = tbb::this_task_arena::current_thread_index();
+    SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
+    SlotScratch& scratch = scratch_[slot];
+    if (scratch.drawn.size() < drawn_size_) scratch.drawn.assign(drawn_size_, 0.0f);
     if (!adaptive_) {
-      const int slot = tbb::this_task_arena::current_thread_index();
-      SIGHTLINE_ASSERT(slot >= 0 && slot < slots_, "arena slot ", slot, " of a sampler made for ", slots_, " threads");
-      E* eps = scratch_[slot].eps.get();
-      if (eps == nullptr) eps = allocate_scratch(scratch_[slot]);
-      rollout_block(stream_, b, eps);
+      E* eps = scratch.eps.get();
+      if (eps == nullptr) eps = allocate_scratch(scratch);
+      rollout_block(stream_, b, eps, scratch.drawn.data());
       reduce_block(b, eps, temperature_);
     } else if (pass == 0) {
-      rollout_block(stream_, b, eps_.data() + b * kGroupsPerBlock * group_size_);
+      rollout_block(stream_, b, eps_.data() + b * kGroupsPerBlock * group_size_, scratch.drawn.data());
     } else {
       reduce_block(b, eps_.data() + b * kGroupsPerBlock * group_size_, temperature_);
     }
@@ -206,52 +216,86 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
     return p;
   }
 
-  // Per-iteration tables shared read-only by all tasks (the model keeps its own): the nominal
-  // and importance-sampling coefficients axis-major.
+  // Per-iteration tables shared read-only by all tasks (the model keeps its own): the nominal,
+  // the smooth strategy's rate and the importance-sampling coefficients, axis-major.
   void prepare_nominal() {
     const int h = config_.horizon;
+    const bool smooth = strategy_.smooth();
+    if (smooth) rate_soa_.resize(nominal_soa_.size());
     for (int t = 0; t < h; ++t) {
       for (int i = 0; i < D; ++i) {
         nominal_soa_[i * h + t] = simd::narrow<E>(nominal_[t][i]);
-        is_coef_[i * h + t] = simd::narrow<E>(nominal_[t][i] / (config_.sigma[i] * config_.sigma[i]));
+        if (smooth) rate_soa_[i * h + t] = simd::narrow<E>(rate_[t][i]);
+        is_coef_[i * h + t] =
+            simd::narrow<E>((smooth ? rate_[t][i] : nominal_[t][i]) / (config_.sigma[i] * config_.sigma[i]));
       }
     }
   }
 
-  // Rolls out one block; the clamped noise of its g-th group goes to eps[g * group_size_ ..]
-  // (see rollout_group), and its total costs S_k to cost_.
-  void rollout_block(const noise::Stream& stream, int block, E* eps) {
+  // Rolls out one block; the noise of its g-th group goes to eps[g * group_size_ ..] (see
+  // rollout_group), and its total costs S_k to cost_. `drawn`: the slot's drawn_size_ floats.
+  void rollout_block(const noise::Stream& stream, int block, E* eps, float* drawn) {
     const int first = block * kPacksPerBlock;
     const int last = std::min(first + kPacksPerBlock, packs_);
     for (int pack = first; pack < last; pack += kPacksPerGroup) {
-      rollout_group(stream, pack, eps + (pack - first) / kPacksPerGroup * group_size_);
+      E* group = eps + (pack - first) / kPacksPerGroup * group_size_;
+      if (strategy_.smooth()) {
+        rollout_group<true>(stream, pack, group, drawn);
+      } else {
+        rollout_group<false>(stream, pack, group, drawn);
+      }
     }
   }
 
+  // The group's normals of every step in its rows (see rollout_group), as the strategy shapes them.
+  void draw_group(const noise::Stream& stream, simd::PackU32 index, E* eps, float* drawn) const {
+    const int h = config_.horizon;
+    if (!strategy_.shapes()) {
+      noise::normals_group_rows<E, D>(stream, index, h, eps);
+      return;
+    }
+    if constexpr (std::is_same_v<E, float>) {
+      if (drawn_size_ == 0) drawn = eps;  // colored, in place
+    }
+    noise::normals_group_rows<float, D>(stream, index, strategy_.draws, drawn);
+    shape_normals<simd::PackF, D>(strategy_, h, drawn, [&](int r, simd::PackF z) {
+      E* row = eps + static_cast<std::size_t>(r) * kGroupSamples;
+      if constexpr (std::is_same_v<E, float>) {
+        simd::store(row, z);
+      } else {
+        simd::store_as_double(row, z);
+      }
+    });
+  }
+
   // Rolls out the kPacksPerGroup packs of samples starting at pack `first_pack`, fused with their
-  // noise and cost. The group's clamped noise goes to eps[(D t + axis) * kGroupSamples + j], j the
-  // sample's place in the group: contiguous rows, so the group's noise stays in L1 between the
-  // two loops (rows a block apart would fall into a few cache sets).
-  void rollout_group(const noise::Stream& stream, int first_pack, E* eps) {
+  // noise and cost. The group's noise e (sample_axis) goes to eps[(D t + axis) * kGroupSamples + j], j
+  // the sample's place in the group: contiguous rows, so the group's noise stays in L1 between the
+  // two loops (rows a block apart would fall into a few cache sets). kSmooth: the smooth strategy.
+  template <bool kSmooth>
+  void rollout_group(const noise::Stream& stream, int first_pack, E* eps, float* drawn) {
     constexpr int N = kPacksPerGroup;
     const int h = config_.horizon;
     const E a = simd::narrow<E>(config_.max_accel);
+    const E rate_dt = simd::narrow<E>(strategy_.rate_dt), inv_rate_dt = simd::narrow<E>(1.0 / strategy_.rate_dt);
     E sigma[D];
     for (int i = 0; i < D; ++i) sigma[i] = simd::narrow<E>(config_.sigma[i]);
     const Model& model = model_;
     typename Model::template State<Pack> state[N];
     Pack cost[N], is_sum[N];
+    [[maybe_unused]] Pack roughness[N], previous[N][D];
     for (int n = 0; n < N; ++n) {
       state[n] = model.template start<Pack>();
       cost[n] = simd::splat<Pack>(0);
       is_sum[n] = simd::splat<Pack>(0);
+      if constexpr (kSmooth) roughness[n] = simd::splat<Pack>(0);
     }
     simd::PackU32 index;
     for (int l = 0; l < kGroupSamples; ++l) index[l] = static_cast<std::uint32_t>(first_pack * kLanes + l);
     // Noise first, for all steps, into the noise array (a few KB, stays in L1): the generation
     // loop has no dependency between iterations, so it runs at full throughput.
-    noise::normals_group_rows<E, D>(stream, index, h, eps);
-    // Then the rollout, replacing each normal by the clamped noise it produced.
+    draw_group(stream, index, eps, drawn);
+    // Then the rollout, replacing each normal by the noise it produced.
     for (int t = 0; t < h; ++t) {
       E* eps_t = eps + static_cast<std::size_t>(D * t) * kGroupSamples;
       // Unrolled, the packs' states stay in registers; as a loop they went to memory each step.
@@ -261,8 +305,10 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
         for (int i = 0; i < D; ++i) {
           E* slot = eps_t + i * kGroupSamples + n * kLanes;
           const E nom = nominal_soa_[i * h + t];
-          u[i] = clamp_axis(nom + sigma[i] * simd::load(slot), a);
-          e[i] = u[i] - nom;
+          const E r = kSmooth ? rate_soa_[i * h + t] : E(0);
+          const AxisSample<Pack, E> s = sample_axis<kSmooth>(simd::load(slot), nom, r, sigma[i], rate_dt, inv_rate_dt, a);
+          u[i] = s.u;
+          e[i] = s.e;
           simd::store(slot, e[i]);
         }
         model.step(state[n], u);
@@ -272,13 +318,20 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
         E coef[D];
         for (int i = 0; i < D; ++i) coef[i] = is_coef_[i * h + t];
         is_sum[n] = is_sum[n] + weighted_axis_sum<D>(coef, e);
+        if constexpr (kSmooth) {
+          if (t > 0) roughness[n] = roughness[n] + squared_change<D>(u, previous[n]);
+          for (int i = 0; i < D; ++i) previous[n][i] = u[i];
+        }
       }
     }
     const E gamma = simd::narrow<E>(config_.importance_sampling_scale);
+    [[maybe_unused]] const E weight = simd::narrow<E>(strategy_.smoothness_weight);
     for (int n = 0; n < N; ++n) {
       Pack c = cost[n];
       model.terminal_cost(state[n], [&c](int, Pack term) { c = c + term; });
-      simd::store_as_double(cost_.data() + (first_pack + n) * kLanes, c + gamma * is_sum[n]);
+      Pack total = c + gamma * is_sum[n];
+      if constexpr (kSmooth) total = total + weight * roughness[n];
+      simd::store_as_double(cost_.data() + (first_pack + n) * kLanes, total);
     }
   }
 
@@ -390,7 +443,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
     // w_k = e'_k f_b / Z, formed in weights().
     for (double& f : block_scale_) f /= s.z;
     weights_stale_ = true;
-    apply_update(config_, delta_.data(), nominal_);
+    this->update_nominal(delta_.data());
     return stats_from_sums(s, temperature, config_.samples);
   }
 
@@ -406,6 +459,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
   int record_ = 0;  // doubles per block record in partials_
   std::size_t group_size_ = 0;        // elements of a group's clamped noise: D * H * kGroupSamples
   std::size_t scratch_size_ = 0;      // elements of a slot's scratch
+  std::size_t drawn_size_ = 0;        // floats of a slot's drawn normals (kernel, colored; 0 in place)
   AlignedVector<E> eps_;              // adaptive only: per group [t][axis][group sample], clamped noise
   // Fixed temperature: per arena slot, the block's groups as in eps_. The thread that first runs
   // a block in a slot allocates that slot's scratch (a later thread in the slot reuses it): with
@@ -420,6 +474,7 @@ class FastSampler final : public NominalSampler<typename Model::Problem, Model::
   mutable bool weights_stale_ = false;
   tbb::affinity_partitioner affinity_;  // a block goes back to the thread whose cache holds its costs
   std::vector<E> nominal_soa_;        // [axis][t]
+  std::vector<E> rate_soa_;           // [axis][t], smooth only
   std::vector<E> is_coef_;            // [axis][t]: u_nom / sigma^2
   std::vector<double> delta_;         // [axis][t]
 };

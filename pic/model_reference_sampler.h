@@ -26,6 +26,8 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem, Mo
   using Base = NominalSampler<Problem, D>;
   using Base::config_;
   using Base::nominal_;
+  using Base::rate_;
+  using Base::strategy_;
 
  public:
   ReferenceSampler(const PicConfig& config, Model model)
@@ -66,7 +68,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem, Mo
         }
       }
     }
-    apply_update(config_, delta_.data(), nominal_);
+    this->update_nominal(delta_.data());
     return stats_from_sums(s, temperature, k_count);
   }
 
@@ -84,7 +86,7 @@ class ReferenceSampler final : public NominalSampler<typename Model::Problem, Mo
     const std::size_t h = static_cast<std::size_t>(config_.horizon);
     for (int k = 0; k < config_.samples; ++k) {
       cost_[k] = rollout_sample(
-                     model_, config_, nominal_, stream, k, &eps_[k * h * D], [](int, auto) {}, [](const auto&) {})
+                     model_, config_, strategy_, nominal_, rate_, stream, k, &eps_[k * h * D], [](int, auto) {}, [](const auto&) {})
                      .total;
     }
   }

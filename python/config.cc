@@ -51,4 +51,13 @@ ControllerConfig controller_config(const py::object& config) {
   return apply_controller_config(to_json(config, ""), kConfigSource, defaults, false);
 }
 
+pic::PicConfig with_sampler_keys(const py::object& keys, const pic::PicConfig& base, const std::string& source) {
+  if (keys.is_none()) return base;
+  SIGHTLINE_CHECK(py::isinstance<py::dict>(keys), source, ": expected a dict or None (got ", shown(keys), ")");
+  ControllerConfig c;
+  c.pic = base;
+  const nlohmann::json section = {{"sampler", to_json(keys, "/sampler")}};
+  return apply_controller_config(section, source, c, false).pic;
+}
+
 }  // namespace sightline::python

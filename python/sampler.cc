@@ -39,7 +39,7 @@ class PySampler {
  public:
   PySampler(int samples, int horizon, double sigma, double lambda, double ess_target, double smoothing,
             double dt, double max_accel, double obstacle_margin_m, const py::object& seed, int threads,
-            const std::string& precision)
+            const std::string& precision, const py::object& sampler_keys)
       : seed_(seed_arg(seed)) {
     config_ = pic::benchmark_config(1, 1);
     config_.dt = dt;
@@ -57,6 +57,7 @@ class PySampler {
                              .precision = precision},
                             config_,
                             [](const std::string&) { return std::string("Sampler"); });
+    config_ = with_sampler_keys(sampler_keys, config_, "Sampler: sampler");
     config_.validate();
     const int n = threads_arg(threads);
     py::gil_scoped_release released;
@@ -165,14 +166,16 @@ Costs and defaults are the benchmark's (BM_PicIteration): |p-goal|^2 + 0.1|v|^2 
 1000 per step inside an obstacle inflated by obstacle_margin_m. ess_target > 0 adapts the
 temperature so that ESS is about ess_target*K instead of using lambda.
 threads: 0 = every core; results are the same for any thread count. precision: "double" or
-"float" (float32 rollouts, twice the lanes; weights and the plan stay float64).)")
+"float" (float32 rollouts, twice the lanes; weights and the plan stay float64). sampler: a dict of
+further keys of the controller configuration's sampler section, as a file gives them, e.g.
+{"strategy": "kernel", "support_points": 10}.)")
       .def(py::init<int, int, double, double, double, double, double, double, double, const py::object&, int,
-                    const std::string&>(),
+                    const std::string&, const py::object&>(),
            py::kw_only(), py::arg("samples") = d.samples, py::arg("horizon") = d.horizon,
            py::arg("sigma") = d.sigma[0], py::arg("lambda_") = d.lambda, py::arg("ess_target") = d.adaptive_ess_fraction,
            py::arg("smoothing") = d.smoothing, py::arg("dt") = d.dt, py::arg("max_accel") = d.max_accel,
            py::arg("obstacle_margin_m") = pic::UavModelParams{}.obstacle_margin_m, py::arg("seed") = 1, py::arg("threads") = 0,
-           py::arg("precision") = pic::to_string(d.precision))
+           py::arg("precision") = pic::to_string(d.precision), py::arg("sampler") = py::none())
       .def("iterate", &PySampler::iterate, py::arg("state"), py::arg("goal"), py::arg("obstacles") = py::none(),
            "One iteration: state (6,) = position, velocity; goal (3,); obstacles (n, 4) = centre, radius.\n"
            "Returns the updated nominal plan (H, 3). Does not shift (see shift).")

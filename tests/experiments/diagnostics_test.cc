@@ -22,7 +22,7 @@ using nlohmann::json;
 double sum(const pic::CostTerms& t) {
   double s = 0;
   for (double term : t.model) s += term;  // in the order the model adds them
-  return s + t.importance;
+  return s + t.importance + t.smoothness;
 }
 
 // A sampler one iteration in, so the nominal is not zero (the importance term and clamping
@@ -30,6 +30,7 @@ double sum(const pic::CostTerms& t) {
 struct Iterated {
   std::unique_ptr<pic::Sampler> sampler;
   std::vector<Vec3> nominal;  // before the second iteration
+  std::vector<Vec3> rate;     // the smooth strategy's, before the second iteration
   pic::PicProblem problem = pic::benchmark_problem();
   pic::NoiseKey key{11, 1, 5};
   pic::IterationStats stats;
@@ -65,14 +66,18 @@ Iterated iterated(std::unique_ptr<pic::Sampler> sampler) {
   it.sampler->iterate(it.problem, pic::NoiseKey{11, 1, 4});
   it.sampler->shift();
   it.nominal = it.sampler->nominal();
+  it.rate = it.sampler->rate();
   it.stats = it.sampler->iterate(it.problem, it.key);
   return it;
 }
 
 TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
-  const pic::PicConfig config = test_config();
+  for (const pic::SamplingStrategy strategy : pic::kSamplingStrategies)
   for (const bool drag : {false, true})
   for (const bool fast : {false, true}) {
+    pic::PicConfig config = test_config();
+    config.strategy = strategy;
+    const pic::StrategyTables tables = pic::make_strategy_tables(config);
     const pic::UavModelParams model = test_model(drag);
     const Iterated it =
         iterated(fast ? pic::make_fast_sampler(config, model, 2) : pic::make_reference_sampler(config, model));
@@ -82,9 +87,13 @@ TEST(Diagnostics, RerollGivesEverySamplersCostBitwise) {
     long clamped = 0;
     bool obstacle = false, occlusion = false;
     for (int k = 0; k < config.samples; ++k) {
-      const pic::SampleRollout r = pic::scalar_rollout(config, model, it.nominal, it.problem, stream, k, false);
-      ASSERT_EQ(r.state_cost + config.importance_sampling_scale * r.is_sum, costs[k])
-          << (fast ? "fast" : "reference") << (drag ? ", drag" : "") << " k " << k;
+      const pic::SampleRollout r =
+          pic::scalar_rollout(config, tables, model, it.nominal, it.rate, it.problem, stream, k, false);
+      ASSERT_EQ(r.total, costs[k]) << pic::to_string(strategy) << (fast ? " fast" : " reference")
+                                   << (drag ? ", drag" : "") << " k " << k;
+      if (strategy != pic::SamplingStrategy::kSmooth) {
+        ASSERT_EQ(r.state_cost + config.importance_sampling_scale * r.is_sum, costs[k]);
+      }
       EXPECT_NEAR(sum(r.terms), costs[k], 1e-9 * std::abs(costs[k]));
       clamped += r.clamped;
       obstacle |= r.terms.model[pic::UavCostTerms::kObstacle] > 0;
@@ -100,7 +109,7 @@ TEST(Diagnostics, SummaryUsesTheSamplersWeightsAndOrdersRollouts) {
   const pic::PicConfig config = test_config();
   const Iterated it = iterated(pic::make_fast_sampler(config, test_model(), 2));
   const SamplerDiagnostics d =
-      summarise_iteration(*it.sampler, test_model(), it.nominal, it.problem, it.key, it.stats, 6);
+      summarise_iteration(*it.sampler, test_model(), it.nominal, it.rate, it.problem, it.key, it.stats, 6);
   const auto w = it.sampler->weights();
   const auto costs = it.sampler->costs();
   double expected = 0, top = 0;
