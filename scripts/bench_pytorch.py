@@ -1,9 +1,11 @@
-"""sightline's MPPI kernel against pytorch_mppi's MPPI on the same problem, side by side in one run.
+"""sightline's MPPI sampler against pytorch_mppi's MPPI, KMPPI and SMPPI on the same problem, side by side.
 
-Rounds alternate torch float64, torch float32 and one sightline_bench run of the named benchmarks
-(the order rotates each round); each figure is sample-steps per second (K*H per iteration over
-its time). The report is the median per configuration and sightline/torch in the same precision.
-Run through scripts/bench_pytorch, which sets the build folder.
+Rounds alternate the torch controllers (MPPI, and KMPPI and SMPPI where a named benchmark is of
+the kernel or smooth strategy), each in float64 and float32, and one sightline_bench run of the
+named benchmarks (the order rotates each round); each figure is sample-steps per second (K*H per
+iteration over its time). The report is the median per configuration and sightline/torch with the
+same controller, precision and threads. Run through scripts/bench_pytorch, which sets the build
+folder.
 """
 import argparse
 import datetime
@@ -30,7 +32,7 @@ PROG = "scripts/bench_pytorch"
 # names a folder holding checkouts of both), pinned by commit and by the hash of the files used.
 # arm_pytorch_utilities is imported by pytorch_mppi for one decorator only (handle_batch_input,
 # which MPPI.command's rollout does not call); its package __init__ needs other packages, so only
-# the module that defines the decorator is loaded.
+# the module that defines the decorator is loaded. mppi.py holds MPPI, KMPPI and SMPPI.
 UPSTREAM = {
     "pytorch_mppi": {"repository": "UM-ARM-Lab/pytorch_mppi",
                      "commit": "e04a569cd4215e705f9013145c496fc59cb25ed6",
@@ -42,7 +44,12 @@ UPSTREAM = {
                               "sha256": "9bafd16a7e3ac55bd1206460e9caa34c4cc2153f92ba0212217bb78ad2a51418"},
 }
 TORCH_DTYPES = ("float64", "float32")
+# The pytorch_mppi controller a sightline_bench name is timed against, by the strategy its name
+# carries (BM_PicIterationKernel..., BM_PicIterationSmooth...); any other name is white noise.
+NAME_STRATEGIES = (("Kernel", "kernel"), ("Smooth", "smooth"))
 SIGHTLINE = "sightline"
+DEFAULT_BENCHMARKS = ("BM_PicIteration", "BM_PicIterationFloat", "BM_PicIterationKernel",
+                      "BM_PicIterationKernelFloat", "BM_PicIterationSmooth")
 WARMUP_COMMANDS = 3
 # A round counts as quiet when other programs kept less than this many cores busy over it; the
 # quiet rounds are summarized on their own too (torch's OpenMP threads suffer most from load).
@@ -75,14 +82,24 @@ def thread_list(text):
     return list(dict.fromkeys(counts))
 
 
-def torch_config(dtype_name, threads):
-    return f"torch {dtype_name}/threads:{threads}"
+def torch_config(dtype_name, threads, strategy="white"):
+    """A torch configuration's name: "torch float64/threads:2" for MPPI (the names of earlier
+    records), "torch KMPPI float64/threads:2" and so on for the others."""
+    from torch_problem import VARIANTS
+    variant = "" if strategy == "white" else f"{VARIANTS[strategy]} "
+    return f"torch {variant}{dtype_name}/threads:{threads}"
+
+
+def name_strategy(name):
+    return next((strategy for part, strategy in NAME_STRATEGIES if part in name), "white")
 
 
 def torch_peer(name, default_threads):
-    """The torch configuration a sightline_bench name is compared with: same precision, same threads."""
+    """The torch configuration a sightline_bench name is compared with: the same strategy's
+    controller, same precision, same threads."""
     found = re.search(r"threads:(\d+)", name)
-    return torch_config("float32" if "Float" in name else "float64", int(found.group(1)) if found else default_threads)
+    return torch_config("float32" if "Float" in name else "float64", int(found.group(1)) if found else default_threads,
+                        name_strategy(name))
 
 
 def parse_args(argv):
@@ -94,11 +111,12 @@ def parse_args(argv):
                    help="comma-separated thread counts: torch.set_num_threads and sightline's threads:N (2)")
     p.add_argument("--min-time", type=positive(float), default=0.5,
                    help="seconds each configuration is timed per round (0.5)")
-    p.add_argument("--benchmarks", default="BM_PicIteration/K:{K}/H:{H}/threads:{threads},"
-                   "BM_PicIterationFloat/K:{K}/H:{H}/threads:{threads}",
+    p.add_argument("--benchmarks",
+                   default=",".join(f"{b}/K:{{K}}/H:{{H}}/threads:{{threads}}" for b in DEFAULT_BENCHMARKS),
                    help="comma-separated sightline_bench names ({K}, {H} filled in, {threads} by each "
-                   "--threads); a name containing 'Float' is compared with torch float32, any other with "
-                   "float64, at the name's threads:N")
+                   "--threads); a name containing 'Kernel' is compared with torch KMPPI, 'Smooth' with "
+                   "SMPPI, any other with MPPI; containing 'Float' with torch float32, any other with "
+                   "float64; at the name's threads:N")
     p.add_argument("--upstream", type=pathlib.Path,
                    default=pathlib.Path(os.environ.get("SIGHTLINE_UPSTREAM", BUILD / "upstream")),
                    help="folder with checkouts pytorch_mppi/ and arm_pytorch_utilities/ "
@@ -123,18 +141,21 @@ def sha256(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def load_upstream(folder):
-    """pytorch_mppi's MPPI class from the checkouts in `folder`, and what was loaded."""
+def load_upstream(folder, prog=PROG):
+    """pytorch_mppi's classes from the checkouts in `folder` (MPPI, KMPPI, SMPPI and KMPPI's
+    RBFKernel, as attributes), and what was loaded. Raises BadInput naming --upstream when a file
+    is missing; `prog` names the script in the note on a file that is not the pinned version."""
+    for name, pin in UPSTREAM.items():  # every file before any note on one
+        if not (folder / name / pin["file"]).is_file():
+            raise BadInput(f"--upstream: {folder}: no {name}/{pin['file']} "
+                           f"(a checkout of {pin['repository']} at {pin['commit'][:12]})")
     loaded = {}
     for name, pin in UPSTREAM.items():
         path = folder / name / pin["file"]
-        if not path.is_file():
-            raise BadInput(f"--upstream: {folder}: no {name}/{pin['file']} "
-                           f"(a checkout of {pin['repository']} at {pin['commit'][:12]})")
         digest = sha256(path)
         loaded[name] = dict(pin, path=str(path), sha256=digest, matches_pin=digest == pin["sha256"])
         if digest != pin["sha256"]:
-            print(f"{PROG}: note: {path} is not the pinned version ({pin['commit'][:12]})", file=sys.stderr)
+            print(f"{prog}: note: {path} is not the pinned version ({pin['commit'][:12]})", file=sys.stderr)
     spec = importlib.util.spec_from_file_location("arm_pytorch_utilities.tensor_utils",
                                                   loaded["arm_pytorch_utilities"]["path"])
     tensor_utils = importlib.util.module_from_spec(spec)
@@ -145,8 +166,9 @@ def load_upstream(folder):
     sys.modules["arm_pytorch_utilities"] = package
     sys.modules["arm_pytorch_utilities.tensor_utils"] = tensor_utils
     sys.path.insert(0, str(folder / "pytorch_mppi" / "src"))
-    from pytorch_mppi import MPPI
-    return MPPI, loaded
+    from pytorch_mppi import mppi
+    classes = types.SimpleNamespace(MPPI=mppi.MPPI, KMPPI=mppi.KMPPI, SMPPI=mppi.SMPPI, RBFKernel=mppi.RBFKernel)
+    return classes, loaded
 
 
 def available_benchmarks(bench, names):
@@ -226,6 +248,14 @@ def machine(torch, default_threads):
             "torch_parallel_info": torch.__config__.parallel_info()}
 
 
+def write_record(record, out):
+    """`record` as indented JSON to `out`, whole or not at all (through a file beside it)."""
+    with tempfile.NamedTemporaryFile("w", dir=out.resolve().parent, delete=False, suffix=".tmp") as f:
+        json.dump(record, f, indent=1)
+        f.write("\n")
+    os.replace(f.name, out)
+
+
 def git_revision():
     done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True)
     return done.stdout.strip() if done.returncode == 0 else "unknown"
@@ -254,42 +284,62 @@ def markdown(summary, of_what):
     return "\n".join(lines)
 
 
-def run(args):
-    bench = BUILD / "bin" / "sightline_bench"
-    if not os.access(bench, os.X_OK):
-        raise BadInput(f"{bench}: not built (run scripts/setup, or set SIGHTLINE_BUILD_DIR)")
+def import_sightline():
+    """The sightline module of the build folder, and scripts/ on the path (for torch_problem)."""
     sys.path.insert(0, str(BUILD / "python"))
     sys.path.insert(0, str(ROOT / "scripts"))
     try:
         import sightline
     except ImportError as e:
         raise BadInput(f"{BUILD / 'python'}: the sightline module is not built ({e})")
-    import torch
-    from torch_problem import TorchBenchmarkProblem
+    return sightline
 
-    mppi_class, upstream = load_upstream(args.upstream)
+
+def checked_problem(sightline, torch, dtype_name):
+    """The torch problem in `dtype_name` after check_same_problem, and the difference it measured;
+    RuntimeError when the costs differ beyond that precision's rounding."""
+    from torch_problem import TorchBenchmarkProblem
+    problem = TorchBenchmarkProblem(sightline, getattr(torch, dtype_name))
+    difference = check_same_problem(sightline, torch, problem)
+    if difference > (1e-9 if dtype_name == "float64" else 1e-5):
+        raise RuntimeError(f"torch {dtype_name}: the torch problem's costs differ from sightline's by "
+                           f"{difference:.3g} (relative)")
+    return problem, difference
+
+
+def run(args):
+    bench = BUILD / "bin" / "sightline_bench"
+    if not os.access(bench, os.X_OK):
+        raise BadInput(f"{bench}: not built (run scripts/setup, or set SIGHTLINE_BUILD_DIR)")
+    sightline = import_sightline()
+    import torch
+    from torch_problem import KERNEL_WIDTH_STEPS, RATE_DT_S, SMOOTHNESS_WEIGHT, SUPPORT_POINTS, VARIANTS
+
+    classes, upstream = load_upstream(args.upstream)
     found = available_benchmarks(bench, args.benchmarks)
     for name, reported in found.items():
         if reported is None:
             print(f"{PROG}: note: sightline_bench has no {name}: skipped")
     reported = {n: r for n, r in found.items() if r is not None}
+    # MPPI always (as before the other strategies), KMPPI and SMPPI where a name needs them.
+    strategies = ["white"] + [s for s in ("kernel", "smooth") if any(name_strategy(n) == s for n in reported)]
     default_threads = torch.get_num_threads()
     torch.manual_seed(1)
     sample_steps = args.samples * args.horizon
 
-    controllers, agreement = {}, {}
+    problems, agreement = {}, {}
     for dtype_name in TORCH_DTYPES:
-        problem = TorchBenchmarkProblem(sightline, getattr(torch, dtype_name))
-        agreement[dtype_name] = check_same_problem(sightline, torch, problem)
-        if agreement[dtype_name] > (1e-9 if dtype_name == "float64" else 1e-5):
-            raise RuntimeError(f"torch {dtype_name}: the torch problem's costs differ from sightline's by "
-                               f"{agreement[dtype_name]:.3g} (relative)")
-        for threads in args.threads:
-            torch.set_num_threads(threads)
-            mppi = problem.mppi(mppi_class, args.samples, args.horizon)
-            for _ in range(WARMUP_COMMANDS):
-                mppi.command(problem.start)
-            controllers[torch_config(dtype_name, threads)] = (mppi, problem.start, threads)
+        problems[dtype_name], agreement[dtype_name] = checked_problem(sightline, torch, dtype_name)
+    controllers = {}
+    for strategy in strategies:
+        for dtype_name in TORCH_DTYPES:
+            problem = problems[dtype_name]
+            for threads in args.threads:
+                torch.set_num_threads(threads)
+                mppi = problem.controller(classes, strategy, args.samples, args.horizon)
+                for _ in range(WARMUP_COMMANDS):
+                    mppi.command(problem.start)
+                controllers[torch_config(dtype_name, threads, strategy)] = (mppi, problem.start, threads)
 
     order = list(controllers) + ([SIGHTLINE] if reported else [])
     rounds, context = [], None
@@ -327,16 +377,17 @@ def run(args):
         "min_time_s": args.min_time,
         "problem": finite_json(sightline.benchmark_config(samples=args.samples, horizon=args.horizon)),
         "problem_check_max_relative_difference": agreement,
+        "torch_controllers": {torch_config(d, t, s): VARIANTS[s] for s in strategies for d in TORCH_DTYPES
+                              for t in args.threads},
+        "strategy_settings": {"support_points": SUPPORT_POINTS, "kernel_width_steps": KERNEL_WIDTH_STEPS,
+                              "rate_dt_s": RATE_DT_S, "smoothness_weight": SMOOTHNESS_WEIGHT},
         "machine": machine(torch, default_threads), "sightline_bench_context": context,
         "sightline_revision": git_revision(), "upstream": upstream,
         "skipped": [n for n, rep in found.items() if rep is None],
         "per_round": rounds, "quiet_rounds": f"other programs below {QUIET_CORES} cores",
         "summary": summaries,
     }
-    with tempfile.NamedTemporaryFile("w", dir=args.out.resolve().parent, delete=False, suffix=".tmp") as f:
-        json.dump(record, f, indent=1)
-        f.write("\n")
-    os.replace(f.name, args.out)
+    write_record(record, args.out)
     for kind, summary in summaries.items():
         print(markdown(summary, "rounds" if kind == "all" else f"quiet rounds (other programs < {QUIET_CORES} cores)"))
     print(f"{PROG}: wrote {args.out}", file=sys.stderr)
