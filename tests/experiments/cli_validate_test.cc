@@ -233,6 +233,33 @@ TEST_F(CliValidate, BadPredictionHorizonExitsTwoAndWritesNothing) {
 // The perception section: a negative range or sd, a probability outside [0, 1], a non-boolean
 // `shared`, and a miss burst the scenario's step cannot realise: one line naming the key and the
 // value, exit 2, before any output directory exists.
+// Every bad sampling strategy key is one line naming the key and the value, exit 2, nothing written;
+// the chosen strategy's range checks include the horizon.
+TEST_F(CliValidate, BadSamplingStrategyExitsTwoAndWritesNothing) {
+  const std::pair<const char*, const char*> cases[] = {
+      {R"("strategy": "pink")",
+       "/sampler/strategy: unknown strategy (expected one of white, smooth, kernel, colored) (got \"pink\")"},
+      {R"("strategy": "kernel", "support_points": 1)", "/sampler/support_points: must be in [2, 256] (got 1)"},
+      {R"("strategy": "kernel", "support_points": 40)",
+       "/sampler: support_points: must be in [2, 30] (the horizon 30, at most 256) (got 40)"},
+      {R"("strategy": "kernel", "kernel_width_steps": 0)", "/sampler/kernel_width_steps: must be > 0 (got 0)"},
+      {R"("strategy": "colored", "cutoff_hz": -1)", "/sampler/cutoff_hz: must be > 0 (got -1)"},
+      {R"("strategy": "smooth", "rate_dt_s": 0)", "/sampler/rate_dt_s: must be > 0 (got 0)"},
+      {R"("strategy": "smooth", "smoothness_weight": -1)", "/sampler/smoothness_weight: must be >= 0 (got -1)"}};
+  for (const auto& [body, message] : cases) {
+    const fs::path file = write("bad.json", std::string(R"({"schema": "sightline.controller/1", "sampler": {)") + body + "}}");
+    for (const char* cmd : {"run", "sweep", "config"}) {
+      std::vector<std::string> args = {cmd, "--config", file.string()};
+      if (std::string(cmd) != "config") args.insert(args.end(), {"--out", (dir_ / "out").string()});
+      if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << cmd << " " << body;
+      EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << body;
+      EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << body;
+    }
+  }
+}
+
 TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
   const std::pair<const char*, const char*> cases[] = {
       {R"("range_m": -8)", "/perception/range_m: must be > 0 (got -8)"},
