@@ -44,6 +44,16 @@ StrategyTables make_strategy_tables(const PicConfig& config) {
       s.interpolation.resize(static_cast<std::size_t>(h) * m);
       for (int t = 0; t < h; ++t)
         for (int j = 0; j < m; ++j) s.interpolation[static_cast<std::size_t>(t) * m + j] = static_cast<float>(wt(j, t));
+      const int half = m / 2, stride = s.mirrored_stride();
+      s.mirrored.assign(static_cast<std::size_t>((h + 1) / 2) * stride, 0.0f);
+      for (int t = 0; t < (h + 1) / 2; ++t) {
+        float* row = s.mirrored.data() + static_cast<std::size_t>(t) * stride;
+        for (int j = 0; j < half; ++j) {
+          row[j] = static_cast<float>((wt(j, t) + wt(m - 1 - j, t)) / 2);
+          row[half + j] = static_cast<float>((wt(j, t) - wt(m - 1 - j, t)) / 2);
+        }
+        if (m % 2 == 1) row[2 * half] = static_cast<float>(wt(half, t));
+      }
       break;
     }
     case SamplingStrategy::kColored: {

@@ -36,6 +36,10 @@ struct StrategyTables {
   SamplingStrategy kind = SamplingStrategy::kWhite;
   int draws = 0;                     ///< steps of normals drawn per sample: M for kernel, else H
   std::vector<float> interpolation;  ///< kernel: W[t * M + j]
+  /// kernel, per step t < ceil(H / 2): A_tj = (W_tj + W_t,M-1-j) / 2 and B_tj = (W_tj - W_t,M-1-j) / 2
+  /// for j < M / 2, then W_tc of the middle point c when M is odd (mirrored_stride() floats a step).
+  std::vector<float> mirrored;
+  int mirrored_stride() const { return draws / 2 * 2 + draws % 2; }
   float alpha = 0, beta = 0;         ///< colored
   double rate_dt = 1.0;              ///< smooth
   double smoothness_weight = 0.0;    ///< smooth
@@ -51,9 +55,9 @@ StrategyTables make_strategy_tables(const PicConfig& config);
 
 /// Shapes one sample's (F = float) or kFloatLanes samples' (F = simd::PackF) drawn normals into the
 /// H steps' normals the controls use. Row r = D j + axis of the drawn normals holds lanes_of<F>
-/// floats at drawn + r * lanes_of<F>; put(r, value) receives row r = D t + axis of the shaped
-/// ones, in increasing r, after every read of drawn row r (so `put` may overwrite it: colored
-/// shapes in place). Only for strategies that shape().
+/// floats at drawn + r * lanes_of<F>; put(r, value) receives each row r = D t + axis of the
+/// shaped ones once: colored in increasing r, after every read of drawn row r (so `put` may
+/// overwrite it: colored shapes in place), kernel in any order. Only for strategies that shape().
 template <class F, int D, class Put>
 [[gnu::always_inline]] inline void shape_normals(const StrategyTables& s, int horizon, const float* drawn, Put&& put) {
   static_assert(std::is_same_v<simd::Element<F>, float>, "the noise is shaped in single precision");
@@ -66,30 +70,54 @@ template <class F, int D, class Put>
     }
   };
   if (s.kind == SamplingStrategy::kKernel) {
-    // z_t = z_0 W_t0, then + z_j W_tj by fused multiply-adds in j order. kSteps steps at a time,
-    // so that kSteps * D sums are in flight (one sum is a chain of M dependent multiply-adds) and
-    // each support row loaded serves all of them; the tail one step at a time.
-    const int m = s.draws;
+    // The support points and the steps are symmetric about the horizon's middle, so row H-1-t of
+    // W is row t reversed: with p_j = z_j + z_{M-1-j} and q_j = z_j - z_{M-1-j} (j < M/2), and
+    // the middle point's z_c when M is odd, S_t = sum_j A_tj p_j (+ W_tc z_c) and
+    // T_t = sum_j B_tj q_j give z_t = S_t + T_t and z_{H-1-t} = S_t - T_t (StrategyTables::
+    // mirrored): half the multiply-adds of W z. kSteps pairs of steps at a time, so that
+    // 2 kSteps D sums are in flight and each p, q formed serves all of them.
+    const int m = s.draws, half = m / 2, stride = s.mirrored_stride();
+    const bool middle = m % 2 == 1;
     const auto steps = [&]<int kSteps>(int t0) {
-      const float* w = s.interpolation.data() + static_cast<std::size_t>(t0) * m;
-      F acc[kSteps][D];
+      const float* w = s.mirrored.data() + static_cast<std::size_t>(t0) * stride;
+      F sum[kSteps][D], diff[kSteps][D];
       for (int i = 0; i < D; ++i) {
-        const F z = row(i);
-        for (int n = 0; n < kSteps; ++n) acc[n][i] = z * w[n * m];
-      }
-      for (int j = 1; j < m; ++j) {
-        for (int i = 0; i < D; ++i) {
-          const F z = row(D * j + i);
-          for (int n = 0; n < kSteps; ++n) acc[n][i] = simd::fma(z, w[n * m + j], acc[n][i]);
+        const F lo = row(i), hi = row(D * (m - 1) + i);
+        const F p = lo + hi, q = lo - hi;
+        for (int n = 0; n < kSteps; ++n) {
+          sum[n][i] = p * w[n * stride];
+          diff[n][i] = q * w[n * stride + half];
         }
       }
-      for (int n = 0; n < kSteps; ++n)
-        for (int i = 0; i < D; ++i) put(D * (t0 + n) + i, acc[n][i]);
+      for (int j = 1; j < half; ++j) {
+        for (int i = 0; i < D; ++i) {
+          const F lo = row(D * j + i), hi = row(D * (m - 1 - j) + i);
+          const F p = lo + hi, q = lo - hi;
+          for (int n = 0; n < kSteps; ++n) {
+            sum[n][i] = simd::fma(p, w[n * stride + j], sum[n][i]);
+            diff[n][i] = simd::fma(q, w[n * stride + half + j], diff[n][i]);
+          }
+        }
+      }
+      if (middle) {
+        for (int i = 0; i < D; ++i) {
+          const F z = row(D * half + i);
+          for (int n = 0; n < kSteps; ++n) sum[n][i] = simd::fma(z, w[n * stride + 2 * half], sum[n][i]);
+        }
+      }
+      for (int n = 0; n < kSteps; ++n) {
+        const int t = t0 + n, mirror = horizon - 1 - t;
+        for (int i = 0; i < D; ++i) {
+          put(D * t + i, sum[n][i] + diff[n][i]);
+          if (mirror != t) put(D * mirror + i, sum[n][i] - diff[n][i]);
+        }
+      }
     };
-    constexpr int kSteps = 4;
+    constexpr int kSteps = 2;
+    const int pairs = (horizon + 1) / 2;  // step t < pairs is paired with H - 1 - t (itself in the middle)
     int t = 0;
-    for (; t + kSteps <= horizon; t += kSteps) steps.template operator()<kSteps>(t);
-    for (; t < horizon; ++t) steps.template operator()<1>(t);
+    for (; t + kSteps <= pairs; t += kSteps) steps.template operator()<kSteps>(t);
+    for (; t < pairs; ++t) steps.template operator()<1>(t);
   } else {
     F y[D];
     for (int i = 0; i < D; ++i) {

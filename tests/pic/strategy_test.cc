@@ -9,6 +9,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -170,6 +171,29 @@ TEST(Strategies, KernelInterpolatesThroughItsSupportPoints) {
   const double g = k(30), k0 = k(12), k1 = k(18);
   EXPECT_NEAR(two.interpolation[12 * 2 + 0], (k0 - g * k1) / (1 - g * g), 1e-6);
   EXPECT_NEAR(two.interpolation[12 * 2 + 1], (k1 - g * k0) / (1 - g * g), 1e-6);
+}
+
+// The kernel shapes by the mirrored tables (half the multiply-adds): the same z = W z as the
+// plain interpolation to float rounding, for odd and even M and H.
+TEST(Strategies, MirroredInterpolationIsWTimesZ) {
+  for (const auto [m, h] : {std::pair{2, 3}, {5, 17}, {10, 50}, {7, 7}, {4, 30}}) {
+    PicConfig c = benchmark_config(8, h);
+    c.strategy = SamplingStrategy::kKernel;
+    c.support_points = m;
+    c.kernel_width_steps = 0.6 * (h - 1) / (m - 1) + 0.5;
+    const StrategyTables s = make_strategy_tables(c);
+    constexpr int D = 3;
+    std::vector<float> z(static_cast<std::size_t>(D) * m), shaped(static_cast<std::size_t>(D) * h, NAN);
+    for (std::size_t r = 0; r < z.size(); ++r) z[r] = std::sin(1.7f * static_cast<float>(r) + 0.3f) * 2.0f;
+    shape_normals<float, D>(s, h, z.data(), [&](int r, float v) { shaped[r] = v; });
+    for (int t = 0; t < h; ++t) {
+      for (int i = 0; i < D; ++i) {
+        double expected = 0;
+        for (int j = 0; j < m; ++j) expected += double(s.interpolation[t * m + j]) * z[D * j + i];
+        EXPECT_NEAR(shaped[D * t + i], expected, 2e-6) << "M " << m << " H " << h << " t " << t << " axis " << i;
+      }
+    }
+  }
 }
 
 // Colored noise keeps unit variance at every step and has the AR(1) correlation alpha^lag.
