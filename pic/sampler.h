@@ -32,8 +32,12 @@ class BasicSampler {
   virtual const std::vector<Control>& nominal() const = 0;
   /// Sets the nominal sequence; with the smooth strategy the nominal rate restarts at zero.
   virtual void set_nominal(const std::vector<Control>& nominal) = 0;
-  /// The smooth strategy's nominal rate (pic/sampling_strategy.h), H controls; empty otherwise.
-  virtual const std::vector<Control>& rate() const = 0;
+  /// The smooth strategy's nominal rate (pic/sampling_strategy.h), H controls; empty otherwise
+  /// (the default, so that a sampler of one's own without the strategies need not define it).
+  virtual const std::vector<Control>& rate() const {
+    static const std::vector<Control> kNone;
+    return kNone;
+  }
   virtual const PicConfig& config() const = 0;
   /// Softmax weights of the K samples in the last iterate() (sum 1), sample order; empty before.
   virtual std::span<const double> weights() const { return {}; }
