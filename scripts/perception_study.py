@@ -22,7 +22,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import study_pool  # noqa: E402
-from autotune_runs import sightline_binary, write_atomic  # noqa: E402
+from autotune_runs import write_atomic  # noqa: E402
 from study_pool import aux_mean, aux_values, effect, excludes_zero, mean_of, show  # noqa: E402
 
 PROG = "perception_study.py"
@@ -268,13 +268,7 @@ def write(out, study, runs, report=None, figure_path=None):
     """DIR/perception_pooled.json, DIR/perception.md, the figure and, given `report`, its section."""
     out = pathlib.Path(out)
     roots, levels, names = levels_of(study)
-    families = sorted({f for name in names.values() for f, _ in runs.get(name, {})})
-    if not families:
-        fail(f"{out / 'runs.jsonl'}: no run of the study's variants")
-    for name in names.values():
-        missing = sorted(set(families) - {f for f, _ in runs.get(name, {})})
-        if missing:
-            fail(f"{out / 'runs.jsonl'}: variant {name} has no run of {', '.join(missing)}")
+    families = study_pool.scenarios_flown(PROG, out, runs, names.values())
     pairs = remedy_pairs(levels)
     try:
         pooled = rows_for(roots, levels, names, runs, families)
@@ -305,12 +299,7 @@ def write(out, study, runs, report=None, figure_path=None):
 
 
 def main():
-    ap = study_pool.arguments(__doc__, "perception")
-    ap.add_argument("--figure")
-    args = study_pool.checked(PROG, ap)
-    out = pathlib.Path(args.out)
-    study, runs = study_pool.sweep(PROG, sightline_binary(), out, args)
-    write(out, study, runs, args.report, args.figure)
+    study_pool.main_with_figure(PROG, __doc__, "perception", write)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import study_pool  # noqa: E402
-from autotune_runs import sightline_binary, write_atomic  # noqa: E402
+from autotune_runs import write_atomic  # noqa: E402
 from study_pool import aux_mean, effect, mean_of, show  # noqa: E402
 
 PROG = "strategy_study.py"
@@ -198,13 +198,7 @@ def write(out, study, runs, report=None, figure_path=None):
     """DIR/strategies_pooled.json, DIR/strategies.md, the figure and, given `report`, its section."""
     out = pathlib.Path(out)
     strategies, ks, names = levels_of(study)
-    scenarios = sorted({sc for name in names.values() for sc, _ in runs.get(name, {})})
-    if not scenarios:
-        fail(f"{out / 'runs.jsonl'}: no run of the study's variants")
-    for name in names.values():
-        missing = sorted(set(scenarios) - {sc for sc, _ in runs.get(name, {})})
-        if missing:
-            fail(f"{out / 'runs.jsonl'}: variant {name} has no run of {', '.join(missing)}")
+    scenarios = study_pool.scenarios_flown(PROG, out, runs, names.values())
     horizon = horizon_of(out, runs, names)
     try:
         pooled = rows_for(strategies, ks, names, runs, scenarios, horizon)
@@ -228,12 +222,7 @@ def write(out, study, runs, report=None, figure_path=None):
 
 
 def main():
-    ap = study_pool.arguments(__doc__, "strategies")
-    ap.add_argument("--figure")
-    args = study_pool.checked(PROG, ap)
-    out = pathlib.Path(args.out)
-    study, runs = study_pool.sweep(PROG, sightline_binary(), out, args)
-    write(out, study, runs, args.report, args.figure)
+    study_pool.main_with_figure(PROG, __doc__, "strategies", write)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from autotune_runs import cli, summary, write_atomic  # noqa: E402
+from autotune_runs import cli, sightline_binary, summary, write_atomic  # noqa: E402
 
 
 def fail(prog, message):
@@ -61,6 +61,29 @@ def sweep(prog, binary, out, args):
     if code != 0:
         fail(prog, f"sightline sweep --study {args.study}: exit {code}: {err.strip()}")
     return json.loads((pathlib.Path(out) / "study.json").read_text()), read_runs(out)
+
+
+def scenarios_flown(prog, out, runs, names):
+    """The scenarios (or families) the variants `names` flew, sorted; exit 2 when they flew none or
+    one of them lacks a scenario another flew (the pairing would silently drop it)."""
+    flown = sorted({sc for name in names for sc, _ in runs.get(name, {})})
+    if not flown:
+        fail(prog, f"{pathlib.Path(out) / 'runs.jsonl'}: no run of the study's variants")
+    for name in names:
+        missing = sorted(set(flown) - {sc for sc, _ in runs.get(name, {})})
+        if missing:
+            fail(prog, f"{pathlib.Path(out) / 'runs.jsonl'}: variant {name} has no run of {', '.join(missing)}")
+    return flown
+
+
+def main_with_figure(prog, doc, study, write):
+    """A study script's main: its flags and --figure, the sweep, then write(out, study, runs, report, figure)."""
+    ap = arguments(doc, study)
+    ap.add_argument("--figure")
+    args = checked(prog, ap)
+    out = pathlib.Path(args.out)
+    study_doc, runs = sweep(prog, sightline_binary(), out, args)
+    write(out, study_doc, runs, args.report, args.figure)
 
 
 def aux_values(record, metric):

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,24 @@ class CliValidate : public ::testing::Test {
     const fs::path p = dir_ / name;
     std::ofstream(p, std::ios::binary) << text;
     return p;
+  }
+
+  // Each (body, message): a configuration file whose `section` holds `body` is refused by run,
+  // sweep and config with "<file>: <message>", exit 2, and no output folder.
+  void expect_section_refused(const std::string& section, std::span<const std::pair<const char*, const char*>> cases) const {
+    for (const auto& [body, message] : cases) {
+      const fs::path file =
+          write("bad.json", R"({"schema": "sightline.controller/1", ")" + section + R"(": {)" + body + "}}");
+      for (const char* cmd : {"run", "sweep", "config"}) {
+        std::vector<std::string> args = {cmd, "--config", file.string()};
+        if (std::string(cmd) != "config") args.insert(args.end(), {"--out", (dir_ / "out").string()});
+        if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
+        const Outcome o = run(args);
+        EXPECT_EQ(o.exit_code, 2) << cmd << " " << body;
+        EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << body;
+        EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << body;
+      }
+    }
   }
 
   fs::path dir_;
@@ -246,18 +265,7 @@ TEST_F(CliValidate, BadSamplingStrategyExitsTwoAndWritesNothing) {
       {R"("strategy": "colored", "cutoff_hz": -1)", "/sampler/cutoff_hz: must be > 0 (got -1)"},
       {R"("strategy": "smooth", "rate_dt_s": 0)", "/sampler/rate_dt_s: must be > 0 (got 0)"},
       {R"("strategy": "smooth", "smoothness_weight": -1)", "/sampler/smoothness_weight: must be >= 0 (got -1)"}};
-  for (const auto& [body, message] : cases) {
-    const fs::path file = write("bad.json", std::string(R"({"schema": "sightline.controller/1", "sampler": {)") + body + "}}");
-    for (const char* cmd : {"run", "sweep", "config"}) {
-      std::vector<std::string> args = {cmd, "--config", file.string()};
-      if (std::string(cmd) != "config") args.insert(args.end(), {"--out", (dir_ / "out").string()});
-      if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
-      const Outcome o = run(args);
-      EXPECT_EQ(o.exit_code, 2) << cmd << " " << body;
-      EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << body;
-      EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << body;
-    }
-  }
+  expect_section_refused("sampler", cases);
 }
 
 TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
@@ -268,18 +276,7 @@ TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
       {R"("detection_probability": 1.2)", "/perception/detection_probability: must be in [0, 1] (got 1.2)"},
       {R"("detection_probability": -0.1)", "/perception/detection_probability: must be in [0, 1] (got -0.1)"},
       {R"("shared": "yes")", "/perception/shared: expected true or false (got \"yes\")"}};
-  for (const auto& [body, message] : cases) {
-    const fs::path file = write("bad.json", std::string(R"({"schema": "sightline.controller/1", "perception": {)") + body + "}}");
-    for (const char* cmd : {"run", "sweep", "config"}) {
-      std::vector<std::string> args = {cmd, "--config", file.string()};
-      if (std::string(cmd) != "config") args.insert(args.end(), {"--out", (dir_ / "out").string()});
-      if (std::string(cmd) == "run") args.insert(args.end(), {"--scenario", "s1_trees"});
-      const Outcome o = run(args);
-      EXPECT_EQ(o.exit_code, 2) << cmd << " " << body;
-      EXPECT_EQ(o.err, file.string() + ": " + message + "\n") << cmd << " " << body;
-      EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd << " " << body;
-    }
-  }
+  expect_section_refused("perception", cases);
   const fs::path burst = write("burst.json", R"({"schema": "sightline.controller/1",
       "perception": {"detection_probability": 0.2, "miss_burst_s": 0.1}})");
   for (const char* cmd : {"run", "sweep"}) {
