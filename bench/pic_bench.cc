@@ -11,6 +11,8 @@
 
 #include "iterations.h"
 #include "pic/benchmark_problem.h"
+#include "pic/double_integrator_model.h"
+#include "pic/model_fast_sampler.h"
 #include "pic/normal.h"
 #include "pic/sampler.h"
 
@@ -99,6 +101,65 @@ void BM_NoiseDraw(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * samples * horizon);
 }
+
+// An urban street: N spheres (radius 0.8 to 1.2 m) on a 2 m lattice filling two rows of
+// building blocks (10 m long, 6 m cross streets) at 6 <= |y| <= 10, 0 <= z <= 12, slice by slice
+// along x from x = -10; the UAV in the street at (0, 0, 4) with the aux UAVs' limits (3 m/s^2 per
+// axis, 3 m/s), the goal 30 m ahead and a view target 5 m ahead, the occlusion term on.
+PicProblem street_problem(int spheres) {
+  PicProblem p;
+  p.start.p = Vec3(0, 0, 4);
+  p.start.v = Vec3(1, 0, 0);
+  p.goal = Vec3(30, 0, 4);
+  p.has_view_target = true;
+  p.view_target.p = Vec3(5, 0, 4);
+  p.view_target.v = Vec3(1, 0, 0);
+  for (int slice = 0; static_cast<int>(p.obstacles.size()) < spheres; ++slice) {
+    const double x = -10.0 + 16.0 * (slice / 5) + 2.0 * (slice % 5);
+    for (int k = 0; k < 42 && static_cast<int>(p.obstacles.size()) < spheres; ++k) {
+      const double z = 2.0 * (k / 6), y = (6.0 + 2.0 * (k % 3)) * (k % 6 < 3 ? 1 : -1);
+      const double radius = 0.8 + 0.1 * ((7 * static_cast<int>(p.obstacles.size())) % 5);
+      p.obstacles.push_back(Obstacle{Vec3(x, y, z), radius, Vec3::Zero()});
+    }
+  }
+  return p;
+}
+
+UavModelParams street_model() {
+  UavModelParams m;
+  m.max_speed = 3.0;
+  m.weights[UavCostTerms::kOcclusion] = 50.0;
+  return m;
+}
+
+// One iteration (K 4096, H 50) on the street of N spheres; `cull` false tests every sphere at
+// every step, for the gain.
+void BM_PicIterationSpheresIn(benchmark::State& state, bool cull) {
+  const int spheres = static_cast<int>(state.range(0));
+  constexpr int kSamples = 4096, kHorizon = 50;
+  DoubleIntegratorModel<> model(street_model());
+  model.set_obstacle_culling(cull);
+  auto sampler = make_fast_sampler(benchmark_config(kSamples, kHorizon), model, static_cast<int>(state.range(1)));
+  const PicProblem problem = street_problem(spheres);
+  run_iterations(state, *sampler, problem, kSamples, kHorizon);
+  model.prepare(benchmark_config(kSamples, kHorizon), problem);
+  double kept = 0;
+  for (int t = 0; t < kHorizon; ++t) kept += model.obstacle_spheres(t) + model.occlusion_spheres(t);
+  state.counters["kept_per_step"] = kept / (2.0 * kHorizon);  // spheres per term and step, mean
+}
+void BM_PicIterationSpheres(benchmark::State& state) { BM_PicIterationSpheresIn(state, true); }
+void BM_PicIterationSpheresUnculled(benchmark::State& state) { BM_PicIterationSpheresIn(state, false); }
+
+BENCHMARK(BM_PicIterationSpheres)
+    ->ArgNames({"N", "threads"})
+    ->ArgsProduct({{3, 32, 128, 512}, {2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PicIterationSpheresUnculled)
+    ->ArgNames({"N", "threads"})
+    ->ArgsProduct({{3, 32, 128, 512}, {2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_PicIteration)
     ->ArgNames({"K", "H", "threads"})

@@ -57,6 +57,9 @@ void check_trajectory(const Trajectory& traj, double fov_half_angle_rad,
     SIGHTLINE_CHECK(std::isfinite(r) && r > 0.0, "trajectory: obstacle_radius[", o,
                     "]: must be positive (got ", r, ")");
   }
+  for (size_t o = 0; o < traj.shape_spheres.size(); ++o)
+    SIGHTLINE_CHECK(traj.shape_spheres[o].shape >= 0 && traj.shape_spheres[o].shape < static_cast<int>(traj.shapes.size()),
+                    "trajectory: shape_spheres[", o, "]: names no shape (got ", traj.shape_spheres[o].shape, ")");
   SIGHTLINE_CHECK(fov_half_angle_rad > 0.0 && fov_half_angle_rad < std::acos(-1.0) / 2,
                   "metrics: fov_half_angle_rad: must be in (0, pi/2) (got ", fov_half_angle_rad,
                   ")");
@@ -73,10 +76,33 @@ double percent(const std::vector<bool>& flags) {
   return 100.0 * static_cast<double>(count) / static_cast<double>(flags.size());
 }
 
+// The shapes in the cone of state k: occlusion and volume against the true shapes, and whether
+// each shape's covering spheres would have judged its occlusion the same.
+void add_shapes_in_view(const Trajectory& traj, int k, const FovCone& cone, bool volumes, AuxMetrics& m) {
+  if (traj.shapes.empty()) return;
+  const double t = k * traj.dt;
+  std::vector<char> sphere_set_meets(traj.shapes.size(), 0);
+  for (const Obstacle& o : traj.shape_spheres)
+    if (!sphere_set_meets[o.shape] && cone_intersects_sphere(cone, o.center_at(t), o.radius)) sphere_set_meets[o.shape] = 1;
+  bool disagree = false;
+  for (std::size_t j = 0; j < traj.shapes.size(); ++j) {
+    const Shape shape = traj.shapes[j].at(t);
+    const bool meets = cone_intersects_shape(cone, shape);
+    disagree |= meets != static_cast<bool>(sphere_set_meets[j]);
+    if (!meets) continue;
+    m.occluded[k] = true;
+    if (!volumes) continue;
+    const BoundedVolume v = intersection_volume(cone, shape, kShapeVolumeRelTol);
+    m.intersection_volume_m3[k] += v.volume_m3;
+    m.intersection_volume_error_m3[k] += v.error_bound_m3;
+  }
+  if (disagree) m.sphere_set_disagreements.push_back(k);
+}
+
 }  // namespace
 
 RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
-                           double viewpoint_distance_m, double uav_radius_m) {
+                           double viewpoint_distance_m, double uav_radius_m, bool shape_volumes) {
   check_trajectory(traj, fov_half_angle_rad, viewpoint_distance_m, uav_radius_m);
   const int n_states = traj.num_states();
   const int n_uavs = static_cast<int>(traj.p.size());
@@ -91,6 +117,7 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
     AuxMetrics& m = out.aux[a];
     m.occluded.assign(n_states, false);
     m.intersection_volume_m3.assign(n_states, 0.0);
+    if (!traj.shapes.empty() && shape_volumes) m.intersection_volume_error_m3.assign(n_states, 0.0);
     double error_sum = 0.0;
     for (int k = 0; k < n_states; ++k) {
       const double dist = (main[k] - pos[k]).norm();
@@ -104,6 +131,8 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
           if ((traj.obstacle_centers[o][k] - pos[k]).norm() <= traj.obstacle_radius[o])
             m.occluded[k] = true;
         }
+        for (const Shape& shape : traj.shapes)
+          if (signed_distance_to_shape(shape.at(k * traj.dt), pos[k]) <= 0) m.occluded[k] = true;
         if (m.occluded[k]) out.occluded[k] = true;
         continue;
       }
@@ -115,6 +144,7 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
         m.occluded[k] = true;
         m.intersection_volume_m3[k] += intersection_volume(cone, c, r);
       }
+      add_shapes_in_view(traj, k, cone, shape_volumes, m);
       if (m.occluded[k]) out.occluded[k] = true;
     }
     m.distance_error_mean_m = error_sum / n_states;
@@ -154,6 +184,8 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
         clearance =
             std::min(clearance, (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o]);
       }
+      for (const Shape& shape : traj.shapes)
+        clearance = std::min(clearance, signed_distance_to_shape(shape.at(k * traj.dt), p) - uav_radius_m);
       for (int w = 0; w < n_uavs; ++w) {
         if (w != u) clearance = std::min(clearance, (p - traj.p[w][k]).norm() - 2.0 * uav_radius_m);
       }

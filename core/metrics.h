@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/shapes.h"
 #include "core/types.h"
 
 namespace sightline {
@@ -20,6 +21,10 @@ struct Trajectory {
   /// [uav][k] the acceleration the UAV's controller commanded at control step k (steps entries;
   /// the main UAV's before its operator's noise). Optional: empty, the smoothness metrics are 0.
   std::vector<std::vector<Vec3>> u;
+  /// Obstacles of other shapes at t = 0, moving rigidly at their velocity (core/shapes.h), and
+  /// their covering spheres at t = 0 (Obstacle::shape names the shape). Optional.
+  std::vector<Shape> shapes;
+  std::vector<Obstacle> shape_spheres;
 
   int num_states() const { return p.empty() ? 0 : static_cast<int>(p.front().size()); }
   int num_aux() const { return p.empty() ? 0 : static_cast<int>(p.size()) - 1; }
@@ -27,7 +32,12 @@ struct Trajectory {
 
 struct AuxMetrics {
   std::vector<bool> occluded;                   ///< [k] this UAV's FoV cone meets an obstacle
-  std::vector<double> intersection_volume_m3;   ///< [k] sum over obstacles of vol(cone /\ sphere)
+  std::vector<double> intersection_volume_m3;   ///< [k] sum over obstacles of vol(cone /\ obstacle)
+  /// With shapes: [k] the bound on the error of the shapes' part of intersection_volume_m3 (the
+  /// spheres' part is exact), and the states at which the cone meeting a shape's covering spheres
+  /// and the cone meeting the shape itself disagree (for any shape). Empty without shapes.
+  std::vector<double> intersection_volume_error_m3;
+  std::vector<int> sphere_set_disagreements;
   double occluded_percent = 0;
   double distance_error_max_m = 0;              ///< max_k | ||p_aux - p_main|| - alpha |
   double distance_error_mean_m = 0;
@@ -59,12 +69,21 @@ int steps_outside_box(const Trajectory& traj, const Vec3& lo, const Vec3& hi, do
 /// Computes every metric. `uav_radius_m` is subtracted in UAV-UAV clearances (0: points).
 /// UAV-obstacle clearance is ||p - c|| - r (obstacle radii are expected to include any margin);
 /// UAV-UAV clearance is ||p_i - p_j|| - 2 uav_radius_m. min_clearance_m is +infinity for a UAV
-/// with nothing to clear (no obstacles, no other UAV). Occlusion uses the exact cone-sphere test;
-/// a zero-length cone (aux on the main UAV) is occluded iff that point lies in an obstacle.
+/// with nothing to clear (no obstacles, no other UAV). A shape is its true geometry, so the
+/// UAV-shape clearance is its signed distance to the shape minus uav_radius_m. Occlusion uses the
+/// exact cone-sphere test and the exact cone-shape test (cone_intersects_shape; never the covering
+/// spheres); a zero-length cone (aux on the main UAV) is occluded iff that point lies in an
+/// obstacle or a shape.
 /// Throws InputError on inconsistent input: state counts that differ between UAVs, velocities
 /// or obstacles, obstacle radii that do not match the centers, non-finite positions, a
 /// non-positive radius, a half-angle outside (0, pi/2), a negative distance or UAV radius.
+/// `shape_volumes` false leaves the shapes out of intersection_volume_m3 (and its error bound
+/// empty): their cubature is the costliest metric, and a sweep records no per-step series.
 RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
-                           double viewpoint_distance_m, double uav_radius_m = 0.0);
+                           double viewpoint_distance_m, double uav_radius_m = 0.0, bool shape_volumes = true);
+
+/// The error the shapes' intersection volumes are refined to: this fraction of the smaller of the
+/// cone's and the shape's volumes (core/shapes.h intersection_volume).
+inline constexpr double kShapeVolumeRelTol = 0.03;
 
 }  // namespace sightline

@@ -187,8 +187,12 @@ void add_perception_metrics(RunMetrics& metrics, const Trajectory& traj, const s
       const Belief& b = beliefs[a][k];
       const Vec3& p = traj.p[a + 1][k];
       if (m.occluded[k] && !view_occluded(p, traj.p[0][k], fov_half_angle_rad, b.obstacles)) ++believed_clear_occluded;
-      for (std::size_t o = 0; o < traj.obstacle_radius.size(); ++o) {
-        const bool in_range = surface_distance(p, traj.obstacle_centers[o][k], traj.obstacle_radius[o]) <= range_m;
+      const std::size_t listed = traj.obstacle_radius.size();
+      for (std::size_t o = 0; o < listed + traj.shape_spheres.size(); ++o) {
+        // The sensed spheres are the listed ones, then the shapes' covering spheres (ids in that order).
+        const bool in_range = o < listed ? surface_distance(p, traj.obstacle_centers[o][k], traj.obstacle_radius[o]) <= range_m
+                                         : surface_distance(p, traj.shape_spheres[o - listed].center_at(k * traj.dt),
+                                                            traj.shape_spheres[o - listed].radius) <= range_m;
         if (in_range && !std::binary_search(b.ids.begin(), b.ids.end(), static_cast<int>(o))) ++m.missed_obstacle_steps;
       }
     }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "core/json_reader.h"
@@ -77,8 +78,49 @@ int spheres_per_tree(double height, double radius) {
   return std::max(1, static_cast<int>(std::floor((height - 2 * radius) / radius)) + 1);
 }
 
+// A generated tree at (x, y): its trunk from the ground to its canopy's centre, its top at `height`.
+Shape tree_shape(const ObstacleGenerator& g, double x, double y, double trunk_radius, double height, double canopy) {
+  Shape t;
+  t.type = ShapeType::kTree;
+  const double ground = g.region_min.z();
+  const double centre = ground + height - kCanopyAspect * canopy;
+  t.capsule = {Vec3(x, y, ground), Vec3(x, y, centre), trunk_radius};
+  t.canopy = {Vec3(x, y, centre), Vec3(canopy, canopy, kCanopyAspect * canopy)};
+  return t;
+}
+
+// A street building: frontage from x0, on side +1 (y above the street) or -1.
+Shape building(const StreetGenerator& g, double x0, double side, double width, double length, double depth, double height) {
+  Shape b;
+  b.type = ShapeType::kBox;
+  b.box.center = Vec3(x0 + 0.5 * length, g.y_m + side * (0.5 * width + 0.5 * depth), 0.5 * height);
+  b.box.half_extents_m = Vec3(0.5 * length, 0.5 * depth, 0.5 * height);
+  return b;
+}
+
+StreetGenerator read_street(const Reader& r, const json& v, const std::string& path, const Scenario& s) {
+  r.object(v, path, {"x_m", "y_m", "width_m", "height_m", "length_m", "depth_m", "gap_m"});
+  StreetGenerator g;
+  g.x_m = read_range(r, r.require(v, path, "x_m"), path + "/x_m", false);
+  if (!(g.x_m.hi > g.x_m.lo)) r.fail(path + "/x_m/1", "must be greater than x_m/0", json(g.x_m.hi));
+  g.y_m = r.number(r.require(v, path, "y_m"), path + "/y_m");
+  g.width_m = read_range(r, r.require(v, path, "width_m"), path + "/width_m", true);
+  g.height_m = read_range(r, r.require(v, path, "height_m"), path + "/height_m", true);
+  g.length_m = read_range(r, r.require(v, path, "length_m"), path + "/length_m", true);
+  g.depth_m = read_range(r, r.require(v, path, "depth_m"), path + "/depth_m", true);
+  g.gap_m = read_range(r, r.require(v, path, "gap_m"), path + "/gap_m", false);
+  // At most this many buildings a row, each covered by at most about the largest one's spheres.
+  const long long per_row = static_cast<long long>(std::floor((g.x_m.hi - g.x_m.lo) / (g.length_m.lo + g.gap_m.lo))) + 1;
+  const long long largest = covering_sphere_count(building(g, 0, 1, g.width_m.lo, g.length_m.hi, g.depth_m.hi, g.height_m.hi),
+                                                  s.sphere_tolerance_m);
+  if (2 * per_row * largest + static_cast<long long>(s.obstacles.size() + s.shape_spheres.size()) > kMaxSceneSpheres)
+    r.fail(path, concat("cannot fit: up to ", 2 * per_row, " buildings of up to ", largest, " covering spheres each at sphere_tolerance_m ",
+                        show_number(s.sphere_tolerance_m), " exceed ", kMaxSceneSpheres, " spheres"));
+  return g;
+}
+
 ObstacleGenerator read_generator(const Reader& r, const json& g, const std::string& path, const Scenario& s) {
-  r.object(g, path, {"count", "density_per_m3", "region", "radius_m", "height_m", "trees"});
+  r.object(g, path, {"count", "density_per_m3", "region", "radius_m", "height_m", "trees", "canopy_m"});
   ObstacleGenerator out;
   const json& region = r.require(g, path, "region");
   r.object(region, path + "/region", {"min", "max"});
@@ -96,13 +138,22 @@ ObstacleGenerator read_generator(const Reader& r, const json& g, const std::stri
   if (const json* h = r.find(g, "height_m")) out.height_m = read_range(r, *h, path + "/height_m", out.trees);
   else if (out.trees) r.fail(path, "missing required key 'height_m' (the trees' heights)");
   else out.height_m = {out.region_min.z(), out.region_max.z()};
+  if (const json* c = r.find(g, "canopy_m")) {
+    if (!out.trees) r.fail(path + "/canopy_m", "applies to trees only (trees: true)", *c);
+    out.tree_shapes = true;
+    out.canopy_m = read_range(r, *c, path + "/canopy_m", true);
+    // The canopy's centre, where the trunk ends, must stand above the ground.
+    if (!(out.height_m.lo > kCanopyAspect * out.canopy_m.hi))
+      r.fail(path + "/height_m/0", concat("must exceed ", kCanopyAspect, " x canopy_m's largest (",
+                                         show_number(kCanopyAspect * out.canopy_m.hi), ")"), json(out.height_m.lo));
+  }
 
   const json* count = r.find(g, "count");
   const json* density = r.find(g, "density_per_m3");
   if ((count != nullptr) == (density != nullptr)) r.fail(path, "expected exactly one of 'count' and 'density_per_m3'", g);
   const double volume = (out.region_max - out.region_min).prod();
   const int listed = static_cast<int>(s.obstacles.size());
-  const int per = out.trees ? spheres_per_tree(out.height_m.hi, out.radius_m.lo) : 1;
+  const int per = out.tree_shapes ? 0 : out.trees ? spheres_per_tree(out.height_m.hi, out.radius_m.lo) : 1;
   const std::string where = count ? path + "/count" : path + "/density_per_m3";
   if (count) {
     out.count = r.integer(*count, where, 0, kMaxObstacles);
@@ -113,6 +164,16 @@ ObstacleGenerator read_generator(const Reader& r, const json& g, const std::stri
     out.count = static_cast<int>(n);
   }
   const json& shown = count ? *count : *density;
+  if (out.tree_shapes) {
+    // The tallest, thinnest-trunked, widest tree bounds a tree's covering set.
+    const long long largest = covering_sphere_count(tree_shape(out, 0, 0, out.radius_m.lo, out.height_m.hi, out.canopy_m.hi),
+                                                    s.sphere_tolerance_m);
+    const long long spheres = static_cast<long long>(s.obstacles.size() + s.shape_spheres.size()) + out.count * largest;
+    if (spheres > kMaxSceneSpheres)
+      r.fail(where, concat("cannot fit: up to ", out.count, " trees of up to ", largest, " covering spheres each at sphere_tolerance_m ",
+                           show_number(s.sphere_tolerance_m), " exceed ", kMaxSceneSpheres, " spheres"), shown);
+    return out;
+  }
   if (static_cast<long long>(out.count) * per + listed > kMaxObstacles)
     r.fail(where, concat("cannot fit: up to ", static_cast<long long>(out.count) * per,
                          " spheres plus ", listed, " listed obstacles exceed ", kMaxObstacles), shown);
@@ -189,11 +250,31 @@ Scenario draw_once(const Scenario& family, const ScenarioFamily& f, std::uint64_
         s.obstacles.push_back({Vec3(x, y, h), radius, Vec3::Zero()});
         continue;
       }
+      if (g.tree_shapes) {
+        s.shapes.push_back(tree_shape(g, x, y, radius, h, d.uniform(g.canopy_m.lo, g.canopy_m.hi)));
+        continue;
+      }
       const int stack = spheres_per_tree(h, radius);
       for (int k = 0; k < stack; ++k)
         s.obstacles.push_back({Vec3(x, y, g.region_min.z() + radius * (1 + k)), radius, Vec3::Zero()});
     }
   }
+  if (f.street) {
+    const StreetGenerator& g = f.streets;
+    const double width = d.uniform(g.width_m.lo, g.width_m.hi);
+    for (const double side : {-1.0, 1.0}) {
+      double x = g.x_m.lo;
+      while (true) {
+        const double length = d.uniform(g.length_m.lo, g.length_m.hi);
+        if (x + length > g.x_m.hi) break;
+        const double depth = d.uniform(g.depth_m.lo, g.depth_m.hi);
+        const double height = d.uniform(g.height_m.lo, g.height_m.hi);
+        s.shapes.push_back(building(g, x, side, width, length, depth, height));
+        x += length + d.uniform(g.gap_m.lo, g.gap_m.hi);
+      }
+    }
+  }
+  if (f.generates || f.street) cover_shapes(s, jsonio::one_line(family.source));
   s.main.start += d.offset3(f.main_start);
   for (Vec3& w : s.main.waypoints) w += d.offset3(f.waypoints);
   for (AuxUavSpec& a : s.aux) a.start += d.offset3(f.aux_start);
@@ -208,13 +289,23 @@ double segment_distance(const Vec3& a, const Vec3& b, const Vec3& c) {
   return (a + t * ab - c).norm();
 }
 
+// A lower bound of the leg a-b's distance to the shape: the distance is 1-Lipschitz along the
+// leg, so samples `step` apart bound it to within step / 2.
+double leg_clearance(const Vec3& a, const Vec3& b, const Shape& shape) {
+  constexpr double kStep = 0.05;
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kStep)));
+  double least = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= n; ++i) least = std::min(least, signed_distance_to_shape(shape, a + (b - a) * (double(i) / n)));
+  return least - 0.5 * (b - a).norm() / n;
+}
+
 }  // namespace
 
 ScenarioFamily parse_family(const json& block_in, const Scenario& s,
                             const std::vector<std::pair<std::string, double>>& overrides) {
   const Reader r(jsonio::one_line(s.source));
   const std::string root = "/randomize";
-  r.object(block_in, root, {"parameters", "obstacles", "main", "aux", "generate", "max_redraws"});
+  r.object(block_in, root, {"parameters", "obstacles", "main", "aux", "generate", "street", "max_redraws"});
   ScenarioFamily f;
   if (const json* p = r.find(block_in, "parameters")) {
     if (!p->is_object()) r.fail(root + "/parameters", "expected an object", *p);
@@ -273,6 +364,10 @@ ScenarioFamily parse_family(const json& block_in, const Scenario& s,
     f.generates = true;
     f.generate = read_generator(r, *g, root + "/generate", s);
   }
+  if (const json* st = r.find(b, "street")) {
+    f.street = true;
+    f.streets = read_street(r, *st, root + "/street", s);
+  }
   if (const json* m = r.find(b, "max_redraws")) f.max_redraws = r.integer(*m, root + "/max_redraws", 0, kMaxRedraws);
   return f;
 }
@@ -289,6 +384,9 @@ std::string instance_problem(const Scenario& s) {
     for (std::size_t k = 0; k < s.obstacles.size(); ++k)
       if ((p - s.obstacles[k].center).norm() < s.obstacles[k].radius + s.safety_margin_m)
         return concat(what, " within the safety margin of obstacle ", k);
+    for (std::size_t k = 0; k < s.shapes.size(); ++k)
+      if (signed_distance_to_shape(s.shapes[k], p) < s.safety_margin_m)
+        return concat(what, " within the safety margin of shape ", k);
     for (std::size_t b = 0; b < a; ++b)
       if ((p - starts[b].second).norm() <= 1e-6) return what + " coincides with " + starts[b].first;
   }
@@ -301,6 +399,9 @@ std::string instance_problem(const Scenario& s) {
       if (o.velocity.isZero() && segment_distance(from, to, o.center) < o.radius + s.safety_margin_m)
         return concat("the main route's leg to waypoint ", i, " passes within the safety margin of obstacle ", k);
     }
+    for (std::size_t k = 0; k < s.shapes.size(); ++k)
+      if (s.shapes[k].velocity.isZero() && leg_clearance(from, to, s.shapes[k]) < s.safety_margin_m)
+        return concat("the main route's leg to waypoint ", i, " passes within the safety margin of shape ", k);
     from = to;
   }
   return "";

@@ -10,9 +10,18 @@
 //   main {start, waypoints: SPREAD3, operator_noise_mps2: [lo, hi]};
 //   aux {start: SPREAD3};
 //   generate {count | density_per_m3, region {min, max}, radius_m [lo, hi], height_m [lo, hi],
-//             trees}                 obstacles added to the listed ones: spheres with their centre's
-//                                    altitude in height_m, or trees (trees: true), columns of
+//             trees, canopy_m [lo, hi]}   obstacles added to the listed ones: spheres with their
+//                                    centre's altitude in height_m, or trees (trees: true), columns of
 //                                    spheres stacked from region.min's altitude to a height in height_m;
+//                                    with canopy_m, trees are shapes (core/shapes.h): a trunk of radius
+//                                    radius_m up to the centre of an ellipsoid canopy of horizontal
+//                                    semi-axis in canopy_m and vertical kCanopyAspect times that, the
+//                                    tree's top at its height;
+//   street {x_m [lo, hi], y_m, width_m, height_m, length_m, depth_m, gap_m [lo, hi]}   a street
+//                                    canyon of box buildings (shapes) along x, centred on y = y_m:
+//                                    on each side a row from x_m.lo, each building of frontage length_m,
+//                                    depth depth_m and height height_m, then a gap in gap_m, while the
+//                                    building ends before x_m.hi; the facades are width_m apart;
 //   max_redraws                      instances redrawn before the run fails (default 100).
 // SPREAD3 is {"uniform": W} (uniform in [-W, W]) or {"normal": S, "clip_sd": C} (normal with
 // std S, truncated at C std, default 2); W and S are a number or 3 numbers, >= 0. SPREAD1 takes
@@ -55,6 +64,19 @@ struct ObstacleGenerator {
   Range radius_m;
   Range height_m;  ///< spheres: the centre's altitude; trees: the tree's height above region_min.z
   bool trees = false;
+  bool tree_shapes = false;  ///< trees as shapes ("canopy_m" given)
+  Range canopy_m;            ///< a tree shape's canopy: horizontal semi-axis
+};
+
+/// A tree shape's canopy: vertical semi-axis over horizontal.
+inline constexpr double kCanopyAspect = 1.25;
+
+/// Box buildings drawn afresh for every instance, in two rows along x.
+struct StreetGenerator {
+  Range x_m;          ///< where the rows run
+  double y_m = 0;     ///< the street's centre line
+  Range width_m;      ///< between the facades
+  Range height_m, length_m, depth_m, gap_m;
 };
 
 struct ScenarioFamily {
@@ -65,6 +87,8 @@ struct ScenarioFamily {
   Range operator_noise_mps2;
   bool generates = false;
   ObstacleGenerator generate;
+  bool street = false;
+  StreetGenerator streets;
   int max_redraws = 100;
   nlohmann::json block;  ///< the block with parameters substituted: hashed and written by `sample`
 };
@@ -80,9 +104,9 @@ ScenarioFamily parse_family(const nlohmann::json& block, const Scenario& s,
                             const std::vector<std::pair<std::string, double>>& overrides);
 
 /// The instance of `family` (a scenario with a family) for `seed`, and how many draws were
-/// rejected before it: starts inside an obstacle or its safety margin, starts outside the world
+/// rejected before it: starts inside an obstacle or shape or its safety margin, starts outside the world
 /// or coinciding, waypoints outside the world, or the main route (start through the waypoints)
-/// within an obstacle's safety margin (static obstacles; moving ones may cross it). Past
+/// within an obstacle's or a shape's safety margin (static ones; moving ones may cross it). Past
 /// max_redraws it throws InputError naming the scenario and the seed. A scenario without a
 /// family is returned as it is, with 0 redraws.
 Scenario draw_instance(const Scenario& family, std::uint64_t seed, int* redraws = nullptr);

@@ -91,6 +91,64 @@ void read_obstacles(const Reader& r, const json& v, Scenario& s) {
   }
 }
 
+Capsule read_capsule(const Reader& r, const json& v, const std::string& p) {
+  Capsule c;
+  c.a = r.vec3(r.require(v, p, "a"), p + "/a");
+  c.b = r.vec3(r.require(v, p, "b"), p + "/b");
+  c.radius_m = r.positive(r.require(v, p, "radius_m"), p + "/radius_m");
+  // A degenerate axis has no direction: a point is a sphere, listed under `obstacles`.
+  if (!((c.b - c.a).norm() > 1e-9)) r.fail(p + "/b", concat("must differ from a = ", show(c.a), " (a sphere is an obstacle)"), json(r.require(v, p, "b")));
+  return c;
+}
+
+Vec3 positive_vec3(const Reader& r, const json& v, const std::string& p) {
+  const Vec3 x = r.vec3(v, p);
+  for (int i = 0; i < 3; ++i)
+    if (!(x[i] > 0)) r.fail(concat(p, "/", i), "must be > 0", json(x[i]));
+  return x;
+}
+
+Shape read_shape(const Reader& r, const json& v, const std::string& p) {
+  if (!v.is_object()) r.fail(p, "expected an object", v);
+  const json& type = r.require(v, p, "type");
+  const std::string name = r.string(type, p + "/type");
+  Shape shape;
+  if (name == "capsule") {
+    r.object(v, p, {"type", "a", "b", "radius_m", "velocity"});
+    shape.type = ShapeType::kCapsule;
+    shape.capsule = read_capsule(r, v, p);
+  } else if (name == "box") {
+    r.object(v, p, {"type", "center", "half_extents_m", "yaw_deg", "velocity"});
+    shape.type = ShapeType::kBox;
+    shape.box.center = r.vec3(r.require(v, p, "center"), p + "/center");
+    shape.box.half_extents_m = positive_vec3(r, r.require(v, p, "half_extents_m"), p + "/half_extents_m");
+    read_if(r, v, p, "yaw_deg", shape.box.yaw_deg, &Reader::number);
+  } else if (name == "tree") {
+    r.object(v, p, {"type", "trunk", "canopy", "velocity"});
+    shape.type = ShapeType::kTree;
+    const json& trunk = r.require(v, p, "trunk");
+    r.object(trunk, p + "/trunk", {"a", "b", "radius_m"});
+    shape.capsule = read_capsule(r, trunk, p + "/trunk");
+    const json& canopy = r.require(v, p, "canopy");
+    const std::string cp = p + "/canopy";
+    r.object(canopy, cp, {"center", "semi_axes_m"});
+    shape.canopy.center = r.vec3(r.require(canopy, cp, "center"), cp + "/center");
+    shape.canopy.semi_axes_m = positive_vec3(r, r.require(canopy, cp, "semi_axes_m"), cp + "/semi_axes_m");
+  } else {
+    r.fail(p + "/type", "unknown shape type (expected \"capsule\", \"box\" or \"tree\")", type);
+  }
+  if (const json* vel = r.find(v, "velocity")) shape.velocity = r.vec3(*vel, p + "/velocity");
+  return shape;
+}
+
+void read_shapes(const Reader& r, const json& v, Scenario& s) {
+  if (!v.is_array()) r.fail("/shapes", "expected an array", v);
+  if (v.size() > static_cast<std::size_t>(kMaxShapes)) {
+    r.fail("/shapes", concat("more than ", kMaxShapes, " entries (got ", v.size(), ")"));
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) s.shapes.push_back(read_shape(r, v[i], concat("/shapes/", i)));
+}
+
 // Checks that need several fields: world extent, starts and waypoints against the world and the
 // obstacles, and the size of a recorded run.
 void cross_check(const Reader& r, const Scenario& s) {
@@ -112,6 +170,12 @@ void cross_check(const Reader& r, const Scenario& s) {
       if ((p - o.center).norm() < o.radius) {
         r.fail(path, concat("inside obstacle /obstacles/", k, " (center ", show(o.center), ", radius ",
                             show_number(o.radius), ") at t = 0 (got ", show(p), ")"));
+      }
+    }
+    for (std::size_t k = 0; k < s.shapes.size(); ++k) {
+      if (signed_distance_to_shape(s.shapes[k], p) < 0) {
+        r.fail(path, concat("inside shape /shapes/", k, " (a ", to_string(s.shapes[k].type), ") at t = 0 (got ",
+                            show(p), ")"));
       }
     }
     for (std::size_t b = 0; b < a; ++b) {
@@ -160,6 +224,29 @@ MainTask Scenario::main_task_at(int step) const {
   return task;
 }
 
+std::vector<Obstacle> Scenario::all_spheres() const {
+  std::vector<Obstacle> all = obstacles;
+  all.insert(all.end(), shape_spheres.begin(), shape_spheres.end());
+  return all;
+}
+
+void cover_shapes(Scenario& s, const std::string& source) {
+  s.shape_spheres.clear();
+  long long total = static_cast<long long>(s.obstacles.size());
+  for (std::size_t k = 0; k < s.shapes.size(); ++k) {
+    const long long n = covering_sphere_count(s.shapes[k], s.sphere_tolerance_m);
+    if (total + n > kMaxSceneSpheres)
+      throw InputError(concat(source, ": /shapes/", k, ": its covering set of ", n, " spheres at sphere_tolerance_m ",
+                              show_number(s.sphere_tolerance_m), " brings the scene to ", total + n,
+                              " spheres, more than ", kMaxSceneSpheres, " (raise the tolerance or split the shape)"));
+    total += n;
+  }
+  s.shape_spheres.reserve(static_cast<std::size_t>(total) - s.obstacles.size());
+  for (std::size_t k = 0; k < s.shapes.size(); ++k)
+    for (const Sphere& sphere : covering_spheres(s.shapes[k], s.sphere_tolerance_m))
+      s.shape_spheres.push_back({sphere.center, sphere.radius, s.shapes[k].velocity, static_cast<int>(k)});
+}
+
 const char* to_string(MainTask task) {
   switch (task) {
     case MainTask::kReachability:
@@ -177,7 +264,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   const Reader r(shown);
   r.object(doc, "",
            {"schema", "name", "description", "dt", "steps", "world", "camera", "viewpoint_distance_m",
-            "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles", "randomize"});
+            "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles", "shapes",
+            "sphere_tolerance_m", "randomize"});
   Scenario s;
   s.source = source;
 
@@ -219,7 +307,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
     s.aux.push_back({r.vec3(r.require(aux[i], p, "start"), p + "/start")});
   }
   if (const json* o = r.find(doc, "obstacles")) read_obstacles(r, *o, s);
+  if (const json* sh = r.find(doc, "shapes")) read_shapes(r, *sh, s);
+  read_if(r, doc, "", "sphere_tolerance_m", s.sphere_tolerance_m, &Reader::positive);
   cross_check(r, s);
+  cover_shapes(s, shown);
   if (const json* b = r.find(doc, "randomize")) {
     s.family = std::make_shared<const ScenarioFamily>(parse_family(*b, s, params));
     s.name = scenario_with_params(s.name, params);
@@ -272,7 +363,7 @@ std::vector<std::string> paper_scenario_names() {
 std::vector<std::string> builtin_scenario_names() {
   std::vector<std::string> names = paper_scenario_names();
   for (const std::string& fixed : paper_scenario_names()) names.push_back(fixed + "_random");
-  names.push_back("forest");
+  for (const char* family : {"forest", "forest_trunks", "urban"}) names.push_back(family);
   return names;
 }
 

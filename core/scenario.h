@@ -10,12 +10,15 @@
 //   main* {start*, waypoints*, task_schedule [{step*, task*}], max_accel_mps2, max_speed_mps,
 //          operator_noise_mps2, waypoint_tolerance_m},
 //   aux* [{start*}, ...], obstacles [{center*, radius*, velocity}, ...],
+//   shapes [{type* "capsule", a*, b*, radius_m*, velocity} | {type* "box", center*, half_extents_m*,
+//           yaw_deg, velocity} | {type* "tree", trunk* {a*, b*, radius_m*}, canopy* {center*,
+//           semi_axes_m*}, velocity}, ...] (core/shapes.h), sphere_tolerance_m,
 //   randomize {...} (a random family: core/randomize.h).
 // Validation: every number finite; dt, steps, radius, limits, distances and margins > 0
 // (operator_noise_mps2 >= 0); vectors of exactly 3 numbers; fov_deg in (0, 180); world min < max
 // per axis; task_schedule starts at step 0, strictly increasing, every step <= steps; starts and
-// waypoints inside the world (bounds inclusive); no start strictly inside an obstacle at t = 0;
-// UAV starts pairwise distinct; sizes within the caps below.
+// waypoints inside the world (bounds inclusive); no start strictly inside an obstacle or a shape
+// at t = 0; a capsule's a != b; UAV starts pairwise distinct; sizes within the caps below.
 #pragma once
 
 #include <memory>
@@ -25,6 +28,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "core/shapes.h"
 #include "core/types.h"
 
 namespace sightline {
@@ -70,6 +74,11 @@ struct Scenario {
   MainUavSpec main;
   std::vector<AuxUavSpec> aux;         ///< at least one
   std::vector<Obstacle> obstacles;
+  std::vector<Shape> shapes;           ///< obstacles of other shapes, at t = 0
+  double sphere_tolerance_m = 0.3;     ///< how far a shape's covering spheres may reach beyond it
+  /// Every shape's covering spheres in the shapes' order (Obstacle::shape names the shape), made
+  /// when the scenario is read or an instance drawn (cover_shapes).
+  std::vector<Obstacle> shape_spheres;
   /// Set for a random family: a run draws its instance from it by seed (draw_instance).
   std::shared_ptr<const ScenarioFamily> family;
 
@@ -77,6 +86,8 @@ struct Scenario {
   double fov_half_angle_rad() const;
   /// The main UAV's task at step k (from task_schedule).
   MainTask main_task_at(int step) const;
+  /// The spheres the controllers see: the listed obstacles, then shape_spheres.
+  std::vector<Obstacle> all_spheres() const;
 };
 
 /// Largest accepted `steps` (guards against absurd sizes).
@@ -85,6 +96,9 @@ inline constexpr int kMaxSteps = 1'000'000;
 inline constexpr int kMaxAuxUavs = 64;
 inline constexpr int kMaxObstacles = 1024;
 inline constexpr int kMaxWaypoints = 10'000;
+inline constexpr int kMaxShapes = 1024;
+/// Cap on a scene's spheres: the listed obstacles and every shape's covering set.
+inline constexpr long long kMaxSceneSpheres = 4096;
 /// Cap on (steps + 1) * (1 + aux UAVs + obstacles): the states a recorded run holds.
 inline constexpr long long kMaxRecordedStates = 50'000'000;
 /// Largest scenario file read (bytes) and deepest JSON nesting accepted.
@@ -114,6 +128,13 @@ std::string scenario_with_params(const std::string& name, const ScenarioParams& 
 /// The scenario as a sightline.scenario/1 document (a family's `randomize` block included);
 /// parse_scenario reads it back to the same scenario, every number bitwise (core/scenario_json.cc).
 nlohmann::json scenario_json(const Scenario& s);
+
+/// A shape as its sightline.scenario/1 object (velocity included).
+nlohmann::json shape_json(const Shape& shape);
+
+/// Makes s.shape_spheres from s.shapes at s.sphere_tolerance_m. Throws InputError naming
+/// `source`'s /shapes/<k> when the scene's spheres would exceed kMaxSceneSpheres.
+void cover_shapes(Scenario& s, const std::string& source);
 
 /// Names of the built-in scenarios: the paper's five, then the random families.
 std::vector<std::string> builtin_scenario_names();

@@ -11,6 +11,29 @@ nlohmann::json vec(const Vec3& x) { return nlohmann::json::array({x.x(), x.y(), 
 
 }  // namespace
 
+nlohmann::json shape_json(const Shape& shape) {
+  using nlohmann::json;
+  json j = {{"type", to_string(shape.type)}};
+  switch (shape.type) {
+    case ShapeType::kCapsule:
+      j["a"] = vec(shape.capsule.a);
+      j["b"] = vec(shape.capsule.b);
+      j["radius_m"] = shape.capsule.radius_m;
+      break;
+    case ShapeType::kBox:
+      j["center"] = vec(shape.box.center);
+      j["half_extents_m"] = vec(shape.box.half_extents_m);
+      j["yaw_deg"] = shape.box.yaw_deg;
+      break;
+    case ShapeType::kTree:
+      j["trunk"] = {{"a", vec(shape.capsule.a)}, {"b", vec(shape.capsule.b)}, {"radius_m", shape.capsule.radius_m}};
+      j["canopy"] = {{"center", vec(shape.canopy.center)}, {"semi_axes_m", vec(shape.canopy.semi_axes_m)}};
+      break;
+  }
+  j["velocity"] = vec(shape.velocity);
+  return j;
+}
+
 nlohmann::json scenario_json(const Scenario& s) {
   using nlohmann::json;
   json j = {{"schema", kScenarioSchema}, {"name", s.name}};
@@ -37,6 +60,13 @@ nlohmann::json scenario_json(const Scenario& s) {
   j["obstacles"] = json::array();
   for (const Obstacle& o : s.obstacles)
     j["obstacles"].push_back({{"center", vec(o.center)}, {"radius", o.radius}, {"velocity", vec(o.velocity)}});
+  // Written only when they say something: a scene of spheres keeps its document (and its hash).
+  if (!s.shapes.empty()) {
+    j["shapes"] = json::array();
+    for (const Shape& shape : s.shapes) j["shapes"].push_back(shape_json(shape));
+  }
+  if (!s.shapes.empty() || s.sphere_tolerance_m != Scenario{}.sphere_tolerance_m)
+    j["sphere_tolerance_m"] = s.sphere_tolerance_m;
   if (s.family) j["randomize"] = s.family->block;
   return j;
 }

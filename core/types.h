@@ -34,6 +34,9 @@ struct Obstacle {
   Vec3 center = Vec3::Zero();    ///< at t = 0
   double radius = 1.0;           ///< m
   Vec3 velocity = Vec3::Zero();  ///< m/s
+  /// The scene's shape this sphere is part of the covering set of (core/shapes.h); -1 for a
+  /// sphere listed as one.
+  int shape = -1;
 
   Vec3 center_at(double t_s) const { return center + velocity * t_s; }
 };

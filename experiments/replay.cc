@@ -148,6 +148,111 @@ json world_box(const std::string& scenario, const std::vector<double>& points) {
   return {{"min", lo}, {"max", hi}, {"source", "data"}};
 }
 
+// A point [x, y, z] at `path`.
+std::vector<double> point(const Reader& r, const json& v, const std::string& path) {
+  if (!v.is_array() || v.size() != 3) r.fail(path, "must be [x, y, z]", v);
+  std::vector<double> p;
+  for (int i = 0; i < 3; ++i) p.push_back(r.number(v[i], concat(path, "[", i, "]")));
+  return p;
+}
+
+std::vector<double> positive_point(const Reader& r, const json& v, const std::string& path) {
+  std::vector<double> p = point(r, v, path);
+  for (int i = 0; i < 3; ++i) r.positive(v[i], concat(path, "[", i, "]"));
+  return p;
+}
+
+// The axis-aligned box [lo, hi] of one shape at t = 0 (a yawed box by its turned extents).
+struct Bounds {
+  std::vector<double> lo = std::vector<double>(3, std::numeric_limits<double>::infinity());
+  std::vector<double> hi = std::vector<double>(3, -std::numeric_limits<double>::infinity());
+  void add(const std::vector<double>& c, const std::vector<double>& half) {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], c[i] - half[i]);
+      hi[i] = std::max(hi[i], c[i] + half[i]);
+    }
+  }
+};
+
+// A capsule's "a", "b" and "radius_m" at `path`, into the page's object and the bounds.
+void capsule(const Reader& r, const json& v, const std::string& path, json& out, Bounds& bounds) {
+  const std::vector<double> a = point(r, r.member(v, path, "a"), path + ".a");
+  const std::vector<double> b = point(r, r.member(v, path, "b"), path + ".b");
+  const double radius = r.positive(r.member(v, path, "radius_m"), path + ".radius_m");
+  out["a"] = a;
+  out["b"] = b;
+  out["radius_m"] = radius;
+  bounds.add(a, {radius, radius, radius});
+  bounds.add(b, {radius, radius, radius});
+}
+
+// The optional shapes (capsules, boxes, trees at t = 0, each moving at its velocity) and their
+// covering spheres; null when the file has none. Each shape's box at the first and last time
+// joins `all_points`, which frames a scenario without a built-in world box.
+json shapes_data(const Reader& r, const json& j, const std::vector<double>& times,
+                 std::vector<double>& all_points) {
+  const auto it = j.find("shapes");
+  if (it == j.end()) return nullptr;
+  const json& shapes = r.array(*it, "$.shapes");
+  const json& spheres = r.array(r.member(j, "$", "shape_spheres"), "$.shape_spheres");
+  if (spheres.size() != shapes.size())
+    r.fail("$.shape_spheres", concat("must have ", shapes.size(), " entries (one per shape)"),
+           spheres.size());
+  json out = json::array();
+  for (std::size_t s = 0; s < shapes.size(); ++s) {
+    const std::string path = concat("$.shapes[", s, "]");
+    const json& v = shapes[s];
+    const std::string type = r.string(r.member(v, path, "type"), path + ".type");
+    json shape = {{"type", type}};
+    Bounds bounds;
+    if (type == "capsule") {
+      capsule(r, v, path, shape, bounds);
+    } else if (type == "box") {
+      const std::vector<double> c = point(r, r.member(v, path, "center"), path + ".center");
+      const std::vector<double> h =
+          positive_point(r, r.member(v, path, "half_extents_m"), path + ".half_extents_m");
+      const double yaw = r.number(r.member(v, path, "yaw_deg"), path + ".yaw_deg");
+      const double cy = std::abs(std::cos(yaw * M_PI / 180)), sy = std::abs(std::sin(yaw * M_PI / 180));
+      bounds.add(c, {cy * h[0] + sy * h[1], sy * h[0] + cy * h[1], h[2]});
+      shape["center"] = c;
+      shape["half_extents_m"] = h;
+      shape["yaw_deg"] = yaw;
+    } else if (type == "tree") {
+      json trunk;
+      capsule(r, r.member(v, path, "trunk"), path + ".trunk", trunk, bounds);
+      const std::string cp = path + ".canopy";
+      const json& canopy = r.member(v, path, "canopy");
+      const std::vector<double> c = point(r, r.member(canopy, cp, "center"), cp + ".center");
+      const std::vector<double> axes =
+          positive_point(r, r.member(canopy, cp, "semi_axes_m"), cp + ".semi_axes_m");
+      bounds.add(c, axes);
+      shape["trunk"] = trunk;
+      shape["canopy"] = {{"center", c}, {"semi_axes_m", axes}};
+    } else {
+      r.fail(path + ".type", "must be capsule, box or tree", type);
+    }
+    const std::vector<double> velocity = point(r, r.member(v, path, "velocity"), path + ".velocity");
+    shape["velocity"] = velocity;
+    for (const double t : {times.front(), times.back()})
+      for (const std::vector<double>* corner : {&bounds.lo, &bounds.hi})
+        for (int i = 0; i < 3; ++i) all_points.push_back((*corner)[i] + velocity[i] * t);
+
+    // Its covering spheres at t = 0: x, y, z, radius each.
+    const std::string sp = concat("$.shape_spheres[", s, "]");
+    const json& set = r.array(spheres[s], sp);
+    std::vector<double> xyzr;
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const std::string pk = concat(sp, "[", k, "]");
+      if (!set[k].is_array() || set[k].size() != 4) r.fail(pk, "must be [x, y, z, r]", set[k]);
+      for (int i = 0; i < 3; ++i) xyzr.push_back(r.number(set[k][i], concat(pk, "[", i, "]")));
+      xyzr.push_back(r.positive(set[k][3], pk + "[3]"));
+    }
+    shape["spheres"] = f32(xyzr);
+    out.push_back(std::move(shape));
+  }
+  return out;
+}
+
 json trajectory_data(const fs::path& file) {
   const std::string name = file.string();
   const Reader r(name);
@@ -239,6 +344,12 @@ json trajectory_data(const fs::path& file) {
     run["obstacles"].push_back(
         {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + ".radius")},
          {"c", f32(c)}});
+  }
+  if (const json shapes = shapes_data(r, j, times, all_points); !shapes.is_null()) {
+    run["shapes"] = shapes;
+    run["sphere_tolerance_m"] = r.positive(r.member(j, "$", "sphere_tolerance_m"), "$.sphere_tolerance_m");
+  } else if (j.contains("sphere_tolerance_m") || j.contains("shape_spheres")) {
+    r.fail("$.shapes", "missing (sphere_tolerance_m and shape_spheres come with it)");
   }
   run["world"] = world_box(run["scenario"].get<std::string>(), all_points);
   return run;

@@ -104,8 +104,8 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   if (robustness.empty()) return "";
   std::ostringstream md;
   md << "## Robustness over random instances\n\n"
-     << "Each seed of a random family draws one instance (obstacles, starts, waypoints, operator "
-        "noise; `experiments/scenarios/*_random.json`, `forest.json`), and every variant of that seed "
+     << "Each seed of a random family draws one instance (obstacles or shapes, starts, waypoints, operator "
+        "noise; the built-in families are files in `experiments/scenarios/`), and every variant of that seed "
         "flies the same instance, so each effect is a paired comparison on identical environments. "
         "Intervals are 95% Student-t intervals over instances: they include how the effect varies "
         "with the layout, where the fixed scenarios' intervals above cover only the operator's and "
@@ -123,6 +123,21 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   for (const auto& [family, s] : seeds)
     md << " " << family << " " << s.size() << " (" << fixed_digits(static_cast<double>(redraws[family].first) / s.size(), 1)
        << ", " << redraws[family].second << ");";
+  md << "\n\n";
+  // Collisions are reported, never averaged away: per family, every variant that had any.
+  std::map<std::string, std::map<std::string, std::pair<int, int>>> collided;  // family -> variant -> (steps, runs)
+  for (const auto& r : records)
+    if (r.instance_redraws && r.collisions > 0) {
+      auto& [steps, runs] = collided[r.scenario][r.variant];
+      steps += r.collisions;
+      ++runs;
+    }
+  md << "Collisions over instances (steps with a negative clearance, summed over a variant's runs):";
+  if (collided.empty()) md << " none.";
+  for (const auto& [family, by_variant] : collided) {
+    md << " " << family << ":";
+    for (const auto& [variant, c] : by_variant) md << " " << variant << " " << c.first << " steps in " << c.second << " runs;";
+  }
   md << "\n\n";
 
   int with_fixed = 0, wider = 0;

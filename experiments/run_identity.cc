@@ -51,6 +51,11 @@ nlohmann::json scenario_content_json(const Scenario& s) {
   j["obstacles"] = nlohmann::json::array();
   for (const Obstacle& o : s.obstacles)
     j["obstacles"].push_back({{"center", vec(o.center)}, {"radius", o.radius}, {"velocity", vec(o.velocity)}});
+  // Shapes and their tolerance join only when there are shapes: a scene of spheres keeps its hash.
+  if (!s.shapes.empty()) {
+    for (const Shape& shape : s.shapes) j["shapes"].push_back(shape_json(shape));
+    j["sphere_tolerance_m"] = s.sphere_tolerance_m;
+  }
   if (s.family) j["randomize"] = s.family->block;  // parameters substituted: one hash per setting
   return j;
 }

@@ -69,6 +69,10 @@ nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& vari
       const AuxMetrics& a = run.metrics.aux[i - 1];
       u["occluded"] = a.occluded;
       u["intersection_volume_m3"] = a.intersection_volume_m3;
+      if (!tr.shapes.empty()) {
+        u["intersection_volume_error_m3"] = a.intersection_volume_error_m3;
+        u["sphere_set_disagreement_steps"] = a.sphere_set_disagreements;
+      }
       // What it believed, state by state, when its sensing was not perfect.
       if (!run.beliefs.empty()) {
         nlohmann::json states = nlohmann::json::array();
@@ -90,6 +94,19 @@ nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& vari
   for (std::size_t o = 0; o < tr.obstacle_radius.size(); ++o)
     obstacles.push_back({{"radius", tr.obstacle_radius[o]}, {"c", vecs(tr.obstacle_centers[o])}});
   j["obstacles"] = std::move(obstacles);
+  // Shapes as shapes, once (they move rigidly), with their covering spheres for the replay's toggle.
+  if (!tr.shapes.empty()) {
+    nlohmann::json shapes = nlohmann::json::array(), spheres = nlohmann::json::array();
+    for (const Shape& shape : tr.shapes) {
+      shapes.push_back(shape_json(shape));
+      spheres.push_back(nlohmann::json::array());
+    }
+    for (const Obstacle& o : tr.shape_spheres)
+      spheres[o.shape].push_back({o.center.x(), o.center.y(), o.center.z(), o.radius});
+    j["shapes"] = std::move(shapes);
+    j["sphere_tolerance_m"] = scenario.sphere_tolerance_m;
+    j["shape_spheres"] = std::move(spheres);
+  }
   return j;
 }
 
@@ -122,6 +139,7 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
       u["distance_error_mean_m"] = a.distance_error_mean_m;
       u["believed_clear_occluded_percent"] = a.believed_clear_occluded_percent;
       u["missed_obstacle_steps"] = a.missed_obstacle_steps;
+      if (!run.trajectory.shapes.empty()) u["sphere_set_disagreement_steps"] = a.sphere_set_disagreements;
     }
     uavs.push_back(std::move(u));
   }

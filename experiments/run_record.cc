@@ -23,14 +23,14 @@ std::string* hash_field(RunRecord& r, const std::string& name) {
 }
 
 // Every UAV metric: its record field (auxN_<name>), where it lives, and whether only aux UAVs
-// have it. `since_perception`: records written before sensed obstacles lack it, and flew with
-// perfect sensing, where it is 0.
+// have it. `added_later`: records written before it existed lack it, and flew where it is 0
+// (perfect sensing; no shapes).
 struct UavField {
   const char* name;
   double RunRecord::Uav::*value;
   bool aux_only = false;
   bool integer = false;
-  bool since_perception = false;
+  bool added_later = false;
 };
 using U = RunRecord::Uav;
 const UavField kUavFields[] = {
@@ -43,6 +43,7 @@ const UavField kUavFields[] = {
     {"distance_error_mean_m", &U::distance_error_mean_m, true},
     {"believed_clear_occluded_percent", &U::believed_clear_occluded_percent, true, false, true},
     {"missed_obstacle_steps", &U::missed_obstacle_steps, true, true, true},
+    {"sphere_set_disagreement_steps", &U::sphere_set_disagreement_steps, true, true, true},
 };
 
 std::vector<std::string> uav_field_names(bool aux) {
@@ -139,7 +140,7 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
     Uav uav;
     for (const UavField& f : kUavFields) {
       const std::string key = u + "_" + f.name;
-      if ((i == 0 && f.aux_only) || (f.since_perception && !doc.contains(key))) continue;
+      if ((i == 0 && f.aux_only) || (f.added_later && !doc.contains(key))) continue;
       uav.*f.value = f.integer ? count(key.c_str()) : number(key);
     }
     out.uavs.push_back(uav);
@@ -180,6 +181,7 @@ RunRecord make_run_record(const Scenario& scenario, const std::string& variant, 
       u.distance_error_mean_m = m.aux[i - 1].distance_error_mean_m;
       u.believed_clear_occluded_percent = m.aux[i - 1].believed_clear_occluded_percent;
       u.missed_obstacle_steps = m.aux[i - 1].missed_obstacle_steps;
+      u.sphere_set_disagreement_steps = static_cast<double>(m.aux[i - 1].sphere_set_disagreements.size());
     }
     r.uavs.push_back(u);
   }

@@ -40,6 +40,7 @@ struct RunRecord {
     double distance_error_mean_m = 0;
     double believed_clear_occluded_percent = 0;
     double missed_obstacle_steps = 0;  ///< a count
+    double sphere_set_disagreement_steps = 0;  ///< a count: states whose occlusion the covering spheres judge otherwise
   };
   std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
   nlohmann::json sampler;

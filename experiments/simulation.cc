@@ -159,8 +159,10 @@ struct ClosedLoop::Impl {
     for (auto& row : traj.u) row.reserve(s.steps);
     traj.obstacle_centers.assign(s.obstacles.size(), {});
     for (const auto& o : s.obstacles) traj.obstacle_radius.push_back(o.radius);
+    traj.shapes = s.shapes;  // recorded once: they move rigidly
+    traj.shape_spheres = s.shape_spheres;
     if (!config.perception.perfect()) {
-      perception.emplace(config.perception, n - 1, static_cast<int>(s.obstacles.size()), s.dt, seed);
+      perception.emplace(config.perception, n - 1, static_cast<int>(s.obstacles.size() + s.shape_spheres.size()), s.dt, seed);
       beliefs.assign(n - 1, {});
       for (auto& row : beliefs) row.reserve(s.steps + 1);
     }
@@ -169,8 +171,9 @@ struct ClosedLoop::Impl {
 
   const MotionBounds& bounds(int i) const { return i == 0 ? scenario.main.bounds : scenario.aux_bounds; }
 
+  // Every sphere the controllers see (the shapes' covering sets included), now.
   std::vector<Obstacle> obstacles_now() const {
-    std::vector<Obstacle> now = scenario.obstacles;
+    std::vector<Obstacle> now = scenario.all_spheres();
     for (auto& o : now) o.center = o.center_at(k * scenario.dt);
     return now;
   }
@@ -375,14 +378,14 @@ std::optional<int> ClosedLoop::instance_redraws() const { return impl_->drawn.re
 const std::vector<std::vector<Belief>>& ClosedLoop::beliefs() const { return impl_->beliefs; }
 void ClosedLoop::set_diagnostics(DiagnosticsCollector* sink) { impl_->diagnostics = sink; }
 
-RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario) {
+RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario, bool shape_volumes) {
   RunResult result;
   result.config = loop.config();
   result.instance_redraws = loop.instance_redraws();
   result.trajectory = loop.trajectory();
   const ControllerConfig& flown = result.config;
   result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(), scenario.viewpoint_distance_m,
-                                   flown.uav_radius_m);
+                                   flown.uav_radius_m, shape_volumes);
   result.metrics.steps_outside_world =
       steps_outside_box(result.trajectory, scenario.world_min, scenario.world_max, flown.uav_radius_m);
   result.sampler = loop.sampler_summary();
@@ -393,7 +396,8 @@ RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario) {
 }
 
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress) {
+                   const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress,
+                   bool shape_volumes) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   ClosedLoop loop(scenario, variant, seed, threads, config);
@@ -407,7 +411,7 @@ RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::ui
     max_ms = std::max(max_ms, ms);
     if (progress != nullptr) progress->done_one();
   }
-  RunResult result = run_so_far(loop, scenario);
+  RunResult result = run_so_far(loop, scenario, shape_volumes);
   result.timings.control_step_ms_mean = scenario.steps > 0 ? sum_ms / scenario.steps : 0.0;
   result.timings.control_step_ms_max = max_ms;
   result.timings.wall_s = std::chrono::duration<double>(Clock::now() - start).count();

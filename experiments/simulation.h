@@ -94,17 +94,18 @@ void check_flyable(const ControllerConfig& config, const Scenario& scenario);
 /// (scenario, variant, seed, config); `threads` changes only the speed. A random family flies
 /// its instance for `seed` (draw_instance), the same for every variant.
 /// `diagnostics`, when given, receives every step's sampler and THC state (off by default);
-/// `progress`, when given, counts the control steps.
+/// `progress`, when given, counts the control steps. `shape_volumes` false skips the shapes'
+/// per-step intersection volumes (compute_metrics), which only a written trajectory holds.
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
                    const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
-                   Progress* progress = nullptr);
+                   Progress* progress = nullptr, bool shape_volumes = true);
 
 class ClosedLoop;
 
 /// The run `loop` has flown so far: the configuration it runs, its trajectory, its metrics
 /// (against the true obstacles, judged by that configuration), sampler summary, beliefs and
 /// instance redraws. Timings are the caller's to fill.
-RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario);
+RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario, bool shape_volumes = true);
 
 /// One simulated control step for all UAVs, exposed for the benchmark: a loop object that can
 /// be stepped.

@@ -306,7 +306,7 @@ void run_sweep(const SweepSpec& spec) {
     tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t i) {
       const RunKey& k = todo[i];
       const Scenario& s = scenarios.at(k.scenario);
-      const RunResult run = simulate(s, *variants.at(k.variant), k.seed, 1, spec.config);
+      const RunResult run = simulate(s, *variants.at(k.variant), k.seed, 1, spec.config, nullptr, nullptr, /*shape_volumes=*/false);
       RunRecord record = make_run_record(s, k.variant, k.seed, spec.config, run);
       record.study_hash = study_hash;
       appender.append(record.to_json().dump());

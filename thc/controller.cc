@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/error.h"
 #include "core/geometry.h"
@@ -24,7 +25,7 @@ double spring_limit(const ThcInput& in) {
   return in.dt_s > 0.0 ? in.bounds.max_accel : std::numeric_limits<double>::infinity();
 }
 
-// Task 1: one row per obstacle, per other UAV and per wall within the activation zone. The
+// Task 1: one row per obstacle sphere (per shape, for a shape's spheres), per other UAV and per wall within the activation zone. The
 // centripetal part of xdd (always >= 0 for a distance) is left out: it can only help the
 // inequality, and counting it would let the row pull toward an obstacle being passed.
 void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLevel& level, ThcOutput& out) {
@@ -40,10 +41,22 @@ void add_collision_rows(const ThcInput& in, const ThcParams& params, PriorityLev
               h);
     task.activation = std::max(task.activation, h);
   };
+  // A shape's covering spheres stand for one body: its one row is its nearest sphere's (the
+  // smallest x), after the listed spheres' rows, in the shapes' order.
+  std::vector<std::optional<TaskRow>> nearest;
   for (const Obstacle& obstacle : in.obstacles) {
-    add_row(radial_distance_task(in.self, obstacle.center, obstacle.velocity, Vec3::Zero(),
-                                 obstacle.radius + in.safety_margin_m));
+    const TaskRow row = radial_distance_task(in.self, obstacle.center, obstacle.velocity, Vec3::Zero(),
+                                             obstacle.radius + in.safety_margin_m);
+    if (obstacle.shape < 0) {
+      add_row(row);
+      continue;
+    }
+    if (nearest.size() <= static_cast<std::size_t>(obstacle.shape)) nearest.resize(obstacle.shape + 1);
+    std::optional<TaskRow>& best = nearest[obstacle.shape];
+    if (!best || row.value < best->value) best = row;
   }
+  for (const auto& row : nearest)
+    if (row) add_row(*row);
   for (const UavState& other : in.other_uavs) {
     add_row(radial_distance_task(in.self, other.p, other.v, Vec3::Zero(), params.uav_separation_m));
   }

@@ -111,7 +111,8 @@ struct ThcOutput {
   std::vector<double> los_clearance_m;   ///< the paper's signed ||p3 - p2||
   std::vector<double> los_row_activation;
   double min_collision_clearance_m = 0.0;  ///< smallest x of Task 1 (before the buffer), +inf if none
-  /// h of every Task 1 row: obstacles, then other UAVs, then the walls (x min, x max, y min, ...).
+  /// h of every Task 1 row: listed spheres, one per shape (its nearest covering sphere), then
+  /// other UAVs, then the walls (x min, x max, y min, ...).
   std::vector<double> collision_row_activation;
 };
 

@@ -105,7 +105,12 @@ int cmd_scenarios() {
 int cmd_validate() {
   const Scenario s = load_scenario(opts.scenario);
   std::cout << s.name << ": ok (" << s.steps << " steps of " << s.dt << " s, " << s.aux.size()
-            << " aux UAVs, " << s.obstacles.size() << " obstacles, " << s.main.waypoints.size()
+            << " aux UAVs, " << s.obstacles.size() << " obstacles, ";
+  // Shapes, and what they cost the controllers, only where there are some: the line is unchanged otherwise.
+  if (!s.shapes.empty())
+    std::cout << s.shapes.size() << " shapes as " << s.shape_spheres.size() << " covering spheres at "
+              << s.sphere_tolerance_m << " m, ";
+  std::cout << s.main.waypoints.size()
             << " main waypoints, fov " << s.fov_deg << " deg, alpha " << s.viewpoint_distance_m
             << " m)\n";
   return 0;

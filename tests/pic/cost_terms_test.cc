@@ -108,6 +108,7 @@ TEST(DoubleIntegratorModel, CostsAreTheTermsAtTheStepsPredictedGoalAndObstacles)
   problem.view_target.p = Vec3(10, 0.3, 0);
   problem.view_target.v = Vec3::Zero();
   DoubleIntegratorModel<> model(params);
+  model.set_obstacle_culling(false);  // the hand-made state is not one a sample can reach from the start
   model.prepare(config, problem);
   // Step t = 1 is at time 0.2 s: goal (1.2, 2, 3), obstacle center (0, 0.2, 0).
   DoubleIntegratorModel<>::State<double> s{{0.2, 0.4, 0.0}, {2.0, 0.0, 1.0}};

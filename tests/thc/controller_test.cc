@@ -244,3 +244,36 @@ TEST(Theorem1, ObstacleCrossingTheLosNeverEntersTheFov) {
 
 }  // namespace
 }  // namespace sightline::thc
+
+namespace sightline::thc {
+namespace {
+
+// A shape's covering spheres give Task 1 one row, its nearest sphere's: the same command as that
+// sphere alone, and one activation entry per shape, not per sphere.
+TEST(ThcCompose, OneCollisionRowPerShapeItsNearestSphere) {
+  ThcInput in;
+  in.self.p = Vec3(0, 0, 0);
+  in.self.v = Vec3(0.4, 0, 0);
+  std::vector<Obstacle> wall;
+  for (int i = 0; i < 5; ++i) wall.push_back({Vec3(0.9 + 0.2 * i, 0.3 * (i - 2), 0), 0.4, Vec3::Zero(), 0});
+  in.obstacles = wall;
+  const TaskStack stack{TaskId::kCollision, TaskId::kReach};
+  const ThcOutput grouped = compose(in, Vec3(1, 0, 0), stack, ThcParams{});
+  ASSERT_EQ(grouped.collision_row_activation.size(), 1u + 6u);  // the wall, then the six walls of the world
+  // The nearest sphere alone, as a listed sphere.
+  int nearest = 0;
+  for (int i = 1; i < 5; ++i)
+    if (wall[i].center.norm() - wall[i].radius < wall[nearest].center.norm() - wall[nearest].radius) nearest = i;
+  in.obstacles = {wall[nearest]};
+  in.obstacles[0].shape = -1;
+  const ThcOutput alone = compose(in, Vec3(1, 0, 0), stack, ThcParams{});
+  EXPECT_EQ(grouped.accel, alone.accel);
+  EXPECT_EQ(grouped.collision_row_activation, alone.collision_row_activation);
+  // Listed spheres keep a row each.
+  for (Obstacle& o : wall) o.shape = -1;
+  in.obstacles = wall;
+  EXPECT_EQ(compose(in, Vec3(1, 0, 0), stack, ThcParams{}).collision_row_activation.size(), 5u + 6u);
+}
+
+}  // namespace
+}  // namespace sightline::thc

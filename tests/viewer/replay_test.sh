@@ -14,7 +14,11 @@
 #      at least 240 px square for four aux UAVs (panes_test.mjs);
 #   6. replay --video and --frames: the frame count ffprobe reads, frames.json's times, and a
 #      missing node, puppeteer-core, Chromium or ffmpeg, a bad --fps or --size: one line, exit 2,
-#      nothing written.
+#      nothing written;
+#   7. obstacle shapes (a capsule, a tree and a box added to a short s1 run's trajectory.json by
+#      shapes_fixture.mjs): meshes drawn where their velocity takes them, in the panes too (the box
+#      occludes a camera), the 'sphere sets' toggle (shapes_test.mjs); a bad shape value: one line
+#      naming the JSON path, exit 2, nothing written.
 # Screenshots and pages stay in ARTIFACT_DIR.
 #
 # Usage: tests/viewer/replay_test.sh SIGHTLINE_BINARY VIEWER_BUILD_DIR ARTIFACT_DIR
@@ -174,6 +178,24 @@ expect_refused "bad --size" "--size" "$bin" replay "$short" "${video[@]}" --size
 expect_refused "--frames into a folder with files" "exists and is not an empty folder" "$bin" replay "$short" \
   --frames "$art/short_frames"
 expect_refused "--video onto a folder" "is a folder" "$bin" replay "$short" --video "$art/short_frames"
+
+# 7. Obstacle shapes, added to a 30-step s1 run's trajectory.json.
+derive_scenario s1_trees "$art/s1_30.json" \
+  's.name = "s1_30"; s.steps = 30; for (const sw of s.main.task_schedule || []) sw.step = Math.min(sw.step, 30);'
+"$bin" run --scenario "$art/s1_30.json" --variant full --seed 1 --threads 2 --samples 256 --out "$art/s1_30" 2>/dev/null
+node "$root/tests/viewer/shapes_fixture.mjs" "$art/s1_30/trajectory.json" "$art/shapes_fixture"
+"$bin" replay "$art/s1_30" --out "$art/s1_30.html"
+"$bin" replay "$art/shapes_fixture/shapes" --out "$art/shapes.html"
+if node "$root/tests/viewer/shapes_test.mjs" "$viewer/node_modules" "$art" "$art/shapes_fixture/shapes" \
+    "$art/shapes.html" "$art/s1_30.html"; then
+  ok "shapes and their sphere sets drawn (screenshots in $art)"
+else
+  bad "shapes"
+fi
+while IFS=$'\t' read -r dir where; do
+  expect_bad_input "$dir ($where)" "$art/shapes_fixture/$dir" "$art/shapes_fixture/$dir/trajectory.json: $where:"
+done < <(node -e 'const f = require(process.argv[1]); for (const [d, p] of Object.entries(f.bad)) console.log(`${d}\t${p}`)' \
+  "$art/shapes_fixture/shapes/fixture.json")
 
 echo "replay_test: $passed passed, $failed failed" >&2
 ((failed == 0))

@@ -7,6 +7,7 @@
 import * as THREE from 'three';
 import { PANE_GROUND, PANE_OBSTACLE, PANE_SKY, uavColor } from './colors.js';
 import { vec3At } from './data.js';
+import { placeShape, shapeGroup } from './shapes.js';
 
 const NEAR_M = 0.01;
 const UAV_RADIUS = 0.25;
@@ -25,6 +26,14 @@ export class CameraPanes {
       const mesh = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 96, 48), obstacle);
       this.scene.add(mesh);
       return mesh;
+    });
+    // Shapes occlude as they are, in the obstacles' colour (trunk and canopy alike), as finely
+    // tessellated as the spheres.
+    const shapeMaterials = { solid: obstacle, trunk: obstacle, canopy: obstacle };
+    this.shapes = run.shapes.map((s) => {
+      const group = shapeGroup(s, shapeMaterials, 96);
+      this.scene.add(group);
+      return group;
     });
     this.uavs = run.uavs.map((u, i) => {
       const mesh = new THREE.Mesh(new THREE.SphereGeometry(i === 0 ? UAV_RADIUS * 1.4 : UAV_RADIUS, 32, 16),
@@ -50,6 +59,7 @@ export class CameraPanes {
   update(k) {
     const run = this.run;
     run.obstacles.forEach((o, j) => this.obstacles[j].position.fromArray(o.c, 3 * k));
+    run.shapes.forEach((s, j) => placeShape(this.shapes[j], s, run.t[k]));
     run.uavs.forEach((u, i) => this.uavs[i].position.fromArray(u.p, 3 * k));
     const main = new THREE.Vector3(...vec3At(run.uavs[0].p, k));
     this.cameras.forEach((camera, j) => {

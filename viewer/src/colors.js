@@ -5,9 +5,15 @@ export const BACKGROUND = 0x11151c;
 export const WORLD_EDGES = 0x5a6578;
 export const GRID = 0x263040;
 export const OBSTACLE = 0x7d9a6a;
+// Shapes: capsules and boxes, a tree's trunk and its canopy; the covering sphere sets' wireframes.
+export const SHAPE = 0x8c93a3;
+export const TRUNK = 0x8a6a48;
+export const FOLIAGE = 0x4c9a3c;
+export const SPHERE_SET = 0xf0d890;
 export const CONE_CLEAR = 0x3fd6c6;
 export const CONE_OCCLUDED = 0xff1a1a;
-// The camera panes' flat colours: sky, ground and obstacles apart from each other and the UAVs.
+// The camera panes' flat colours: sky, ground and obstacles (spheres and shapes alike) apart from
+// each other and the UAVs.
 export const PANE_SKY = 0x9cc3e6;
 export const PANE_GROUND = 0x6b5a45;
 export const PANE_OBSTACLE = 0x2f7d32;

@@ -67,6 +67,10 @@ export function loadRun(raw) {
       believed: u.believed_counts ? loadBelief(decodeF32(u.believed_counts), decodeF32(u.believed)) : null,
     })),
     obstacles: raw.obstacles.map((o) => ({ radius: o.radius, c: decodeF32(o.c) })),
+    // Capsules, boxes and trees at t = 0 (as trajectory.json has them, each with its velocity),
+    // and each one's covering spheres: [x, y, z, r] each, at t = 0.
+    shapes: (raw.shapes || []).map((s) => ({ ...s, spheres: decodeF32(s.spheres) })),
+    sphereTolerance: raw.sphere_tolerance_m ?? null,
     diagnostics: loadDiagnostics(raw.diagnostics),
   };
 }

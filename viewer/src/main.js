@@ -65,9 +65,11 @@ class Replay {
     const layers = [['panes', 'camera panes'], ['trails', 'trails'], ['cones', 'FoV cones'], ['viewpoints', 'viewpoints'],
       ['rollouts', 'rollouts']];
     if (this.runs.some((r) => r.uavs.some((u) => u.believed))) layers.push(['believed', 'believed obstacles']);
-    for (const [name, label] of layers) {
+    // The shapes' covering spheres would hide the shapes: shown on request.
+    if (this.runs.some((r) => r.shapes.length > 0)) layers.push(['spheres', 'sphere sets', false]);
+    for (const [name, label, shown = true] of layers) {
       const box = el('input', { type: 'checkbox', id: `sl-show-${name}` });
-      box.checked = true;
+      box.checked = shown;
       box.addEventListener('change', () => {
         if (name === 'panes') this.strip.setVisible(box.checked);
         else for (const v of this.views) v.setLayerVisible(name, box.checked);
@@ -84,7 +86,9 @@ class Replay {
       'Camera panes: what each aux UAV\'s camera sees (the circle inscribed in a pane is its field of view), ' +
       'framed red while occluded. ' +
       'Rollouts: the highest-weighted samples, blue (low weight) to yellow (high). ' +
-      'Believed obstacles (sensed runs): each aux UAV\'s belief as wireframe spheres in its colour.');
+      'Believed obstacles (sensed runs): each aux UAV\'s belief as wireframe spheres in its colour. ' +
+      'Shapes: boxes and capsules in grey, trees with a green canopy; sphere sets: the spheres the ' +
+      'controllers see for each shape, as wireframes.');
     root.append(this.viewsEl, this.panel, this.panesEl, controls);
     document.body.appendChild(root);
     this.labels = this.runs.map((r) => {
@@ -225,6 +229,20 @@ function main() {
       aux: v.run.uavs[b.aux].name,
       spheres: b.meshes.filter((m) => m.visible).map((m) => [m.position.x, m.position.y, m.position.z, m.scale.x]),
     }))),
+    /// Per run, each shape as drawn: its type, its meshes in the 3-D view and in the run's camera
+    /// panes, its offset from t = 0 (velocity * t), and its covering spheres drawn (0 while hidden).
+    shapesDrawn: () => replay.views.map((v, r) => v.run.shapes.map((s, j) => {
+      const { group, spheres } = v.shapes[j];
+      const meshes = group.children.filter((c) => c !== spheres && c.isMesh && c.visible).length;
+      return {
+        type: s.type,
+        meshes,
+        paneMeshes: replay.strip.panes[r].shapes[j].children.filter((c) => c.isMesh).length,
+        offset: group.position.toArray(),
+        paneOffset: replay.strip.panes[r].shapes[j].position.toArray(),
+        spheres: spheres.visible ? spheres.count : 0,
+      };
+    })),
     /// Per pane (run, aux UAV): the occlusion its frame shows and its obstacle pixels inside the
     /// inscribed circle shrunk and grown by `margin` pixels, read back from WebGL.
     paneObstaclePixels: (margin) => replay.strip.obstaclePixels(margin),

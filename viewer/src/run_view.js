@@ -1,16 +1,22 @@
-// The 3-D scene of one run: world box, moving obstacles, UAVs with trails, each aux UAV's FoV
+// The 3-D scene of one run: world box, moving obstacles (spheres, and shapes with their covering
+// sphere sets behind a toggle), UAVs with trails, each aux UAV's FoV
 // cone (red while occluded), best viewpoints and the highest-weighted rollouts when the run has
 // diagnostics. update(k) shows state k.
 import * as THREE from 'three';
 import {
   CONE_CLEAR,
   CONE_OCCLUDED,
+  FOLIAGE,
   GRID,
   OBSTACLE,
+  SHAPE,
+  SPHERE_SET,
+  TRUNK,
   WORLD_EDGES,
   uavColor,
   weightColor,
 } from './colors.js';
+import { placeShape, shapeGroup, sphereSetMesh } from './shapes.js';
 
 const UP = new THREE.Vector3(0, 1, 0);
 const UAV_RADIUS = 0.25;
@@ -36,9 +42,10 @@ export class RunView {
   constructor(run) {
     this.run = run;
     this.scene = new THREE.Scene();
-    this.layers = { trails: [], cones: [], viewpoints: [], rollouts: [], believed: [] };
+    this.layers = { trails: [], cones: [], viewpoints: [], rollouts: [], believed: [], spheres: [] };
     this.addLightsAndWorld();
     this.addObstacles();
+    this.addShapes();
     this.addUavs();
     this.addCones();
     this.addBeliefs();
@@ -52,6 +59,16 @@ export class RunView {
     const part = new THREE.Box3();
     for (const u of this.run.uavs) box.union(part.setFromArray(u.p));
     for (const o of this.run.obstacles) box.union(part.setFromArray(o.c).expandByScalar(o.radius));
+    // Shapes move in straight lines: their boxes at the first and the last state hold them.
+    const t = this.run.t;
+    for (const [j, s] of this.run.shapes.entries()) {
+      for (const tk of [t[0], t[t.length - 1]]) {
+        placeShape(this.shapes[j].group, s, tk);
+        this.shapes[j].group.updateMatrixWorld(true);
+        box.union(part.setFromObject(this.shapes[j].group));
+      }
+    }
+    if (this.step >= 0) this.update(this.step);
     return box;
   }
 
@@ -82,6 +99,23 @@ export class RunView {
       const mesh = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 40, 20), material);
       this.scene.add(mesh);
       return mesh;
+    });
+  }
+
+  // Each shape as its true mesh, and its covering spheres as a wireframe in the same group (so
+  // they move together), hidden until the 'spheres' layer is turned on.
+  addShapes() {
+    const solid = (color) => new THREE.MeshStandardMaterial({ color, roughness: 0.85, transparent: true, opacity: 0.8 });
+    const materials = { solid: solid(SHAPE), trunk: solid(TRUNK), canopy: solid(FOLIAGE) };
+    const wire = new THREE.MeshBasicMaterial({ color: SPHERE_SET, wireframe: true, transparent: true, opacity: 0.4 });
+    this.shapes = this.run.shapes.map((s) => {
+      const group = shapeGroup(s, materials, 48);
+      const spheres = sphereSetMesh(s.spheres, wire);
+      spheres.visible = false;
+      group.add(spheres);
+      this.scene.add(group);
+      this.layers.spheres.push(spheres);
+      return { group, spheres };
     });
   }
 
@@ -202,6 +236,7 @@ export class RunView {
     this.step = k;
     const run = this.run;
     run.obstacles.forEach((o, j) => this.obstacles[j].position.fromArray(o.c, 3 * k));
+    run.shapes.forEach((s, j) => placeShape(this.shapes[j].group, s, run.t[k]));
     run.uavs.forEach((u, i) => {
       this.uavs[i].body.position.fromArray(u.p, 3 * k);
       this.uavs[i].trail.geometry.setDrawRange(0, k + 1);
