@@ -111,8 +111,8 @@ StreetGenerator read_street(const Reader& r, const json& v, const std::string& p
   g.gap_m = read_range(r, r.require(v, path, "gap_m"), path + "/gap_m", false);
   // At most this many buildings a row, each covered by at most about the largest one's spheres.
   const long long per_row = static_cast<long long>(std::floor((g.x_m.hi - g.x_m.lo) / (g.length_m.lo + g.gap_m.lo))) + 1;
-  const long long largest = covering_sphere_count(building(g, 0, 1, g.width_m.lo, g.length_m.hi, g.depth_m.hi, g.height_m.hi),
-                                                  s.sphere_tolerance_m);
+  const long long largest = checked_sphere_count(building(g, 0, 1, g.width_m.lo, g.length_m.hi, g.depth_m.hi, g.height_m.hi),
+                                                 s.sphere_tolerance_m, concat(one_line(s.source), ": ", path, " (its largest building)"));
   if (2 * per_row * largest + static_cast<long long>(s.obstacles.size() + s.shape_spheres.size()) > kMaxSceneSpheres)
     r.fail(path, concat("cannot fit: up to ", 2 * per_row, " buildings of up to ", largest, " covering spheres each at sphere_tolerance_m ",
                         show_number(s.sphere_tolerance_m), " exceed ", kMaxSceneSpheres, " spheres"));
@@ -166,8 +166,8 @@ ObstacleGenerator read_generator(const Reader& r, const json& g, const std::stri
   const json& shown = count ? *count : *density;
   if (out.tree_shapes) {
     // The tallest, thinnest-trunked, widest tree bounds a tree's covering set.
-    const long long largest = covering_sphere_count(tree_shape(out, 0, 0, out.radius_m.lo, out.height_m.hi, out.canopy_m.hi),
-                                                    s.sphere_tolerance_m);
+    const long long largest = checked_sphere_count(tree_shape(out, 0, 0, out.radius_m.lo, out.height_m.hi, out.canopy_m.hi),
+                                                   s.sphere_tolerance_m, concat(one_line(s.source), ": ", path, " (its largest tree)"));
     const long long spheres = static_cast<long long>(s.obstacles.size() + s.shape_spheres.size()) + out.count * largest;
     if (spheres > kMaxSceneSpheres)
       r.fail(where, concat("cannot fit: up to ", out.count, " trees of up to ", largest, " covering spheres each at sphere_tolerance_m ",

@@ -230,11 +230,36 @@ std::vector<Obstacle> Scenario::all_spheres() const {
   return all;
 }
 
+namespace {
+
+// The diameter of a ball holding the shape: its capsule's length and width, its box's diagonal,
+// its canopy's longest axis.
+double shape_extent(const Shape& shape) {
+  const double capsule = (shape.capsule.b - shape.capsule.a).norm() + 2 * shape.capsule.radius_m;
+  switch (shape.type) {
+    case ShapeType::kCapsule: return capsule;
+    case ShapeType::kBox: return 2 * shape.box.half_extents_m.norm();
+    case ShapeType::kTree: return capsule + 2 * shape.canopy.semi_axes_m.maxCoeff();
+  }
+  return 0;
+}
+
+}  // namespace
+
+long long checked_sphere_count(const Shape& shape, double tolerance_m, const std::string& where) {
+  // Far past any set within the cap, and too costly even to count: refused outright.
+  const double extent = shape_extent(shape);
+  if (!(extent <= kMaxShapeExtentTolerances * tolerance_m))
+    throw InputError(concat(where, ": ", show_number(extent), " m across, more than ", show_number(kMaxShapeExtentTolerances),
+                            " times sphere_tolerance_m ", show_number(tolerance_m), " (raise the tolerance or split the shape)"));
+  return covering_sphere_count(shape, tolerance_m);
+}
+
 void cover_shapes(Scenario& s, const std::string& source) {
   s.shape_spheres.clear();
   long long total = static_cast<long long>(s.obstacles.size());
   for (std::size_t k = 0; k < s.shapes.size(); ++k) {
-    const long long n = covering_sphere_count(s.shapes[k], s.sphere_tolerance_m);
+    const long long n = checked_sphere_count(s.shapes[k], s.sphere_tolerance_m, concat(source, ": /shapes/", k));
     if (total + n > kMaxSceneSpheres)
       throw InputError(concat(source, ": /shapes/", k, ": its covering set of ", n, " spheres at sphere_tolerance_m ",
                               show_number(s.sphere_tolerance_m), " brings the scene to ", total + n,

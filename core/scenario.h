@@ -99,6 +99,9 @@ inline constexpr int kMaxWaypoints = 10'000;
 inline constexpr int kMaxShapes = 1024;
 /// Cap on a scene's spheres: the listed obstacles and every shape's covering set.
 inline constexpr long long kMaxSceneSpheres = 4096;
+/// Cap on a shape's extent (the diameter of a ball holding it) in sphere tolerances: a guard
+/// against absurd sizes, whose covering sets would be far past the sphere cap.
+inline constexpr double kMaxShapeExtentTolerances = 1e4;
 /// Cap on (steps + 1) * (1 + aux UAVs + obstacles): the states a recorded run holds.
 inline constexpr long long kMaxRecordedStates = 50'000'000;
 /// Largest scenario file read (bytes) and deepest JSON nesting accepted.
@@ -131,6 +134,10 @@ nlohmann::json scenario_json(const Scenario& s);
 
 /// A shape as its sightline.scenario/1 object (velocity included).
 nlohmann::json shape_json(const Shape& shape);
+
+/// covering_sphere_count after the extent guard (kMaxShapeExtentTolerances): an InputError
+/// "<where>: <extent> m across, ..." for a shape too large for its tolerance.
+long long checked_sphere_count(const Shape& shape, double tolerance_m, const std::string& where);
 
 /// Makes s.shape_spheres from s.shapes at s.sphere_tolerance_m. Throws InputError naming
 /// `source`'s /shapes/<k> when the scene's spheres would exceed kMaxSceneSpheres.

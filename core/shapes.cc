@@ -590,38 +590,81 @@ void capsule_spheres(const Capsule& c, double tau, std::vector<Sphere>& out) {
 // axes inside the ellipse of semi-axes (a - c^2/a, b - c^2/b) (the points of that plane whose
 // nearest surface points lie off it).
 
-// Visits the grid points (world coordinates) in a fixed order.
-template <typename Visit>
-void for_each_canopy_point(const Ellipsoid& el, double tau, const Visit& visit) {
+// The canopy's grid: its medial ellipse (semi-axes alpha >= beta) in the plane of unit axes u, v.
+struct CanopyGrid {
+  double alpha = 0, beta = 0;
+  Vec3 u, v;
+  double g = 0;           // spacing
+  long long ni = 0, nj = 0;  // the grid's half-extents in steps
+  // Grid point (i, j) lies within tau / 2 of the medial ellipse.
+  bool kept(long long i, long long j, double tau) const {
+    const double x = static_cast<double>(i) * g, y = static_cast<double>(j) * g;
+    return ellipsoid_signed_distance_nd<2>({alpha, beta}, {x, y}) <= 0.5 * tau;
+  }
+  // The largest j >= 0 kept in row i (the kept set is convex and symmetric, so a row keeps
+  // -J..J), or -1 when the row keeps none.
+  long long row_reach(long long i, double tau) const {
+    if (!kept(i, 0, tau)) return -1;
+    long long lo = 0, hi = nj;
+    while (lo < hi) {
+      const long long mid = (lo + hi + 1) / 2;
+      if (kept(i, mid, tau)) lo = mid;
+      else hi = mid - 1;
+    }
+    return lo;
+  }
+};
+
+CanopyGrid canopy_grid(const Ellipsoid& el, double tau) {
   const Vec3& e = el.semi_axes_m;
   std::array<int, 3> order = {0, 1, 2};
   std::stable_sort(order.begin(), order.end(), [&](int i, int j) { return e[i] > e[j]; });
   const double a = e[order[0]], b = e[order[1]], c = e[order[2]];
-  const double alpha = std::max(0.0, a - c * c / a);
-  double beta = std::max(0.0, b - c * c / b);
-  if (beta <= 1e-12 * a) beta = 0.0;
-  const Vec3 u = Vec3::Unit(order[0]), v = Vec3::Unit(order[1]);
-  if (beta == 0.0) {
-    // A segment (or the centre of a sphere): points at most tau apart, both ends included.
-    const long long n = static_cast<long long>(std::ceil(2.0 * alpha / tau)) + 1;
+  CanopyGrid grid;
+  grid.alpha = std::max(0.0, a - c * c / a);
+  grid.beta = std::max(0.0, b - c * c / b);
+  if (grid.beta <= 1e-12 * a) grid.beta = 0.0;
+  grid.u = Vec3::Unit(order[0]);
+  grid.v = Vec3::Unit(order[1]);
+  if (grid.beta == 0.0) {
+    // A segment (or the centre of a sphere): ni + 1 points at most tau apart, both ends included.
+    grid.ni = static_cast<long long>(std::ceil(2.0 * grid.alpha / tau));
+    return grid;
+  }
+  // Square grid of spacing tau / sqrt(2): every point of the plane lies within tau / 2 of one;
+  // those within tau / 2 of the medial ellipse are kept.
+  grid.g = tau / std::sqrt(2.0);
+  grid.ni = static_cast<long long>(std::floor((grid.alpha + 0.5 * tau) / grid.g));
+  grid.nj = static_cast<long long>(std::floor((grid.beta + 0.5 * tau) / grid.g));
+  return grid;
+}
+
+// Visits the grid points (world coordinates) in a fixed order.
+template <typename Visit>
+void for_each_canopy_point(const Ellipsoid& el, double tau, const Visit& visit) {
+  const CanopyGrid grid = canopy_grid(el, tau);
+  if (grid.beta == 0.0) {
+    const long long n = grid.ni + 1;
     for (long long i = 0; i < n; ++i) {
-      const double x = n > 1 ? -alpha + 2.0 * alpha * static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
-      visit(Vec3(el.center + x * u));
+      const double x = n > 1 ? -grid.alpha + 2.0 * grid.alpha * static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
+      visit(Vec3(el.center + x * grid.u));
     }
     return;
   }
-  // Square grid of spacing tau / sqrt(2): every point of the plane lies within tau / 2 of one;
-  // keep those within tau / 2 of the medial ellipse.
-  const double g = tau / std::sqrt(2.0);
-  const long long ni = static_cast<long long>(std::floor((alpha + 0.5 * tau) / g));
-  const long long nj = static_cast<long long>(std::floor((beta + 0.5 * tau) / g));
-  for (long long i = -ni; i <= ni; ++i) {
-    for (long long j = -nj; j <= nj; ++j) {
-      const double x = static_cast<double>(i) * g, y = static_cast<double>(j) * g;
-      if (ellipsoid_signed_distance_nd<2>({alpha, beta}, {x, y}) > 0.5 * tau) continue;
-      visit(Vec3(el.center + x * u + y * v));
-    }
+  for (long long i = -grid.ni; i <= grid.ni; ++i) {
+    const long long reach = grid.row_reach(i, tau);
+    for (long long j = -reach; j <= reach; ++j)
+      visit(Vec3(el.center + static_cast<double>(i) * grid.g * grid.u + static_cast<double>(j) * grid.g * grid.v));
   }
+}
+
+// The number of points for_each_canopy_point visits, a row at a time.
+long long canopy_count(const Ellipsoid& el, double tau) {
+  const CanopyGrid grid = canopy_grid(el, tau);
+  if (grid.beta == 0.0) return grid.ni + 1;
+  long long n = 0;
+  for (long long i = -grid.ni; i <= grid.ni; ++i) n += 2 * grid.row_reach(i, tau) + 1;
+  return n;
 }
 
 // The cubature's test of a cell (a ball of radius h about x): 0 when the ball lies outside the
@@ -863,9 +906,7 @@ long long covering_sphere_count(const Shape& shape, double tolerance_m) {
     case ShapeType::kBox:
       return plan_box(shape.box.half_extents_m, tolerance_m).count;
     case ShapeType::kTree: {
-      long long n = capsule_count(shape.capsule, tolerance_m);
-      for_each_canopy_point(shape.canopy, tolerance_m, [&](const Vec3&) { ++n; });
-      return n;
+      return capsule_count(shape.capsule, tolerance_m) + canopy_count(shape.canopy, tolerance_m);
     }
   }
   SIGHTLINE_ASSERT(false, "unknown shape type ", static_cast<int>(shape.type));

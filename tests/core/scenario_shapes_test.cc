@@ -208,11 +208,14 @@ TEST(ScenarioShapes, FamiliesDrawShapesDeterministically) {
 TEST(ScenarioShapes, UrbanStreetKeepsItsWidth) {
   const Scenario family = load_scenario("urban[width=12]");
   const Scenario s = draw_instance(family, 3);
+  int buildings = 0;
   for (const Shape& b : s.shapes) {
-    ASSERT_EQ(b.type, ShapeType::kBox);
+    if (b.type != ShapeType::kBox) continue;  // the street's trees
+    ++buildings;
     const double facade = std::abs(b.box.center.y() - 10.0) - b.box.half_extents_m.y();
     EXPECT_NEAR(facade, 6.0, 1e-9);
   }
+  EXPECT_GE(buildings, 4);
 }
 
 }  // namespace

@@ -131,7 +131,7 @@ TEST_F(CliValidate, ScenariosListsTheBuiltins) {
   EXPECT_EQ(names.exit_code, 0) << names.err;
   const std::string paper = "s1_trees\ns2_flying_obstacles\ns3_tall_trees\ns4_task_switch\ns5_figure_eight\n";
   EXPECT_EQ(names.out, paper + "s1_trees_random\ns2_flying_obstacles_random\ns3_tall_trees_random\n"
-                               "s4_task_switch_random\ns5_figure_eight_random\nforest\n");
+                               "s4_task_switch_random\ns5_figure_eight_random\nforest\nforest_trunks\nurban\n");
   EXPECT_EQ(run({"scenarios", "--names", "--paper"}).out, paper);
   const Outcome full = run({"scenarios"});
   EXPECT_EQ(full.exit_code, 0) << full.err;
@@ -173,6 +173,51 @@ TEST_F(CliValidate, BadFilesExitTwoWithOneLineNamingFileAndField) {
       EXPECT_NE(o.err.find(part), std::string::npos) << c.file << ": '" << part << "' not in: " << o.err;
     }
   }
+}
+
+// A bad shape is refused before anything is written; a good one flies, and its trajectory holds
+// the shape once, as a shape, with its covering spheres.
+TEST_F(CliValidate, ShapesAreCheckedAndRecordedAsShapes) {
+  nlohmann::json good = nlohmann::json::parse(s1_text());
+  good["name"] = "walled";
+  good["steps"] = 20;
+  good["shapes"] = nlohmann::json::array({{{"type", "box"}, {"center", {14, 17, 3}}, {"half_extents_m", {1, 0.3, 3}}, {"yaw_deg", 30}}});
+  struct Case {
+    const char* file;
+    nlohmann::json::json_pointer at;
+    nlohmann::json value;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {"zero_extent.json", nlohmann::json::json_pointer("/shapes/0/half_extents_m/2"), 0, "/shapes/0/half_extents_m/2: must be > 0 (got 0)"},
+      {"unknown_type.json", nlohmann::json::json_pointer("/shapes/0/type"), "pyramid", "/shapes/0/type: unknown shape type"},
+      {"tolerance.json", nlohmann::json::json_pointer("/sphere_tolerance_m"), -0.1, "/sphere_tolerance_m: must be > 0 (got -0.1)"},
+      {"too_many.json", nlohmann::json::json_pointer("/sphere_tolerance_m"), 0.001, "/shapes/0: its covering set of"},
+      {"start_inside.json", nlohmann::json::json_pointer("/main/start"), {14, 17, 3}, "/main/start: inside shape /shapes/0"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json bad = good;
+    bad[c.at] = c.value;
+    const fs::path path = write(c.file, bad.dump(2));
+    const fs::path out = dir_ / (std::string(c.file) + ".out");
+    const Outcome o = run({"run", "--scenario", path.string(), "--seed", "1", "--out", out.string()});
+    EXPECT_EQ(o.exit_code, 2) << c.file << ": " << o.err;
+    EXPECT_EQ(o.err.find('\n'), o.err.size() - 1) << c.file << ": not exactly one line: " << o.err;
+    EXPECT_EQ(o.err.rfind(path.string() + ": " + c.expected, 0), 0u) << c.file << ": " << o.err;
+    EXPECT_FALSE(fs::exists(out / "trajectory.json")) << c.file;
+  }
+  const fs::path path = write("walled.json", good.dump(2));
+  const Outcome o = run({"run", "--scenario", path.string(), "--seed", "1", "--out", (dir_ / "walled").string()});
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  std::ifstream in(dir_ / "walled" / "trajectory.json");
+  const nlohmann::json traj = nlohmann::json::parse(in);
+  ASSERT_EQ(traj.at("shapes").size(), 1u);
+  EXPECT_EQ(traj.at("shapes")[0].at("type"), "box");
+  EXPECT_EQ(traj.at("shapes")[0].at("yaw_deg"), 30);
+  EXPECT_EQ(traj.at("sphere_tolerance_m"), 0.3);
+  EXPECT_FALSE(traj.at("shape_spheres")[0].empty());
+  EXPECT_EQ(traj.at("obstacles").size(), 3u);  // the listed spheres only
+  EXPECT_EQ(traj.at("uavs")[1].at("intersection_volume_error_m3").size(), 21u);
 }
 
 TEST_F(CliValidate, MissingFileAndUnknownName) {
