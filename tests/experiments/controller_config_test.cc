@@ -309,5 +309,24 @@ TEST(RunIdentity, ScenarioHashFollowsContentNotName) {
   EXPECT_EQ(scenario_hash(a).size(), 16u);
 }
 
+// Shapes join a scene's hash only when it has some: the scenes of spheres keep the hashes their
+// runs were recorded under before shapes existed, and a shape or its tolerance changes the hash.
+TEST(RunIdentity, ScenarioHashOfSpheresUnchangedByShapes) {
+  const std::pair<const char*, const char*> recorded[] = {
+      {"s1_trees", "45b2927e8d3ccbaa"}, {"s2_flying_obstacles", "08761b88c9f3b293"}, {"s3_tall_trees", "35f455a477a6a171"},
+      {"s4_task_switch", "b12661098acfa8b2"}, {"s5_figure_eight", "4fda0eb3b0ba7149"}, {"s1_trees_random", "7466c4fcc793f3d6"}};
+  for (const auto& [name, hash] : recorded) EXPECT_EQ(scenario_hash(load_scenario(name)), hash) << name;
+  Scenario a = load_scenario("s1_trees");
+  a.sphere_tolerance_m = 0.5;  // no shapes: the tolerance says nothing
+  EXPECT_EQ(scenario_hash(a), "45b2927e8d3ccbaa");
+  Shape pole;
+  pole.capsule = {Vec3(20, 20, 0), Vec3(20, 20, 5), 0.2};
+  a.shapes = {pole};
+  const std::string with_pole = scenario_hash(a);
+  EXPECT_NE(with_pole, "45b2927e8d3ccbaa");
+  a.sphere_tolerance_m = 0.3;
+  EXPECT_NE(scenario_hash(a), with_pole);
+}
+
 }  // namespace
 }  // namespace sightline
