@@ -101,7 +101,7 @@ inline constexpr int kMaxShapes = 1024;
 inline constexpr long long kMaxSceneSpheres = 4096;
 /// Cap on a shape's extent (the diameter of a ball holding it) in sphere tolerances: a guard
 /// against absurd sizes, whose covering sets would be far past the sphere cap.
-inline constexpr double kMaxShapeExtentTolerances = 1e4;
+inline constexpr double kMaxShapeExtentTolerances = 2000;
 /// Cap on (steps + 1) * (1 + aux UAVs + obstacles): the states a recorded run holds.
 inline constexpr long long kMaxRecordedStates = 50'000'000;
 /// Largest scenario file read (bytes) and deepest JSON nesting accepted.

@@ -112,6 +112,8 @@ TEST(ScenarioShapes, EveryBadShapeGivesOneLineNamingPathAndValue) {
       {"start inside a shape", json::json_pointer("/aux/0/start"), json::array({6, 6.5, 3}),
        {"/aux/0/start", "inside shape /shapes/0", "(got [6, 6.5, 3])"}},
       {"too many spheres", json::json_pointer("/sphere_tolerance_m"), 0.01, {"/shapes/", "spheres, more than 4096", "sphere_tolerance_m 0.01"}},
+      {"too large for its tolerance", json::json_pointer("/shapes/0/half_extents_m/0"), 1000,
+       {"/shapes/0: ", "m across, more than 2000 times sphere_tolerance_m 0.3"}},
   };
   for (const Case& c : cases) {
     json doc = base();
@@ -216,6 +218,24 @@ TEST(ScenarioShapes, UrbanStreetKeepsItsWidth) {
     EXPECT_NEAR(facade, 6.0, 1e-9);
   }
   EXPECT_GE(buildings, 4);
+}
+
+}  // namespace
+}  // namespace sightline
+
+namespace sightline {
+namespace {
+
+// The example scene of shapes loads (extending s1_trees), each shape with its covering set.
+TEST(ScenarioShapes, ExampleSceneLoads) {
+  const Scenario s = load_scenario(std::string(SIGHTLINE_SOURCE_DIR) + "/examples/scenarios/shapes.json");
+  EXPECT_EQ(s.name, "s1_shapes");
+  ASSERT_EQ(s.shapes.size(), 4u);
+  EXPECT_TRUE(s.obstacles.empty());
+  std::vector<int> per_shape(s.shapes.size(), 0);
+  for (const Obstacle& o : s.shape_spheres) ++per_shape[o.shape];
+  for (int n : per_shape) EXPECT_GT(n, 0);
+  EXPECT_EQ(s.shapes[3].velocity, Vec3(0.2, 0, 0));
 }
 
 }  // namespace

@@ -192,7 +192,7 @@ TEST_F(CliValidate, ShapesAreCheckedAndRecordedAsShapes) {
       {"zero_extent.json", nlohmann::json::json_pointer("/shapes/0/half_extents_m/2"), 0, "/shapes/0/half_extents_m/2: must be > 0 (got 0)"},
       {"unknown_type.json", nlohmann::json::json_pointer("/shapes/0/type"), "pyramid", "/shapes/0/type: unknown shape type"},
       {"tolerance.json", nlohmann::json::json_pointer("/sphere_tolerance_m"), -0.1, "/sphere_tolerance_m: must be > 0 (got -0.1)"},
-      {"too_many.json", nlohmann::json::json_pointer("/sphere_tolerance_m"), 0.001, "/shapes/0: its covering set of"},
+      {"too_many.json", nlohmann::json::json_pointer("/sphere_tolerance_m"), 0.01, "/shapes/0: its covering set of"},
       {"start_inside.json", nlohmann::json::json_pointer("/main/start"), {14, 17, 3}, "/main/start: inside shape /shapes/0"},
   };
   for (const Case& c : cases) {
