@@ -139,6 +139,29 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
     for (const auto& [variant, c] : by_variant) md << " " << variant << " " << c.first << " steps in " << c.second << " runs;";
   }
   md << "\n\n";
+  // Families of shapes: how often the covering spheres the controllers see judge the view otherwise
+  // than the shapes themselves (a family of spheres has none, and no line).
+  std::map<std::string, std::map<std::string, std::pair<double, int>>> disagree;  // family -> variant -> (sum, runs)
+  std::set<std::string> with_shapes;
+  for (const auto& r : records) {
+    if (!r.instance_redraws) continue;
+    double steps = 0;
+    for (std::size_t i = 1; i < r.uavs.size(); ++i) steps += r.uavs[i].sphere_set_disagreement_steps;
+    auto& [sum, runs] = disagree[r.scenario][r.variant];
+    sum += steps;
+    ++runs;
+    if (steps > 0) with_shapes.insert(r.scenario);
+  }
+  if (!with_shapes.empty()) {
+    md << "Covering spheres against the true shapes (mean aux UAV states per run at which the view meeting a "
+          "shape's covering spheres and the view meeting the shape disagree, summed over the aux UAVs):";
+    for (const std::string& family : with_shapes) {
+      md << " " << family << ":";
+      for (const auto& [variant, d] : disagree[family]) md << " " << variant << " " << fixed_digits(d.first / d.second, 1) << ";";
+    }
+    md << " The spheres reach up to `sphere_tolerance_m` beyond a shape, so they can meet a view that only "
+          "passes close to it.\n\n";
+  }
 
   int with_fixed = 0, wider = 0;
   for (const StudyTable& st : study.tables) {

@@ -216,3 +216,39 @@ TEST_F(RandomFamily, BadInputExitsTwoWithNothingWritten) {
 
 }  // namespace
 }  // namespace sightline
+
+namespace sightline {
+namespace {
+
+// The robustness section says, for families of shapes only, how often the covering spheres judged
+// the view otherwise than the shapes, per variant; and it always reports collisions.
+TEST(RobustnessReport, SphereSetDisagreementsForFamiliesOfShapesOnly) {
+  std::vector<RunRecord> records;
+  for (const char* family : {"urban", "s1_trees_random"})
+    for (const char* variant : {"full", "no_los"})
+      for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+        RunRecord r;
+        r.scenario = family;
+        r.variant = variant;
+        r.seed = seed;
+        r.instance_redraws = 0;
+        r.occluded_percent = std::string(variant) == "full" ? 0.0 : 2.0 * seed;
+        r.uavs.resize(3);
+        if (std::string(family) == "urban") {
+          r.uavs[1].sphere_set_disagreement_steps = std::string(variant) == "full" ? 1 : 10 * seed;
+          r.uavs[2].sphere_set_disagreement_steps = 2;
+        }
+        if (std::string(family) == "urban" && std::string(variant) == "no_los" && seed == 2) r.collisions = 3;
+        records.push_back(r);
+      }
+  const Study study = load_study("paper");
+  const std::string md = render_robustness(build_robustness_table(records, study), records, study);
+  // urban: full (1 + 2) per run, no_los (10 + 2 + 20 + 2) / 2 = 17.
+  EXPECT_NE(md.find("urban: full 3.0; no_los 17.0;"), std::string::npos) << md;
+  EXPECT_EQ(md.find("s1_trees_random: full"), std::string::npos) << md;
+  EXPECT_NE(md.find("Collisions over instances (steps with a negative clearance, summed over a variant's runs): urban: "
+                    "no_los 3 steps in 1 runs;"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace sightline
