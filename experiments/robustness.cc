@@ -155,11 +155,17 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   if (!with_shapes.empty()) {
     md << "Covering spheres against the true shapes (mean aux UAV states per run at which the view meeting a "
           "shape's covering spheres and the view meeting the shape disagree, summed over the aux UAVs):";
+    const char* family_sep = " ";
     for (const std::string& family : with_shapes) {
-      md << " " << family << ":";
-      for (const auto& [variant, d] : disagree[family]) md << " " << variant << " " << fixed_digits(d.first / d.second, 1) << ";";
+      md << family_sep << family << ":";
+      const char* sep = " ";
+      for (const auto& [variant, d] : disagree[family]) {
+        md << sep << variant << " " << fixed_digits(d.first / d.second, 1);
+        sep = ", ";
+      }
+      family_sep = "; ";
     }
-    md << " The spheres reach up to `sphere_tolerance_m` beyond a shape, so they can meet a view that only "
+    md << ". The spheres reach up to `sphere_tolerance_m` beyond a shape, so they can meet a view that only "
           "passes close to it.\n\n";
   }
 

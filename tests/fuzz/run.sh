@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer target for the scenario parser with clang (-DSIGHTLINE_FUZZ=ON:
 # -fsanitize=fuzzer,address,undefined) and runs it for a fixed time, seeded with
-# experiments/scenarios. Non-zero when the fuzzer finds a crash, a leak, a hang, a sanitizer
+# experiments/scenarios and examples/scenarios (a scene of shapes). Non-zero when the fuzzer finds a crash, a leak, a hang, a sanitizer
 # report or a parser promise broken (see scenario_fuzz.cc); the input is kept and printed.
 #
 # Usage: tests/fuzz/run.sh [BUILD_DIR (default build-fuzz)] [SECONDS (default 60)]
@@ -27,7 +27,7 @@ rc=0
 timeout $((seconds + 120)) "$build/bin/sightline_scenario_fuzz" \
   -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -max_len=16384 \
   -dict="$root/tests/fuzz/scenario.dict" -print_final_stats=1 -artifact_prefix="$artifacts/" \
-  "$corpus" "$root/experiments/scenarios" >"$log" 2>&1 || rc=$?
+  "$corpus" "$root/experiments/scenarios" "$root/examples/scenarios" >"$log" 2>&1 || rc=$?
 runs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log")"
 per_s="$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log")"
 cov="$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)"
