@@ -94,10 +94,11 @@ void read_obstacles(const Reader& r, const json& v, Scenario& s) {
 Capsule read_capsule(const Reader& r, const json& v, const std::string& p) {
   Capsule c;
   c.a = r.vec3(r.require(v, p, "a"), p + "/a");
-  c.b = r.vec3(r.require(v, p, "b"), p + "/b");
+  const json& b = r.require(v, p, "b");
+  c.b = r.vec3(b, p + "/b");
   c.radius_m = r.positive(r.require(v, p, "radius_m"), p + "/radius_m");
   // A degenerate axis has no direction: a point is a sphere, listed under `obstacles`.
-  if (!((c.b - c.a).norm() > 1e-9)) r.fail(p + "/b", concat("must differ from a = ", show(c.a), " (a sphere is an obstacle)"), json(r.require(v, p, "b")));
+  if (!((c.b - c.a).norm() > 1e-9)) r.fail(p + "/b", concat("must differ from a = ", show(c.a), " (a sphere is an obstacle)"), b);
   return c;
 }
 
