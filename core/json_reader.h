@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <initializer_list>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -37,8 +38,10 @@ class Reader {
  public:
   /// `prefix` is where the document read sits in a larger one ("/variants/5/config"): every
   /// path a failure names starts with it.
-  explicit Reader(std::string source, std::string prefix = "")
-      : source_(std::move(source)), prefix_(std::move(prefix)) {}
+  /// `max_magnitude` bounds every number read (a scenario's kMaxScenarioMagnitude).
+  explicit Reader(std::string source, std::string prefix = "",
+                  double max_magnitude = std::numeric_limits<double>::infinity())
+      : source_(std::move(source)), prefix_(std::move(prefix)), max_magnitude_(max_magnitude) {}
 
   [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
     const std::string full = prefix_ + path;
@@ -80,6 +83,7 @@ class Reader {
     if (!v.is_number()) fail(path, "expected a number", v);
     const double x = v.get<double>();
     if (!std::isfinite(x)) fail(path, "must be a finite number", v);
+    if (std::abs(x) > max_magnitude_) fail(path, concat("must be within +-", show_number(max_magnitude_)), v);
     return x;
   }
   double positive(const json& v, const std::string& path) const {
@@ -133,6 +137,7 @@ class Reader {
  private:
   std::string source_;
   std::string prefix_;
+  double max_magnitude_;
 };
 
 inline void read_if(const Reader& r, const json& obj, const std::string& path, const char* key, double& out,

@@ -173,16 +173,16 @@ RunMetrics compute_metrics(const Trajectory& traj, double fov_half_angle_rad,
     out.control_change_mean_mps2[u] = change / static_cast<double>(cmd.size() - 1);
   }
 
-  // Clearances: UAV to obstacle surface, and UAV to UAV minus both UAVs' radii.
+  // Clearances: UAV to a body's surface minus the UAV's radius, and UAV to UAV minus both radii.
   out.min_clearance_m.assign(n_uavs, std::numeric_limits<double>::infinity());
   for (int k = 0; k < n_states; ++k) {
     bool collision = false;
     for (int u = 0; u < n_uavs; ++u) {
       const Vec3& p = traj.p[u][k];
       double clearance = std::numeric_limits<double>::infinity();
+      // One rule for every body: its surface against the UAV's radius.
       for (int o = 0; o < n_obstacles; ++o) {
-        clearance =
-            std::min(clearance, (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o]);
+        clearance = std::min(clearance, (p - traj.obstacle_centers[o][k]).norm() - traj.obstacle_radius[o] - uav_radius_m);
       }
       for (const Shape& shape : traj.shapes)
         clearance = std::min(clearance, signed_distance_to_shape(shape.at(k * traj.dt), p) - uav_radius_m);

@@ -52,7 +52,7 @@ struct RunMetrics {
   std::vector<bool> occluded;            ///< [k] some aux UAV is occluded
   double occluded_percent = 0;           ///< of the steps+1 states
   std::vector<double> path_length_m;     ///< [uav] sum ||p(k+1) - p(k)||
-  std::vector<double> min_clearance_m;   ///< [uav] min over k and obstacles/other UAVs of ||p - c|| - r
+  std::vector<double> min_clearance_m;   ///< [uav] min over k of the clearance to every body and UAV (below)
   /// [uav] smoothness of the commanded acceleration u_k: the mean over k of ||(u_k+1 - u_k)/dt||^2
   /// (squared jerk, m^2/s^6) and of ||u_k+1 - u_k|| (m/s^2); 0 with fewer than two commands.
   std::vector<double> jerk_squared_mean_m2_per_s6;
@@ -66,11 +66,12 @@ struct RunMetrics {
 /// box shrunk by the UAV radius r (walls and floor).
 int steps_outside_box(const Trajectory& traj, const Vec3& lo, const Vec3& hi, double uav_radius_m);
 
-/// Computes every metric. `uav_radius_m` is subtracted in UAV-UAV clearances (0: points).
-/// UAV-obstacle clearance is ||p - c|| - r (obstacle radii are expected to include any margin);
-/// UAV-UAV clearance is ||p_i - p_j|| - 2 uav_radius_m. min_clearance_m is +infinity for a UAV
-/// with nothing to clear (no obstacles, no other UAV). A shape is its true geometry, so the
-/// UAV-shape clearance is its signed distance to the shape minus uav_radius_m. Occlusion uses the
+/// Computes every metric. A UAV is a ball of radius `uav_radius_m` (0: points), and every body
+/// is judged by one rule: the clearance to an obstacle is the distance from the UAV's center to
+/// the body's surface minus uav_radius_m, ||p - c|| - r - uav_radius_m for a sphere and the
+/// signed distance minus uav_radius_m for a shape (its true geometry); UAV-UAV clearance is
+/// ||p_i - p_j|| - 2 uav_radius_m. min_clearance_m is +infinity for a UAV with nothing to clear
+/// (no obstacles, no other UAV). Occlusion uses the
 /// exact cone-sphere test and the exact cone-shape test (cone_intersects_shape; never the covering
 /// spheres); a zero-length cone (aux on the main UAV) is occluded iff that point lies in an
 /// obstacle or a shape.

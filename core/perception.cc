@@ -34,13 +34,13 @@ bool PerceptionParams::perfect() const {
          position_sd_per_m == 0.0 && radius_sd_m == 0.0;
 }
 
-void PerceptionParams::check_step(double dt_s, const std::string& scenario) const {
+void PerceptionParams::check_step(double dt_s, const std::string& scenario, const std::string& key) const {
   if (miss_burst_s == 0.0 || detection_probability == 0.0 || detection_probability == 1.0) return;
   // miss_chain's two transition probabilities, dt / burst and (dt / burst) (1 - p) / p, must be
   // probabilities.
   const double p = detection_probability;
   const double least = dt_s * std::max(1.0, (1.0 - p) / p);
-  SIGHTLINE_CHECK(miss_burst_s >= least, "perception/miss_burst_s: must be 0 or at least ", sightline::shortest(least),
+  SIGHTLINE_CHECK(miss_burst_s >= least, key, ": must be 0 or at least ", sightline::shortest(least),
                   " s with detection_probability ", sightline::shortest(p), " and the ", sightline::shortest(dt_s),
                   " s step of ", scenario, " (got ", sightline::shortest(miss_burst_s), ")");
 }
@@ -109,7 +109,7 @@ void Perception::update(std::vector<Track>& tracks, int o, const Measurement& m,
   t.last_seen = step;
 }
 
-Belief Perception::belief_of(const std::vector<Track>& tracks) const {
+Belief Perception::belief_of(const std::vector<Track>& tracks, const std::vector<Obstacle>& truth) const {
   Belief b;
   for (int o = 0; o < num_obstacles_; ++o) {
     const Track& t = tracks[o];
@@ -119,6 +119,7 @@ Belief Perception::belief_of(const std::vector<Track>& tracks) const {
     Obstacle ob;
     ob.center = t.x;
     ob.velocity = t.v;
+    ob.shape = truth[o].shape;
     ob.radius = std::max(t.radius_sum / t.radius_count, kMinBelievedRadius) +
                 p_.inflation_sd * (position_sd + radius_sd);
     b.obstacles.push_back(ob);
@@ -174,7 +175,7 @@ void Perception::sense(int step, const std::vector<Vec3>& aux_positions, const s
   }
   if (p_.shared)
     for (int o = 0; o < num_obstacles_; ++o) update(tracks_[0], o, team[o], step);
-  for (std::size_t t = 0; t < tracks_.size(); ++t) beliefs_[t] = belief_of(tracks_[t]);
+  for (std::size_t t = 0; t < tracks_.size(); ++t) beliefs_[t] = belief_of(tracks_[t], truth);
 }
 
 void add_perception_metrics(RunMetrics& metrics, const Trajectory& traj, const std::vector<std::vector<Belief>>& beliefs,

@@ -43,9 +43,10 @@ struct PerceptionParams {
   /// Unlimited range, detection probability 1 and no noise: belief is truth, velocities
   /// included, and the loop bypasses perception entirely.
   bool perfect() const;
-  /// Throws InputError naming perception/miss_burst_s when the miss chain cannot have the mean
-  /// burst and the detection probability at this step (a transition probability above 1).
-  void check_step(double dt_s, const std::string& scenario) const;
+  /// Throws InputError "<key>: must be 0 or at least ..." when the miss chain cannot have the
+  /// mean burst and the detection probability at this step (a transition probability above 1);
+  /// `key` names where miss_burst_s was set (a file and its JSON path), `scenario` the scenario.
+  void check_step(double dt_s, const std::string& scenario, const std::string& key = "/perception/miss_burst_s") const;
 };
 
 /// A new track's velocity: 0, with this sd per axis (m/s).
@@ -55,7 +56,9 @@ inline constexpr double kMinBelievedRadius = 0.05;
 
 /// What one aux UAV believes at one state: one obstacle per live track.
 struct Belief {
-  std::vector<Obstacle> obstacles;     ///< center now, estimated velocity, radius with inflation
+  /// Center now, estimated velocity, radius with inflation; a shape's covering sphere keeps its
+  /// shape's index (Obstacle::shape), so Task 1 still gives one row per shape.
+  std::vector<Obstacle> obstacles;
   std::vector<int> ids;                ///< the true obstacle each one tracks
   std::vector<double> position_sd_m;   ///< posterior sd of each center, per axis
   std::vector<double> radius_sd_m;     ///< posterior sd of each radius estimate
@@ -98,7 +101,7 @@ class Perception {
     int radius_count = 0;
   };
   void update(std::vector<Track>& tracks, int o, const Measurement& m, int step);
-  Belief belief_of(const std::vector<Track>& tracks) const;
+  Belief belief_of(const std::vector<Track>& tracks, const std::vector<Obstacle>& truth) const;
 
   PerceptionParams p_;
   int num_obstacles_;

@@ -303,7 +303,7 @@ double leg_clearance(const Vec3& a, const Vec3& b, const Shape& shape) {
 
 ScenarioFamily parse_family(const json& block_in, const Scenario& s,
                             const std::vector<std::pair<std::string, double>>& overrides) {
-  const Reader r(jsonio::one_line(s.source));
+  const Reader r(jsonio::one_line(s.source), "", kMaxScenarioMagnitude);
   const std::string root = "/randomize";
   r.object(block_in, root, {"parameters", "obstacles", "main", "aux", "generate", "street", "max_redraws"});
   ScenarioFamily f;
@@ -390,6 +390,7 @@ std::string instance_problem(const Scenario& s) {
     for (std::size_t b = 0; b < a; ++b)
       if ((p - starts[b].second).norm() <= 1e-6) return what + " coincides with " + starts[b].first;
   }
+  if (const auto beyond = beyond_reach(s)) return concat(beyond->first, " ", beyond->second);
   Vec3 from = s.main.start;
   for (std::size_t i = 0; i < s.main.waypoints.size(); ++i) {
     const Vec3& to = s.main.waypoints[i];

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -150,6 +151,35 @@ void read_shapes(const Reader& r, const json& v, Scenario& s) {
   for (std::size_t i = 0; i < v.size(); ++i) s.shapes.push_back(read_shape(r, v[i], concat("/shapes/", i)));
 }
 
+// The first body whose surface a UAV of radius r at p reaches at t = 0, as a message ("" if none):
+// one rule for spheres and shapes, a surface closer than r (0: p strictly inside the body).
+std::string body_within(const Scenario& s, const Vec3& p, double r) {
+  const auto problem = [&](const std::string& body, double surface_m) {
+    if (r == 0) return concat("inside ", body, " at t = 0");
+    return concat("within uav_radius_m ", show_number(r), " of ", body, " at t = 0 (its surface ",
+                  show_number(std::round(surface_m * 1e6) / 1e6), " m away)");
+  };
+  for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
+    const Obstacle& o = s.obstacles[k];
+    const double surface = (p - o.center).norm() - o.radius;
+    if (surface < r)
+      return problem(concat("obstacle /obstacles/", k, " (center ", show(o.center), ", radius ", show_number(o.radius), ")"),
+                     surface);
+  }
+  for (std::size_t k = 0; k < s.shapes.size(); ++k) {
+    const double surface = signed_distance_to_shape(s.shapes[k], p);
+    if (surface < r) return problem(concat("shape /shapes/", k, " (a ", to_string(s.shapes[k].type), ")"), surface);
+  }
+  return "";
+}
+
+// The UAV starts with the JSON path of each.
+std::vector<std::pair<std::string, Vec3>> uav_starts(const Scenario& s) {
+  std::vector<std::pair<std::string, Vec3>> starts{{"/main/start", s.main.start}};
+  for (std::size_t i = 0; i < s.aux.size(); ++i) starts.emplace_back(concat("/aux/", i, "/start"), s.aux[i].start);
+  return starts;
+}
+
 // Checks that need several fields: world extent, starts and waypoints against the world and the
 // obstacles, and the size of a recorded run.
 void cross_check(const Reader& r, const Scenario& s) {
@@ -161,24 +191,12 @@ void cross_check(const Reader& r, const Scenario& s) {
     }
   }
   const std::string world = concat("the world ", show(s.world_min), "..", show(s.world_max));
-  std::vector<std::pair<std::string, Vec3>> starts{{"/main/start", s.main.start}};
-  for (std::size_t i = 0; i < s.aux.size(); ++i) starts.emplace_back(concat("/aux/", i, "/start"), s.aux[i].start);
+  const std::vector<std::pair<std::string, Vec3>> starts = uav_starts(s);
   for (std::size_t a = 0; a < starts.size(); ++a) {
     const auto& [path, p] = starts[a];
     if (!inside_world(s, p)) r.fail(path, concat("outside ", world, " (got ", show(p), ")"));
-    for (std::size_t k = 0; k < s.obstacles.size(); ++k) {
-      const Obstacle& o = s.obstacles[k];
-      if ((p - o.center).norm() < o.radius) {
-        r.fail(path, concat("inside obstacle /obstacles/", k, " (center ", show(o.center), ", radius ",
-                            show_number(o.radius), ") at t = 0 (got ", show(p), ")"));
-      }
-    }
-    for (std::size_t k = 0; k < s.shapes.size(); ++k) {
-      if (signed_distance_to_shape(s.shapes[k], p) < 0) {
-        r.fail(path, concat("inside shape /shapes/", k, " (a ", to_string(s.shapes[k].type), ") at t = 0 (got ",
-                            show(p), ")"));
-      }
-    }
+    if (const std::string body = body_within(s, p, 0.0); !body.empty())
+      r.fail(path, concat(body, " (got ", show(p), ")"));
     for (std::size_t b = 0; b < a; ++b) {
       // Coincident UAVs leave the inter-UAV repulsion without a direction.
       if ((p - starts[b].second).norm() <= 1e-6) {
@@ -186,6 +204,7 @@ void cross_check(const Reader& r, const Scenario& s) {
       }
     }
   }
+  if (const auto beyond = beyond_reach(s)) r.fail(beyond->first, beyond->second);
   for (std::size_t i = 0; i < s.main.waypoints.size(); ++i) {
     const Vec3& w = s.main.waypoints[i];
     if (!inside_world(s, w)) {
@@ -247,6 +266,48 @@ double shape_extent(const Shape& shape) {
 
 }  // namespace
 
+namespace {
+
+bool within_magnitude(const Vec3& p) { return (p.array().abs() <= kMaxScenarioMagnitude).all(); }
+
+// The points that place a shape: its axis's ends, its box's center, its canopy's center.
+std::vector<Vec3> shape_points(const Shape& shape) {
+  switch (shape.type) {
+    case ShapeType::kCapsule: return {shape.capsule.a, shape.capsule.b};
+    case ShapeType::kBox: return {shape.box.center};
+    case ShapeType::kTree: return {shape.capsule.a, shape.capsule.b, shape.canopy.center};
+  }
+  return {};
+}
+
+}  // namespace
+
+std::optional<std::pair<std::string, std::string>> beyond_reach(const Scenario& s) {
+  // Linear motion: a body's coordinates over the run are bounded by their values at its ends.
+  const double end_s = s.steps * s.dt;
+  const auto problem = [&](const Vec3& p, const std::string& path, double t) -> std::optional<std::pair<std::string, std::string>> {
+    if (within_magnitude(p)) return std::nullopt;
+    return std::pair{path, concat("reaches ", show(p), " at t = ", show_number(t), " s, beyond +-", show_number(kMaxScenarioMagnitude),
+                                  " m")};
+  };
+  for (const double t : {0.0, end_s}) {
+    for (std::size_t k = 0; k < s.obstacles.size(); ++k)
+      if (auto p = problem(s.obstacles[k].center_at(t), concat("/obstacles/", k, t > 0 ? "/velocity" : "/center"), t)) return p;
+    for (std::size_t k = 0; k < s.shapes.size(); ++k)
+      for (const Vec3& x : shape_points(s.shapes[k].at(t)))
+        if (auto p = problem(x, concat("/shapes/", k, t > 0 ? "/velocity" : ""), t)) return p;
+  }
+  return std::nullopt;
+}
+
+void check_starts_clear(const Scenario& s, double uav_radius_m) {
+  if (s.family) return;  // its instances are checked as they are drawn
+  const Reader r(one_line(s.source.empty() ? s.name : s.source));
+  for (const auto& [path, p] : uav_starts(s))
+    if (const std::string body = body_within(s, p, uav_radius_m); !body.empty())
+      r.fail(path, concat(body, " (got ", show(p), ")"));
+}
+
 long long checked_sphere_count(const Shape& shape, double tolerance_m, const std::string& where) {
   // Far past any set within the cap, and too costly even to count: refused outright.
   const double extent = shape_extent(shape);
@@ -269,8 +330,13 @@ void cover_shapes(Scenario& s, const std::string& source) {
   }
   s.shape_spheres.reserve(static_cast<std::size_t>(total) - s.obstacles.size());
   for (std::size_t k = 0; k < s.shapes.size(); ++k)
-    for (const Sphere& sphere : covering_spheres(s.shapes[k], s.sphere_tolerance_m))
+    for (const Sphere& sphere : covering_spheres(s.shapes[k], s.sphere_tolerance_m)) {
+      // Bounded inputs give finite sets; checked, since the controllers divide by these radii.
+      if (!sphere.center.allFinite() || !(std::isfinite(sphere.radius) && sphere.radius > 0))
+        throw InputError(concat(source, ": /shapes/", k, ": a covering sphere is not finite (center ", show(sphere.center),
+                                ", radius ", show_number(sphere.radius), ")"));
       s.shape_spheres.push_back({sphere.center, sphere.radius, s.shapes[k].velocity, static_cast<int>(k)});
+    }
 }
 
 const char* to_string(MainTask task) {
@@ -287,7 +353,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source, cons
   // Messages show the source cut to one line; the scenario keeps it as given, to be read back.
   const std::string shown = one_line(source);
   const json doc = resolve_extends(parse_json(text, shown), shown);
-  const Reader r(shown);
+  const Reader r(shown, "", kMaxScenarioMagnitude);
   r.object(doc, "",
            {"schema", "name", "description", "dt", "steps", "world", "camera", "viewpoint_distance_m",
             "safety_margin_m", "los_margin_m", "limits", "main", "aux", "obstacles", "shapes",

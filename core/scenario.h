@@ -14,14 +14,16 @@
 //           yaw_deg, velocity} | {type* "tree", trunk* {a*, b*, radius_m*}, canopy* {center*,
 //           semi_axes_m*}, velocity}, ...] (core/shapes.h), sphere_tolerance_m,
 //   randomize {...} (a random family: core/randomize.h).
-// Validation: every number finite; dt, steps, radius, limits, distances and margins > 0
+// Validation: every number finite and within +-kMaxScenarioMagnitude (an obstacle's or shape's
+// position too, at every time of the run); dt, steps, radius, limits, distances and margins > 0
 // (operator_noise_mps2 >= 0); vectors of exactly 3 numbers; fov_deg in (0, 180); world min < max
 // per axis; task_schedule starts at step 0, strictly increasing, every step <= steps; starts and
 // waypoints inside the world (bounds inclusive); no start strictly inside an obstacle or a shape
-// at t = 0; a capsule's a != b; UAV starts pairwise distinct; sizes within the caps below.
+// at t = 0 (closer than the UAV radius: check_starts_clear, with the run's configuration); a capsule's a != b; UAV starts pairwise distinct; sizes within the caps below.
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -90,6 +92,10 @@ struct Scenario {
   std::vector<Obstacle> all_spheres() const;
 };
 
+/// Largest magnitude of any number in a scenario file, and of any coordinate an obstacle or a
+/// shape reaches over the run (m): moving obstacles may leave the world box, but not go this far,
+/// so every value derived from them (rotations, covering spheres, positions) stays finite.
+inline constexpr double kMaxScenarioMagnitude = 1e6;
 /// Largest accepted `steps` (guards against absurd sizes).
 inline constexpr int kMaxSteps = 1'000'000;
 /// Caps on list sizes, so a bad file cannot ask for absurd memory or time.
@@ -134,6 +140,17 @@ nlohmann::json scenario_json(const Scenario& s);
 
 /// A shape as its sightline.scenario/1 object (velocity included).
 nlohmann::json shape_json(const Shape& shape);
+
+/// The first obstacle or shape some coordinate of which lies beyond +-kMaxScenarioMagnitude at
+/// t = 0 or at the run's end (its JSON path and the problem), or nothing.
+std::optional<std::pair<std::string, std::string>> beyond_reach(const Scenario& s);
+
+/// Refuses a start whose UAV, a ball of radius uav_radius_m, would reach into an obstacle or a
+/// shape at t = 0 (a surface closer than the radius: the metrics' collision rule), with an
+/// InputError "<source>: /aux/<i>/start: within uav_radius_m ... of <body> ...". A random family
+/// is not checked here: each instance is, once drawn. The UAV radius is the run configuration's,
+/// so this runs wherever a configuration meets a scenario (run, sweep, tune, validate --config).
+void check_starts_clear(const Scenario& s, double uav_radius_m);
 
 /// covering_sphere_count after the extent guard (kMaxShapeExtentTolerances): an InputError
 /// "<where>: <extent> m across, ..." for a shape too large for its tolerance.

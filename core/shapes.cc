@@ -13,7 +13,7 @@ namespace sightline {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// GJK's absolute tolerance relative to the problem's size, and its iteration cap (the smooth
+// GJK's absolute tolerance relative to the problem's size (the cone's and the part's), and its iteration cap (the smooth
 // ellipsoid and the cone's rim converge linearly, typically in a few tens of steps).
 constexpr double kGjkRelTol = 1e-9;
 constexpr int kGjkMaxIterations = 256;
@@ -337,9 +337,16 @@ struct ConeSupport {
 
 bool cone_meets_part_with(const FovCone& cone, const Vec3& part_center, double part_size,
                           const auto& part_support, double margin) {
-  const ConeSupport cs{cone.axis, cone.length_m, cone.length_m * std::tan(cone.half_angle_rad)};
-  const double scale = std::max({cone.length_m, part_size, part_center.norm()});
+  const double base_radius = cone.length_m * std::tan(cone.half_angle_rad);
+  const ConeSupport cs{cone.axis, cone.length_m, base_radius};
   const Vec3 start = 0.5 * cone.length_m * cone.axis - part_center;
+  // Bounding balls about the axis's midpoint and the part's center (part_size bounds the part's
+  // reach from it) that do not meet decide at once, however far off the part is; past this
+  // test every point GJK meets is within a few sizes of the cone, so its tolerance is relative
+  // to the sizes alone, never to the distance from the origin.
+  const double cone_reach = std::hypot(0.5 * cone.length_m, base_radius);
+  if (start.norm() > (cone_reach + part_size + margin) * (1 + 1e-9)) return false;
+  const double scale = std::max(cone.length_m, part_size);
   return gjk_within(cs, part_support, start, margin, kGjkRelTol * scale);
 }
 

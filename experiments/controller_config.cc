@@ -164,7 +164,8 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[kIntKeys]) 
   out.push_back({integer("sampler", "support_points", 2, pic::PicConfig::kMaxSupportPoints,
                          "kernel: M noise draws spread over the horizon and interpolated (at most H)"),
                  &ints[2]});
-  out.push_back({positive("sampler", "kernel_width_steps", "kernel: the RBF interpolation's sigma"),
+  out.push_back({number("sampler", "kernel_width_steps", pic::PicConfig::kMinKernelWidthSteps,
+                        pic::PicConfig::kMaxKernelWidthSteps, false, false, "kernel: the RBF interpolation's sigma"),
                  &p.kernel_width_steps});
   out.push_back({positive("sampler", "cutoff_hz", "colored: cutoff of the first-order low-pass over the horizon"),
                  &p.cutoff_hz});
@@ -235,7 +236,9 @@ std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[kIntKeys]) 
   out.push_back({bounded("perception", "accel_sd_mps2",
                               "the tracks' constant-velocity Kalman filter: white acceleration sd (process noise)"),
                  &s.accel_sd_mps2});
-  out.push_back({positive("", "uav_radius_m", "UAVs collide closer than twice this; walls are this far in"),
+  out.push_back({positive("", "uav_radius_m",
+                          "a UAV is a ball of this radius: it collides where a body's surface is closer than this "
+                          "(another UAV's, closer than twice this), may not start so, and walls are this far in"),
                  &c.uav_radius_m});
   return out;
 }
@@ -421,7 +424,10 @@ ControllerConfig apply_controller_config(const json& doc, const std::string& sou
   for (const BoundKey& b : keys) {
     const json* section = b.key.section.empty() ? &doc : r.find(doc, b.key.section.c_str());
     if (section == nullptr) continue;
-    if (const json* v = r.find(*section, b.key.key.c_str())) read_key(r, *v, b.key, *b.value);
+    if (const json* v = r.find(*section, b.key.key.c_str())) {
+      read_key(r, *v, b.key, *b.value);
+      c.key_sources[b.key.path()] = concat(source, ": ", path_prefix, b.key.path());
+    }
   }
   c.pic.samples = static_cast<int>(ints[0]);
   c.pic.horizon = static_cast<int>(ints[1]);
@@ -534,10 +540,10 @@ ControllerConfig load_controller_config(const std::string& path) {
 
 ControllerConfig effective_config(const ControllerConfig& config, const VariantSpec& variant) {
   // A study checked the overrides when it was loaded; a variant built in code is checked here.
-  ControllerConfig c = variant.config.empty()
-                           ? config
-                           : apply_controller_config(variant.config, concat("variant ", variant.name, ": config"),
-                                                     config, false);
+  ControllerConfig c = variant.config.empty() ? config
+                       : variant.source.empty()
+                           ? apply_controller_config(variant.config, concat("variant ", variant.name, ": config"), config, false)
+                           : apply_controller_config(variant.config, variant.source, config, false, variant.path + "/config");
   if (variant.los_margin) c.thc.los_margin = *variant.los_margin;
   if (variant.los_predictive) c.thc.los_predictive = true;
   return c;

@@ -191,7 +191,7 @@ std::string render_report(const Tables& tables, const std::vector<RunRecord>& re
         "treated − ablated over the same seeds. The scenarios are reconstructions: the paper gives "
         "no coordinates, so obstacle and waypoint positions are ours (see "
         "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
-     << "Collisions (UAV-steps in contact), per variant:";
+     << "Collision states (states at which some UAV is in contact, counted once however many are), per variant:";
   for (const VariantSpec& v : study.variants)
     if (collisions.count(v.name))
       md << " " << v.name << " " << collisions[v.name].first << " over " << collisions[v.name].second << " runs;";

@@ -132,11 +132,11 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
       steps += r.collisions;
       ++runs;
     }
-  md << "Collisions over instances (steps with a negative clearance, summed over a variant's runs):";
+  md << "Collision states over instances (states at which some UAV's clearance is negative, once per state, summed over a variant's runs):";
   if (collided.empty()) md << " none.";
   for (const auto& [family, by_variant] : collided) {
     md << " " << family << ":";
-    for (const auto& [variant, c] : by_variant) md << " " << variant << " " << c.first << " steps in " << c.second << " runs;";
+    for (const auto& [variant, c] : by_variant) md << " " << variant << " " << c.first << " states in " << c.second << " runs;";
   }
   md << "\n\n";
   // Families of shapes: how often the covering spheres the controllers see judge the view otherwise

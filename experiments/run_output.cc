@@ -71,7 +71,7 @@ nlohmann::json trajectory_json(const Scenario& scenario, const VariantSpec& vari
       u["intersection_volume_m3"] = a.intersection_volume_m3;
       if (!tr.shapes.empty()) {
         u["intersection_volume_error_m3"] = a.intersection_volume_error_m3;
-        u["sphere_set_disagreement_steps"] = a.sphere_set_disagreements;
+        u["sphere_set_disagreement_states"] = a.sphere_set_disagreements;
       }
       // What it believed, state by state, when its sensing was not perfect.
       if (!run.beliefs.empty()) {
@@ -139,7 +139,7 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
       u["distance_error_mean_m"] = a.distance_error_mean_m;
       u["believed_clear_occluded_percent"] = a.believed_clear_occluded_percent;
       u["missed_obstacle_steps"] = a.missed_obstacle_steps;
-      if (!run.trajectory.shapes.empty()) u["sphere_set_disagreement_steps"] = a.sphere_set_disagreements;
+      if (!run.trajectory.shapes.empty()) u["sphere_set_disagreement_states"] = a.sphere_set_disagreements;
     }
     uavs.push_back(std::move(u));
   }

@@ -48,8 +48,14 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   return c;
 }
 
+std::string ControllerConfig::where(const std::string& path) const {
+  const auto it = key_sources.find(path);
+  return it != key_sources.end() ? it->second : concat("configuration: ", path);
+}
+
 void check_flyable(const ControllerConfig& config, const Scenario& scenario) {
-  config.perception.check_step(scenario.dt, scenario.name);
+  check_starts_clear(scenario, config.uav_radius_m);
+  config.perception.check_step(scenario.dt, scenario.name, config.where("/perception/miss_burst_s"));
   for (const auto& [key, c] : {std::pair{"plant/drag_per_m", config.plant.drag_per_m},
                                std::pair{"sampler/drag_per_m", config.uav_model.drag_per_m}}) {
     SIGHTLINE_CHECK(std::isfinite(c) && c >= 0.0, key, ": must be finite and >= 0 (got ", shortest(c), ")");

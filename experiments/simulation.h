@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/metrics.h"
@@ -46,6 +48,12 @@ struct ControllerConfig {
   /// What the aux UAVs' controllers know of the obstacles (the main UAV's knows them exactly).
   PerceptionParams perception;
   double uav_radius_m = 0.25;  ///< UAVs collide when closer than twice this; walls are this far out
+  /// Where each key read from a file or flag was set, by its path ("/perception/miss_burst_s" ->
+  /// "study.json: /variants/2/config/perception/miss_burst_s"): for messages only, never written.
+  std::map<std::string, std::string> key_sources;
+
+  /// `path` with where it was set, for a message: key_sources' entry, else "configuration: PATH".
+  std::string where(const std::string& path) const;
 
   static pic::PicConfig default_pic_config();
   static pic::UavModelParams default_uav_model();
@@ -83,8 +91,10 @@ struct RunResult {
   std::vector<std::vector<Belief>> beliefs;
 };
 
-/// Throws InputError naming the key when `config` cannot fly `scenario`: a miss burst the
-/// scenario's step cannot realise (PerceptionParams::check_step), or a drag (the plant's,
+/// Throws InputError naming the key when `config` cannot fly `scenario`: a start closer than
+/// uav_radius_m to a body (check_starts_clear; a random family's instances are checked as they
+/// are drawn), a miss burst the scenario's step cannot realise (PerceptionParams::check_step;
+/// the message names the file and JSON path that set it), or a drag (the plant's,
 /// `plant/drag_per_m`, or the samplers', `sampler/drag_per_m`) that is negative, not finite, or
 /// so large that c v_max dt >= 1 for a UAV's speed limit v_max (explicit Euler would reverse
 /// the velocity within a step). The sweep and the run check it before writing anything.

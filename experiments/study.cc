@@ -79,6 +79,8 @@ VariantSpec derived_variant(const Reader& r, const json& v, const std::string& p
   if (parent == nullptr) r.fail(path + "/from", concat("unknown variant (expected one of ", variant_names(), " or an earlier variant of the study)"), from_v);
   VariantSpec out = *parent;
   out.name = name;
+  out.source = source;
+  out.path = path;
   if (out.from.empty()) out.from = parent->name;  // the built-in at the root
   std::vector<std::string> changes;
   if (const json* off = r.find(v, "tasks_off")) {
@@ -141,7 +143,18 @@ std::vector<std::string> uav_tokens(const Reader& r, const json& v, const std::s
   return tokens;
 }
 
-Comparison comparison(const Reader& r, const json& v, const std::string& path, const std::vector<VariantSpec>& variants) {
+// Two variants that fly alike: the same tasks, laws, Task 3 look-ahead and effective configuration
+// (task order, margins and every other key), whatever their names and derivations.
+bool same_spec(const VariantSpec& a, const VariantSpec& b, const ControllerConfig& base) {
+  std::vector<thc::TaskId> off_a = a.aux_tasks_off, off_b = b.aux_tasks_off;
+  std::sort(off_a.begin(), off_a.end());
+  std::sort(off_b.begin(), off_b.end());
+  return off_a == off_b && a.reach_main == b.reach_main && a.reach_aux == b.reach_aux && a.los_predictive == b.los_predictive &&
+         controller_config_json(effective_config(base, a)) == controller_config_json(effective_config(base, b));
+}
+
+Comparison comparison(const Reader& r, const json& v, const std::string& path, const std::vector<VariantSpec>& variants,
+                      const ControllerConfig& base) {
   r.object(v, path, {"table", "treated", "ablated", "metrics", "uavs", "families", "text", "if_disagrees"});
   Comparison c;
   c.table = checked_name(r, r.require(v, path, "table"), path + "/table");
@@ -156,6 +169,13 @@ Comparison comparison(const Reader& r, const json& v, const std::string& path, c
     (std::string(role) == "treated" ? c.treated : c.ablated) = name;
   }
   if (c.treated == c.ablated) r.fail(path + "/ablated", "is the treated variant too: a comparison needs two", json(c.ablated));
+  const auto spec = [&](const std::string& name) {
+    return *std::find_if(variants.begin(), variants.end(), [&](const VariantSpec& s) { return s.name == name; });
+  };
+  if (same_spec(spec(c.treated), spec(c.ablated), base))
+    r.fail(path + "/ablated", concat("flies exactly as the treated variant ", c.treated,
+                                     " (the same tasks, laws and configuration): a comparison needs two that differ"),
+           json(c.ablated));
   c.uavs = uav_tokens(r, r.require(v, path, "uavs"), path + "/uavs");
   const bool whole_run = c.uavs.front() == kRunUav;
   const std::vector<std::string>& known = whole_run ? RunRecord::run_metrics() : RunRecord::uav_metrics();
@@ -313,6 +333,7 @@ Study parse_study(const json& given, const std::string& source) {
   if (r.string(schema, "/schema") != kStudySchema)
     r.fail("/schema", concat("unsupported schema (expected \"", kStudySchema, "\")"), schema);
   Study s;
+  s.source = source;
   s.name = checked_name(r, r.require(doc, "", "name"), "/name");
   if (const json* d = r.find(doc, "description")) s.description = r.string(*d, "/description");
   s.seeds = r.integer(r.require(doc, "", "seeds"), "/seeds", 1, kMaxSeeds);
@@ -362,7 +383,7 @@ Study parse_study(const json& given, const std::string& source) {
 
   const json& comparisons = r.array(r.require(doc, "", "comparisons"), "/comparisons", kMaxEntries);
   for (std::size_t i = 0; i < comparisons.size(); ++i) {
-    s.comparisons.push_back(comparison(r, comparisons[i], concat("/comparisons/", i), s.variants));
+    s.comparisons.push_back(comparison(r, comparisons[i], concat("/comparisons/", i), s.variants, base));
     const std::string& t = s.comparisons.back().table;
     if (s.table(t) == nullptr) s.tables.push_back({t, t, json::object()});
   }

@@ -48,6 +48,7 @@ struct StudyTable {
 
 struct Study {
   std::string name;
+  std::string source;  ///< the file it was read from, as messages show it
   std::string description;
   int seeds = 1;
   std::vector<StudyScenario> scenarios;

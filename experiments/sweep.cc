@@ -109,7 +109,8 @@ SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::opt
     spec.scenarios.push_back(s.name);
     if (s.seeds && !seeds_override) spec.scenario_seeds[s.name] = *s.seeds;
   }
-  spec.config = apply_controller_config(study.config, "study " + study.name, base, false, "/config");
+  spec.config = apply_controller_config(study.config, study.source.empty() ? "study " + study.name : study.source, base,
+                                        false, "/config");
   return spec;
 }
 
@@ -246,24 +247,28 @@ void run_sweep(const SweepSpec& spec) {
   }
   const std::string study_hash = spec.study ? study.hash() : "";
   spec.config.pic.validate();
-  // The configuration, and every variant's own (its overrides applied), can fly every scenario.
-  for (const auto& [arg, s] : scenarios) check_flyable(spec.config, s);
-  for (const VariantSpec& v : spec.variants) {
-    if (v.config.empty()) continue;  // flies the configuration checked above
-    const ControllerConfig flown = effective_config(spec.config, v);
-    for (const auto& [arg, s] : scenarios) {
+  // The configuration, and every variant's own (its overrides applied), can fly every scenario,
+  // and every random instance: each drawn first (a few microseconds each), so a family that
+  // cannot give one for some seed, or gives a start within a variant's UAV radius of a body,
+  // fails before anything is written.
+  std::vector<std::pair<const VariantSpec*, ControllerConfig>> flown{{nullptr, spec.config}};
+  for (const VariantSpec& v : spec.variants)
+    if (!v.config.empty()) flown.emplace_back(&v, effective_config(spec.config, v));
+  const auto check_all = [&](const Scenario& s) {
+    for (const auto& [v, config] : flown) {
       try {
-        check_flyable(flown, s);
+        check_flyable(config, s);
       } catch (const InputError& e) {
-        throw InputError(concat("variant ", v.name, ": ", e.what()));
+        if (v == nullptr) throw;
+        throw InputError(concat("variant ", v->name, ": ", e.what()));
       }
     }
-  }
+  };
+  for (const auto& [arg, s] : scenarios) check_all(s);
   const std::vector<RunKey> plan = plan_runs(spec);
-  // Every random instance drawn first (a few microseconds each): a family that cannot give one
-  // for some seed fails before anything is written.
   for (const RunKey& k : plan)
-    if (k.variant == spec.variants.front().name) (void)draw_instance(scenarios.at(k.scenario), k.seed);
+    if (k.variant == spec.variants.front().name && scenarios.at(k.scenario).family)
+      check_all(draw_instance(scenarios.at(k.scenario), k.seed));
   prepare_output_dir(spec.out);
 
   const std::filesystem::path runs_path = spec.out / runs_file_name(spec);

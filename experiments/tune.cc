@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/randomize.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
 #include "experiments/run_identity.h"
@@ -189,6 +190,12 @@ void check_tune_spec(const TuneSpec& spec) {
   const std::vector<Cell> cells = build_cells(spec);
   const Scenario scenario = load_scenario(spec.scenario);
   for (const Cell& cell : cells) check_flyable(cell.config, scenario);
+  // A family's instances, one per seed the cells fly, against every cell's UAV radius.
+  if (scenario.family)
+    for (int seed = 1; seed <= spec.seeds; ++seed) {
+      const Scenario instance = draw_instance(scenario, static_cast<std::uint64_t>(seed));
+      for (const Cell& cell : cells) check_flyable(cell.config, instance);
+    }
 }
 
 nlohmann::json run_tune(const TuneSpec& spec) {

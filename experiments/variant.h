@@ -45,6 +45,8 @@ struct VariantSpec {
   bool los_predictive = false;
   /// `sightline.controller/1` keys (without the schema) set on top of the run's configuration.
   nlohmann::json config = nlohmann::json::object();
+  /// Where a study declared it (its file, and "/variants/<i>"), for messages; empty in code.
+  std::string source, path;
 
   ReachLaw reach(int uav) const { return uav == 0 ? reach_main : reach_aux; }
   /// Some UAV plans with a sampler (the ones whose Task 4 is PIC).

@@ -76,7 +76,10 @@ void PicConfig::validate() const {
       const int most = horizon < kMaxSupportPoints ? horizon : kMaxSupportPoints;
       SIGHTLINE_CHECK(support_points >= 2 && support_points <= most, kSource, ": support_points: must be in [2, ",
                       most, "] (the horizon ", horizon, ", at most ", kMaxSupportPoints, ") (got ", support_points, ")");
-      check_positive(kernel_width_steps, "kernel_width_steps");
+      check_finite(kernel_width_steps, "kernel_width_steps");
+      SIGHTLINE_CHECK(kernel_width_steps >= kMinKernelWidthSteps && kernel_width_steps <= kMaxKernelWidthSteps, kSource,
+                      ": kernel_width_steps: must be in [", kMinKernelWidthSteps, ", ", kMaxKernelWidthSteps, "] (got ",
+                      shortest(kernel_width_steps), ")");
       (void)make_strategy_tables(*this);  // refuses a width whose kernel matrix is singular
       break;
     }

@@ -88,12 +88,17 @@ struct PicConfig {
   double smoothness_weight = 1.0;
   int support_points = 10;                  ///< kernel: M, spread evenly over steps 0 .. H - 1
   double kernel_width_steps = 5.0;          ///< kernel: the RBF's sigma, in steps
+  /// kernel_width_steps' range: below it the kernel is the identity to the last bit (the noise
+  /// vanishes between support points), above it 2 w^2 leaves the range where the kernel matrix
+  /// can be told from all ones.
+  static constexpr double kMinKernelWidthSteps = 0.01, kMaxKernelWidthSteps = 1000.0;
   double cutoff_hz = 1.0;                   ///< colored: the low-pass filter's cutoff frequency
   /// Throws InputError naming the field when a value is out of range or not finite: K or H < 1 or
   /// too large, K*H > kMaxSampleSteps, dt, lambda, sigma or max_accel <= 0 or not finite, no sigma,
   /// negative importance_sampling_scale, adaptive_ess_fraction outside [0, 1], smoothing outside [0, 1);
   /// and the chosen strategy's own keys: rate_dt_s <= 0 or a negative smoothness_weight (smooth),
-  /// support_points outside [2, min(H, kMaxSupportPoints)] or kernel_width_steps <= 0 (kernel),
+  /// support_points outside [2, min(H, kMaxSupportPoints)], kernel_width_steps outside
+  /// [kMinKernelWidthSteps, kMaxKernelWidthSteps] or one whose kernel matrix is singular (kernel),
   /// cutoff_hz <= 0 (colored). The other strategies' keys are not read.
   void validate() const;
 };

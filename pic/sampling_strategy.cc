@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include "core/error.h"
 
@@ -32,7 +33,10 @@ StrategyTables make_strategy_tables(const PicConfig& config) {
       for (int a = 0; a < m; ++a)
         for (int b = 0; b < m; ++b) gram(a, b) = kernel(support(a), support(b));
       const Eigen::LDLT<Eigen::MatrixXd> ldlt(gram);
-      const double rcond = ldlt.info() == Eigen::Success ? ldlt.rcond() : 0.0;
+      // The condition from the spectrum: LDLT's estimate passes a rank-deficient matrix (its
+      // solve drops zero pivots), and too wide a kernel is one (all ones).
+      const Eigen::VectorXd spectrum = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(gram, Eigen::EigenvaluesOnly).eigenvalues();
+      const double rcond = ldlt.info() == Eigen::Success && spectrum.minCoeff() > 0 ? spectrum.minCoeff() / spectrum.maxCoeff() : 0.0;
       SIGHTLINE_CHECK(rcond >= 1e-10, "pic config: kernel_width_steps: the kernel matrix of ", m,
                       " support points over ", h, " steps is singular at width ", shortest(width),
                       " (reciprocal condition ", shortest(rcond), "); use a narrower width or fewer support points");

@@ -104,6 +104,8 @@ int cmd_scenarios() {
 
 int cmd_validate() {
   const Scenario s = load_scenario(opts.scenario);
+  // With a configuration, what only the two together decide: the starts against its UAV radius.
+  if (!opts.config_file.empty()) check_flyable(load_controller_config(opts.config_file), s);
   std::cout << s.name << ": ok (" << s.steps << " steps of " << s.dt << " s, " << s.aux.size()
             << " aux UAVs, " << s.obstacles.size() << " obstacles, ";
   // Shapes, and what they cost the controllers, only where there are some: the line is unchanged otherwise.
@@ -216,7 +218,9 @@ int cmd_run() {
                     "--rollouts: the ", variant.name, " variant's aux UAVs sample no rollouts (got ", rollouts, ")");
     diagnostics.emplace(rollouts, s.dt);
   }
-  check_flyable(effective_config(config, variant), s);
+  const ControllerConfig flown = effective_config(config, variant);
+  check_flyable(flown, s);
+  if (s.family) check_flyable(flown, draw_instance(s, opts.seed));  // the instance this run flies
   prepare_output_dir(opts.out);
   Progress progress(static_cast<std::size_t>(s.steps), true, "run", "steps", /*terminal_only=*/true);
   const RunResult run =
@@ -377,6 +381,8 @@ void register_commands(CLI::App& app) {
 
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
   validate->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
+  validate->add_option("--config", opts.config_file,
+                       "A sightline.controller/1 file: also check the scenario against it (starts within uav_radius_m)");
   handlers[validate] = cmd_validate;
 
   auto* run = app.add_subcommand("run", "Simulate one scenario closed loop; write trajectory.json and metrics.json");

@@ -82,21 +82,52 @@ TEST(Metrics, HandMadeTrajectory) {
   EXPECT_DOUBLE_EQ(m.aux[1].intersection_volume_m3[1],
                    intersection_volume(cone, Vec3(2, 5.5, 0), 1.0));
 
-  // Clearances: aux 2 is 0.5 m inside obstacle 1 at k = 1; main and aux 2 are 0.1 m apart at
-  // k = 4 (0.1 - 2 * 0.2). Aux 1 is nearest to obstacle 0 at k = 3 (2.8 - 0.5).
+  // Clearances, each body's surface against the 0.2 m UAV radius: aux 2's center is 0.5 m inside
+  // obstacle 1 at k = 1 (-0.5 - 0.2); main and aux 2 are 0.1 m apart at k = 4 (0.1 - 2 * 0.2).
+  // Aux 1 is nearest to obstacle 0 at k = 3 (2.8 - 0.5 - 0.2).
   ASSERT_EQ(m.min_clearance_m.size(), 3u);
   EXPECT_NEAR(m.min_clearance_m[0], -0.3, 1e-12);
-  EXPECT_NEAR(m.min_clearance_m[1], 2.3, 1e-12);
-  EXPECT_NEAR(m.min_clearance_m[2], -0.5, 1e-12);
+  EXPECT_NEAR(m.min_clearance_m[1], 2.1, 1e-12);
+  EXPECT_NEAR(m.min_clearance_m[2], -0.7, 1e-12);
   EXPECT_EQ(m.collisions, 2);
 }
 
-TEST(Metrics, UavRadiusOnlyAffectsUavPairs) {
+TEST(Metrics, PointUavsClearBodiesByTheirSurfaces) {
   const Trajectory traj = hand_made();
   const RunMetrics points = compute_metrics(traj, kHalfAngle, kAlpha, 0.0);
   EXPECT_NEAR(points.min_clearance_m[0], 0.1, 1e-12);   // main: only aux 2 at k = 4
+  EXPECT_NEAR(points.min_clearance_m[1], 2.3, 1e-12);   // aux 1: obstacle 0 at k = 3
   EXPECT_NEAR(points.min_clearance_m[2], -0.5, 1e-12);  // aux 2: obstacle 1 at k = 1
   EXPECT_EQ(points.collisions, 1);
+}
+
+// One rule for every body: a UAV 0.1 m from a sphere's surface and 0.1 m from a box's face has the
+// same clearance to each, 0.1 m minus its radius, and collides with either once its radius
+// passes 0.1 m.
+TEST(Metrics, SpheresAndShapesCollideByOneRule) {
+  const auto flown_past = [](bool as_box) {
+    Trajectory traj;
+    traj.p = {{Vec3(0, 0, 0), Vec3(0.05, 0, 0)}, {Vec3(10, 10, 0), Vec3(10, 10, 0)}};
+    if (as_box) {
+      Shape box;
+      box.type = ShapeType::kBox;
+      box.box.center = Vec3(0.6, 0, 0);  // its -x face at x = 0.1
+      box.box.half_extents_m = Vec3(0.5, 0.5, 0.5);
+      traj.shapes = {box};
+    } else {
+      traj.obstacle_centers = {{Vec3(0.6, 0, 0), Vec3(0.6, 0, 0)}};  // its surface at x = 0.1
+      traj.obstacle_radius = {0.5};
+    }
+    return traj;
+  };
+  for (const double radius : {0.0, 0.03, 0.07, 0.25, 0.5}) {
+    const RunMetrics sphere = compute_metrics(flown_past(false), kHalfAngle, kAlpha, radius);
+    const RunMetrics box = compute_metrics(flown_past(true), kHalfAngle, kAlpha, radius);
+    EXPECT_NEAR(sphere.min_clearance_m[0], 0.05 - radius, 1e-12) << radius;
+    EXPECT_NEAR(box.min_clearance_m[0], 0.05 - radius, 1e-12) << radius;
+    EXPECT_EQ(sphere.collisions, box.collisions) << radius;
+    EXPECT_EQ(sphere.collisions, radius > 0.1 ? 2 : radius > 0.05 ? 1 : 0) << radius;
+  }
 }
 
 TEST(Metrics, AuxOnTheMainUavDoesNotThrow) {

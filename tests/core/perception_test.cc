@@ -112,7 +112,7 @@ TEST(Perception, ABurstTheStepCannotRealiseIsRefused) {
     p.check_step(kDt, "s1");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability 0.2 and "
+    EXPECT_STREQ(e.what(), "/perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability 0.2 and "
                            "the 0.1 s step of s1 (got 0.1)");
   }
 }
@@ -207,6 +207,27 @@ TEST(Perception, NoiseFreeSensingRecoversCentersAndVelocities) {
       }
     }
   }
+}
+
+// A shape's covering spheres are believed as spheres of that shape (Task 1's one row per shape),
+// listed ones as listed, under noise and misses.
+TEST(Perception, BelievedSpheresKeepTheirShape) {
+  PerceptionParams params;
+  params.position_sd_m = 0.2;
+  params.detection_probability = 0.7;
+  std::vector<Obstacle> truth = grid(12);
+  for (int o = 0; o < 12; ++o) truth[o].shape = o < 4 ? -1 : (o - 4) / 3;  // 4 listed, shapes 0, 1, 1, 1, 2, ...
+  Perception perception(params, 2, 12, kDt, 5);
+  int seen = 0;
+  for (int k = 0; k < 5; ++k) {
+    perception.sense(k, {Vec3::Zero(), Vec3(1, 1, 1)}, truth);
+    for (int a = 0; a < 2; ++a) {
+      const Belief& b = perception.belief(a);
+      for (std::size_t t = 0; t < b.ids.size(); ++t) EXPECT_EQ(b.obstacles[t].shape, truth[b.ids[t]].shape) << k << " " << t;
+      seen += static_cast<int>(b.ids.size());
+    }
+  }
+  EXPECT_GT(seen, 0);
 }
 
 TEST(Perception, OutOfRangeObstaclesAreNotSeenAndMemoryKeepsAMissedTrack) {

@@ -114,6 +114,13 @@ TEST(ScenarioShapes, EveryBadShapeGivesOneLineNamingPathAndValue) {
       {"too many spheres", json::json_pointer("/sphere_tolerance_m"), 0.01, {"/shapes/", "spheres, more than 4096", "sphere_tolerance_m 0.01"}},
       {"too large for its tolerance", json::json_pointer("/shapes/0/half_extents_m/0"), 1000,
        {"/shapes/0: ", "m across, more than 2000 times sphere_tolerance_m 0.3"}},
+      // Every number bounded, so that nothing derived from it (a rotation, a covering sphere, a
+      // position over the run) can overflow.
+      {"huge yaw", json::json_pointer("/shapes/0/yaw_deg"), 1e308, {"/shapes/0/yaw_deg", "must be within +-1000000"}},
+      {"huge velocity", json::json_pointer("/shapes/1/velocity/0"), 1e308, {"/shapes/1/velocity/0", "must be within +-1000000"}},
+      {"far-off box", json::json_pointer("/shapes/0/center/0"), 1e160, {"/shapes/0/center/0", "must be within +-1000000"}},
+      {"a shape that leaves the bound", json::json_pointer("/shapes/1/velocity"), json::array({0, 3e5, 0}),
+       {"/shapes/1/velocity", "beyond +-1000000 m", "at t = 5 s"}},
   };
   for (const Case& c : cases) {
     json doc = base();
@@ -156,13 +163,31 @@ TEST(ScenarioShapes, MetricsJudgeTheTrueShapes) {
   ASSERT_LT(face, 0.15);
   EXPECT_EQ(m.collisions, 1);
   EXPECT_NEAR(m.min_clearance_m[1], face - 0.15, 1e-12);
-  // Disagreements are a subset of the states, each where the sphere set judged otherwise.
-  for (const int k : m.aux[0].sphere_set_disagreements) {
-    const FovCone cone = make_fov_cone(traj.p[1][k], traj.p[0][k], s.fov_half_angle_rad());
-    bool spheres = false, shapes = false;
-    for (const Obstacle& o : s.shape_spheres) spheres |= cone_intersects_sphere(cone, o.center_at(k * 0.1), o.radius);
-    for (const Shape& shape : s.shapes) shapes |= cone_intersects_shape(cone, shape.at(k * 0.1));
-    EXPECT_NE(spheres, shapes);
+  // The disagreements are checked state by state against independent references in
+  // tests/core/shapes_test.cc (SphereSetDisagreementsAgainstTheReferences).
+}
+
+// One rule for every body at the start: a UAV is a ball of the run's radius, refused where its
+// surface would reach into a sphere or a shape, alike for both.
+TEST(ScenarioShapes, StartsWithinTheUavRadiusOfAnyBodyAreRefusedAlike) {
+  // The aux UAV 0.1 m from the body's surface: once a sphere, once a box, of the same -y face.
+  json sphere = base(), box = base();
+  sphere["shapes"] = json::array();
+  sphere["obstacles"] = json::parse(R"([{"center": [4, 2.4, 4], "radius": 0.5}])");
+  box["shapes"] = json::parse(R"([{"type": "box", "center": [4, 2.4, 4], "half_extents_m": [0.5, 0.5, 0.5]}])");
+  for (const json* doc : {&sphere, &box}) {
+    const Scenario s = parse_scenario(doc->dump(), kSource);  // outside the body: the loader takes it
+    EXPECT_NO_THROW(check_starts_clear(s, 0.0));
+    EXPECT_NO_THROW(check_starts_clear(s, 0.09));
+    try {
+      check_starts_clear(s, 0.25);
+      ADD_FAILURE() << doc->dump() << ": accepted";
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(std::string(kSource) + ": /aux/0/start: within uav_radius_m 0.25 of ", 0), 0u) << m;
+      EXPECT_NE(m.find("(its surface 0.1 m away)"), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
   }
 }
 

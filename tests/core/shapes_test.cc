@@ -18,6 +18,7 @@
 
 #include "core/error.h"
 #include "core/geometry.h"
+#include "core/metrics.h"
 
 namespace sightline {
 namespace {
@@ -281,13 +282,15 @@ TEST(ShapeCovering, ExampleCounts) {
   const Shape oblate = tree_shape(Vec3::Zero(), 0.001, 0.001, Vec3(0, 0, 5), Vec3(2.5, 2.5, 1.5));
   // s = 2 sqrt(2 * 0.3 * 0.3 + 0.09) = 1.039...: ceil(6 / s) + 1 = 7.
   EXPECT_EQ(covering_sphere_count(capsule, 0.3), 7);
-  // The trunk stubs take one sphere each.
-  std::cout << "capsule r 0.3 L 6 tau 0.3: " << covering_sphere_count(capsule, 0.3) << "\n"
-            << "box [3, 2.5, 5] tau 0.3: " << covering_sphere_count(box, 0.3) << ", tau 0.5: "
-            << covering_sphere_count(box, 0.5) << "\n"
-            << "wall [8, 0.2, 3] tau 0.3: " << covering_sphere_count(wall, 0.3) << "\n"
-            << "canopy [2, 2, 2.5] tau 0.3: " << covering_sphere_count(prolate, 0.3) - 1 << "\n"
-            << "canopy [2.5, 2.5, 1.5] tau 0.3: " << covering_sphere_count(oblate, 0.3) - 1 << "\n";
+  // docs/model.md's table of counts ("Shapes as sphere sets"), pinned; the trunk stubs take one
+  // sphere each. The sets themselves are checked for covering and protrusion above.
+  EXPECT_EQ(covering_sphere_count(box, 0.3), 307);
+  EXPECT_EQ(covering_sphere_count(box, 0.5), 128);
+  EXPECT_EQ(covering_sphere_count(wall, 0.3), 234);
+  EXPECT_EQ(covering_sphere_count(prolate, 0.3) - 1, 8);
+  EXPECT_EQ(covering_sphere_count(oblate, 0.3) - 1, 222);
+  for (const Shape* s : {&capsule, &box, &wall, &prolate, &oblate})
+    EXPECT_EQ(covering_spheres(*s, 0.3).size(), static_cast<std::size_t>(covering_sphere_count(*s, 0.3)));
   // A finer tolerance never needs fewer spheres here.
   EXPECT_GE(covering_sphere_count(box, 0.3), covering_sphere_count(box, 0.5));
 }
@@ -686,6 +689,69 @@ TEST(ShapeCone, HandCases) {
   EXPECT_TRUE(cone_intersects_shape(cone, tree_shape(Vec3(0, 0, -1e4), 1, 0.1, Vec3(12 - 1e-6, 0, 0), Vec3(2, 1, 1))));
   // A tree whose trunk alone reaches into the view.
   EXPECT_TRUE(cone_intersects_shape(cone, tree_shape(Vec3(5, 0, -10), 10, 0.2, Vec3(5, 0, -12), Vec3(1, 1, 1))));
+}
+
+// The test's tolerance is relative to the cone's and the shape's sizes, not to their distance from
+// the origin: a shape however far away is clear, and a scene far from the origin is decided as
+// the same scene at it.
+TEST(ShapeCone, FarFromTheOriginAsAtIt) {
+  const double half = 20.0 * kPi / 180.0;
+  const FovCone cone = make_fov_cone(Vec3::Zero(), Vec3(10, 0, 0), half);
+  for (const double x : {1e6, 1e12, 1e160, 1e300}) {
+    EXPECT_FALSE(cone_intersects_shape(cone, box_shape(Vec3(x, 0, 0), Vec3(1, 1, 1), 30))) << x;
+    EXPECT_FALSE(cone_intersects_shape(cone, capsule_shape(Vec3(x, 0, 0), Vec3(x, 0, 5), 0.5))) << x;
+    EXPECT_FALSE(cone_intersects_shape(cone, tree_shape(Vec3(0, -x, 0), 1, 0.1, Vec3(0, x, 0), Vec3(2, 1, 1)))) << x;
+  }
+  for (const double off : {0.0, 1e3, 1e5}) {
+    const Vec3 o(off, -off, off);
+    const FovCone moved = make_fov_cone(o, o + Vec3(10, 0, 0), half);
+    EXPECT_TRUE(cone_intersects_shape(moved, box_shape(o + Vec3(11 - 1e-6, 0, 0), Vec3(1, 1, 1), 0))) << off;
+    EXPECT_FALSE(cone_intersects_shape(moved, box_shape(o + Vec3(11 + 1e-3, 0, 0), Vec3(1, 1, 1), 0))) << off;
+    EXPECT_TRUE(cone_intersects_shape(moved, box_shape(o + Vec3(5, 0, 0), Vec3(0.2, 8, 3), 20))) << off;
+  }
+}
+
+// The metrics' sphere-set disagreements against the references above, at every state: a wall's
+// covering set at tau 0.5 and a thin cone sweeping up past the wall's top face (z = 4), so that
+// below it both meet the cone, within the set's protrusion only the spheres do, and above it
+// neither. A state is expected to disagree where the exact sphere test of the set and the
+// reference for the wall (a witness point inside both, or a separating plane) differ.
+TEST(ShapeCone, SphereSetDisagreementsAgainstTheReferences) {
+  const Shape wall = box_shape(Vec3::Zero(), Vec3(4, 0.2, 4), 0);
+  Trajectory traj;
+  traj.dt = 0.1;
+  traj.shapes = {wall};
+  for (const Sphere& sp : covering_spheres(wall, 0.5)) traj.shape_spheres.push_back({sp.center, sp.radius, Vec3::Zero(), 0});
+  traj.p.assign(2, {});
+  const int n = 61;
+  for (int k = 0; k < n; ++k) {
+    const double z = 3.7 + 0.02 * k;  // 3.7 .. 4.9
+    traj.p[0].push_back(Vec3(-1 + 0.01 * k, -3, z));
+    traj.p[1].push_back(Vec3(-1, 3, z));
+  }
+  const double half = 0.01;
+  const RunMetrics m = compute_metrics(traj, half, 6.0, 0.0);
+  const std::vector<int>& reported = m.aux[0].sphere_set_disagreements;
+  Uniform u(33, 1);
+  int decided = 0, agree = 0, disagree = 0;
+  for (int k = 0; k < n; ++k) {
+    const FovCone cone = make_fov_cone(traj.p[1][k], traj.p[0][k], half);
+    bool spheres = false;
+    for (const Obstacle& o : traj.shape_spheres) spheres |= cone_sphere_clearance(cone, o.center, o.radius) < 0;
+    Uniform pu(33, 100 + k);
+    const double in = overlap(cone, wall, 0, u, box_points(wall.box, pu, 300, 300));
+    const double sep = separation(cone, wall, 0, u, wall.box.center - cone.apex);
+    const bool counted = std::find(reported.begin(), reported.end(), k) != reported.end();
+    if (in >= -1e-4 && sep <= 1e-4) continue;  // the references cannot decide this state
+    ++decided;
+    const bool shape = in < -1e-4;
+    EXPECT_EQ(counted, spheres != shape) << "state " << k << " z " << traj.p[1][k].z();
+    EXPECT_EQ(m.aux[0].occluded[k], shape) << "state " << k;
+    (spheres != shape ? disagree : agree) += 1;
+  }
+  EXPECT_GE(decided, n - 4);
+  EXPECT_GE(disagree, 5);
+  EXPECT_GE(agree, 10);
 }
 
 // ---- The intersection volume.

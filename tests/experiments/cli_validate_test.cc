@@ -175,6 +175,53 @@ TEST_F(CliValidate, BadFilesExitTwoWithOneLineNamingFileAndField) {
   }
 }
 
+// One rule for every body where a configuration meets a scenario: the same 0.5 m body 0.1 m from
+// s1's main start, once a sphere and once a box, validates alone (the loader knows no UAV radius)
+// and is refused by run, sweep, tune and validate --config alike (a 0.25 m UAV would start in
+// it), with one line naming the file and the start, exit 2, nothing written.
+TEST_F(CliValidate, AStartWithinTheUavRadiusOfAnyBodyIsRefusedBeforeAnything) {
+  nlohmann::json sphere = nlohmann::json::parse(s1_text()), box = sphere;
+  sphere["obstacles"].push_back({{"center", {5.1, 5.5, 5.0}}, {"radius", 0.5}});
+  box["shapes"] = nlohmann::json::array({{{"type", "box"}, {"center", {5.1, 5.5, 5.0}}, {"half_extents_m", {0.5, 0.5, 0.5}}}});
+  const fs::path config = write("default.json", R"({"schema": "sightline.controller/1"})");
+  const fs::path out = dir_ / "out";
+  for (const auto& [name, doc] : {std::pair{"sphere.json", &sphere}, std::pair{"box.json", &box}}) {
+    const std::string file = write(name, doc->dump(2)).string();
+    EXPECT_EQ(run({"validate", "--scenario", file}).exit_code, 0) << name;
+    const std::vector<std::vector<std::string>> commands = {
+        {"validate", "--scenario", file, "--config", config.string()},
+        {"run", "--scenario", file, "--out", out.string()},
+        {"sweep", "--scenarios", file, "--variants", "full", "--seeds", "1", "--out", out.string()},
+        {"tune", "--scenario", file, "--samples", "64", "--seeds", "1", "--out", out.string()}};
+    for (const auto& args : commands) {
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << name << " " << args[0] << ": " << o.err;
+      EXPECT_EQ(o.err.rfind(file + ": /main/start: within uav_radius_m 0.25 of ", 0), 0u) << args[0] << ": " << o.err;
+      EXPECT_NE(o.err.find("(its surface 0.1 m away) (got [4.5, 5.5, 5])"), std::string::npos) << args[0] << ": " << o.err;
+      EXPECT_EQ(o.err.find('\n'), o.err.size() - 1) << args[0] << ": " << o.err;
+      EXPECT_EQ(o.out, "") << args[0];
+      EXPECT_FALSE(fs::exists(out)) << name << " " << args[0];
+    }
+  }
+  // Values whose derived quantities would overflow are refused at load, by validate as by run.
+  const std::vector<std::pair<std::string, std::string>> huge = {
+      {"yaw.json", R"({"type": "box", "center": [14, 17, 3], "half_extents_m": [1, 0.3, 3], "yaw_deg": 1e308})"},
+      {"speed.json", R"({"type": "box", "center": [14, 17, 3], "half_extents_m": [1, 0.3, 3], "velocity": [1e308, 0, 0]})"}};
+  for (const auto& [name, shape] : huge) {
+    nlohmann::json doc = nlohmann::json::parse(s1_text());
+    doc["shapes"] = nlohmann::json::array({nlohmann::json::parse(shape)});
+    const std::string file = write(name, doc.dump(2)).string();
+    for (const std::vector<std::string>& args : {std::vector<std::string>{"validate", "--scenario", file},
+                                                 std::vector<std::string>{"run", "--scenario", file, "--out", out.string()}}) {
+      const Outcome o = run(args);
+      EXPECT_EQ(o.exit_code, 2) << name << " " << args[0];
+      EXPECT_EQ(o.err.rfind(file + ": /shapes/0/", 0), 0u) << o.err;
+      EXPECT_NE(o.err.find("must be within +-1000000 (got 1e+308)"), std::string::npos) << o.err;
+      EXPECT_FALSE(fs::exists(out)) << name;
+    }
+  }
+}
+
 // A bad shape is refused before anything is written; a good one flies, and its trajectory holds
 // the shape once, as a shape, with its covering spheres.
 TEST_F(CliValidate, ShapesAreCheckedAndRecordedAsShapes) {
@@ -306,7 +353,9 @@ TEST_F(CliValidate, BadSamplingStrategyExitsTwoAndWritesNothing) {
       {R"("strategy": "kernel", "support_points": 1)", "/sampler/support_points: must be in [2, 256] (got 1)"},
       {R"("strategy": "kernel", "support_points": 40)",
        "/sampler: support_points: must be in [2, 30] (the horizon 30, at most 256) (got 40)"},
-      {R"("strategy": "kernel", "kernel_width_steps": 0)", "/sampler/kernel_width_steps: must be > 0 (got 0)"},
+      {R"("strategy": "kernel", "kernel_width_steps": 0)", "/sampler/kernel_width_steps: must be in [0.01, 1000] (got 0)"},
+      {R"("strategy": "kernel", "kernel_width_steps": 1e300)", "/sampler/kernel_width_steps: must be in [0.01, 1000] (got 1e+300)"},
+      {R"("strategy": "kernel", "kernel_width_steps": 1e-300)", "/sampler/kernel_width_steps: must be in [0.01, 1000] (got 1e-300)"},
       {R"("strategy": "colored", "cutoff_hz": -1)", "/sampler/cutoff_hz: must be > 0 (got -1)"},
       {R"("strategy": "smooth", "rate_dt_s": 0)", "/sampler/rate_dt_s: must be > 0 (got 0)"},
       {R"("strategy": "smooth", "smoothness_weight": -1)", "/sampler/smoothness_weight: must be >= 0 (got -1)"}};
@@ -329,8 +378,8 @@ TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
     if (std::string(cmd) == "run") args[5] = "--scenario";
     const Outcome o = run(args);
     EXPECT_EQ(o.exit_code, 2) << cmd;
-    EXPECT_EQ(o.err, "perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability 0.2 and the 0.1 s "
-                     "step of s1_trees (got 0.1)\n")
+    EXPECT_EQ(o.err, burst.string() + ": /perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability "
+                     "0.2 and the 0.1 s step of s1_trees (got 0.1)\n")
         << cmd;
     EXPECT_FALSE(fs::exists(dir_ / "out")) << cmd;
   }
@@ -342,8 +391,9 @@ TEST_F(CliValidate, BadPerceptionExitsTwoAndWritesNothing) {
                        "uavs": "all"}]})");
   const Outcome o = run({"sweep", "--study", study.string(), "--out", (dir_ / "out").string()});
   EXPECT_EQ(o.exit_code, 2);
-  EXPECT_EQ(o.err, "variant bursty: perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability "
-                   "0.2 and the 0.1 s step of s1_trees (got 0.1)\n");
+  EXPECT_EQ(o.err, "variant bursty: " + study.string() +
+                       ": /variants/1/config/perception/miss_burst_s: must be 0 or at least 0.4 s with detection_probability "
+                       "0.2 and the 0.1 s step of s1_trees (got 0.1)\n");
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 

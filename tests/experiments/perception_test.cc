@@ -3,12 +3,16 @@
 // while the metrics judge the truth, and the outputs say what each aux UAV believed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/scenario.h"
 #include "experiments/controller_config.h"
+#include "experiments/diagnostics.h"
 #include "experiments/run_output.h"
 #include "experiments/simulation.h"
 #include "tests/experiments/support.h"
@@ -113,6 +117,34 @@ TEST(SensedObstacles, MissedObstaclesAreCountedAgainstTheTruth) {
     // Unlimited range: every obstacle is in range, so a missing one is a miss.
     EXPECT_EQ(r.metrics.aux[a].missed_obstacle_steps, missed);
     EXPECT_GT(missed, 0);
+  }
+}
+
+// Task 1 gives one row per shape under noisy sensing as under perfect sensing: a wall 0.4 m from
+// aux1's start is dozens of covering spheres, of which the believed ones keep their shape.
+TEST(SensedObstacles, AShapeSeenThroughNoiseIsOneTask1Row) {
+  nlohmann::json doc = test::builtin_doc("s1_trees");
+  doc["steps"] = 30;
+  doc["main"]["task_schedule"] = json::array({{{"step", 0}, {"task", "reachability"}}});
+  doc["obstacles"] = json::array();
+  doc["shapes"] = json::parse(R"([{"type": "box", "center": [8.7, 8.2, 6.7], "half_extents_m": [2, 0.2, 2]}])");
+  const Scenario s = parse_scenario(doc.dump(), "wall");
+  ASSERT_GT(s.shape_spheres.size(), 30u);
+  const ControllerConfig perfect = test::small_config(256, 20);
+  const ControllerConfig noisy = with_perception({{"position_sd_m", 0.05}});
+  for (const ControllerConfig* c : {&perfect, &noisy}) {
+    DiagnosticsCollector diagnostics(0, s.dt);
+    const RunResult r = simulate(s, Variant::kFull, 1, 2, *c, &diagnostics);
+    EXPECT_EQ(r.beliefs.empty(), c != &noisy);
+    // One row at most for the wall, the other two UAVs and the six walls of the world.
+    std::size_t most = 0;
+    std::istringstream lines(diagnostics.jsonl());
+    for (std::string line; std::getline(lines, line);) {
+      const json j = json::parse(line);
+      if (j["uav"] == "aux1") most = std::max(most, j["thc"]["activation"]["collision"].size());
+    }
+    EXPECT_GE(most, 1u);  // the wall is within reach
+    EXPECT_LE(most, 9u);
   }
 }
 

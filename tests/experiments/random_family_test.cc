@@ -246,8 +246,8 @@ TEST(RobustnessReport, SphereSetDisagreementsForFamiliesOfShapesOnly) {
   // urban: full (1 + 2) per run, no_los (10 + 2 + 20 + 2) / 2 = 17.
   EXPECT_NE(md.find("summed over the aux UAVs): urban: full 3.0, no_los 17.0. The spheres"), std::string::npos) << md;
   EXPECT_EQ(md.find("s1_trees_random: full"), std::string::npos) << md;
-  EXPECT_NE(md.find("Collisions over instances (steps with a negative clearance, summed over a variant's runs): urban: "
-                    "no_los 3 steps in 1 runs;"), std::string::npos) << md;
+  EXPECT_NE(md.find("Collision states over instances (states at which some UAV's clearance is negative, once per state, "
+                    "summed over a variant's runs): urban: no_los 3 states in 1 runs;"), std::string::npos) << md;
 }
 
 }  // namespace

@@ -323,6 +323,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadStudy{"bad_study_config", "/config/sampler/horizon=-1", "/config/sampler/horizon", "-1"},
         BadStudy{"absent_ablated", "/comparisons/0/ablated=\"no_los\"", "/comparisons/0/ablated", "no_los"},
         BadStudy{"same_variant_twice", "/comparisons/0/ablated=\"full\"", "/comparisons/0/ablated", "two"},
+        // A variant that flies exactly as the one it is compared with: by name only, by a key set
+        // to the study's own value, by the default task order.
+        BadStudy{"unchanged_copy", "/variants/2={\"name\": \"los_first\", \"from\": \"full\"}", "/comparisons/2/ablated",
+                 "flies exactly as the treated variant los_first"},
+        BadStudy{"copy_by_the_study_config",
+                 "/variants/2={\"name\": \"los_first\", \"from\": \"full\", \"config\": {\"sampler\": {\"samples\": 64}}}",
+                 "/comparisons/2/ablated", "flies exactly as"},
+        BadStudy{"copy_by_the_default_order",
+                 "/variants/2={\"name\": \"los_first\", \"from\": \"full\", \"task_order\": [\"collision\", \"distance\", \"los\", \"reach\"]}",
+                 "/comparisons/2/ablated", "flies exactly as"},
         BadStudy{"unknown_metric", "/comparisons/0/metrics/1=\"distance_error_median_m\"", "/comparisons/0/metrics/1",
                  "distance_error_median_m"},
         BadStudy{"main_has_no_distance", "/comparisons/0/uavs=[\"main\",\"aux\"]", "/comparisons/0/metrics/0",

@@ -242,7 +242,19 @@ TEST(Strategies, ConfigurationRefusesBadKeysOfTheChosenStrategy) {
   EXPECT_EQ(error([](PicConfig& c) { c.strategy = S::kKernel; c.support_points = 21; }),
             "pic config: support_points: must be in [2, 20] (the horizon 20, at most 256) (got 21)");
   EXPECT_EQ(error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 0; }),
-            "pic config: kernel_width_steps: must be > 0 (got 0)");
+            "pic config: kernel_width_steps: must be in [0.01, 1000] (got 0)");
+  // Beyond the range a width is refused as out of range, never as singular with the wrong remedy:
+  // 2 w^2 overflows at 1e300 (an all-ones kernel) and underflows at 1e-300 (NaN on the diagonal).
+  EXPECT_EQ(error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 1e300; }),
+            "pic config: kernel_width_steps: must be in [0.01, 1000] (got 1e+300)");
+  EXPECT_EQ(error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 1e-300; }),
+            "pic config: kernel_width_steps: must be in [0.01, 1000] (got 1e-300)");
+  // The narrowest width is well conditioned (the kernel is the identity); the widest is singular,
+  // and said so with the remedy that applies.
+  EXPECT_EQ(error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 0.01; }), "");
+  const std::string widest = error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 1000; });
+  EXPECT_NE(widest.find("is singular at width 1000 (reciprocal condition "), std::string::npos) << widest;
+  EXPECT_NE(widest.find("); use a narrower width"), std::string::npos) << widest;
   EXPECT_NE(error([](PicConfig& c) { c.strategy = S::kKernel; c.kernel_width_steps = 200; }).find(
                 "pic config: kernel_width_steps: the kernel matrix of 10 support points over 20 steps is singular at width 200"),
             std::string::npos);

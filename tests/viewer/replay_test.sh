@@ -15,10 +15,12 @@
 #   6. replay --video and --frames: the frame count ffprobe reads, frames.json's times, and a
 #      missing node, puppeteer-core, Chromium or ffmpeg, a bad --fps or --size: one line, exit 2,
 #      nothing written;
-#   7. obstacle shapes (a capsule, a tree and a box added to a short s1 run's trajectory.json by
-#      shapes_fixture.mjs): meshes drawn where their velocity takes them, in the panes too (the box
-#      occludes a camera), the 'sphere sets' toggle (shapes_test.mjs); a bad shape value: one line
-#      naming the JSON path, exit 2, nothing written.
+#   7. obstacle shapes, a real run of tests/viewer/shapes_scene.json (a capsule, a tree and a box,
+#      no spheres; each aux camera occluded by a shape at some states): the camera panes tested by
+#      pixels against the run's occlusion flags at every state, failing when misaimed; meshes drawn
+#      where their velocity takes them, in the panes too; the 'sphere sets' toggle
+#      (shapes_test.mjs); a bad shape value in a copy of the run's trajectory.json
+#      (shapes_fixture.mjs): one line naming the JSON path, exit 2, nothing written.
 # Screenshots and pages stay in ARTIFACT_DIR.
 #
 # Usage: tests/viewer/replay_test.sh SIGHTLINE_BINARY VIEWER_BUILD_DIR ARTIFACT_DIR
@@ -179,23 +181,23 @@ expect_refused "--frames into a folder with files" "exists and is not an empty f
   --frames "$art/short_frames"
 expect_refused "--video onto a folder" "is a folder" "$bin" replay "$short" --video "$art/short_frames"
 
-# 7. Obstacle shapes, added to a 30-step s1 run's trajectory.json.
-derive_scenario s1_trees "$art/s1_30.json" \
-  's.name = "s1_30"; s.steps = 30; for (const sw of s.main.task_schedule || []) sw.step = Math.min(sw.step, 30);'
-"$bin" run --scenario "$art/s1_30.json" --variant full --seed 1 --threads 2 --samples 256 --out "$art/s1_30" 2>/dev/null
-node "$root/tests/viewer/shapes_fixture.mjs" "$art/s1_30/trajectory.json" "$art/shapes_fixture"
-"$bin" replay "$art/s1_30" --out "$art/s1_30.html"
-"$bin" replay "$art/shapes_fixture/shapes" --out "$art/shapes.html"
-if node "$root/tests/viewer/shapes_test.mjs" "$viewer/node_modules" "$art" "$art/shapes_fixture/shapes" \
-    "$art/shapes.html" "$art/s1_30.html"; then
-  ok "shapes and their sphere sets drawn (screenshots in $art)"
+# 7. Obstacle shapes: a 200-step run of a scene of shapes, its page against its own occlusion
+# flags; section 2's page is one without shapes.
+shapes="$art/shapes_run"
+"$bin" run --scenario "$root/tests/viewer/shapes_scene.json" --variant no_los --seed 1 --threads 2 --samples 256 \
+  --out "$shapes" 2>/dev/null
+"$bin" replay "$shapes" --out "$art/shapes.html"
+if node "$root/tests/viewer/shapes_test.mjs" "$viewer/node_modules" "$art" "$shapes/trajectory.json" \
+    "$art/shapes.html" "$art/replay.html"; then
+  ok "shapes: camera panes agree with the occlusion flags by pixels, meshes and sphere sets drawn (screenshots in $art)"
 else
   bad "shapes"
 fi
+node "$root/tests/viewer/shapes_fixture.mjs" "$shapes/trajectory.json" "$art/shapes_fixture"
 while IFS=$'\t' read -r dir where; do
   expect_bad_input "$dir ($where)" "$art/shapes_fixture/$dir" "$art/shapes_fixture/$dir/trajectory.json: $where:"
 done < <(node -e 'const f = require(process.argv[1]); for (const [d, p] of Object.entries(f.bad)) console.log(`${d}\t${p}`)' \
-  "$art/shapes_fixture/shapes/fixture.json")
+  "$art/shapes_fixture/fixture.json")
 
 echo "replay_test: $passed passed, $failed failed" >&2
 ((failed == 0))
