@@ -235,6 +235,14 @@ if(SIGHTLINE_BUILD_TESTS)
   add_test(NAME docs COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs.py
            ${PROJECT_SOURCE_DIR} --cli $<TARGET_FILE:sightline>)
   add_test(NAME docs_checker COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs_test.py)
+  # Every example of README.md and docs/ run as written, in a scratch clone of this build
+  # (tests/docs/run_examples.py): it replays runs in the viewer and installs, so it waits for the
+  # viewer bundle the install test moves aside.
+  if(SIGHTLINE_BUILD_VIEWER AND SIGHTLINE_BUILD_PYTHON AND TARGET sightline_bench)
+    add_test(NAME docs_examples COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/run_examples.py
+             ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+    set_tests_properties(docs_examples PROPERTIES TIMEOUT 1800 LABELS shell RESOURCE_LOCK viewer_bundle)
+  endif()
   # End-to-end shell tests of the binary: fault injection, and a real single-node Slurm
   # (root and slurm-wlm needed; exit 77 = skipped unless SIGHTLINE_REQUIRE_SLURM=1).
   add_test(NAME faults COMMAND bash ${PROJECT_SOURCE_DIR}/tests/faults/faults_test.sh $<TARGET_FILE:sightline>)

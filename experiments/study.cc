@@ -20,7 +20,6 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxStudyFileBytes = 4 << 20;
 constexpr std::size_t kMaxEntries = 4096;
-constexpr int kMaxSeeds = 1000000;
 const char* const kRunUav = "all";
 const char* const kEveryAux = "aux";
 
@@ -250,6 +249,17 @@ std::string study_path(const std::string& name_or_path, const std::filesystem::p
   return (p.is_relative() && !relative_to.empty() ? relative_to / p : p).string();
 }
 
+// A scenario of the study as a sweep loads it: a built-in name as it is, a relative path from the
+// study file's folder (NAME[k=v,...] keeps its parameters).
+std::string scenario_path(const std::string& name, const std::filesystem::path& relative_to) {
+  const std::size_t bracket = name.find('[');
+  const std::string base = name.substr(0, bracket);
+  const std::vector<std::string> builtins = builtin_scenario_names();
+  const std::filesystem::path p(base);
+  if (std::find(builtins.begin(), builtins.end(), base) != builtins.end() || !p.is_relative() || relative_to.empty()) return name;
+  return (relative_to / p).string() + (bracket == std::string::npos ? "" : name.substr(bracket));
+}
+
 // The document with its `from` resolved: the parent study's document (its own `from` resolved
 // first) merge-patched (RFC 7386) with this one's keys.
 json resolved_document(const json& doc, const std::string& source, const std::filesystem::path& dir, int depth) {
@@ -350,6 +360,7 @@ Study parse_study(const json& given, const std::string& source) {
       sc.name = r.string(scenarios[i], at);
     }
     if (sc.name.empty()) r.fail(at, "must not be empty", scenarios[i]);
+    sc.path = scenario_path(sc.name, std::filesystem::path(source).parent_path());
     for (const StudyScenario& e : s.scenarios)
       if (e.name == sc.name) r.fail(at, "scenario given twice", json(sc.name));
     s.scenarios.push_back(std::move(sc));

@@ -19,7 +19,10 @@ inline constexpr const char* kStudySchema = "sightline.study/1";
 /// A scenario of the study: a built-in name, a path, or a family with parameters
 /// ("forest[density=0.004]"); `seeds` replaces the study's for it.
 struct StudyScenario {
-  std::string name;
+  std::string name;           ///< as the study file gives it (its hash, study.json)
+  /// What a sweep loads: `name`, or a relative path resolved from the study file's folder (as
+  /// `from` is), with its family parameters kept.
+  std::string path;
   std::optional<int> seeds;
 };
 
@@ -40,6 +43,9 @@ struct Comparison {
 
 /// A table's heading and the paper's published values of its rows:
 /// paper[scenario][uav or "all"][metric][variant].
+/// The most seeds a study, or one of its scenarios, may ask for.
+inline constexpr int kMaxSeeds = 1'000'000;
+
 struct StudyTable {
   std::string name;
   std::string title;

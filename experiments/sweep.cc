@@ -6,10 +6,12 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -78,15 +80,26 @@ std::vector<std::string> expand_scenario_params(const std::vector<std::string>& 
   return out;
 }
 
+std::optional<int> max_seeds_from_environment() {
+  const char* text = std::getenv("SIGHTLINE_MAX_SEEDS");
+  if (text == nullptr || *text == '\0') return std::nullopt;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  SIGHTLINE_CHECK(*end == '\0' && v >= 1 && v <= kMaxSeeds, "SIGHTLINE_MAX_SEEDS: must be an integer in [1, ", kMaxSeeds,
+                  "] (got '", jsonio::one_line(text), "')");
+  return static_cast<int>(v);
+}
+
 std::vector<RunKey> plan_runs(const SweepSpec& spec) {
   SIGHTLINE_CHECK(spec.seeds >= 1, "--seeds: must be at least 1 (got ", spec.seeds, ")");
   SIGHTLINE_CHECK(spec.num_shards >= 1, "--num-shards: must be at least 1 (got ", spec.num_shards, ")");
   SIGHTLINE_CHECK(spec.shard >= 0 && spec.shard < spec.num_shards,
                   "--shard: must be in [0, ", spec.num_shards, ") (got ", spec.shard, ")");
   std::vector<RunKey> all;
+  const std::optional<int> cap = max_seeds_from_environment();
   for (const auto& s : spec.scenarios) {
     const auto own = spec.scenario_seeds.find(s);
-    const int seeds = own == spec.scenario_seeds.end() ? spec.seeds : own->second;
+    const int seeds = std::min(own == spec.scenario_seeds.end() ? spec.seeds : own->second, cap.value_or(kMaxSeeds));
     for (const VariantSpec& v : spec.variants)
       for (int seed = 1; seed <= seeds; ++seed) all.push_back({s, v.name, static_cast<std::uint64_t>(seed)});
   }
@@ -106,8 +119,8 @@ SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::opt
   spec.variants = study.variants;
   spec.seeds = seeds_override ? *seeds_override : study.seeds;
   for (const StudyScenario& s : study.scenarios) {
-    spec.scenarios.push_back(s.name);
-    if (s.seeds && !seeds_override) spec.scenario_seeds[s.name] = *s.seeds;
+    spec.scenarios.push_back(s.path);
+    if (s.seeds && !seeds_override) spec.scenario_seeds[s.path] = *s.seeds;
   }
   spec.config = apply_controller_config(study.config, study.source.empty() ? "study " + study.name : study.source, base,
                                         false, "/config");
@@ -217,14 +230,21 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
   std::vector<RunRecord> records;
   records.reserve(lines.size());
   for (const json& line : lines) records.push_back(RunRecord::from_json(line, (out / "runs").string()));
-  const Tables t = build_tables(records, study);
-  if (write_study) write_file_atomic(out / "study.json", study.to_json().dump(2) + "\n");
   Study shown = study;  // a sweep of no study file reports as itself, with the paper's comparisons
   if (!write_study) {
     shown.name = "sweep";
     shown.description = concat("A sweep without a study file: its tables are the comparisons of the built-in study `",
                                study.name, "` whose variants ran.");
+    // Those alone, and the tables they make.
+    std::set<std::string> ran;
+    for (const RunRecord& r : records) ran.insert(r.variant);
+    std::erase_if(shown.comparisons, [&](const Comparison& c) { return !ran.count(c.treated) || !ran.count(c.ablated); });
+    std::erase_if(shown.tables, [&](const StudyTable& t) {
+      return std::none_of(shown.comparisons.begin(), shown.comparisons.end(), [&](const Comparison& c) { return c.table == t.name; });
+    });
   }
+  const Tables t = build_tables(records, shown);
+  if (write_study) write_file_atomic(out / "study.json", study.to_json().dump(2) + "\n");
   for (const auto& [name, rows] : t.fixed) write_file_atomic(out / ("table_" + name + ".json"), rows.dump(2) + "\n");
   write_file_atomic(out / "table_robustness.json", t.robustness.dump(2) + "\n");
   write_file_atomic(out / "report.md", render_report(t, records, shown));
@@ -303,6 +323,8 @@ void run_sweep(const SweepSpec& spec) {
     if (!done.count(key_string(scenarios.at(k.scenario).name, k.variant, k.seed)))
       todo.push_back(k);
 
+  // Nothing left: said, rather than a silent success (the tables are still rewritten).
+  if (todo.empty() && spec.progress) std::cerr << "sweep: 0 runs to run, " << plan.size() << " recorded\n";
   Progress progress(todo.size(), spec.progress, "sweep", "runs");
   // Runs in parallel; each run's sampler is single-threaded so runs, not samples, fill the cores.
   // Results do not depend on this: every run is a pure function of its key.

@@ -47,6 +47,11 @@ struct SweepSpec {
 std::vector<std::string> expand_scenario_params(const std::vector<std::string>& scenarios,
                                                 const std::vector<std::string>& params);
 
+/// $SIGHTLINE_MAX_SEEDS when set: the most seeds any scenario of a sweep, or any cell of a tune,
+/// flies (a quick look, or a long example of the docs at a small scale; docs/usage.md,
+/// "Environment"). Unset or empty: no cap. Not an integer in [1, kMaxSeeds]: an InputError.
+std::optional<int> max_seeds_from_environment();
+
 /// Every run of the spec in a fixed order (scenario, variant, seed), then this shard's part:
 /// the runs whose index is congruent to `shard` modulo `num_shards`.
 std::vector<RunKey> plan_runs(const SweepSpec& spec);

@@ -2,7 +2,12 @@
 """Plots of sightline runs (matplotlib, Agg).
 
   plot.py figures RESULTS_DIR   fig_volume.png, fig_distance.png, fig_trajectories.png from
-                                RESULTS_DIR/trajectories/<scenario>/<variant>/trajectory.json
+                                RESULTS_DIR/trajectories/<scenario>/<variant>/trajectory.json, seed
+                                1 of each paper scenario and of full, no_los and no_distance,
+                                recorded by `sightline run` (scripts/reproduce does it); refused,
+                                writing nothing, while one is missing
+  plot.py study SWEEP_DIR       SWEEP_DIR/fig_study.png: each comparison of a study's sweep with
+                                its 95% intervals, from its study.json and tables
   plot.py tune TUNE_DIR         per metric a heatmap (or bar chart) with CIs and significance,
                                 and tune_pareto.png, from TUNE_DIR/tune.json
   plot.py diagnostics RUN_DIR   RUN_DIR/diagnostics.png: ESS, temperature and task activations
@@ -25,6 +30,19 @@ TITLES = {"s1_trees": "S1 trees", "s2_flying_obstacles": "S2 flying obstacles",
           "s3_tall_trees": "S3 tall trees", "s4_task_switch": "S4 task switch",
           "s5_figure_eight": "S5 figure eight"}
 AUX_COLORS = ["tab:red", "tab:orange", "tab:purple", "tab:brown"]
+
+
+FIGURE_VARIANTS = ["full", "no_los", "no_distance"]
+
+
+def missing_trajectory(results):
+    """The first recorded run the figures need that is missing, or None."""
+    for sc in SCENARIOS:
+        for variant in FIGURE_VARIANTS:
+            path = os.path.join(results, "trajectories", sc, variant, "trajectory.json")
+            if not os.path.isfile(path):
+                return path
+    return None
 
 
 def load(results, scenario, variant):
@@ -127,16 +145,24 @@ def fig_trajectories(results, out):
 
 
 def main(argv):
-    if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics", "density"):
+    if len(argv) != 3 or argv[1] not in ("figures", "tune", "diagnostics", "density", "study"):
         sys.stderr.write(__doc__)
         return 2
     if argv[1] == "figures":
+        missing = missing_trajectory(argv[2])
+        if missing:
+            sys.stderr.write(f"plot.py figures: {missing}: missing (record it with `sightline run --scenario S "
+                             f"--variant V --seed 1 --out {argv[2]}/trajectories/S/V`, as scripts/reproduce does)\n")
+            return 2
         fig_volume(argv[2], argv[2])
         fig_distance(argv[2], argv[2])
         fig_trajectories(argv[2], argv[2])
     elif argv[1] == "density":
         from plot_density import density_figure
         density_figure(argv[2], os.path.join(argv[2], "fig_density.png"))
+    elif argv[1] == "study":
+        from plot_study import study_figure
+        study_figure(argv[2])
     elif argv[1] == "diagnostics":
         from plot_diagnostics import diagnostics_figure
         diagnostics_figure(argv[2])

@@ -1,5 +1,6 @@
 #include "experiments/cli/commands.h"
 #include "experiments/cli/export_sqlite.h"
+#include "experiments/cli/outputs.h"
 
 #include <cstdio>
 #include <algorithm>
@@ -345,7 +346,7 @@ int cmd_tune() {
     if (auto it = opts.tune_axes.find(flag); it != opts.tune_axes.end())
       spec.axes.push_back(parse_tune_axis(flag, key, it->second));
   for (const std::string& set : opts.tune_sets) spec.axes.push_back(parse_set_axis(set));
-  spec.seeds = opts.tune_seeds;
+  spec.seeds = std::min(opts.tune_seeds, max_seeds_from_environment().value_or(opts.tune_seeds));
   spec.threads = opts.threads > 0 ? opts.threads : default_threads();
   spec.progress = !opts.quiet;
   if (!opts.config_file.empty()) spec.config = load_controller_config(opts.config_file);
@@ -379,6 +380,11 @@ void register_commands(CLI::App& app) {
                    "Print every key (unit, default, range, meaning) as docs/configuration.md's Markdown table");
   handlers[config] = cmd_config;
 
+  auto* outputs = app.add_subcommand("outputs", "List every file the commands write, its schema and keys (docs/usage.md)");
+  handlers[outputs] = [] {
+    std::cout << outputs_markdown();
+    return 0;
+  };
   auto* validate = app.add_subcommand("validate", "Check a scenario file and print a summary");
   validate->add_option("--scenario", opts.scenario, "Built-in name or path to a JSON file")->required();
   validate->add_option("--config", opts.config_file,

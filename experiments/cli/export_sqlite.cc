@@ -6,6 +6,7 @@
 #include <memory>
 #include <set>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -190,6 +191,30 @@ void insert_comparisons(Database& db, const std::string& study, const Tables& ta
 }
 
 }  // namespace
+
+std::string sqlite_tables_markdown() {
+  // Each CREATE TABLE statement's name and the first word of each column definition.
+  const std::string schema = kSchema;
+  std::string out;
+  for (std::size_t at = schema.find("CREATE TABLE"); at != std::string::npos; at = schema.find("CREATE TABLE", at + 1)) {
+    const std::size_t open = schema.find('(', at), close = schema.find(");", at);
+    std::string name = schema.substr(at, open - at);
+    name = name.substr(name.find_last_of(' ', name.size() - 2) + 1);
+    while (!name.empty() && name.back() == ' ') name.pop_back();
+    std::string columns;
+    std::istringstream defs(schema.substr(open + 1, close - open - 1));
+    for (std::string def; std::getline(defs, def, ',');) {
+      std::istringstream words(def);
+      std::string word;
+      words >> word;
+      if (word == "UNIQUE" || word == "PRIMARY") break;  // the table's constraints come last
+      if (word.empty()) continue;
+      columns += (columns.empty() ? "`" : ", `") + word + "`";
+    }
+    out += (out.empty() ? "`" : "; `") + name + "` (" + columns + ")";
+  }
+  return out;
+}
 
 std::size_t export_sqlite(const ExportSpec& spec) {
   SIGHTLINE_CHECK(!spec.study.empty(), "--study: must not be empty");

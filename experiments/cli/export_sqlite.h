@@ -1,6 +1,7 @@
 // `sightline export DIR... --sqlite FILE`: a sweep's runs, their metrics per UAV and the tables'
-// rows as an SQLite database (the form OMPL's benchmark database and Planner Arena use), for
-// queries across runs (docs/experiments.md, "Results as a database").
+// rows as an SQLite database (its tables after OMPL's benchmark database: runs, their metrics,
+// the comparisons; not a file Planner Arena reads), for queries across runs (docs/experiments.md,
+// "Results as a database").
 #pragma once
 
 #include <filesystem>
@@ -21,5 +22,8 @@ struct ExportSpec {
 /// (re-exporting gives the same rows), another study in the file is an InputError unless
 /// `append`. Returns the number of runs written.
 std::size_t export_sqlite(const ExportSpec& spec);
+
+/// The database's tables with their columns, from its schema: "`runs` (`id`, ...); ...".
+std::string sqlite_tables_markdown();
 
 }  // namespace sightline::cli

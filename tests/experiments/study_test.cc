@@ -347,9 +347,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "/tables/order/paper/s1_trees/all/occluded_percent/full", "\"low\""}),
     [](const ::testing::TestParamInfo<BadStudy>& info) { return std::string(info.param.name); });
 
-int run_cli(const std::string& args, std::string* err = nullptr) {
+// Runs the CLI with `args` (and VAR=value words in `env`); returns its exit code, its stderr in *err.
+int run_cli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
   const fs::path log = fs::temp_directory_path() / ("sightline_study_cli_" + std::to_string(::getpid()) + ".txt");
-  const std::string cmd = std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>" + log.string();
+  const std::string cmd = "env " + env + " " + std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>" + log.string();
   const int status = std::system(cmd.c_str());
   if (err != nullptr) *err = read_file(log);
   fs::remove(log);
@@ -376,6 +377,61 @@ TEST(StudyCli, ABadStudyExitsTwoWithOneLineAndWritesNothing) {
   EXPECT_EQ(run_cli("sweep --study paper --variants full --out " + (dir / "out").string(), &err), 2);
   EXPECT_NE(err.find("--study"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir / "out" / "runs.jsonl"));
+  fs::remove_all(dir);
+}
+
+// Every path in a study file is resolved from the file, as `from` is: a study and its scene in
+// a folder of their own sweep alike from any working directory.
+TEST(StudyCli, ScenarioPathsAreResolvedFromTheStudyFile) {
+  const fs::path dir = fresh_dir("study_paths");
+  fs::create_directories(dir / "mine" / "scenes");
+  json scene = test::builtin_doc("s1_trees");
+  scene["name"] = "my_scene";
+  scene["steps"] = 20;
+  scene["main"]["task_schedule"] = json::array({{{"step", 0}, {"task", "reachability"}}});
+  std::ofstream(dir / "mine" / "scenes" / "scene.json") << scene.dump(2);
+  json doc = user_study("scenes/scene.json");
+  doc["seeds"] = 1;
+  doc["variants"] = json::array({"full", "no_distance"});
+  doc["comparisons"] = json::array({doc["comparisons"][0]});
+  std::ofstream(dir / "mine" / "study.json") << doc.dump(2);
+  std::string err;
+  // From the folder above the study's (the scene is not at ./scenes/scene.json there).
+  const std::string cd = "cd " + dir.string() + " && ";
+  const std::string bin = std::string(SIGHTLINE_BIN_DIR) + "/sightline";
+  const int code = std::system((cd + bin + " sweep --study mine/study.json --quiet --out out >/dev/null 2>" + (dir / "err").string()).c_str());
+  EXPECT_EQ(WEXITSTATUS(code), 0) << read_file(dir / "err");
+  const std::string runs = read_file(dir / "out" / "runs.jsonl");
+  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 2) << runs;
+  EXPECT_NE(runs.find("\"scenario\":\"my_scene\""), std::string::npos) << runs;
+  // study.json keeps the path as the study gives it.
+  EXPECT_EQ(json::parse(read_file(dir / "out" / "study.json"))["scenarios"][0], "scenes/scene.json");
+  fs::remove_all(dir);
+}
+
+// A plain sweep's tables are the paper study's comparisons whose variants ran, and no other; a
+// sweep with nothing left to run says so; SIGHTLINE_MAX_SEEDS caps the seeds and is checked.
+TEST(StudyCli, APlainSweepReportsWhatRanAndSaysWhenNothingIsLeft) {
+  const fs::path dir = fresh_dir("plain_sweep");
+  const std::string out = (dir / "out").string();
+  const std::string sweep = "sweep --scenarios s1_trees --variants full,no_los --seeds 3 --samples 64 --threads 2 --out " + out;
+  std::string err;
+  ASSERT_EQ(run_cli(sweep, &err, "SIGHTLINE_MAX_SEEDS=2"), 0)
+      << err;
+  const std::string runs = read_file(dir / "out" / "runs.jsonl");
+  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 4) << runs;  // 2 variants x 2 seeds, not 3
+  EXPECT_TRUE(fs::exists(dir / "out" / "table_los.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "table_distance.json"));  // full against no_distance: not run
+  EXPECT_FALSE(fs::exists(dir / "out" / "table_pic.json"));
+  const std::string report = read_file(dir / "out" / "report.md");
+  EXPECT_EQ(report.find("0/0"), std::string::npos) << report;
+  EXPECT_EQ(report.find("Table III"), std::string::npos) << report;
+  EXPECT_NE(report.find("Table II"), std::string::npos) << report;
+  ASSERT_EQ(run_cli(sweep, &err, "SIGHTLINE_MAX_SEEDS=2"), 0)
+      << err;
+  EXPECT_EQ(err, "sweep: 0 runs to run, 4 recorded\n");
+  EXPECT_EQ(run_cli(sweep, &err, "SIGHTLINE_MAX_SEEDS=0"), 2);
+  EXPECT_EQ(err, "SIGHTLINE_MAX_SEEDS: must be an integer in [1, 1000000] (got '0')\n");
   fs::remove_all(dir);
 }
 

@@ -40,7 +40,9 @@ bad() { echo "faults_test: FAIL: $*" >&2; failed=$((failed + 1)); }
 # Big enough to take several seconds on 2 cores, so a kill lands mid-run.
 flags=(--scenarios s1_trees,s2_flying_obstacles --variants full,pid --seeds 8 --threads 2 --quiet)
 total=32
-tables=(table_los.json table_distance.json table_pic.json report.md)
+# What the uninterrupted sweep of full and pid writes: Table IV (full against pid) alone, since a
+# plain sweep's tables are the paper's comparisons whose variants ran.
+tables=(table_pic.json table_robustness.json report.md)
 
 lines() { [[ -f "$1" ]] && wc -l < "$1" || echo 0; }
 
@@ -69,6 +71,10 @@ PY
 
 same_tables() {  # same_tables REF DIR WHAT
   local f
+  # The same table files, no more (a table of comparisons that did not run would be one).
+  if [[ "$(cd "$1" && ls table_*.json)" != "$(cd "$2" && ls table_*.json)" ]]; then
+    bad "$3: its table files differ from the uninterrupted sweep's: $(cd "$2" && ls table_*.json | tr '\n' ' ')"; return
+  fi
   for f in "${tables[@]}"; do
     if ! cmp -s "$1/$f" "$2/$f"; then bad "$3: $f differs from the uninterrupted sweep's"; return; fi
   done
@@ -96,7 +102,7 @@ check_runs "$total" "$tmp/ref/runs.jsonl" && ok "reference sweep: $total records
 # --- 1. SIGKILL a sweep, tear the last line, resume -------------------------------------------
 kill_mid_run "$tmp/killed/runs.jsonl" 4 "${flags[@]}" --out "$tmp/killed"
 n="$(lines "$tmp/killed/runs.jsonl")"
-if ((n >= 1 && n < total)) && [[ ! -f "$tmp/killed/table_los.json" ]]; then
+if ((n >= 1 && n < total)) && [[ ! -f "$tmp/killed/table_pic.json" ]]; then
   ok "sweep killed mid-run with $n/$total runs recorded"
 else
   bad "the kill did not land mid-run ($n/$total records)"
@@ -204,7 +210,7 @@ check_runs "$total" "$tmp/two/runs.jsonl" && same_tables "$tmp/ref" "$tmp/two" "
   bad "runs.jsonl of two concurrent sweeps"
 cp -a "$tmp/ref" "$tmp/dup"
 head -n 3 "$tmp/ref/runs.jsonl" >> "$tmp/dup/runs.jsonl"
-rm "$tmp/dup/table_los.json"
+rm "$tmp/dup/table_pic.json"
 "$bin" sweep "${flags[@]}" --out "$tmp/dup" && same_tables "$tmp/ref" "$tmp/dup" "runs.jsonl with records repeated" ||
   bad "sweep over repeated records failed"
 

@@ -195,8 +195,10 @@ unique="$(cat "$tmp"/out/runs-shard-*.jsonl |
 
 # The same sweep, unsharded, outside Slurm: byte-identical tables and report.
 timeout 300 "$bin" sweep --quiet --threads 2 --out "$tmp/ref" "${flags[@]}"
-for f in table_los.json table_distance.json table_pic.json report.md; do
-  cmp "$tmp/ref/$f" "$tmp/out/$f" || fail "$f differs between the Slurm merge and the unsharded sweep"
+[[ "$(cd "$tmp/ref" && ls table_*.json)" == "$(cd "$tmp/out" && ls table_*.json)" ]] ||
+  fail "the Slurm merge's table files differ from the unsharded sweep's"
+for f in "$tmp"/ref/table_*.json "$tmp/ref/report.md"; do
+  cmp "$f" "$tmp/out/$(basename "$f")" || fail "$(basename "$f") differs between the Slurm merge and the unsharded sweep"
 done
 say "PASS: $shards shards + merge on Slurm in $((cluster_s))s (cluster start included)," \
     "tables and report.md identical to the unsharded sweep; total $((SECONDS - started))s"
