@@ -92,14 +92,21 @@ function(sightline_target_options target)
   endif()
 endfunction()
 
-# Library sightline_<folder> (sightline::<folder>) from <folder>/*.cc. Its headers are included
-# as "<folder>/<name>.h": in the build tree through include/<folder>/, which holds only a link to
-# the source folder (so nothing else of the repository is on a consumer's include path), and
-# once installed from include/sightline/.
+# Library sightline_<folder> (sightline::<folder>) from <folder>/*.cc and, for each room given
+# after the folder, <folder>/<room>/*.cc. Its headers are included as "<folder>/<name>.h" or
+# "<folder>/<room>/<name>.h": in the build tree through include/<folder>/, which holds only a link
+# to the source folder (so nothing else of the repository is on a consumer's include path), and
+# once installed from include/sightline/ in the same layout.
 function(sightline_library folder)
   set(name sightline_${folder})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cc)
   file(GLOB headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.h)
+  foreach(room ${ARGN})
+    file(GLOB room_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/${room}/*.cc)
+    file(GLOB room_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/${room}/*.h)
+    list(APPEND sources ${room_sources})
+    install(FILES ${room_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sightline/${folder}/${room})
+  endforeach()
   add_library(${name} STATIC ${sources})
   add_library(sightline::${folder} ALIAS ${name})
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder} POSITION_INDEPENDENT_CODE ON)
@@ -121,7 +128,9 @@ target_link_libraries(sightline_pic PUBLIC sightline_core PRIVATE TBB::tbb)
 target_compile_options(sightline_pic INTERFACE -ffp-contract=off)
 sightline_library(thc)
 target_link_libraries(sightline_thc PUBLIC sightline_core)
-sightline_library(experiments)
+# The harness in rooms: the closed loop, its configuration, run records, sweeps, analysis, replay
+# (the binary's cli/ is its own target below).
+sightline_library(experiments loop config records sweep analysis replay)
 target_link_libraries(sightline_experiments PUBLIC sightline_thc sightline_pic sightline_core
                       nlohmann_json::nlohmann_json PRIVATE TBB::tbb)
 target_include_directories(sightline_experiments PRIVATE ${RANDOM123_INCLUDE_DIR})
@@ -137,7 +146,7 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/core/data_dir.cc PROPERTIES CO
   "SIGHTLINE_SCENARIO_SUBDIR=\"${SIGHTLINE_SCENARIO_SUBDIR}\";SIGHTLINE_INSTALLED_SCENARIO_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/scenarios\"")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/scenarios/ DESTINATION ${SIGHTLINE_SCENARIO_SUBDIR}
         FILES_MATCHING PATTERN "*.json")
-# Built-in studies (experiments/study.h) sit beside the scenarios, found as their sibling folder.
+# Built-in studies (experiments/analysis/study.h) sit beside the scenarios, found as their sibling folder.
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/experiments/studies
      ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/sightline/studies SYMBOLIC)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/experiments/studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sightline/studies
@@ -160,7 +169,7 @@ endif()
 if(EXISTS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/.git/logs/HEAD)
 endif()
-set_source_files_properties(${PROJECT_SOURCE_DIR}/experiments/run_output.cc PROPERTIES
+set_source_files_properties(${PROJECT_SOURCE_DIR}/experiments/records/run_output.cc PROPERTIES
   COMPILE_DEFINITIONS SIGHTLINE_GIT_REVISION="${SIGHTLINE_GIT_REVISION}")
 
 # The installable package: find_package(sightline CONFIG) gives sightline::core, ::pic, ::thc
@@ -218,7 +227,7 @@ if(SIGHTLINE_BUILD_TESTS)
   include(GoogleTest)
   # One test executable per module folder: tests/core -> sightline_core_tests, ...
   foreach(module core pic thc experiments)
-    file(GLOB test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/${module}/*_test.cc)
+    file(GLOB_RECURSE test_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/${module}/*_test.cc)
     if(test_sources)
       add_executable(sightline_${module}_tests ${test_sources})
       target_link_libraries(sightline_${module}_tests PRIVATE sightline_experiments GTest::gtest_main)
@@ -265,10 +274,10 @@ endif()
 # The replay page's viewer (viewer/): three.js bundled by esbuild from the committed lock file,
 # in the build tree (node_modules never lands in the sources). The bundle is copied to
 # share/sightline/viewer/ in the build tree and installed there; `sightline replay` finds it
-# above its binary as the scenarios are found (experiments/replay.cc).
+# above its binary as the scenarios are found (experiments/replay/replay.cc).
 set(SIGHTLINE_VIEWER_DIR ${CMAKE_BINARY_DIR}/viewer)
 set(SIGHTLINE_VIEWER_SUBDIR ${CMAKE_INSTALL_DATADIR}/sightline/viewer)
-set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay.cc PROPERTIES COMPILE_DEFINITIONS
+set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay/replay.cc PROPERTIES COMPILE_DEFINITIONS
   "SIGHTLINE_VIEWER_SUBDIR=\"${SIGHTLINE_VIEWER_SUBDIR}\";SIGHTLINE_INSTALLED_VIEWER_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/sightline/viewer\"")
 if(SIGHTLINE_BUILD_VIEWER)
   file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/src/*.js)
@@ -301,7 +310,7 @@ if(SIGHTLINE_BUILD_VIEWER)
       DEPENDS ${CMAKE_SOURCE_DIR}/viewer/${script})
     list(APPEND viewer_scripts ${copied})
   endforeach()
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay_video.cc PROPERTIES COMPILE_DEFINITIONS
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/experiments/replay/replay_video.cc PROPERTIES COMPILE_DEFINITIONS
     "SIGHTLINE_BUILD_NODE_MODULES=\"${SIGHTLINE_VIEWER_DIR}/node_modules\"")
   add_custom_target(sightline_viewer ALL DEPENDS ${viewer_bundle} ${viewer_scripts})
   add_dependencies(sightline sightline_viewer)

@@ -3,7 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "core/scenario.h"
-#include "experiments/simulation.h"
+#include "experiments/loop/simulation.h"
 
 namespace {
 

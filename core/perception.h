@@ -26,7 +26,7 @@
 
 namespace sightline {
 
-/// The `perception` section of `sightline.controller/1` (experiments/controller_config.cc
+/// The `perception` section of `sightline.controller/1` (experiments/config/controller_config.cc
 /// names, ranges and describes each key). The defaults are perfect sensing.
 struct PerceptionParams {
   double range_m = std::numeric_limits<double>::infinity();  ///< infinity: unlimited (JSON null)

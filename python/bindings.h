@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/scenario.h"
-#include "experiments/simulation.h"
+#include "experiments/loop/simulation.h"
 
 namespace sightline::python {
 

@@ -1,7 +1,7 @@
 #include "config.h"
 
 #include "core/error.h"
-#include "experiments/controller_config.h"
+#include "experiments/config/controller_config.h"
 
 namespace sightline::python {
 namespace {

@@ -5,7 +5,7 @@
 #pragma once
 
 #include "bindings.h"
-#include "experiments/simulation.h"
+#include "experiments/loop/simulation.h"
 
 namespace sightline::python {
 

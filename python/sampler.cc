@@ -5,7 +5,7 @@
 #include "bindings.h"
 #include "config.h"
 #include "core/error.h"
-#include "experiments/controller_config.h"
+#include "experiments/config/controller_config.h"
 #include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
 

@@ -6,7 +6,7 @@
 #include "bindings.h"
 #include "config.h"
 #include "core/error.h"
-#include "experiments/run_output.h"
+#include "experiments/records/run_output.h"
 
 namespace sightline::python {
 namespace {

@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/metrics.h"
 #include "core/scenario.h"
-#include "experiments/simulation.h"
+#include "experiments/loop/simulation.h"
 #include "pic/benchmark_problem.h"
 #include "pic/sampler.h"
 

@@ -14,11 +14,11 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "experiments/run_output.h"
-#include "experiments/study.h"
-#include "experiments/run_record.h"
-#include "experiments/sweep.h"
-#include "experiments/tables.h"
+#include "experiments/records/run_output.h"
+#include "experiments/analysis/study.h"
+#include "experiments/records/run_record.h"
+#include "experiments/sweep/sweep.h"
+#include "experiments/analysis/tables.h"
 
 namespace sightline::cli {
 namespace {

@@ -8,12 +8,12 @@
 
 #include "core/scenario.h"
 #include "experiments/cli/export_sqlite.h"
-#include "experiments/controller_config.h"
-#include "experiments/diagnostics.h"
-#include "experiments/run_output.h"
-#include "experiments/run_record.h"
-#include "experiments/simulation.h"
-#include "experiments/tune.h"
+#include "experiments/config/controller_config.h"
+#include "experiments/loop/diagnostics.h"
+#include "experiments/records/run_output.h"
+#include "experiments/records/run_record.h"
+#include "experiments/loop/simulation.h"
+#include "experiments/sweep/tune.h"
 
 namespace sightline::cli {
 namespace {

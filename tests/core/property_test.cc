@@ -14,8 +14,8 @@
 
 #include "core/error.h"
 #include "core/scenario.h"
-#include "experiments/simulation.h"
-#include "experiments/variant.h"
+#include "experiments/loop/simulation.h"
+#include "experiments/loop/variant.h"
 #include "tests/uniform.h"
 
 namespace sightline {

@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/scenario.h"
-#include "experiments/simulation.h"
+#include "experiments/loop/simulation.h"
 
 namespace sightline::test {
 

@@ -1,0 +1,449 @@
+#include "experiments/analysis/study.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/json_reader.h"
+#include "core/scenario.h"
+#include "experiments/records/run_identity.h"
+#include "experiments/records/run_record.h"
+
+namespace sightline {
+namespace {
+
+using jsonio::Reader;
+using nlohmann::json;
+
+constexpr std::size_t kMaxStudyFileBytes = 4 << 20;
+constexpr std::size_t kMaxEntries = 4096;
+const char* const kRunUav = "all";
+const char* const kEveryAux = "aux";
+
+std::string join(const std::vector<std::string>& xs) {
+  std::string out;
+  for (const auto& x : xs) out += (out.empty() ? "" : ", ") + x;
+  return out;
+}
+
+// A name that is safe in file names and tables: 1-64 of [A-Za-z0-9_.-].
+std::string checked_name(const Reader& r, const json& v, const std::string& path) {
+  const std::string s = r.string(v, path);
+  const bool ok = !s.empty() && s.size() <= 64 && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-';
+  });
+  if (!ok) r.fail(path, "expected 1-64 characters of A-Z a-z 0-9 _ . -", v);
+  return s;
+}
+
+std::vector<std::string> strings(const Reader& r, const json& v, const std::string& path) {
+  std::vector<std::string> out;
+  const json& list = r.array(v, path, kMaxEntries);
+  for (std::size_t i = 0; i < list.size(); ++i) out.push_back(r.string(list[i], concat(path, "/", i)));
+  return out;
+}
+
+std::vector<thc::TaskId> task_list(const Reader& r, const json& v, const std::string& path) {
+  std::vector<thc::TaskId> out;
+  const std::vector<std::string> names = strings(r, v, path);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::optional<thc::TaskId> t = thc::parse_task(names[i]);
+    const std::string at = concat(path, "/", i);
+    if (!t) r.fail(at, concat("unknown task (expected one of ", thc::task_names(), ")"), v[i]);
+    if (std::find(out.begin(), out.end(), *t) != out.end()) r.fail(at, "task given twice", v[i]);
+    out.push_back(*t);
+  }
+  return out;
+}
+
+ReachLaw reach_law(const Reader& r, const json& v, const std::string& path) {
+  const std::optional<ReachLaw> law = parse_reach_law(r.string(v, path));
+  if (!law) r.fail(path, "unknown law (expected \"pic\" or \"pid\")", v);
+  return *law;
+}
+
+// A derived variant: `from` (a built-in or an earlier variant of the study) with its changes.
+VariantSpec derived_variant(const Reader& r, const json& v, const std::string& path, const std::string& source,
+                            const std::vector<VariantSpec>& earlier, const ControllerConfig& base) {
+  r.object(v, path, {"name", "from", "what", "tasks_off", "task_order", "reach_law", "config"});
+  const std::string name = checked_name(r, r.require(v, path, "name"), path + "/name");
+  const json& from_v = r.require(v, path, "from");
+  const std::string from = r.string(from_v, path + "/from");
+  const VariantSpec* parent = find_builtin_variant(from);
+  for (const VariantSpec& e : earlier)
+    if (e.name == from) parent = &e;
+  if (parent == nullptr) r.fail(path + "/from", concat("unknown variant (expected one of ", variant_names(), " or an earlier variant of the study)"), from_v);
+  VariantSpec out = *parent;
+  out.name = name;
+  out.source = source;
+  out.path = path;
+  if (out.from.empty()) out.from = parent->name;  // the built-in at the root
+  std::vector<std::string> changes;
+  if (const json* off = r.find(v, "tasks_off")) {
+    for (thc::TaskId t : task_list(r, *off, path + "/tasks_off"))
+      if (std::find(out.aux_tasks_off.begin(), out.aux_tasks_off.end(), t) == out.aux_tasks_off.end())
+        out.aux_tasks_off.push_back(t);
+    changes.push_back("tasks off: " + join(strings(r, *off, path + "/tasks_off")));
+  }
+  if (const json* order = r.find(v, "task_order")) {
+    const std::vector<thc::TaskId> tasks = task_list(r, *order, path + "/task_order");
+    for (const thc::TaskInfo& t : thc::kTaskTable)
+      if (std::find(tasks.begin(), tasks.end(), t.id) == tasks.end())
+        r.fail(path + "/task_order", concat("must name every task once (", t.name, " is missing)"), *order);
+    json names = json::array();
+    for (thc::TaskId t : tasks) names.push_back(thc::to_string(t));
+    out.config["thc"]["task_order"] = names;
+    changes.push_back("task order: " + join(strings(r, *order, path + "/task_order")));
+  }
+  if (const json* law = r.find(v, "reach_law")) {
+    const std::string at = path + "/reach_law";
+    if (law->is_string()) {
+      out.reach_main = out.reach_aux = reach_law(r, *law, at);
+    } else {
+      r.object(*law, at, {"main", "aux"});
+      if (const json* m = r.find(*law, "main")) out.reach_main = reach_law(r, *m, at + "/main");
+      if (const json* a = r.find(*law, "aux")) out.reach_aux = reach_law(r, *a, at + "/aux");
+    }
+    changes.push_back(concat("Task 4 by ", to_string(out.reach_main), " (main), ", to_string(out.reach_aux), " (aux)"));
+  }
+  if (const json* config = r.find(v, "config")) {
+    if (!config->is_object()) r.fail(path + "/config", "expected an object", *config);
+    if (config->contains("schema")) r.fail(path + "/config/schema", "a variant's config has no schema", (*config)["schema"]);
+    out.config.merge_patch(*config);
+    changes.push_back("config " + config->dump());
+  }
+  // Checked by the configuration reader on the study's base, as a configuration file would be.
+  (void)apply_controller_config(out.config, source, base, false, path + "/config");
+  if (const json* what = r.find(v, "what")) {
+    out.what = r.string(*what, path + "/what");
+  } else {
+    out.what = changes.empty() ? concat("as ", from) : concat(from, " with ", join(changes));
+  }
+  return out;
+}
+
+std::vector<std::string> uav_tokens(const Reader& r, const json& v, const std::string& path) {
+  std::vector<std::string> tokens = v.is_string() ? std::vector<std::string>{r.string(v, path)} : strings(r, v, path);
+  for (std::size_t i = 0; i < tokens.size(); ++i) {
+    const std::string& t = tokens[i];
+    const std::string at = v.is_string() ? path : concat(path, "/", i);
+    bool ok = t == kRunUav || t == "main" || t == kEveryAux;
+    if (!ok && t.rfind("aux", 0) == 0 && t.size() > 3 && t.size() < 8)
+      ok = std::all_of(t.begin() + 3, t.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }) &&
+           t[3] != '0';
+    if (!ok) r.fail(at, "unknown UAV (expected \"all\", \"main\", \"aux\" for every aux UAV, or a name such as \"aux3\")", json(t));
+    if (std::count(tokens.begin(), tokens.begin() + static_cast<long>(i), t) > 0) r.fail(at, "UAV given twice", json(t));
+  }
+  if (tokens.size() > 1 && std::count(tokens.begin(), tokens.end(), kRunUav) > 0)
+    r.fail(path, "\"all\" is the whole run: it takes no other UAVs", v);
+  return tokens;
+}
+
+// Two variants that fly alike: the same tasks, laws, Task 3 look-ahead and effective configuration
+// (task order, margins and every other key), whatever their names and derivations.
+bool same_spec(const VariantSpec& a, const VariantSpec& b, const ControllerConfig& base) {
+  std::vector<thc::TaskId> off_a = a.aux_tasks_off, off_b = b.aux_tasks_off;
+  std::sort(off_a.begin(), off_a.end());
+  std::sort(off_b.begin(), off_b.end());
+  return off_a == off_b && a.reach_main == b.reach_main && a.reach_aux == b.reach_aux && a.los_predictive == b.los_predictive &&
+         controller_config_json(effective_config(base, a)) == controller_config_json(effective_config(base, b));
+}
+
+Comparison comparison(const Reader& r, const json& v, const std::string& path, const std::vector<VariantSpec>& variants,
+                      const ControllerConfig& base) {
+  r.object(v, path, {"table", "treated", "ablated", "metrics", "uavs", "families", "text", "if_disagrees"});
+  Comparison c;
+  c.table = checked_name(r, r.require(v, path, "table"), path + "/table");
+  if (c.table == "robustness") r.fail(path + "/table", "is the random families' table (table_robustness.json): name the comparison's own table", json(c.table));
+  std::vector<std::string> names;
+  for (const VariantSpec& s : variants) names.push_back(s.name);
+  for (const char* role : {"treated", "ablated"}) {
+    const json& x = r.require(v, path, role);
+    const std::string name = r.string(x, path + "/" + role);
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      r.fail(path + "/" + role, concat("not a variant of the study (its variants: ", join(names), ")"), x);
+    (std::string(role) == "treated" ? c.treated : c.ablated) = name;
+  }
+  if (c.treated == c.ablated) r.fail(path + "/ablated", "is the treated variant too: a comparison needs two", json(c.ablated));
+  const auto spec = [&](const std::string& name) {
+    return *std::find_if(variants.begin(), variants.end(), [&](const VariantSpec& s) { return s.name == name; });
+  };
+  if (same_spec(spec(c.treated), spec(c.ablated), base))
+    r.fail(path + "/ablated", concat("flies exactly as the treated variant ", c.treated,
+                                     " (the same tasks, laws and configuration): a comparison needs two that differ"),
+           json(c.ablated));
+  c.uavs = uav_tokens(r, r.require(v, path, "uavs"), path + "/uavs");
+  const bool whole_run = c.uavs.front() == kRunUav;
+  const std::vector<std::string>& known = whole_run ? RunRecord::run_metrics() : RunRecord::uav_metrics();
+  const json& metrics = r.require(v, path, "metrics");
+  c.metrics = strings(r, metrics, path + "/metrics");
+  for (std::size_t i = 0; i < c.metrics.size(); ++i) {
+    const std::string at = concat(path, "/metrics/", i);
+    if (std::find(known.begin(), known.end(), c.metrics[i]) == known.end())
+      r.fail(at, concat("unknown metric for ", whole_run ? "the whole run" : "a UAV", " (expected one of ", join(known), ")"), metrics[i]);
+    const std::vector<std::string>& every = RunRecord::every_uav_metrics();
+    const bool aux_only = std::find(every.begin(), every.end(), c.metrics[i]) == every.end();
+    if (!whole_run && aux_only && std::count(c.uavs.begin(), c.uavs.end(), "main") > 0)
+      r.fail(at, "the main UAV has no such metric (an aux UAV's: name \"aux\" in uavs)", metrics[i]);
+    if (std::count(c.metrics.begin(), c.metrics.begin() + static_cast<long>(i), c.metrics[i]) > 0)
+      r.fail(at, "metric given twice", metrics[i]);
+  }
+  if (const json* f = r.find(v, "families")) {
+    if (!f->is_boolean()) r.fail(path + "/families", "expected true or false", *f);
+    c.families = f->get<bool>();
+  }
+  if (const json* t = r.find(v, "text")) c.text = r.string(*t, path + "/text");
+  if (const json* t = r.find(v, "if_disagrees")) c.if_disagrees = r.string(*t, path + "/if_disagrees");
+  return c;
+}
+
+// paper[scenario][uav][metric][variant] = number.
+void check_paper(const Reader& r, const json& paper, const std::string& path, const std::vector<VariantSpec>& variants) {
+  if (!paper.is_object()) r.fail(path, "expected an object: scenario -> UAV -> metric -> variant -> value", paper);
+  for (const auto& [scenario, by_uav] : paper.items()) {
+    const std::string p1 = path + "/" + jsonio::pointer_token(scenario);
+    if (!by_uav.is_object()) r.fail(p1, "expected an object: UAV -> metric -> variant -> value", by_uav);
+    for (const auto& [uav, by_metric] : by_uav.items()) {
+      const std::string p2 = p1 + "/" + jsonio::pointer_token(uav);
+      (void)uav_tokens(r, json(uav), p2);
+      if (!by_metric.is_object()) r.fail(p2, "expected an object: metric -> variant -> value", by_metric);
+      for (const auto& [metric, by_variant] : by_metric.items()) {
+        const std::string p3 = p2 + "/" + jsonio::pointer_token(metric);
+        if (!by_variant.is_object()) r.fail(p3, "expected an object: variant -> value", by_variant);
+        for (const auto& [variant, value] : by_variant.items()) {
+          const std::string p4 = p3 + "/" + jsonio::pointer_token(variant);
+          const bool known = std::any_of(variants.begin(), variants.end(), [&](const VariantSpec& s) { return s.name == variant; });
+          if (!known) r.fail(p4, "not a variant of the study", json(variant));
+          (void)r.number(value, p4);
+        }
+      }
+    }
+  }
+}
+
+std::string read_text(const std::string& path) {
+  const std::string shown = jsonio::one_line(path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(concat(shown, ": cannot read file"));
+  if (size > kMaxStudyFileBytes)
+    throw InputError(concat(shown, ": file larger than ", kMaxStudyFileBytes, " bytes (got ", size, ")"));
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
+  return text.str();
+}
+
+bool builtin_name(const std::string& name) {
+  return name.find('/') == std::string::npos && std::filesystem::path(name).extension() != ".json";
+}
+
+std::string study_path(const std::string& name_or_path, const std::filesystem::path& relative_to) {
+  if (builtin_name(name_or_path)) return builtin_study_dir() + "/" + name_or_path + ".json";
+  const std::filesystem::path p(name_or_path);
+  return (p.is_relative() && !relative_to.empty() ? relative_to / p : p).string();
+}
+
+// A scenario of the study as a sweep loads it: a built-in name as it is, a relative path from the
+// study file's folder (NAME[k=v,...] keeps its parameters).
+std::string scenario_path(const std::string& name, const std::filesystem::path& relative_to) {
+  const std::size_t bracket = name.find('[');
+  const std::string base = name.substr(0, bracket);
+  const std::vector<std::string> builtins = builtin_scenario_names();
+  const std::filesystem::path p(base);
+  if (std::find(builtins.begin(), builtins.end(), base) != builtins.end() || !p.is_relative() || relative_to.empty()) return name;
+  return (relative_to / p).string() + (bracket == std::string::npos ? "" : name.substr(bracket));
+}
+
+// The document with its `from` resolved: the parent study's document (its own `from` resolved
+// first) merge-patched (RFC 7386) with this one's keys.
+json resolved_document(const json& doc, const std::string& source, const std::filesystem::path& dir, int depth) {
+  if (!doc.is_object() || !doc.contains("from")) return doc;
+  const Reader r(source);
+  const std::string from = r.string(doc.at("from"), "/from");
+  if (depth >= 8) r.fail("/from", "studies derive from one another more than 8 deep (a cycle?)", doc.at("from"));
+  const std::string path = study_path(from, dir);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    r.fail("/from", concat("no such study (", jsonio::one_line(path), ")"), doc.at("from"));
+  const std::string shown = jsonio::one_line(path);
+  json merged = resolved_document(jsonio::parse_json(read_text(path), shown), shown,
+                                  std::filesystem::path(path).parent_path(), depth + 1);
+  json patch = doc;
+  patch.erase("from");
+  merged.merge_patch(patch);
+  return merged;
+}
+
+}  // namespace
+
+std::string builtin_study_dir() {
+  return (std::filesystem::path(builtin_scenario_dir()) / ".." / "studies").lexically_normal().string();
+}
+
+const VariantSpec* Study::variant(const std::string& name) const {
+  for (const VariantSpec& v : variants)
+    if (v.name == name) return &v;
+  return nullptr;
+}
+
+const StudyTable* Study::table(const std::string& name) const {
+  for (const StudyTable& t : tables)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+std::optional<double> Study::paper_value(const std::string& table_name, const std::string& scenario,
+                                         const std::string& uav, const std::string& metric,
+                                         const std::string& variant_name) const {
+  const StudyTable* t = table(table_name);
+  if (t == nullptr) return std::nullopt;
+  const json::json_pointer at("/" + jsonio::pointer_token(scenario) + "/" + jsonio::pointer_token(uav.empty() ? kRunUav : uav) +
+                              "/" + jsonio::pointer_token(metric) + "/" + jsonio::pointer_token(variant_name));
+  if (!t->paper.contains(at)) return std::nullopt;
+  return t->paper.at(at).get<double>();
+}
+
+json Study::to_json() const {
+  json scen = json::array();
+  for (const StudyScenario& s : scenarios)
+    scen.push_back(s.seeds ? json{{"name", s.name}, {"seeds", *s.seeds}} : json(s.name));
+  json vars = json::array();
+  for (const VariantSpec& v : variants) vars.push_back(v.to_json());
+  json comps = json::array();
+  for (const Comparison& c : comparisons)
+    comps.push_back({{"table", c.table}, {"treated", c.treated}, {"ablated", c.ablated}, {"metrics", c.metrics},
+                     {"uavs", c.uavs}, {"families", c.families}, {"text", c.text}, {"if_disagrees", c.if_disagrees}});
+  json tabs = json::object();
+  for (const StudyTable& t : tables) tabs[t.name] = {{"title", t.title}, {"paper", t.paper}};
+  return {{"schema", kStudySchema}, {"name", name},        {"description", description}, {"seeds", seeds},
+          {"scenarios", scen},      {"variants", vars},    {"comparisons", comps},       {"tables", tabs},
+          {"config", config}};
+}
+
+std::string Study::hash() const {
+  // Not the seeds: a resume with more seeds adds runs to the same study.
+  json doc = to_json();
+  doc.erase("seeds");
+  for (json& s : doc["scenarios"])
+    if (s.is_object()) s.erase("seeds");
+  return content_hash(doc);
+}
+
+Study parse_study(const json& given, const std::string& source) {
+  const Reader r(source);
+  const json doc = resolved_document(given, source, std::filesystem::path(source).parent_path(), 0);
+  r.object(doc, "", {"schema", "name", "description", "seeds", "scenarios", "variants", "comparisons", "tables", "config"});
+  const json& schema = r.require(doc, "", "schema");
+  if (r.string(schema, "/schema") != kStudySchema)
+    r.fail("/schema", concat("unsupported schema (expected \"", kStudySchema, "\")"), schema);
+  Study s;
+  s.source = source;
+  s.name = checked_name(r, r.require(doc, "", "name"), "/name");
+  if (const json* d = r.find(doc, "description")) s.description = r.string(*d, "/description");
+  s.seeds = r.integer(r.require(doc, "", "seeds"), "/seeds", 1, kMaxSeeds);
+
+  const json& scenarios = r.array(r.require(doc, "", "scenarios"), "/scenarios", kMaxEntries);
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const std::string at = concat("/scenarios/", i);
+    StudyScenario sc;
+    if (scenarios[i].is_object()) {
+      r.object(scenarios[i], at, {"name", "seeds"});
+      sc.name = r.string(r.require(scenarios[i], at, "name"), at + "/name");
+      if (const json* n = r.find(scenarios[i], "seeds")) sc.seeds = r.integer(*n, at + "/seeds", 1, kMaxSeeds);
+    } else {
+      sc.name = r.string(scenarios[i], at);
+    }
+    if (sc.name.empty()) r.fail(at, "must not be empty", scenarios[i]);
+    sc.path = scenario_path(sc.name, std::filesystem::path(source).parent_path());
+    for (const StudyScenario& e : s.scenarios)
+      if (e.name == sc.name) r.fail(at, "scenario given twice", json(sc.name));
+    s.scenarios.push_back(std::move(sc));
+  }
+
+  ControllerConfig base;
+  if (const json* c = r.find(doc, "config")) {
+    if (!c->is_object()) r.fail("/config", "expected an object", *c);
+    if (c->contains("schema")) r.fail("/config/schema", "a study's config has no schema", (*c)["schema"]);
+    base = apply_controller_config(*c, source, base, false, "/config");
+    s.config = *c;
+  }
+
+  const json& variants = r.array(r.require(doc, "", "variants"), "/variants", kMaxEntries);
+  for (std::size_t i = 0; i < variants.size(); ++i) {
+    const std::string at = concat("/variants/", i);
+    VariantSpec v;
+    if (variants[i].is_string()) {
+      const VariantSpec* b = find_builtin_variant(variants[i].get<std::string>());
+      if (b == nullptr)
+        r.fail(at, concat("unknown variant (expected one of ", variant_names(), ", or an object with \"from\")"), variants[i]);
+      v = *b;
+    } else if (variants[i].is_object()) {
+      v = derived_variant(r, variants[i], at, source, s.variants, base);
+    } else {
+      r.fail(at, "expected a variant name or an object with \"name\" and \"from\"", variants[i]);
+    }
+    if (s.variant(v.name) != nullptr) r.fail(at, "variant name given twice", json(v.name));
+    s.variants.push_back(std::move(v));
+  }
+
+  const json& comparisons = r.array(r.require(doc, "", "comparisons"), "/comparisons", kMaxEntries);
+  for (std::size_t i = 0; i < comparisons.size(); ++i) {
+    s.comparisons.push_back(comparison(r, comparisons[i], concat("/comparisons/", i), s.variants, base));
+    const std::string& t = s.comparisons.back().table;
+    if (s.table(t) == nullptr) s.tables.push_back({t, t, json::object()});
+  }
+
+  if (const json* tables = r.find(doc, "tables")) {
+    if (!tables->is_object()) r.fail("/tables", "expected an object: table name -> {title, paper}", *tables);
+    for (const auto& [name, t] : tables->items()) {
+      const std::string at = "/tables/" + jsonio::pointer_token(name);
+      StudyTable* table = nullptr;
+      for (StudyTable& e : s.tables)
+        if (e.name == name) table = &e;
+      if (table == nullptr) r.fail(at, "no comparison makes this table", json(name));
+      r.object(t, at, {"title", "paper"});
+      if (const json* title = r.find(t, "title")) table->title = r.string(*title, at + "/title");
+      if (const json* paper = r.find(t, "paper")) {
+        check_paper(r, *paper, at + "/paper", s.variants);
+        table->paper = *paper;
+      }
+    }
+  }
+  return s;
+}
+
+Study load_study(const std::string& name_or_path) {
+  const bool builtin = builtin_name(name_or_path);
+  const std::string path = study_path(name_or_path, {});
+  std::error_code ec;
+  if (builtin && !std::filesystem::exists(path, ec)) {
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(builtin_study_dir(), ec))
+      if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
+    std::sort(names.begin(), names.end());
+    throw InputError(concat(jsonio::one_line(name_or_path), ": no such file, and not a built-in study (",
+                            join(names), ")"));
+  }
+  const std::string shown = jsonio::one_line(path);
+  return parse_study(jsonio::parse_json(read_text(path), shown), shown);
+}
+
+void check_study_uavs(const Study& study, const std::string& source, const std::vector<int>& aux_counts) {
+  const int most = aux_counts.empty() ? 0 : *std::max_element(aux_counts.begin(), aux_counts.end());
+  const Reader r(source);
+  for (std::size_t i = 0; i < study.comparisons.size(); ++i)
+    for (std::size_t j = 0; j < study.comparisons[i].uavs.size(); ++j) {
+      const std::string& u = study.comparisons[i].uavs[j];
+      if (u.rfind("aux", 0) != 0 || u == kEveryAux) continue;
+      if (std::stoi(u.substr(3)) > most)
+        r.fail(concat("/comparisons/", i, "/uavs/", j), concat("no scenario of the study has this UAV (the most aux UAVs: ", most, ")"), json(u));
+    }
+}
+
+}  // namespace sightline

@@ -1,0 +1,92 @@
+// A study as data (`sightline.study/1`, docs/experiments.md, "Studies"): the scenarios, the
+// variants (built-in or derived from one), the seeds and the comparisons that make its tables
+// and report, in one file. `sightline sweep --study FILE` runs it.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/config/controller_config.h"
+#include "experiments/loop/variant.h"
+
+namespace sightline {
+
+inline constexpr const char* kStudySchema = "sightline.study/1";
+
+/// A scenario of the study: a built-in name, a path, or a family with parameters
+/// ("forest[density=0.004]"); `seeds` replaces the study's for it.
+struct StudyScenario {
+  std::string name;           ///< as the study file gives it (its hash, study.json)
+  /// What a sweep loads: `name`, or a relative path resolved from the study file's folder (as
+  /// `from` is), with its family parameters kept.
+  std::string path;
+  std::optional<int> seeds;
+};
+
+/// One comparison: `treated` against `ablated` on each metric, per row UAV, paired by seed.
+/// Its rows go to table_<table>.json (fixed scenarios) and, unless `families` is off,
+/// table_robustness.json (random families' instances).
+struct Comparison {
+  std::string table;
+  std::string treated, ablated;
+  std::vector<std::string> metrics;
+  /// "all" (the run's aggregate), "main", "aux" (every aux UAV, one row each) or a UAV's name
+  /// ("aux3"); rows in this order.
+  std::vector<std::string> uavs;
+  bool families = true;
+  std::string text;          ///< report prose before its table ("" for none)
+  std::string if_disagrees;  ///< said in the report when its direction disagrees with the paper's
+};
+
+/// A table's heading and the paper's published values of its rows:
+/// paper[scenario][uav or "all"][metric][variant].
+/// The most seeds a study, or one of its scenarios, may ask for.
+inline constexpr int kMaxSeeds = 1'000'000;
+
+struct StudyTable {
+  std::string name;
+  std::string title;
+  nlohmann::json paper = nlohmann::json::object();
+};
+
+struct Study {
+  std::string name;
+  std::string source;  ///< the file it was read from, as messages show it
+  std::string description;
+  int seeds = 1;
+  std::vector<StudyScenario> scenarios;
+  std::vector<VariantSpec> variants;    ///< every one resolved (built-in or derived)
+  std::vector<Comparison> comparisons;
+  std::vector<StudyTable> tables;       ///< every table a comparison names, in first-use order
+  nlohmann::json config = nlohmann::json::object();  ///< study-wide sightline.controller/1 keys
+
+  const VariantSpec* variant(const std::string& name) const;
+  const StudyTable* table(const std::string& name) const;
+  /// The paper's value of a row, if the study carries one.
+  std::optional<double> paper_value(const std::string& table, const std::string& scenario, const std::string& uav,
+                                    const std::string& metric, const std::string& variant) const;
+  /// The effective study: every variant spelled out, defaults filled in (DIR/study.json).
+  nlohmann::json to_json() const;
+  /// Hash of to_json(), with the schema: in every record of a sweep of this study.
+  std::string hash() const;
+};
+
+/// Reads a study from a file, or a built-in one by name (`paper`: experiments/studies/paper.json).
+/// Unknown keys (with a did-you-mean), wrong types, empty lists, unknown or duplicate
+/// variants, unknown tasks, metrics or reach laws, bad `config` overrides and a wrong schema
+/// throw a one-line InputError naming the file, the full JSON path and the value.
+Study load_study(const std::string& name_or_path);
+/// The same from a parsed document; `source` names it in errors.
+Study parse_study(const nlohmann::json& doc, const std::string& source);
+
+/// The folder of the built-in studies (beside the built-in scenarios), and their names.
+std::string builtin_study_dir();
+
+/// Throws InputError (naming `source` and /comparisons/i/uavs/j) when a comparison names a UAV
+/// that no scenario of the study has; `aux_counts` holds each scenario's number of aux UAVs.
+void check_study_uavs(const Study& study, const std::string& source, const std::vector<int>& aux_counts);
+
+}  // namespace sightline

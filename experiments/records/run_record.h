@@ -1,0 +1,71 @@
+// One line of runs.jsonl: a run's key, what identifies its inputs, and its flat metrics
+// (docs/model.md, "Metrics", prefixed by UAV name). The field names live here only.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiments/loop/simulation.h"
+#include "experiments/loop/variant.h"
+
+namespace sightline {
+
+struct RunRecord {
+  std::string scenario;
+  std::string variant = "full";  ///< a built-in variant's name or a study's own
+  std::uint64_t seed = 1;
+  std::string git_revision;
+  std::string base_config_hash;  ///< the sweep's configuration, before the variant's override
+  std::string config_hash;       ///< the effective configuration
+  std::string scenario_hash;
+  std::string study_hash;        ///< the study the run belongs to ("" for a sweep without one)
+  /// A random family's run: the draws rejected before its instance; empty for a fixed scenario.
+  std::optional<int> instance_redraws;
+  double occluded_percent = 0;
+  int collisions = 0;
+  int steps_outside_world = 0;
+  /// One UAV's metrics (core/metrics.h), each a field of the table in run_record.cc.
+  struct Uav {
+    double path_length_m = 0;
+    double min_clearance_m = 0;
+    double jerk_squared_mean_m2_per_s6 = 0;
+    double control_change_mean_mps2 = 0;
+    // Aux UAVs only (uavs[0] is the main UAV):
+    double occluded_percent = 0;
+    double distance_error_max_m = 0;
+    double distance_error_mean_m = 0;
+    double believed_clear_occluded_percent = 0;
+    double missed_obstacle_steps = 0;  ///< a count
+    double sphere_set_disagreement_steps = 0;  ///< a count: states whose occlusion the covering spheres judge otherwise
+  };
+  std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
+  nlohmann::json sampler;
+  double control_step_ms_mean = 0;
+  double control_step_ms_max = 0;
+  double wall_s = 0;
+
+  /// A table metric: `uav` "" (the whole run: run_metrics()), "main", "aux1", ... (uav_metrics()).
+  /// Empty where the run has no such UAV or the UAV no such metric (the main UAV has no
+  /// distance error).
+  std::optional<double> metric(const std::string& uav, const std::string& metric) const;
+  /// The metrics of the whole run, of one UAV (the aux UAVs have all), and of every UAV (the
+  /// main UAV's).
+  static const std::vector<std::string>& run_metrics();
+  static const std::vector<std::string>& uav_metrics();
+  static const std::vector<std::string>& every_uav_metrics();
+
+  nlohmann::json to_json() const;
+  /// Reads a record; a missing or mistyped field is an InputError "<where>: <path>: ...".
+  /// The hashes may be missing (records written before runs carried them; RecordCheck names that).
+  static RunRecord from_json(const nlohmann::json& doc, const std::string& where);
+};
+
+/// The record of a finished run of `scenario` under the sweep's configuration `base`.
+RunRecord make_run_record(const Scenario& scenario, const std::string& variant, std::uint64_t seed,
+                          const ControllerConfig& base, const RunResult& run);
+
+}  // namespace sightline
