@@ -28,11 +28,11 @@ std::string paper(const json& row) {
 
 struct RowPair {
   const json* ablated = nullptr;
-  const json* full = nullptr;
+  const json* treated = nullptr;
 };
 
 // Pairs each table's rows (same scenario, uav, metric) into (ablated, treated), in table order;
-// `full` holds the treated variant's row.
+// `treated` holds the treated variant's row.
 std::vector<RowPair> pair_rows(const json& table, const std::string& treated, const std::string& ablated) {
   std::vector<RowPair> out;
   std::map<std::string, std::size_t> index;
@@ -45,7 +45,7 @@ std::vector<RowPair> pair_rows(const json& table, const std::string& treated, co
       out.emplace_back();
     }
     RowPair& p = out[index[key]];
-    (row.at("variant") == treated ? p.full : p.ablated) = &row;
+    (row.at("variant") == treated ? p.treated : p.ablated) = &row;
   }
   return out;
 }
@@ -53,26 +53,26 @@ std::vector<RowPair> pair_rows(const json& table, const std::string& treated, co
 int sign(double x, double tol = 1e-9) { return x > tol ? 1 : (x < -tol ? -1 : 0); }
 
 struct Tally {
-  int rows = 0, full_lower = 0, agree = 0, paper_rows = 0, significant = 0;
+  int rows = 0, treated_lower = 0, agree = 0, paper_rows = 0, significant = 0;
 };
 
 std::string verdict(const RowPair& p, const std::vector<RunRecord>& records, const std::string& treated,
                     const std::string& ablated, Tally& tally) {
-  const std::string scenario = p.full->at("scenario");
-  const std::string uav = p.full->at("uav").is_null() ? "" : p.full->at("uav").get<std::string>();
-  const std::string metric = p.full->at("metric");
+  const std::string scenario = p.treated->at("scenario");
+  const std::string uav = p.treated->at("uav").is_null() ? "" : p.treated->at("uav").get<std::string>();
+  const std::string metric = p.treated->at("metric");
   const Summary e = paired_effect(records, scenario, uav, metric, treated, ablated).summary;
   ++tally.rows;
   const int ours = sign(e.mean);
-  if (ours < 0) ++tally.full_lower;
+  if (ours < 0) ++tally.treated_lower;
   const bool sig = e.n >= 2 && (e.ci95_high < 0 || e.ci95_low > 0);
   if (sig) ++tally.significant;
   std::string effect = (e.mean >= 0 ? "+" : "") + fmt(e.mean);
   if (e.n >= 2) effect += " [" + fmt(e.ci95_low) + ", " + fmt(e.ci95_high) + "]";
   std::string agrees = "–";
-  if (!p.full->at("paper").is_null() && !p.ablated->at("paper").is_null()) {
+  if (!p.treated->at("paper").is_null() && !p.ablated->at("paper").is_null()) {
     ++tally.paper_rows;
-    const int theirs = sign(p.full->at("paper").get<double>() - p.ablated->at("paper").get<double>());
+    const int theirs = sign(p.treated->at("paper").get<double>() - p.ablated->at("paper").get<double>());
     const bool same = ours == theirs;
     if (same) ++tally.agree;
     agrees = same ? (sig || theirs == 0 ? "yes" : "yes (n.s.)") : (sig ? "**no**" : "no (n.s.)");
@@ -93,16 +93,16 @@ void render_table(std::ostringstream& md, const json& table, const std::vector<R
      << "\n";
   md << "|---|" << (with_uav ? "---|---|" : "") << (against_paper ? "---|---|---|---|---|---|\n" : "---|---|---|\n");
   for (const RowPair& p : pair_rows(table, treated, ablated)) {
-    if (!p.full || !p.ablated) continue;
-    if (!rows(*p.full)) continue;
-    md << "| " << p.full->at("scenario").get<std::string>() << " |";
+    if (!p.treated || !p.ablated) continue;
+    if (!rows(*p.treated)) continue;
+    md << "| " << p.treated->at("scenario").get<std::string>() << " |";
     if (with_uav)
-      md << " " << (p.full->at("uav").is_null() ? "all" : p.full->at("uav").get<std::string>())
-         << " | " << p.full->at("metric").get<std::string>() << " |";
+      md << " " << (p.treated->at("uav").is_null() ? "all" : p.treated->at("uav").get<std::string>())
+         << " | " << p.treated->at("metric").get<std::string>() << " |";
     const std::string v = verdict(p, records, treated, ablated, tally);
-    md << " " << pm(*p.ablated) << " | " << pm(*p.full) << " | ";
+    md << " " << pm(*p.ablated) << " | " << pm(*p.treated) << " | ";
     if (against_paper) {
-      md << paper(*p.ablated) << " | " << paper(*p.full) << " | " << v << " |\n";
+      md << paper(*p.ablated) << " | " << paper(*p.treated) << " | " << v << " |\n";
     } else {
       md << v.substr(0, v.find(" | ")) << " |\n";
     }
@@ -122,8 +122,8 @@ bool in_comparison(const Comparison& c, const json& row) {
 // our variants that share the paper's column has an effect of 0 there by construction.
 bool against_paper(const json& table, const std::string& treated, const std::string& ablated) {
   for (const RowPair& p : pair_rows(table, treated, ablated))
-    if (p.full && p.ablated && !p.full->at("paper").is_null() && !p.ablated->at("paper").is_null() &&
-        p.full->at("paper") != p.ablated->at("paper"))
+    if (p.treated && p.ablated && !p.treated->at("paper").is_null() && !p.ablated->at("paper").is_null() &&
+        p.treated->at("paper") != p.ablated->at("paper"))
       return true;
   return false;
 }
@@ -148,20 +148,20 @@ void render_study_table(std::ostringstream& md, const StudyTable& st, const json
     render_table(md, table, records, c.treated, c.ablated, with_uav, [&](const json& row) { return in_comparison(c, row); },
                  t, paper);
     if (paper) {
-      md << "\n**Summary:** " << label(st, c) << ": " << c.treated << " is lower in " << t.full_lower << "/" << t.rows
+      md << "\n**Summary:** " << label(st, c) << ": " << c.treated << " is lower in " << t.treated_lower << "/" << t.rows
          << " rows (" << t.significant << " with a 95% CI of the paired effect excluding 0); the "
          << "direction of the effect agrees with the paper in " << t.agree << "/" << t.paper_rows << " rows.\n\n";
     } else {
-      md << "\n" << c.treated << " is lower than " << c.ablated << " in " << t.full_lower << "/" << t.rows << " rows ("
+      md << "\n" << c.treated << " is lower than " << c.ablated << " in " << t.treated_lower << "/" << t.rows << " rows ("
          << t.significant << " with a 95% CI excluding 0).\n\n";
     }
     if (c.metrics.size() > 1) {
       for (const std::string& metric : c.metrics) {
         Tally m;
         for (const RowPair& p : pair_rows(table, c.treated, c.ablated))
-          if (p.full && p.ablated && in_comparison(c, *p.full) && p.full->at("metric") == metric)
+          if (p.treated && p.ablated && in_comparison(c, *p.treated) && p.treated->at("metric") == metric)
             (void)verdict(p, records, c.treated, c.ablated, m);
-        md << "- " << metric << " rows only: " << c.treated << " is lower in " << m.full_lower << "/" << m.rows << ".\n";
+        md << "- " << metric << " rows only: " << c.treated << " is lower in " << m.treated_lower << "/" << m.rows << ".\n";
       }
       md << "\n";
     }

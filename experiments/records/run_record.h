@@ -1,5 +1,6 @@
 // One line of runs.jsonl: a run's key, what identifies its inputs, and its flat metrics
-// (docs/model.md, "Metrics", prefixed by UAV name). The field names live here only.
+// (docs/model.md, "Metrics", prefixed by UAV name). The per-UAV fields are the struct below and
+// the name table of run_record.cc; the run-level metrics are written and read by hand there.
 #pragma once
 
 #include <cstdint>
