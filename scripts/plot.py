@@ -6,8 +6,10 @@
                                 1 of each paper scenario and of full, no_los and no_distance,
                                 recorded by `sightline run` (scripts/reproduce does it); refused,
                                 writing nothing, while one is missing
-  plot.py study SWEEP_DIR       SWEEP_DIR/fig_study.png: each comparison of a study's sweep with
-                                its 95% intervals, from its study.json and tables
+  plot.py study SWEEP_DIR       SWEEP_DIR/fig_<block>.png of each pooled block with a figure
+                                (from its pooled_<block>.json), or, for a study whose blocks draw
+                                none, SWEEP_DIR/fig_study.png: each comparison with its 95%
+                                intervals, from its study.json and tables
   plot.py tune TUNE_DIR         per metric a heatmap (or bar chart) with CIs and significance,
                                 and tune_pareto.png, from TUNE_DIR/tune.json
   plot.py diagnostics RUN_DIR   RUN_DIR/diagnostics.png: ESS, temperature and task activations

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/json_reader.h"
 #include "core/scenario.h"
+#include "experiments/analysis/pooled.h"
 #include "experiments/records/run_identity.h"
 #include "experiments/records/run_record.h"
 
@@ -68,7 +69,7 @@ ReachLaw reach_law(const Reader& r, const json& v, const std::string& path) {
 // A derived variant: `from` (a built-in or an earlier variant of the study) with its changes.
 VariantSpec derived_variant(const Reader& r, const json& v, const std::string& path, const std::string& source,
                             const std::vector<VariantSpec>& earlier, const ControllerConfig& base) {
-  r.object(v, path, {"name", "from", "what", "tasks_off", "task_order", "reach_law", "config"});
+  r.object(v, path, {"name", "from", "what", "tasks_off", "task_order", "reach_law", "config", "factors"});
   const std::string name = checked_name(r, r.require(v, path, "name"), path + "/name");
   const json& from_v = r.require(v, path, "from");
   const std::string from = r.string(from_v, path + "/from");
@@ -280,6 +281,215 @@ json resolved_document(const json& doc, const std::string& source, const std::fi
   return merged;
 }
 
+// A factor's value: a string, number, boolean or null (a level is a tuple of them).
+const json& factor_value(const Reader& r, const json& v, const std::string& path) {
+  if (v.is_structured()) r.fail(path, "expected a string, number, boolean or null", v);
+  if (v.is_number()) (void)r.number(v, path);
+  return v;
+}
+
+std::vector<StudyFactor> study_factors(const Reader& r, const json& v) {
+  if (!v.is_object()) r.fail("/factors", "expected an object: factor name -> JSON pointer, \"built_in\" or {\"default\": value}", v);
+  std::vector<StudyFactor> out;
+  for (const auto& [name, spec] : v.items()) {
+    const std::string at = "/factors/" + jsonio::pointer_token(name);
+    StudyFactor f;
+    f.name = checked_name(r, json(name), at);
+    if (spec.is_object()) {
+      r.object(spec, at, {"default"});
+      f.source = StudyFactor::Source::kGiven;
+      if (const json* d = r.find(spec, "default")) f.fallback = factor_value(r, *d, at + "/default");
+    } else if (spec.is_string() && spec.get<std::string>() == "built_in") {
+      f.source = StudyFactor::Source::kBuiltIn;
+    } else {
+      f.pointer = r.string(spec, at);
+      try {
+        if (f.pointer.empty() || f.pointer[0] != '/') throw std::invalid_argument("not a pointer");
+        (void)json::json_pointer(f.pointer);
+      } catch (const std::exception&) {
+        r.fail(at, "expected a JSON pointer into the variant's configuration (\"/sampler/samples\"), \"built_in\" or {\"default\": value}", spec);
+      }
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+const StudyFactor* find_factor(const std::vector<StudyFactor>& factors, const std::string& name) {
+  for (const StudyFactor& f : factors)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::string factor_names(const std::vector<StudyFactor>& factors) {
+  std::vector<std::string> names;
+  for (const StudyFactor& f : factors) names.push_back(f.name);
+  return names.empty() ? "none declared" : join(names);
+}
+
+std::string known_factor(const Reader& r, const json& v, const std::string& path, const std::vector<StudyFactor>& factors) {
+  const std::string name = r.string(v, path);
+  if (find_factor(factors, name) == nullptr) r.fail(path, concat("not a factor of the study (its factors: ", factor_names(factors), ")"), v);
+  return name;
+}
+
+// A variant's own factor values: only kGiven factors, each a scalar.
+json given_factors(const Reader& r, const json& v, const std::string& path, const std::vector<StudyFactor>& factors) {
+  if (!v.is_object()) r.fail(path, "expected an object: factor name -> value", v);
+  for (const auto& [name, value] : v.items()) {
+    const std::string at = path + "/" + jsonio::pointer_token(name);
+    const StudyFactor* f = find_factor(factors, name);
+    if (f == nullptr) r.fail(at, concat("not a factor of the study (its factors: ", factor_names(factors), ")"), json(name));
+    if (f->source != StudyFactor::Source::kGiven)
+      r.fail(at, "this factor is read from the variant (a pointer or built_in), not given: declare it {\"default\": ...} to give it", value);
+    (void)factor_value(r, value, at);
+  }
+  return v;
+}
+
+// A run-level metric by name or {"metric", "label", "digits"}; a UAV metric as an object with
+// "uavs" and/or "reduce" (defaults "aux" and "mean").
+PooledMetric pooled_metric(const Reader& r, const json& v, const std::string& path) {
+  PooledMetric m;
+  const auto& run = RunRecord::run_metrics();
+  const auto& uav = RunRecord::uav_metrics();
+  const auto has = [](const std::vector<std::string>& xs, const std::string& x) { return std::find(xs.begin(), xs.end(), x) != xs.end(); };
+  const json* name_v = &v;
+  if (v.is_object()) {
+    r.object(v, path, {"metric", "uavs", "reduce", "label", "digits"});
+    name_v = &r.require(v, path, "metric");
+  }
+  const std::string name_at = v.is_object() ? path + "/metric" : path;
+  m.metric = r.string(*name_v, name_at);
+  const bool per_uav = v.is_object() && (v.contains("uavs") || v.contains("reduce"));
+  if (!per_uav) {
+    if (!has(run, m.metric)) {
+      if (has(uav, m.metric))
+        r.fail(name_at, concat("a UAV metric: give {\"metric\": \"", m.metric, "\", \"uavs\": \"aux\", \"reduce\": \"mean\"}"), *name_v);
+      r.fail(name_at, concat("unknown metric of the whole run (expected one of ", join(run), ")"), *name_v);
+    }
+    m.key = m.metric;
+  } else {
+    if (!has(uav, m.metric)) r.fail(name_at, concat("unknown UAV metric (expected one of ", join(uav), ")"), *name_v);
+    m.uavs = kEveryAux;
+    if (const json* u = r.find(v, "uavs")) {
+      m.uavs = r.string(*u, path + "/uavs");
+      if (m.uavs != kEveryAux && m.uavs != kRunUav && m.uavs != "main")
+        r.fail(path + "/uavs", "expected \"aux\" (every aux UAV), \"all\" (every UAV) or \"main\"", *u);
+    }
+    if (m.uavs != kEveryAux && !has(RunRecord::every_uav_metrics(), m.metric))
+      r.fail(path + "/uavs", "the main UAV has no such metric (an aux UAV's: \"aux\")", json(m.uavs));
+    m.reduce = "mean";
+    if (const json* x = r.find(v, "reduce")) {
+      m.reduce = r.string(*x, path + "/reduce");
+      if (m.reduce != "mean" && m.reduce != "sum" && m.reduce != "min" && m.reduce != "max")
+        r.fail(path + "/reduce", "expected \"mean\", \"sum\", \"min\" or \"max\" (over the UAVs of a run)", *x);
+    }
+    m.key = concat(m.uavs, "_", m.reduce, "_", m.metric);
+  }
+  m.label = m.key;
+  if (v.is_object()) {
+    if (const json* d = r.find(v, "digits")) m.digits = r.integer(*d, path + "/digits", 0, 6);
+    if (const json* l = r.find(v, "label")) m.label = r.string(*l, path + "/label");
+  }
+  return m;
+}
+
+PooledBlock pooled_block(const Reader& r, const json& v, const std::string& path, const std::vector<StudyFactor>& factors) {
+  r.object(v, path, {"name", "title", "text", "over", "metrics", "baseline", "match", "only", "figure", "by_scenario", "show"});
+  PooledBlock b;
+  b.path = path;
+  b.name = checked_name(r, r.require(v, path, "name"), path + "/name");
+  b.title = b.name;
+  if (const json* t = r.find(v, "title")) b.title = r.string(*t, path + "/title");
+  if (const json* t = r.find(v, "text")) b.text = r.string(*t, path + "/text");
+  if (const json* o = r.find(v, "over")) {
+    b.over = r.string(*o, path + "/over");
+    if (b.over != "instances" && b.over != "seeds")
+      r.fail(path + "/over", "expected \"instances\" (random families, paired by (family, seed)) or \"seeds\" (paired by (scenario, seed))", *o);
+  }
+  const json& metrics = r.array(r.require(v, path, "metrics"), path + "/metrics", kMaxEntries);
+  for (std::size_t i = 0; i < metrics.size(); ++i) {
+    const std::string at = concat(path, "/metrics/", i);
+    b.metrics.push_back(pooled_metric(r, metrics[i], at));
+    for (std::size_t j = 0; j + 1 < b.metrics.size(); ++j)
+      if (b.metrics[j].key == b.metrics.back().key) r.fail(at, "metric given twice", json(b.metrics.back().key));
+  }
+  if (const json* base = r.find(v, "baseline")) {
+    if (!base->is_object() || base->empty()) r.fail(path + "/baseline", "expected an object: factor -> the baseline level's value", *base);
+    for (const auto& [name, value] : base->items()) {
+      const std::string at = path + "/baseline/" + jsonio::pointer_token(name);
+      (void)known_factor(r, json(name), at, factors);
+      (void)factor_value(r, value, at);
+    }
+    b.baseline = *base;
+    if (const json* m = r.find(v, "match")) {
+      const std::vector<std::string> names = m->is_array() && m->empty() ? std::vector<std::string>{} : strings(r, *m, path + "/match");
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::string at = concat(path, "/match/", i);
+        (void)known_factor(r, json(names[i]), at, factors);
+        if (base->contains(names[i])) r.fail(at, "the baseline fixes this factor: it cannot also be matched", json(names[i]));
+        if (std::count(names.begin(), names.begin() + static_cast<long>(i), names[i]) > 0) r.fail(at, "factor given twice", json(names[i]));
+      }
+      b.match = names;
+    } else {
+      for (const StudyFactor& f : factors)
+        if (!base->contains(f.name)) b.match.push_back(f.name);
+    }
+  } else if (r.find(v, "match") != nullptr) {
+    r.fail(path + "/match", "matches levels to a baseline: give \"baseline\" too", v.at("match"));
+  }
+  if (const json* only = r.find(v, "only")) {
+    if (!only->is_object() || only->empty()) r.fail(path + "/only", "expected an object: factor -> [values of the block's levels]", *only);
+    json normalised = json::object();
+    for (const auto& [name, values] : only->items()) {
+      const std::string at = path + "/only/" + jsonio::pointer_token(name);
+      (void)known_factor(r, json(name), at, factors);
+      const json list = values.is_array() ? values : json::array({values});
+      if (list.empty()) r.fail(at, "must not be empty", values);
+      for (std::size_t i = 0; i < list.size(); ++i) (void)factor_value(r, list[i], values.is_array() ? concat(at, "/", i) : at);
+      normalised[name] = list;
+    }
+    b.only = normalised;
+  }
+  if (const json* f = r.find(v, "figure")) {
+    const std::string at = path + "/figure";
+    r.object(*f, at, {"x", "series", "metrics", "log_x"});
+    PooledBlock::Figure fig;
+    fig.x = known_factor(r, r.require(*f, at, "x"), at + "/x", factors);
+    if (const json* s = r.find(*f, "series"); s && !s->is_null()) {
+      fig.series = known_factor(r, *s, at + "/series", factors);
+      if (fig.series == fig.x) r.fail(at + "/series", "is the x axis too", *s);
+    }
+    if (const json* ms = r.find(*f, "metrics")) {
+      fig.metrics = strings(r, *ms, at + "/metrics");
+      for (std::size_t i = 0; i < fig.metrics.size(); ++i)
+        if (std::none_of(b.metrics.begin(), b.metrics.end(), [&](const PooledMetric& m) { return m.key == fig.metrics[i]; })) {
+          std::vector<std::string> keys;
+          for (const PooledMetric& m : b.metrics) keys.push_back(m.key);
+          r.fail(concat(at, "/metrics/", i), concat("not a metric of the block (its metrics: ", join(keys), ")"), json(fig.metrics[i]));
+        }
+    } else {
+      for (const PooledMetric& m : b.metrics) fig.metrics.push_back(m.key);
+    }
+    if (const json* lx = r.find(*f, "log_x")) {
+      if (!lx->is_boolean()) r.fail(at + "/log_x", "expected true or false", *lx);
+      fig.log_x = lx->get<bool>();
+    }
+    b.figure = fig;
+  }
+  if (const json* bs = r.find(v, "by_scenario")) {
+    if (!bs->is_boolean()) r.fail(path + "/by_scenario", "expected true or false", *bs);
+    b.by_scenario = bs->get<bool>();
+  }
+  if (const json* show = r.find(v, "show")) {
+    const std::vector<std::string> names = strings(r, *show, path + "/show");
+    for (std::size_t i = 0; i < names.size(); ++i) (void)known_factor(r, json(names[i]), concat(path, "/show/", i), factors);
+    b.show = names;
+  }
+  return b;
+}
+
 }  // namespace
 
 std::string builtin_study_dir() {
@@ -314,7 +524,10 @@ json Study::to_json() const {
   for (const StudyScenario& s : scenarios)
     scen.push_back(s.seeds ? json{{"name", s.name}, {"seeds", *s.seeds}} : json(s.name));
   json vars = json::array();
-  for (const VariantSpec& v : variants) vars.push_back(v.to_json());
+  for (const VariantSpec& v : variants) {
+    vars.push_back(v.to_json());
+    if (given_factors.contains(v.name)) vars.back()["factors"] = given_factors.at(v.name);
+  }
   json comps = json::array();
   for (const Comparison& c : comparisons)
     comps.push_back({{"table", c.table}, {"treated", c.treated}, {"ablated", c.ablated}, {"metrics", c.metrics},
@@ -323,13 +536,49 @@ json Study::to_json() const {
   for (const StudyTable& t : tables) tabs[t.name] = {{"title", t.title}, {"paper", t.paper}};
   return {{"schema", kStudySchema}, {"name", name},        {"description", description}, {"seeds", seeds},
           {"scenarios", scen},      {"variants", vars},    {"comparisons", comps},       {"tables", tabs},
-          {"config", config}};
+          {"config", config},       {"factors", factors_json()}, {"pooled", pooled_json()}};
+}
+
+json Study::factors_json() const {
+  json out = json::object();
+  for (const StudyFactor& f : factors) {
+    if (f.source == StudyFactor::Source::kPointer) out[f.name] = f.pointer;
+    else if (f.source == StudyFactor::Source::kBuiltIn) out[f.name] = "built_in";
+    else out[f.name] = {{"default", f.fallback}};
+  }
+  return out;
+}
+
+json Study::pooled_json() const {
+  json out = json::array();
+  for (const PooledBlock& b : pooled) {
+    json metrics = json::array();
+    for (const PooledMetric& m : b.metrics) {
+      json x = {{"metric", m.metric}, {"label", m.label}, {"digits", m.digits}};
+      if (!m.uavs.empty()) x["uavs"] = m.uavs, x["reduce"] = m.reduce;
+      metrics.push_back(x);
+    }
+    json block = {{"name", b.name}, {"title", b.title}, {"text", b.text}, {"over", b.over}, {"metrics", metrics},
+                  {"by_scenario", b.by_scenario}};
+    if (!b.baseline.is_null()) block["baseline"] = b.baseline, block["match"] = b.match;
+    if (!b.only.is_null()) block["only"] = b.only;
+    if (!b.show.empty()) block["show"] = b.show;
+    if (b.figure)
+      block["figure"] = {{"x", b.figure->x}, {"series", b.figure->series.empty() ? json(nullptr) : json(b.figure->series)},
+                         {"metrics", b.figure->metrics}, {"log_x", b.figure->log_x}};
+    out.push_back(block);
+  }
+  return out;
 }
 
 std::string Study::hash() const {
   // Not the seeds: a resume with more seeds adds runs to the same study.
   json doc = to_json();
   doc.erase("seeds");
+  doc.erase("factors");  // the analysis: it reads the runs, it does not change them
+  doc.erase("pooled");
+  for (json& v : doc["variants"])
+    if (v.is_object()) v.erase("factors");
   for (json& s : doc["scenarios"])
     if (s.is_object()) s.erase("seeds");
   return content_hash(doc);
@@ -338,7 +587,8 @@ std::string Study::hash() const {
 Study parse_study(const json& given, const std::string& source) {
   const Reader r(source);
   const json doc = resolved_document(given, source, std::filesystem::path(source).parent_path(), 0);
-  r.object(doc, "", {"schema", "name", "description", "seeds", "scenarios", "variants", "comparisons", "tables", "config"});
+  r.object(doc, "", {"schema", "name", "description", "seeds", "scenarios", "variants", "comparisons", "tables", "config",
+                     "factors", "pooled"});
   const json& schema = r.require(doc, "", "schema");
   if (r.string(schema, "/schema") != kStudySchema)
     r.fail("/schema", concat("unsupported schema (expected \"", kStudySchema, "\")"), schema);
@@ -374,6 +624,8 @@ Study parse_study(const json& given, const std::string& source) {
     s.config = *c;
   }
 
+  if (const json* f = r.find(doc, "factors")) s.factors = study_factors(r, *f);
+
   const json& variants = r.array(r.require(doc, "", "variants"), "/variants", kMaxEntries);
   for (std::size_t i = 0; i < variants.size(); ++i) {
     const std::string at = concat("/variants/", i);
@@ -389,10 +641,25 @@ Study parse_study(const json& given, const std::string& source) {
       r.fail(at, "expected a variant name or an object with \"name\" and \"from\"", variants[i]);
     }
     if (s.variant(v.name) != nullptr) r.fail(at, "variant name given twice", json(v.name));
+    if (variants[i].is_object())
+      if (const json* f = r.find(variants[i], "factors")) s.given_factors[v.name] = given_factors(r, *f, at + "/factors", s.factors);
     s.variants.push_back(std::move(v));
   }
 
-  const json& comparisons = r.array(r.require(doc, "", "comparisons"), "/comparisons", kMaxEntries);
+  // study.json spells an absent analysis out as empty ({}, []).
+  if (const json* pooled = r.find(doc, "pooled"); pooled && !(pooled->is_array() && pooled->empty())) {
+    const json& blocks = r.array(*pooled, "/pooled", kMaxEntries);
+    for (std::size_t i = 0; i < blocks.size(); ++i) {
+      s.pooled.push_back(pooled_block(r, blocks[i], concat("/pooled/", i), s.factors));
+      for (std::size_t j = 0; j + 1 < s.pooled.size(); ++j)
+        if (s.pooled[j].name == s.pooled.back().name) r.fail(concat("/pooled/", i, "/name"), "block name given twice", json(s.pooled.back().name));
+    }
+  }
+  // Without pooled blocks a study is its comparisons; with them, comparisons are optional.
+  const json* comparisons_v = s.pooled.empty() ? &r.require(doc, "", "comparisons") : r.find(doc, "comparisons");
+  const json none = json::array();
+  const bool no_comparisons = comparisons_v == nullptr || (!s.pooled.empty() && comparisons_v->is_array() && comparisons_v->empty());
+  const json& comparisons = no_comparisons ? none : r.array(*comparisons_v, "/comparisons", kMaxEntries);
   for (std::size_t i = 0; i < comparisons.size(); ++i) {
     s.comparisons.push_back(comparison(r, comparisons[i], concat("/comparisons/", i), s.variants, base));
     const std::string& t = s.comparisons.back().table;
@@ -415,6 +682,8 @@ Study parse_study(const json& given, const std::string& source) {
       }
     }
   }
+  s.levels = factor_levels(s, [&](const VariantSpec& v) { return controller_config_json(effective_config(base, v)); });
+  check_pooled(s, s.levels);
   return s;
 }
 

@@ -46,6 +46,56 @@ struct Comparison {
 /// The most seeds a study, or one of its scenarios, may ask for.
 inline constexpr int kMaxSeeds = 1'000'000;
 
+/// A named value of every variant, the axis a pooled block groups and pairs by: read from the
+/// variant's effective configuration at a JSON pointer ("/sampler/samples"), the built-in the
+/// variant is or derives from (`built_in`), or given by each derived variant's own `factors`
+/// (`given`, with `fallback` for the variants that give none).
+struct StudyFactor {
+  enum class Source { kPointer, kBuiltIn, kGiven };
+  std::string name;
+  Source source = Source::kPointer;
+  std::string pointer;                     ///< kPointer's
+  nlohmann::json fallback = nullptr;       ///< kGiven's, for a variant without a value
+};
+
+/// One metric a pooled block reports: a run-level metric, or a UAV metric reduced over the UAVs
+/// `uavs` ("aux", "all" or "main") of each run by `reduce` (mean, sum, min or max).
+struct PooledMetric {
+  std::string key;     ///< its name in the block's files: the metric, or "<uavs>_<reduce>_<metric>"
+  std::string metric;
+  std::string uavs;    ///< "" for a run-level metric
+  std::string reduce;  ///< "" for a run-level metric
+  std::string label;   ///< column heading (default: the key)
+  int digits = 2;      ///< decimals the tables print
+};
+
+/// A pooled block: every level (variant) of the study's runs pooled over (scenario, seed), its
+/// mean and 95% interval per metric, and its paired difference against its baseline level: the
+/// variant with the baseline's factor values and the level's own values of the `match` factors.
+struct PooledBlock {
+  std::string name;
+  std::string path;   ///< "/pooled/<i>", for messages
+  std::string title;  ///< the report section's heading
+  std::string text;   ///< the report section's prose before its table
+  /// "instances": every scenario is a random family, paired by (family, seed); "seeds": any
+  /// scenario, paired by (scenario, seed).
+  std::string over = "seeds";
+  std::vector<PooledMetric> metrics;
+  nlohmann::json baseline = nullptr;  ///< factor -> value, or null: level means alone
+  std::vector<std::string> match;     ///< default: every factor the baseline does not fix
+  nlohmann::json only = nullptr;      ///< factor -> [values]: the block's levels (default: every variant)
+  struct Figure {
+    std::string x, series;
+    std::vector<std::string> metrics;  ///< metric keys; default: every one of the block
+    bool log_x = false;
+  };
+  std::optional<Figure> figure;
+  bool by_scenario = false;  ///< also each scenario's own rows, in the study's report.md
+  /// The factors its table shows beside each level; empty: every factor whose value varies
+  /// over the block's levels.
+  std::vector<std::string> show;
+};
+
 struct StudyTable {
   std::string name;
   std::string title;
@@ -61,6 +111,14 @@ struct Study {
   std::vector<VariantSpec> variants;    ///< every one resolved (built-in or derived)
   std::vector<Comparison> comparisons;
   std::vector<StudyTable> tables;       ///< every table a comparison names, in first-use order
+  std::vector<StudyFactor> factors;
+  std::vector<PooledBlock> pooled;
+  /// Each variant's own `factors` (variant name -> {factor: value}), for the kGiven factors.
+  nlohmann::json given_factors = nlohmann::json::object();
+  /// Each variant's factor values under the study's own configuration ({variant: {factor:
+  /// value}}); a sweep's flags may change a value, so its tables read them from the
+  /// configurations its runs flew (experiments/analysis/pooled.h).
+  nlohmann::json levels = nlohmann::json::object();
   nlohmann::json config = nlohmann::json::object();  ///< study-wide sightline.controller/1 keys
 
   const VariantSpec* variant(const std::string& name) const;
@@ -70,7 +128,10 @@ struct Study {
                                     const std::string& metric, const std::string& variant) const;
   /// The effective study: every variant spelled out, defaults filled in (DIR/study.json).
   nlohmann::json to_json() const;
-  /// Hash of to_json(), with the schema: in every record of a sweep of this study.
+  nlohmann::json factors_json() const;
+  nlohmann::json pooled_json() const;
+  /// Hash of to_json() without the seeds and the analysis (factors, pooled blocks): in every
+  /// record of a sweep of this study, so that a study's analysis can change over its runs.
   std::string hash() const;
 };
 

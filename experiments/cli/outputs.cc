@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/scenario.h"
+#include "experiments/analysis/pooled.h"
+#include "experiments/analysis/study.h"
 #include "experiments/cli/export_sqlite.h"
 #include "experiments/config/controller_config.h"
 #include "experiments/loop/diagnostics.h"
@@ -91,7 +93,17 @@ std::string outputs_markdown() {
   row("`DIR/table_robustness.json`", "`sweep`, `merge`", "a list of rows",
       "`table`, `scenario`, `uav`, `metric`, `treated`, `ablated`, `n`, `treated_mean`, `treated_ci95`, `ablated_mean`, "
       "`ablated_ci95`, `effect_mean`, `effect_ci95`, `treated_lower_fraction`, `tie_fraction`");
-  row("`DIR/report.md`", "`sweep`, `merge`", "Markdown", "the tables beside the paper's, the robustness section");
+  const Study study = parse_study(json::parse(R"({"schema": "sightline.study/1", "name": "example", "seeds": 1,
+      "scenarios": ["s1_trees"], "variants": ["full", {"name": "k32", "from": "full", "config": {"sampler": {"samples": 32}}}],
+      "factors": {"K": "/sampler/samples"}, "pooled": [{"name": "example", "metrics": ["occluded_percent"], "baseline": {"K": 32}}]})"),
+                                  "outputs example");
+  const json pooled = build_pooled(study.pooled.front(), study, study.levels, {RunRecord::from_json(e.record, "outputs example")});
+  row("`DIR/pooled_NAME.json`", "`sweep --study`, `merge`", std::string("`") + kPooledSchema + "`",
+      keys(pooled) + "; each of `levels` and of `by_scenario`'s lists: " + keys(pooled.at("levels").at(0)) +
+          "; per metric `mean` and `minus_baseline`, each " + keys(pooled.at("levels").at(0).at("metrics").at("occluded_percent").at("mean")) +
+          " or null");
+  row("`DIR/pooled_NAME.md`", "`sweep --study`, `merge`", "Markdown", "the block's report section (`report.md` has it too)");
+  row("`DIR/report.md`", "`sweep`, `merge`", "Markdown", "the tables beside the paper's, the robustness section, each pooled block's section");
   row("`DIR/study.json`", "`sweep --study`, `merge`", "`sightline.study/1`", "the effective study, every variant spelled out");
   row("`DIR/configs.json`", "`sweep`", "an object", "configuration hash -> its complete `sightline.controller/1` document");
   row("`DIR/tune.json`", "`tune`", "`sightline.tune/2`",

@@ -31,6 +31,7 @@
 #include "experiments/records/run_identity.h"
 #include "experiments/records/run_output.h"
 #include "experiments/records/run_record.h"
+#include "experiments/analysis/pooled.h"
 #include "experiments/analysis/tables.h"
 #include "experiments/sweep/tune.h"
 
@@ -240,10 +241,30 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
     });
   }
   const Tables t = build_tables(records, shown);
+  // The pooled blocks' factors as the runs flew them (configs.json, by each run's
+  // configuration hash), the study's own values for a variant without runs.
+  const json configs = read_configs(out);
+  const json levels = factor_levels(study, [&](const VariantSpec& v) {
+    for (const RunRecord& r : records)
+      if (r.variant == v.name && configs.contains(r.config_hash)) return configs.at(r.config_hash);
+    json config = json::object();
+    for (const StudyFactor& f : study.factors)
+      if (f.source == StudyFactor::Source::kPointer) config[json::json_pointer(f.pointer)] = study.levels.at(v.name).at(f.name);
+    return config;
+  });
+  check_pooled(study, levels);
+  std::vector<std::pair<const PooledBlock*, json>> pooled;
+  for (const PooledBlock& b : study.pooled) pooled.emplace_back(&b, build_pooled(b, study, levels, records));
   if (write_study) write_file_atomic(out / "study.json", study.to_json().dump(2) + "\n");
   for (const auto& [name, rows] : t.fixed) write_file_atomic(out / ("table_" + name + ".json"), rows.dump(2) + "\n");
   write_file_atomic(out / "table_robustness.json", t.robustness.dump(2) + "\n");
-  write_file_atomic(out / "report.md", render_report(t, records, shown));
+  std::string report = render_report(t, records, shown);
+  for (const auto& [b, numbers] : pooled) {
+    write_file_atomic(out / ("pooled_" + b->name + ".json"), numbers.dump(2) + "\n");
+    write_file_atomic(out / ("pooled_" + b->name + ".md"), render_pooled(numbers, false));
+    report += "\n" + render_pooled(numbers, b->by_scenario);
+  }
+  write_file_atomic(out / "report.md", report);
 }
 
 void run_sweep(const SweepSpec& spec) {
@@ -281,6 +302,17 @@ void run_sweep(const SweepSpec& spec) {
     }
   };
   for (const auto& [arg, s] : scenarios) check_all(s);
+  // A block pooled over "instances" pairs random families' draws: a fixed scenario has none.
+  const std::string study_source = study.source.empty() ? "study " + study.name : study.source;
+  for (const PooledBlock& b : study.pooled)
+    for (const auto& [arg, s] : scenarios)
+      if (b.over == "instances" && !s.family)
+        jsonio::Reader(study_source).fail(b.path + "/over", concat("pairs random families' instances, and ", arg,
+                                                                   " is a fixed scenario (pool over \"seeds\")"), json(b.over));
+  // The blocks' levels as this sweep's flags make them: a flag that removes a baseline level is
+  // refused before any run.
+  if (spec.study)
+    check_pooled(study, factor_levels(study, [&](const VariantSpec& v) { return controller_config_json(effective_config(spec.config, v)); }));
   const std::vector<RunKey> plan = plan_runs(spec);
   for (const RunKey& k : plan)
     if (k.variant == spec.variants.front().name && scenarios.at(k.scenario).family)

@@ -7,10 +7,17 @@
 #include <sstream>
 #include <string>
 
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdlib>
+#include <functional>
+
+#include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "core/scenario.h"
 #include "experiments/loop/simulation.h"
 
@@ -52,6 +59,33 @@ inline ControllerConfig small_config(int samples, int horizon) {
   c.pic.samples = samples;
   c.pic.horizon = horizon;
   return c;
+}
+
+/// Runs the built `sightline` with `args` (and VAR=value words in `env`); returns its exit code,
+/// and its stderr in *err.
+inline int run_cli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
+  const std::filesystem::path log =
+      std::filesystem::temp_directory_path() / ("sightline_cli_" + std::to_string(::getpid()) + ".txt");
+  const std::string cmd =
+      "env " + env + " " + std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>" + log.string();
+  const int status = std::system(cmd.c_str());
+  if (err != nullptr) *err = read_file(log);
+  std::filesystem::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// `load()` throws one InputError line that starts with "<prefix>: " and holds `shown`.
+inline void expect_input_error(const std::function<void()>& load, const std::string& prefix, const std::string& shown,
+                               const std::string& name) {
+  try {
+    load();
+    ADD_FAILURE() << name << ": accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_EQ(what.rfind(prefix + ": ", 0), 0u) << what;
+    EXPECT_NE(what.find(shown), std::string::npos) << what;
+  }
 }
 
 }  // namespace sightline::test

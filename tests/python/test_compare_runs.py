@@ -69,3 +69,17 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     (tmp_path / "after" / "runs.jsonl").write_text('{"scenario": "s1"}\n')
     done = compare(tmp_path)
     assert done.returncode == 2 and "runs.jsonl:1: not a run record" in done.stderr, done.stderr
+
+
+def test_put_section_replaces_an_older_section_and_appends_a_missing_one(tmp_path):
+    import sys
+    sys.path.insert(0, str(ROOT / "scripts"))
+    from compare_runs import put_section
+    report = tmp_path / "report.md"
+    report.write_text("# A report\n\nbefore\n\n<!-- x:begin -->\nold\n<!-- x:end -->\n\n## after\n")
+    for _ in range(2):
+        put_section(report, "<!-- x:begin -->", "<!-- x:end -->", "<!-- x:begin -->\nnew\n<!-- x:end -->\n")
+        assert report.read_text() == "# A report\n\nbefore\n\n<!-- x:begin -->\nnew\n<!-- x:end -->\n\n## after\n"
+    report.write_text("# A report\n\n\n")
+    put_section(report, "<!-- x:begin -->", "<!-- x:end -->", "<!-- x:begin -->\nnew\n<!-- x:end -->\n")
+    assert report.read_text() == "# A report\n\n<!-- x:begin -->\nnew\n<!-- x:end -->\n"

@@ -287,15 +287,7 @@ class BadStudies : public ::testing::TestWithParam<BadStudy> {};
 
 TEST_P(BadStudies, AreOneLineNamingTheFilePathAndValue) {
   const BadStudy& c = GetParam();
-  try {
-    (void)parse_study(apply(c), "bad.json");
-    ADD_FAILURE() << c.name << ": accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-    EXPECT_EQ(what.rfind(std::string("bad.json: ") + c.path + ":", 0), 0u) << what;
-    EXPECT_NE(what.find(c.value), std::string::npos) << what;
-  }
+  test::expect_input_error([&] { (void)parse_study(apply(c), "bad.json"); }, std::string("bad.json: ") + c.path, c.value, c.name);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -347,15 +339,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "/tables/order/paper/s1_trees/all/occluded_percent/full", "\"low\""}),
     [](const ::testing::TestParamInfo<BadStudy>& info) { return std::string(info.param.name); });
 
-// Runs the CLI with `args` (and VAR=value words in `env`); returns its exit code, its stderr in *err.
-int run_cli(const std::string& args, std::string* err = nullptr, const std::string& env = "") {
-  const fs::path log = fs::temp_directory_path() / ("sightline_study_cli_" + std::to_string(::getpid()) + ".txt");
-  const std::string cmd = "env " + env + " " + std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>" + log.string();
-  const int status = std::system(cmd.c_str());
-  if (err != nullptr) *err = read_file(log);
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test::run_cli;
 
 TEST(StudyCli, ABadStudyExitsTwoWithOneLineAndWritesNothing) {
   const fs::path dir = fresh_dir("study_cli");

@@ -251,11 +251,7 @@ TEST(Statistics, StudentIntervalMatchesClosedForm) {
   EXPECT_NEAR(s.ci95_high - s.mean, 3.182 * std::sqrt(5.0 / 3.0) / 2.0, 1e-12);
 }
 
-int run_cli(const std::string& args) {
-  const std::string cmd = std::string(SIGHTLINE_BIN_DIR) + "/sightline " + args + " >/dev/null 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using test::run_cli;
 
 TEST(SweepCli, BadFlagsExitTwo) {
   const fs::path dir = fresh_dir("flags");
