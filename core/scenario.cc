@@ -453,9 +453,16 @@ std::vector<std::string> paper_scenario_names() {
 }
 
 std::vector<std::string> builtin_scenario_names() {
-  std::vector<std::string> names = paper_scenario_names();
-  for (const std::string& fixed : paper_scenario_names()) names.push_back(fixed + "_random");
-  for (const char* family : {"forest", "forest_trunks", "urban"}) names.push_back(family);
+  // The folder's files, as built-in studies are found: the paper's five first, the rest by name.
+  const std::vector<std::string> paper = paper_scenario_names();
+  std::vector<std::string> rest;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(builtin_scenario_dir(), ec))
+    if (e.path().extension() == ".json" && std::find(paper.begin(), paper.end(), e.path().stem().string()) == paper.end())
+      rest.push_back(e.path().stem().string());
+  std::sort(rest.begin(), rest.end());
+  std::vector<std::string> names = paper;
+  names.insert(names.end(), rest.begin(), rest.end());
   return names;
 }
 

@@ -160,7 +160,8 @@ long long checked_sphere_count(const Shape& shape, double tolerance_m, const std
 /// `source`'s /shapes/<k> when the scene's spheres would exceed kMaxSceneSpheres.
 void cover_shapes(Scenario& s, const std::string& source);
 
-/// Names of the built-in scenarios: the paper's five, then the random families.
+/// Names of the built-in scenarios, every file of builtin_scenario_dir(): the paper's five,
+/// then the others (the random families) by name.
 std::vector<std::string> builtin_scenario_names();
 /// The paper's five fixed scenarios, in its order: the default sweep.
 std::vector<std::string> paper_scenario_names();

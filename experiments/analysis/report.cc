@@ -180,8 +180,8 @@ std::string render_report(const Tables& tables, const std::vector<RunRecord>& re
   std::map<std::string, std::pair<int, int>> collisions;  // variant -> (steps, runs)
   int outside_world = 0;
   for (const auto& r : records) {
-    outside_world += r.steps_outside_world;
-    collisions[r.variant].first += r.collisions;
+    outside_world += static_cast<int>(r.metric("", "steps_outside_world").value_or(0));
+    collisions[r.variant].first += static_cast<int>(r.metric("", "collisions").value_or(0));
     ++collisions[r.variant].second;
   }
   md << "# sightline: study `" << study.name << "`\n\n";

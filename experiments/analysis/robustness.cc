@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "experiments/analysis/tables.h"
+#include "experiments/records/run_output.h"
 
 namespace sightline {
 namespace {
@@ -126,12 +127,14 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   md << "\n\n";
   // Collisions are reported, never averaged away: per family, every variant that had any.
   std::map<std::string, std::map<std::string, std::pair<int, int>>> collided;  // family -> variant -> (steps, runs)
-  for (const auto& r : records)
-    if (r.instance_redraws && r.collisions > 0) {
+  for (const auto& r : records) {
+    const int states = static_cast<int>(r.metric("", "collisions").value_or(0));
+    if (r.instance_redraws && states > 0) {
       auto& [steps, runs] = collided[r.scenario][r.variant];
-      steps += r.collisions;
+      steps += states;
       ++runs;
     }
+  }
   md << "Collision states over instances (states at which some UAV's clearance is negative, once per state, summed over a variant's runs):";
   if (collided.empty()) md << " none.";
   for (const auto& [family, by_variant] : collided) {
@@ -146,7 +149,7 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   for (const auto& r : records) {
     if (!r.instance_redraws) continue;
     double steps = 0;
-    for (std::size_t i = 1; i < r.uavs.size(); ++i) steps += r.uavs[i].sphere_set_disagreement_steps;
+    for (std::size_t i = 1; i < r.uavs.size(); ++i) steps += r.metric(uav_name(static_cast<int>(i)), "sphere_set_disagreement_steps").value_or(0);
     auto& [sum, runs] = disagree[r.scenario][r.variant];
     sum += steps;
     ++runs;

@@ -1,6 +1,7 @@
 #include "experiments/cli/commands.h"
 #include "experiments/cli/export_sqlite.h"
 #include "experiments/cli/outputs.h"
+#include "experiments/records/metric_table.h"
 
 #include <cstdio>
 #include <algorithm>
@@ -380,6 +381,11 @@ void register_commands(CLI::App& app) {
                    "Print every key (unit, default, range, meaning) as docs/configuration.md's Markdown table");
   handlers[config] = cmd_config;
 
+  auto* metrics = app.add_subcommand("metrics", "List every metric a run reports: scope, unit, type, meaning (docs/model.md)");
+  handlers[metrics] = [] {
+    std::cout << metric_table_markdown();
+    return 0;
+  };
   auto* outputs = app.add_subcommand("outputs", "List every file the commands write, its schema and keys (docs/usage.md)");
   handlers[outputs] = [] {
     std::cout << outputs_markdown();

@@ -1,5 +1,7 @@
 #include "experiments/records/run_output.h"
 
+#include "experiments/records/metric_table.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -9,6 +11,7 @@
 
 #include "core/error.h"
 #include "experiments/config/controller_config.h"
+#include "experiments/records/metric_table.h"
 #include "experiments/records/run_identity.h"
 
 #ifndef SIGHTLINE_GIT_REVISION
@@ -119,28 +122,21 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
   j["scenario_hash"] = scenario_hash(scenario);
   j["config"] = controller_config_json(run.config);
   j["steps"] = scenario.steps;
-  j["occluded_percent"] = m.occluded_percent;
-  j["collisions"] = m.collisions;
-  j["steps_outside_world"] = m.steps_outside_world;
+  const auto put = [](nlohmann::json& to, const MetricRow& row, double x) {
+    if (row.integer) to[row.name] = static_cast<long long>(x);
+    else to[row.name] = x;
+  };
+  for (const MetricRow& row : metric_table())
+    if (row.scope == MetricScope::kRun) put(j, row, row.of(m, 0));
   if (run.instance_redraws) j["instance_redraws"] = *run.instance_redraws;
   nlohmann::json uavs = nlohmann::json::array();
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
     nlohmann::json u;
     u["name"] = uav_name(static_cast<int>(i));
     u["role"] = i == 0 ? "main" : "aux";
-    u["path_length_m"] = m.path_length_m[i];
-    u["min_clearance_m"] = m.min_clearance_m[i];
-    u["jerk_squared_mean_m2_per_s6"] = m.jerk_squared_mean_m2_per_s6[i];
-    u["control_change_mean_mps2"] = m.control_change_mean_mps2[i];
-    if (i > 0) {
-      const AuxMetrics& a = m.aux[i - 1];
-      u["occluded_percent"] = a.occluded_percent;
-      u["distance_error_max_m"] = a.distance_error_max_m;
-      u["distance_error_mean_m"] = a.distance_error_mean_m;
-      u["believed_clear_occluded_percent"] = a.believed_clear_occluded_percent;
-      u["missed_obstacle_steps"] = a.missed_obstacle_steps;
-      if (!run.trajectory.shapes.empty()) u["sphere_set_disagreement_states"] = a.sphere_set_disagreements;
-    }
+    for (const MetricRow& row : metric_table())
+      if (row.scope == MetricScope::kEveryUav || (row.scope == MetricScope::kAuxUav && i > 0)) put(u, row, row.of(m, i));
+    if (i > 0 && !run.trajectory.shapes.empty()) u["sphere_set_disagreement_states"] = m.aux[i - 1].sphere_set_disagreements;
     uavs.push_back(std::move(u));
   }
   j["uavs"] = std::move(uavs);

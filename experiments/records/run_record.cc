@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "experiments/records/metric_table.h"
 #include "experiments/records/run_identity.h"
 #include "experiments/records/run_output.h"
 
@@ -22,35 +23,22 @@ std::string* hash_field(RunRecord& r, const std::string& name) {
   return &r.scenario_hash;
 }
 
-// Every UAV metric: its record field (auxN_<name>), where it lives, and whether only aux UAVs
-// have it. `added_later`: records written before it existed lack it, and flew where it is 0
-// (perfect sensing; no shapes).
-struct UavField {
-  const char* name;
-  double RunRecord::Uav::*value;
-  bool aux_only = false;
-  bool integer = false;
-  bool added_later = false;
-};
-using U = RunRecord::Uav;
-const UavField kUavFields[] = {
-    {"path_length_m", &U::path_length_m},
-    {"min_clearance_m", &U::min_clearance_m},
-    {"jerk_squared_mean_m2_per_s6", &U::jerk_squared_mean_m2_per_s6},
-    {"control_change_mean_mps2", &U::control_change_mean_mps2},
-    {"occluded_percent", &U::occluded_percent, true},
-    {"distance_error_max_m", &U::distance_error_max_m, true},
-    {"distance_error_mean_m", &U::distance_error_mean_m, true},
-    {"believed_clear_occluded_percent", &U::believed_clear_occluded_percent, true, false, true},
-    {"missed_obstacle_steps", &U::missed_obstacle_steps, true, true, true},
-    {"sphere_set_disagreement_steps", &U::sphere_set_disagreement_steps, true, true, true},
-};
-
-std::vector<std::string> uav_field_names(bool aux) {
+// The metric table's names of one scope: the whole run's, or a UAV's (`aux`: the aux-only ones too).
+std::vector<std::string> metric_names(bool per_uav, bool aux) {
   std::vector<std::string> out;
-  for (const UavField& f : kUavFields)
-    if (aux || !f.aux_only) out.push_back(f.name);
+  for (const MetricRow& row : metric_table())
+    if (per_uav ? row.scope == MetricScope::kEveryUav || (aux && row.scope == MetricScope::kAuxUav) : row.scope == MetricScope::kRun)
+      out.push_back(row.name);
   return out;
+}
+
+bool has_row(const MetricRow& row, std::size_t uav) {
+  return row.scope == MetricScope::kEveryUav || (row.scope == MetricScope::kAuxUav && uav > 0);
+}
+
+void put(json& r, const std::string& key, const MetricRow& row, double x) {
+  if (row.integer) r[key] = static_cast<long long>(x);
+  else r[key] = x;
 }
 
 }  // namespace
@@ -63,18 +51,19 @@ json RunRecord::to_json() const {
   RunRecord copy = *this;
   for (const char* h : kHashes)
     if (std::string(h) != "study_hash" || !study_hash.empty()) r[h] = *hash_field(copy, h);
-  r["occluded_percent"] = occluded_percent;
-  r["collisions"] = collisions;
-  r["steps_outside_world"] = steps_outside_world;
   if (instance_redraws) r["instance_redraws"] = *instance_redraws;
-  for (std::size_t i = 0; i < uavs.size(); ++i) {
-    const std::string u = uav_name(static_cast<int>(i));
-    for (const UavField& f : kUavFields) {
-      if (i == 0 && f.aux_only) continue;
-      const double x = uavs[i].*f.value;
-      if (f.integer) r[u + "_" + f.name] = static_cast<long long>(x);
-      else r[u + "_" + f.name] = x;
+  // A metric a record built in code leaves unset is 0, as a value-initialised field would be.
+  const auto at = [](const std::map<std::string, double>& values, const char* name) {
+    const auto it = values.find(name);
+    return it == values.end() ? 0.0 : it->second;
+  };
+  for (const MetricRow& row : metric_table()) {
+    if (row.scope == MetricScope::kRun) {
+      put(r, row.name, row, at(run, row.name));
+      continue;
     }
+    for (std::size_t i = 0; i < uavs.size(); ++i)
+      if (has_row(row, i)) put(r, uav_name(static_cast<int>(i)) + "_" + row.name, row, at(uavs[i], row.name));
   }
   r["sampler"] = sampler;
   r["control_step_ms_mean"] = control_step_ms_mean;
@@ -84,34 +73,28 @@ json RunRecord::to_json() const {
 }
 
 const std::vector<std::string>& RunRecord::run_metrics() {
-  static const std::vector<std::string> names = {"occluded_percent", "collisions", "steps_outside_world"};
+  static const std::vector<std::string> names = metric_names(false, false);
   return names;
 }
 
 const std::vector<std::string>& RunRecord::uav_metrics() {
-  static const std::vector<std::string> names = uav_field_names(true);
+  static const std::vector<std::string> names = metric_names(true, true);
   return names;
 }
 
 const std::vector<std::string>& RunRecord::every_uav_metrics() {
-  static const std::vector<std::string> names = uav_field_names(false);
+  static const std::vector<std::string> names = metric_names(true, false);
   return names;
 }
 
 std::optional<double> RunRecord::metric(const std::string& uav, const std::string& name) const {
-  if (uav.empty()) {
-    if (name == "occluded_percent") return occluded_percent;
-    if (name == "collisions") return collisions;
-    if (name == "steps_outside_world") return steps_outside_world;
-    return std::nullopt;
-  }
-  for (std::size_t i = 0; i < uavs.size(); ++i) {
-    if (uav_name(static_cast<int>(i)) != uav) continue;
-    for (const UavField& f : kUavFields)
-      if (name == f.name && (i > 0 || !f.aux_only)) return uavs[i].*f.value;
-    return std::nullopt;
-  }
-  return std::nullopt;
+  const std::map<std::string, double>* values = uav.empty() ? &run : nullptr;
+  for (std::size_t i = 0; i < uavs.size() && values == nullptr; ++i)
+    if (uav_name(static_cast<int>(i)) == uav) values = &uavs[i];
+  if (values == nullptr) return std::nullopt;
+  const auto it = values->find(name);
+  if (it == values->end()) return std::nullopt;
+  return it->second;
 }
 
 RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
@@ -131,19 +114,18 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
   const auto count = [&](const char* key) {
     return r.integer(r.require(doc, "", key), std::string("/") + key, 0, std::numeric_limits<int>::max());
   };
-  out.occluded_percent = number("occluded_percent");
-  out.collisions = count("collisions");
-  out.steps_outside_world = count("steps_outside_world");
   if (doc.contains("instance_redraws")) out.instance_redraws = count("instance_redraws");
+  const auto value = [&](const MetricRow& row, const std::string& key) -> double {
+    if (row.added_later && !doc.contains(key)) return 0;
+    return row.integer ? count(key.c_str()) : number(key);
+  };
+  for (const MetricRow& row : metric_table())
+    if (row.scope == MetricScope::kRun) out.run[row.name] = value(row, row.name);
   for (int i = 0; doc.contains(uav_name(i) + "_path_length_m"); ++i) {
-    const std::string u = uav_name(i);
-    Uav uav;
-    for (const UavField& f : kUavFields) {
-      const std::string key = u + "_" + f.name;
-      if ((i == 0 && f.aux_only) || (f.added_later && !doc.contains(key))) continue;
-      uav.*f.value = f.integer ? count(key.c_str()) : number(key);
-    }
-    out.uavs.push_back(uav);
+    std::map<std::string, double> uav;
+    for (const MetricRow& row : metric_table())
+      if (has_row(row, static_cast<std::size_t>(i))) uav[row.name] = value(row, uav_name(i) + "_" + row.name);
+    out.uavs.push_back(std::move(uav));
   }
   if (out.uavs.size() < 2) r.fail("", "expected main_* and aux1_* metrics", json(out.uavs.size()));
   out.sampler = r.require(doc, "", "sampler");
@@ -165,25 +147,12 @@ RunRecord make_run_record(const Scenario& scenario, const std::string& variant, 
   r.base_config_hash = config_hash(base);
   r.config_hash = config_hash(run.config);
   r.scenario_hash = scenario_hash(scenario);
-  r.occluded_percent = m.occluded_percent;
-  r.collisions = m.collisions;
-  r.steps_outside_world = m.steps_outside_world;
   r.instance_redraws = run.instance_redraws;
-  for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {
-    RunRecord::Uav u;
-    u.path_length_m = m.path_length_m[i];
-    u.min_clearance_m = m.min_clearance_m[i];
-    u.jerk_squared_mean_m2_per_s6 = m.jerk_squared_mean_m2_per_s6[i];
-    u.control_change_mean_mps2 = m.control_change_mean_mps2[i];
-    if (i > 0) {
-      u.occluded_percent = m.aux[i - 1].occluded_percent;
-      u.distance_error_max_m = m.aux[i - 1].distance_error_max_m;
-      u.distance_error_mean_m = m.aux[i - 1].distance_error_mean_m;
-      u.believed_clear_occluded_percent = m.aux[i - 1].believed_clear_occluded_percent;
-      u.missed_obstacle_steps = m.aux[i - 1].missed_obstacle_steps;
-      u.sphere_set_disagreement_steps = static_cast<double>(m.aux[i - 1].sphere_set_disagreements.size());
-    }
-    r.uavs.push_back(u);
+  r.uavs.resize(m.path_length_m.size());
+  for (const MetricRow& row : metric_table()) {
+    if (row.scope == MetricScope::kRun) r.run[row.name] = row.of(m, 0);
+    for (std::size_t i = 0; i < r.uavs.size(); ++i)
+      if (has_row(row, i)) r.uavs[i][row.name] = row.of(m, i);
   }
   r.sampler = sampler_summary_json(run.sampler);
   r.control_step_ms_mean = run.timings.control_step_ms_mean;

@@ -1,9 +1,10 @@
-// One line of runs.jsonl: a run's key, what identifies its inputs, and its flat metrics
-// (docs/model.md, "Metrics", prefixed by UAV name). The per-UAV fields are the struct below and
-// the name table of run_record.cc; the run-level metrics are written and read by hand there.
+// One line of runs.jsonl: a run's key, what identifies its inputs, and its flat metrics: every
+// row of the metric table (experiments/records/metric_table.h), a UAV's prefixed by its name
+// ("aux1_path_length_m").
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,24 +27,10 @@ struct RunRecord {
   std::string study_hash;        ///< the study the run belongs to ("" for a sweep without one)
   /// A random family's run: the draws rejected before its instance; empty for a fixed scenario.
   std::optional<int> instance_redraws;
-  double occluded_percent = 0;
-  int collisions = 0;
-  int steps_outside_world = 0;
-  /// One UAV's metrics (core/metrics.h), each a field of the table in run_record.cc.
-  struct Uav {
-    double path_length_m = 0;
-    double min_clearance_m = 0;
-    double jerk_squared_mean_m2_per_s6 = 0;
-    double control_change_mean_mps2 = 0;
-    // Aux UAVs only (uavs[0] is the main UAV):
-    double occluded_percent = 0;
-    double distance_error_max_m = 0;
-    double distance_error_mean_m = 0;
-    double believed_clear_occluded_percent = 0;
-    double missed_obstacle_steps = 0;  ///< a count
-    double sphere_set_disagreement_steps = 0;  ///< a count: states whose occlusion the covering spheres judge otherwise
-  };
-  std::vector<Uav> uavs;  ///< the main UAV first, then the aux UAVs
+  /// The run's metrics of the metric table (experiments/records/metric_table.h) by name: the
+  /// run-level ones, and each UAV's (the main UAV first; aux-only metrics on aux UAVs alone).
+  std::map<std::string, double> run;
+  std::vector<std::map<std::string, double>> uavs;
   nlohmann::json sampler;
   double control_step_ms_mean = 0;
   double control_step_ms_max = 0;
@@ -53,8 +40,8 @@ struct RunRecord {
   /// Empty where the run has no such UAV or the UAV no such metric (the main UAV has no
   /// distance error).
   std::optional<double> metric(const std::string& uav, const std::string& metric) const;
-  /// The metrics of the whole run, of one UAV (the aux UAVs have all), and of every UAV (the
-  /// main UAV's).
+  /// The metric table's names: of the whole run, of one UAV (the aux UAVs have all), and of
+  /// every UAV (the main UAV's).
   static const std::vector<std::string>& run_metrics();
   static const std::vector<std::string>& uav_metrics();
   static const std::vector<std::string>& every_uav_metrics();

@@ -232,13 +232,13 @@ TEST(RobustnessReport, SphereSetDisagreementsForFamiliesOfShapesOnly) {
         r.variant = variant;
         r.seed = seed;
         r.instance_redraws = 0;
-        r.occluded_percent = std::string(variant) == "full" ? 0.0 : 2.0 * seed;
+        r.run["occluded_percent"] = std::string(variant) == "full" ? 0.0 : 2.0 * seed;
         r.uavs.resize(3);
         if (std::string(family) == "urban") {
-          r.uavs[1].sphere_set_disagreement_steps = std::string(variant) == "full" ? 1 : 10 * seed;
-          r.uavs[2].sphere_set_disagreement_steps = 2;
+          r.uavs[1]["sphere_set_disagreement_steps"] = std::string(variant) == "full" ? 1 : 10 * seed;
+          r.uavs[2]["sphere_set_disagreement_steps"] = 2;
         }
-        if (std::string(family) == "urban" && std::string(variant) == "no_los" && seed == 2) r.collisions = 3;
+        if (std::string(family) == "urban" && std::string(variant) == "no_los" && seed == 2) r.run["collisions"] = 3;
         records.push_back(r);
       }
   const Study study = load_study("paper");

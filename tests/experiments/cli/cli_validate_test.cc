@@ -130,8 +130,9 @@ TEST_F(CliValidate, ScenariosListsTheBuiltins) {
   const Outcome names = run({"scenarios", "--names"});
   EXPECT_EQ(names.exit_code, 0) << names.err;
   const std::string paper = "s1_trees\ns2_flying_obstacles\ns3_tall_trees\ns4_task_switch\ns5_figure_eight\n";
-  EXPECT_EQ(names.out, paper + "s1_trees_random\ns2_flying_obstacles_random\ns3_tall_trees_random\n"
-                               "s4_task_switch_random\ns5_figure_eight_random\nforest\nforest_trunks\nurban\n");
+  // Every file of the folder: the paper's five, then the others by name.
+  EXPECT_EQ(names.out, paper + "forest\nforest_trunks\ns1_trees_random\ns2_flying_obstacles_random\ns3_tall_trees_random\n"
+                               "s4_task_switch_random\ns5_figure_eight_random\nurban\n");
   EXPECT_EQ(run({"scenarios", "--names", "--paper"}).out, paper);
   const Outcome full = run({"scenarios"});
   EXPECT_EQ(full.exit_code, 0) << full.err;
