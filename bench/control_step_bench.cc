@@ -14,11 +14,11 @@ void control_steps(benchmark::State& state, sightline::pic::Precision precision)
   config.pic.samples = static_cast<int>(state.range(0));
   config.pic.horizon = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
-  auto loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::Variant::kFull, 1, threads, config);
+  auto loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::parse_builtin_variant("full"), 1, threads, config);
   for (auto _ : state) {
     if (loop->current_step() >= scenario.steps) {  // restart outside the timed region
       state.PauseTiming();
-      loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::Variant::kFull, 1, threads, config);
+      loop = std::make_unique<sightline::ClosedLoop>(scenario, sightline::parse_builtin_variant("full"), 1, threads, config);
       state.ResumeTiming();
     }
     loop->step();

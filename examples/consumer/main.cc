@@ -22,7 +22,7 @@ int main() {
     const Scenario scenario = load_scenario(std::string(CONSUMER_SCENARIO_DIR) + "/s1_trees.json");
     ControllerConfig config;
     config.pic.samples = 256;
-    ClosedLoop loop(scenario, Variant::kFull, 1, 2, config);
+    ClosedLoop loop(scenario, parse_builtin_variant("full"), 1, 2, config);
     constexpr int kSteps = 20;
     for (int k = 0; k < kSteps; ++k) loop.step();
     const Trajectory& tr = loop.trajectory();

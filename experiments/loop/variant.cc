@@ -10,10 +10,6 @@ namespace {
 using thc::LosMargin;
 using thc::TaskId;
 
-struct Builtin {
-  Variant id;
-  VariantSpec spec;
-};
 
 VariantSpec make(const char* name, const char* what, std::vector<TaskId> off = {},
                  std::optional<LosMargin> margin = std::nullopt, ReachLaw reach = ReachLaw::kPic,
@@ -28,31 +24,21 @@ VariantSpec make(const char* name, const char* what, std::vector<TaskId> off = {
   return s;
 }
 
-const std::array<Builtin, 6>& builtins() {
-  static const std::array<Builtin, 6> table = {{
-      {Variant::kFull, make("full", "the paper's method, with our cone-safe Task 3 margin")},
-      {Variant::kNoLos, make("no_los", "Task 3 (LoS obstacle avoidance) off", {TaskId::kLos})},
-      {Variant::kPaperLos,
-       make("paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", {}, LosMargin::kPaper)},
-      {Variant::kPredictiveLos,
-       make("predictive_los",
-            "Task 3 on the lesser of the current clearance and the one predicted thc/los_prediction_s ahead", {},
-            std::nullopt, ReachLaw::kPic, true)},
-      {Variant::kNoDistance, make("no_distance", "Task 2 (distance keeping) off", {TaskId::kDistance})},
-      {Variant::kPid, make("pid", "Task 4 by PID instead of PIC, for every UAV", {}, std::nullopt, ReachLaw::kPid)},
-  }};
+const std::array<VariantSpec, 6>& builtins() {
+  static const std::array<VariantSpec, 6> table = {
+      make("full", "the paper's method, with our cone-safe Task 3 margin"),
+      make("no_los", "Task 3 (LoS obstacle avoidance) off", {TaskId::kLos}),
+      make("paper_los", "Task 3 with the paper's margin (p2 only, driven to gamma)", {}, LosMargin::kPaper),
+      make("predictive_los",
+           "Task 3 on the lesser of the current clearance and the one predicted thc/los_prediction_s ahead", {},
+           std::nullopt, ReachLaw::kPic, true),
+      make("no_distance", "Task 2 (distance keeping) off", {TaskId::kDistance}),
+      make("pid", "Task 4 by PID instead of PIC, for every UAV", {}, std::nullopt, ReachLaw::kPid),
+  };
   return table;
 }
 
 }  // namespace
-
-VariantSpec::VariantSpec(Variant builtin) : VariantSpec(variant_spec(builtin)) {}
-
-std::vector<Variant> all_variants() {
-  std::vector<Variant> out;
-  for (const Builtin& b : builtins()) out.push_back(b.id);
-  return out;
-}
 
 const char* to_string(ReachLaw law) { return law == ReachLaw::kPic ? "pic" : "pid"; }
 
@@ -77,30 +63,19 @@ nlohmann::json VariantSpec::to_json() const {
   return out;
 }
 
-const VariantSpec& variant_spec(Variant v) {
-  for (const Builtin& b : builtins())
-    if (b.id == v) return b.spec;
-  SIGHTLINE_ASSERT(false, "variant ", static_cast<int>(v), " has no row");
-  return builtins()[0].spec;
-}
-
-const char* to_string(Variant v) { return variant_spec(v).name.c_str(); }
-
 const VariantSpec* find_builtin_variant(const std::string& name) {
-  for (const Builtin& b : builtins())
-    if (b.spec.name == name) return &b.spec;
+  for (const VariantSpec& b : builtins())
+    if (b.name == name) return &b;
   return nullptr;
 }
 
 std::vector<VariantSpec> builtin_variants() {
-  std::vector<VariantSpec> out;
-  for (const Builtin& b : builtins()) out.push_back(b.spec);
-  return out;
+  return {builtins().begin(), builtins().end()};
 }
 
 std::string variant_names() {
   std::string out;
-  for (const Builtin& b : builtins()) out += (out.empty() ? "" : ", ") + b.spec.name;
+  for (const VariantSpec& b : builtins()) out += (out.empty() ? "" : ", ") + b.name;
   return out;
 }
 

@@ -12,16 +12,6 @@
 
 namespace sightline {
 
-/// The built-in variants, each differing from `full` in exactly one factor.
-enum class Variant {
-  kFull,        ///< THC with all four tasks, Task 4 by PIC, our cone-safe Task 3 margin
-  kNoLos,       ///< Task 3 (LoS obstacle avoidance) off                 -> Table II
-  kPaperLos,    ///< Task 3 with the paper's margin (p2 only, switch at gamma) -> Table II
-  kPredictiveLos,  ///< Task 3 on the clearance predicted thc/los_prediction_s ahead -> Table II
-  kNoDistance,  ///< Task 2 (distance keeping) off                        -> Table III
-  kPid,         ///< Task 4 by PID for every UAV, the main UAV included    -> Table IV
-};
-
 /// The law that drives Task 4 (reaching the best viewpoint, or the main UAV's waypoint).
 enum class ReachLaw { kPic, kPid };
 const char* to_string(ReachLaw law);
@@ -31,8 +21,6 @@ std::optional<ReachLaw> parse_reach_law(const std::string& name);
 /// obstacles and walls, then Task 4 toward its waypoint) and does not yield to the aux UAVs, so
 /// its flight is the same in every variant that shares its Task 4 law and configuration.
 struct VariantSpec {
-  VariantSpec() = default;
-  VariantSpec(Variant builtin);  // NOLINT(google-explicit-constructor): a built-in is a spec
   std::string name;
   std::string from;                        ///< the built-in it derives from ("" for a built-in)
   std::string what;                        ///< what it changes, for help texts and the report
@@ -56,16 +44,14 @@ struct VariantSpec {
   nlohmann::json to_json() const;
 };
 
-/// The spec of a built-in variant.
-const VariantSpec& variant_spec(Variant v);
-const char* to_string(Variant v);
 /// The built-in variant of that name, if there is one.
 const VariantSpec* find_builtin_variant(const std::string& name);
 /// Parses a built-in variant name; throws InputError naming `field` and listing the names otherwise.
 const VariantSpec& parse_builtin_variant(const std::string& text, const std::string& field = "--variant");
-/// Every built-in variant, in table order (a sweep without a study).
+/// Every built-in variant, in table order (a sweep without a study): full, then the paper's
+/// one-factor ablations (no_los, paper_los, predictive_los: Table II; no_distance: Table III;
+/// pid: Table IV), each differing from full in exactly one factor.
 std::vector<VariantSpec> builtin_variants();
-std::vector<Variant> all_variants();
 /// "full, no_los, ..." for help texts and errors.
 std::string variant_names();
 

@@ -100,7 +100,7 @@ std::vector<Cell> build_cells(const TuneSpec& spec) {
 
 void run_cell(const Scenario& scenario, const TuneSpec& spec, Cell& cell) {
   for (int seed = 1; seed <= spec.seeds; ++seed) {
-    const RunResult r = simulate(scenario, Variant::kFull, seed, spec.threads, cell.config, nullptr, nullptr, /*shape_volumes=*/false);
+    const RunResult r = simulate(scenario, parse_builtin_variant("full"), seed, spec.threads, cell.config, nullptr, nullptr, /*shape_volumes=*/false);
     const std::size_t uavs = r.metrics.path_length_m.size();
     double aux_path = 0;
     for (std::size_t i = 1; i < uavs; ++i) aux_path += r.metrics.path_length_m[i];

@@ -102,7 +102,7 @@ ControllerConfig small_config() {
 }
 
 
-void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, const std::string& what) {
+void expect_sane_run(const Scenario& s, const VariantSpec& variant, const RunResult& run, const std::string& what) {
   const Trajectory& tr = run.trajectory;
   const int uavs = 1 + static_cast<int>(s.aux.size());
   ASSERT_EQ(static_cast<int>(tr.p.size()), uavs) << what;
@@ -141,7 +141,7 @@ void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, c
     for (double v : a.intersection_volume_m3) EXPECT_TRUE(std::isfinite(v) && v >= 0) << what << ": " << v;
   }
   const SamplerSummary& sampler = run.sampler;
-  if (variant_spec(variant).reach_aux == ReachLaw::kPic) {
+  if (variant.reach_aux == ReachLaw::kPic) {
     // One iteration per aux UAV and step; each ESS lies in [1, K]; temperatures are positive.
     EXPECT_EQ(sampler.iterations, s.steps * (uavs - 1)) << what;
     EXPECT_GE(sampler.ess_mean, 1.0 - 1e-9) << what;
@@ -156,7 +156,7 @@ void expect_sane_run(const Scenario& s, Variant variant, const RunResult& run, c
 
 TEST(Property, RandomValidScenariosRunWithFiniteMetrics) {
   const ControllerConfig config = small_config();
-  const std::vector<Variant> variants = all_variants();
+  const std::vector<VariantSpec> variants = builtin_variants();
   int obstacles = 0, moving = 0, switches = 0;
   for (int i = 0; i < kScenarios; ++i) {
     const json doc = random_scenario(i);
@@ -170,10 +170,10 @@ TEST(Property, RandomValidScenariosRunWithFiniteMetrics) {
     obstacles += static_cast<int>(s.obstacles.size());
     for (const auto& o : s.obstacles) moving += o.velocity.squaredNorm() > 0;
     switches += s.main.task_schedule.size() > 1;
-    const Variant variant = variants[i % variants.size()];
+    const VariantSpec& variant = variants[i % variants.size()];
     RunResult run;
     ASSERT_NO_THROW(run = simulate(s, variant, static_cast<std::uint64_t>(i + 1), 1, config)) << what << "\n" << doc.dump();
-    expect_sane_run(s, variant, run, what + " (" + to_string(variant) + ")");
+    expect_sane_run(s, variant, run, what + " (" + variant.name + ")");
     if (::testing::Test::HasFailure()) FAIL() << doc.dump();
     // Reproducible: the same key gives the same trajectory, bit for bit.
     if (i % 50 == 0) {

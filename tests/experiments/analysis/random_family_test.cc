@@ -69,19 +69,19 @@ TEST_F(RandomFamily, EveryVariantOfASeedFliesTheSameInstanceAtEveryStep) {
   const Scenario family = load_scenario(short_family("s2_flying_obstacles_random", 60).string());
   for (std::uint64_t seed : {1, 2}) {
     const Scenario instance = draw_instance(family, seed);
-    const RunResult full = simulate(family, Variant::kFull, seed, 1, small_config());
+    const RunResult full = simulate(family, parse_builtin_variant("full"), seed, 1, small_config());
     ASSERT_EQ(full.trajectory.obstacle_centers.size(), instance.obstacles.size());
     EXPECT_EQ(full.trajectory.p[0][0], instance.main.start);
-    for (Variant v : all_variants()) {
+    for (const VariantSpec& v : builtin_variants()) {
       const RunResult r = simulate(family, v, seed, 1, small_config());
       ASSERT_TRUE(r.instance_redraws.has_value());
       EXPECT_EQ(*r.instance_redraws, *full.instance_redraws);
-      EXPECT_EQ(r.trajectory.obstacle_radius, full.trajectory.obstacle_radius) << to_string(v);
+      EXPECT_EQ(r.trajectory.obstacle_radius, full.trajectory.obstacle_radius) << v.name;
       for (std::size_t o = 0; o < instance.obstacles.size(); ++o) {
         ASSERT_EQ(r.trajectory.obstacle_centers[o].size(), full.trajectory.obstacle_centers[o].size());
         for (std::size_t k = 0; k < r.trajectory.obstacle_centers[o].size(); ++k)
           ASSERT_EQ(r.trajectory.obstacle_centers[o][k], full.trajectory.obstacle_centers[o][k])
-              << to_string(v) << " obstacle " << o << " step " << k;
+              << v.name << " obstacle " << o << " step " << k;
       }
       for (std::size_t i = 1; i < instance.aux.size() + 1; ++i) EXPECT_EQ(r.trajectory.p[i][0], instance.aux[i - 1].start);
     }
@@ -92,8 +92,8 @@ TEST_F(RandomFamily, EveryVariantOfASeedFliesTheSameInstanceAtEveryStep) {
 
 TEST_F(RandomFamily, ThreadCountDoesNotChangeARun) {
   const Scenario family = load_scenario(short_family("forest", 40).string() + "[density=0.008]");
-  const RunResult one = simulate(family, Variant::kFull, 3, 1, small_config());
-  const RunResult two = simulate(family, Variant::kFull, 3, 2, small_config());
+  const RunResult one = simulate(family, parse_builtin_variant("full"), 3, 1, small_config());
+  const RunResult two = simulate(family, parse_builtin_variant("full"), 3, 2, small_config());
   ASSERT_EQ(one.trajectory.p.size(), two.trajectory.p.size());
   for (std::size_t i = 0; i < one.trajectory.p.size(); ++i) EXPECT_EQ(one.trajectory.p[i], two.trajectory.p[i]);
   EXPECT_EQ(one.trajectory.obstacle_centers, two.trajectory.obstacle_centers);
@@ -108,7 +108,7 @@ TEST_F(RandomFamily, ShardsGiveTheRecordsOfTheWholeSweep) {
   SweepSpec spec;
   spec.scenarios = expand_scenario_params({short_family("forest", 30).string()}, {"density=0.002,0.008"});
   ASSERT_EQ(spec.scenarios.size(), 2u);
-  spec.variants = {Variant::kNoLos, Variant::kFull};
+  spec.variants = {parse_builtin_variant("no_los"), parse_builtin_variant("full")};
   spec.seeds = 3;
   spec.threads = 2;
   spec.progress = false;
@@ -170,11 +170,11 @@ TEST_F(RandomFamily, SampleIsDeterministicAndItsInstanceReplaysTheSeed) {
   const Scenario instance = load_scenario(a.string());
   EXPECT_EQ(instance.family, nullptr);
   EXPECT_EQ(instance.name, "forest_seed4");
-  for (Variant v : {Variant::kFull, Variant::kNoLos}) {
+  for (const VariantSpec& v : {parse_builtin_variant("full"), parse_builtin_variant("no_los")}) {
     const RunResult from_file = simulate(instance, v, 4, 1, small_config());
     const RunResult from_family = simulate(load_scenario(family), v, 4, 1, small_config());
-    EXPECT_EQ(from_file.trajectory.p, from_family.trajectory.p) << to_string(v);
-    EXPECT_EQ(from_file.trajectory.v, from_family.trajectory.v) << to_string(v);
+    EXPECT_EQ(from_file.trajectory.p, from_family.trajectory.p) << v.name;
+    EXPECT_EQ(from_file.trajectory.v, from_family.trajectory.v) << v.name;
     EXPECT_EQ(from_file.trajectory.obstacle_centers, from_family.trajectory.obstacle_centers);
     EXPECT_EQ(from_file.trajectory.obstacle_radius, from_family.trajectory.obstacle_radius);
   }

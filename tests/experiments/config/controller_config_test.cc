@@ -189,10 +189,10 @@ TEST(ControllerConfig, SamplerOverridesFollowTheFilesRules) {
 
 TEST(ControllerConfig, VariantOverrideIsWhatARunRecords) {
   const ControllerConfig base;
-  EXPECT_EQ(effective_config(base, Variant::kPaperLos).thc.los_margin, thc::LosMargin::kPaper);
-  EXPECT_EQ(config_hash(effective_config(base, Variant::kFull)), config_hash(base));
-  EXPECT_EQ(config_hash(effective_config(base, Variant::kNoLos)), config_hash(base));  // tasks are the variant's
-  EXPECT_NE(config_hash(effective_config(base, Variant::kPaperLos)), config_hash(base));
+  EXPECT_EQ(effective_config(base, parse_builtin_variant("paper_los")).thc.los_margin, thc::LosMargin::kPaper);
+  EXPECT_EQ(config_hash(effective_config(base, parse_builtin_variant("full"))), config_hash(base));
+  EXPECT_EQ(config_hash(effective_config(base, parse_builtin_variant("no_los"))), config_hash(base));  // tasks are the variant's
+  EXPECT_NE(config_hash(effective_config(base, parse_builtin_variant("paper_los"))), config_hash(base));
 }
 
 struct BadFile {

@@ -25,19 +25,19 @@ ControllerConfig small_config() { return test::small_config(256, 20); }
 
 TEST(ClosedLoop, SameSeedGivesByteIdenticalTrajectoryForOneAndTwoThreads) {
   const Scenario s = shortened("s2_flying_obstacles", 60);
-  for (Variant v : {Variant::kFull, Variant::kPid}) {
+  for (const VariantSpec& v : {parse_builtin_variant("full"), parse_builtin_variant("pid")}) {
     const RunResult a = simulate(s, v, 7, 1, small_config());
     const RunResult b = simulate(s, v, 7, 2, small_config());
-    EXPECT_EQ(trajectory_json(s, v, 7, a).dump(), trajectory_json(s, v, 7, b).dump()) << to_string(v);
+    EXPECT_EQ(trajectory_json(s, v, 7, a).dump(), trajectory_json(s, v, 7, b).dump()) << v.name;
   }
 }
 
 TEST(ClosedLoop, DifferentSeedsDiffer) {
   const Scenario s = shortened("s1_trees", 40);
-  const RunResult a = simulate(s, Variant::kFull, 1, 2, small_config());
-  const RunResult b = simulate(s, Variant::kFull, 2, 2, small_config());
-  EXPECT_NE(trajectory_json(s, Variant::kFull, 1, a)["uavs"].dump(),
-            trajectory_json(s, Variant::kFull, 1, b)["uavs"].dump());
+  const RunResult a = simulate(s, parse_builtin_variant("full"), 1, 2, small_config());
+  const RunResult b = simulate(s, parse_builtin_variant("full"), 2, 2, small_config());
+  EXPECT_NE(trajectory_json(s, parse_builtin_variant("full"), 1, a)["uavs"].dump(),
+            trajectory_json(s, parse_builtin_variant("full"), 1, b)["uavs"].dump());
 }
 
 TEST(ClosedLoop, ThreeAuxUavsRunAndTakeDistinctViews) {
@@ -49,7 +49,7 @@ TEST(ClosedLoop, ThreeAuxUavsRunAndTakeDistinctViews) {
   doc["aux"].push_back(third);
   const Scenario s = parse_scenario(doc.dump(), "three_aux");
   ASSERT_EQ(s.aux.size(), 3u);
-  const RunResult r = simulate(s, Variant::kFull, 3, 2, small_config());
+  const RunResult r = simulate(s, parse_builtin_variant("full"), 3, 2, small_config());
   ASSERT_EQ(r.trajectory.p.size(), 4u);
   ASSERT_EQ(r.metrics.aux.size(), 3u);
   const auto& last = r.trajectory.p;
@@ -62,8 +62,8 @@ TEST(ClosedLoop, ThreeAuxUavsRunAndTakeDistinctViews) {
 
 TEST(ClosedLoop, TrajectoryFileFollowsTheContract) {
   const Scenario s = shortened("s1_trees", 30);
-  const RunResult r = simulate(s, Variant::kNoLos, 1, 1, small_config());
-  const json t = trajectory_json(s, Variant::kNoLos, 1, r);
+  const RunResult r = simulate(s, parse_builtin_variant("no_los"), 1, 1, small_config());
+  const json t = trajectory_json(s, parse_builtin_variant("no_los"), 1, r);
   EXPECT_EQ(t["schema"], "sightline.trajectory/1");
   EXPECT_EQ(t["t"].size(), 31u);
   EXPECT_EQ(t["uavs"][0]["role"], "main");
@@ -71,7 +71,7 @@ TEST(ClosedLoop, TrajectoryFileFollowsTheContract) {
   EXPECT_EQ(t["uavs"][1]["occluded"].size(), 31u);
   EXPECT_EQ(t["uavs"][2]["intersection_volume_m3"].size(), 31u);
   EXPECT_EQ(t["obstacles"][0]["c"].size(), 31u);
-  const json m = metrics_json(s, Variant::kNoLos, 1, r);
+  const json m = metrics_json(s, parse_builtin_variant("no_los"), 1, r);
   EXPECT_EQ(m["schema"], "sightline.metrics/1");
   EXPECT_EQ(m["variant"], "no_los");
   EXPECT_TRUE(m["control_step_ms"].contains("mean"));
@@ -85,12 +85,12 @@ TEST(ClosedLoop, AuxUavsSettleWhileTheMainUavHoversAtItsLastWaypoint) {
   doc["main"]["waypoints"] = json::array({doc["main"]["start"]});
   for (auto& o : doc["obstacles"]) o["center"][2] = 20.0;  // out of every cone and path
   const Scenario s = parse_scenario(doc.dump(), "hover");
-  for (Variant v : {Variant::kFull, Variant::kPid}) {
+  for (const VariantSpec& v : {parse_builtin_variant("full"), parse_builtin_variant("pid")}) {
     const RunResult r = simulate(s, v, 1, 1, small_config());
     for (std::size_t i = 1; i < r.trajectory.p.size(); ++i) {
       double last_100_steps_m = 0.0;
       for (int k = 200; k < s.steps; ++k) last_100_steps_m += (r.trajectory.p[i][k + 1] - r.trajectory.p[i][k]).norm();
-      EXPECT_LT(last_100_steps_m, 1.0) << to_string(v) << " aux" << i;
+      EXPECT_LT(last_100_steps_m, 1.0) << v.name << " aux" << i;
     }
   }
 }
@@ -103,19 +103,19 @@ TEST(ClosedLoop, AuxUavSettlesAtTheEdgeOfAViewpointsShadow) {
   json doc = builtin_doc("s1_trees");
   doc["steps"] = 600;  // the main UAV reaches its last waypoint at about step 370
   const Scenario s = parse_scenario(doc.dump(), "s1_trees");
-  for (Variant v : {Variant::kFull, Variant::kPid}) {
+  for (const VariantSpec& v : {parse_builtin_variant("full"), parse_builtin_variant("pid")}) {
     const RunResult r = simulate(s, v, 1, 1, small_config());
     double last_50_steps_m = 0.0;
     for (int k = s.steps - 50; k < s.steps; ++k) last_50_steps_m += (r.trajectory.p[1][k + 1] - r.trajectory.p[1][k]).norm();
-    EXPECT_LT(last_50_steps_m, 1.5) << to_string(v);
-    EXPECT_EQ(r.metrics.occluded_percent, 0.0) << to_string(v);
+    EXPECT_LT(last_50_steps_m, 1.5) << v.name;
+    EXPECT_EQ(r.metrics.occluded_percent, 0.0) << v.name;
   }
 }
 
 // Every UAV's commands are recorded once per step, and their smoothness is what the metrics say.
 TEST(ClosedLoop, RecordsEveryCommandForTheSmoothnessMetrics) {
   const Scenario s = shortened("s1_trees", 50);
-  const RunResult r = simulate(s, Variant::kFull, 1, 2, small_config());
+  const RunResult r = simulate(s, parse_builtin_variant("full"), 1, 2, small_config());
   ASSERT_EQ(r.trajectory.u.size(), r.trajectory.p.size());
   for (std::size_t i = 0; i < r.trajectory.u.size(); ++i) {
     const std::vector<Vec3>& u = r.trajectory.u[i];

@@ -146,13 +146,13 @@ ControllerConfig small_config() { return test::small_config(128, 16); }
 TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
   const Scenario s = short_s1(25);
   DiagnosticsCollector one(3, s.dt), three(3, s.dt);
-  const RunResult a = simulate(s, Variant::kFull, 4, 1, small_config(), &one);
-  const RunResult b = simulate(s, Variant::kFull, 4, 3, small_config(), &three);
-  const RunResult off = simulate(s, Variant::kFull, 4, 2, small_config());
+  const RunResult a = simulate(s, parse_builtin_variant("full"), 4, 1, small_config(), &one);
+  const RunResult b = simulate(s, parse_builtin_variant("full"), 4, 3, small_config(), &three);
+  const RunResult off = simulate(s, parse_builtin_variant("full"), 4, 2, small_config());
   EXPECT_EQ(one.jsonl(), three.jsonl());
-  const std::string traj = trajectory_json(s, Variant::kFull, 4, off).dump();
-  EXPECT_EQ(trajectory_json(s, Variant::kFull, 4, a).dump(), traj);
-  EXPECT_EQ(trajectory_json(s, Variant::kFull, 4, b).dump(), traj);
+  const std::string traj = trajectory_json(s, parse_builtin_variant("full"), 4, off).dump();
+  EXPECT_EQ(trajectory_json(s, parse_builtin_variant("full"), 4, a).dump(), traj);
+  EXPECT_EQ(trajectory_json(s, parse_builtin_variant("full"), 4, b).dump(), traj);
 
   std::istringstream in(one.jsonl());
   std::string line;
@@ -188,7 +188,7 @@ TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
 TEST(Diagnostics, AVariantsDroppedTaskIsNotInTheStack) {
   const Scenario s = short_s1(3);
   DiagnosticsCollector d(0, s.dt);
-  simulate(s, Variant::kNoLos, 1, 1, small_config(), &d);
+  simulate(s, parse_builtin_variant("no_los"), 1, 1, small_config(), &d);
   std::istringstream in(d.jsonl());
   std::string line;
   for (int lines = 0; std::getline(in, line); ++lines) {
@@ -202,7 +202,7 @@ TEST(Diagnostics, AVariantsDroppedTaskIsNotInTheStack) {
 TEST(Diagnostics, PidVariantHasNoSamplerState) {
   const Scenario s = short_s1(5);
   DiagnosticsCollector d(0, s.dt);
-  simulate(s, Variant::kPid, 1, 1, small_config(), &d);
+  simulate(s, parse_builtin_variant("pid"), 1, 1, small_config(), &d);
   std::istringstream in(d.jsonl());
   std::string line;
   int lines = 0;

@@ -30,15 +30,15 @@ ControllerConfig with_perception(const json& section) {
 
 TEST(SensedObstacles, PerfectSensingIsTheLoopWithoutPerception) {
   const Scenario s = shortened("s2_flying_obstacles", 80);
-  const RunResult plain = simulate(s, Variant::kFull, 3, 2, test::small_config(256, 20));
+  const RunResult plain = simulate(s, parse_builtin_variant("full"), 3, 2, test::small_config(256, 20));
   EXPECT_TRUE(plain.beliefs.empty());
   // Keys that matter only for imperfect sensing change nothing while sensing is perfect.
   const RunResult perfect = simulate(
-      s, Variant::kFull, 3, 2,
+      s, parse_builtin_variant("full"), 3, 2,
       with_perception({{"range_m", nullptr}, {"inflation_sd", 3}, {"track_memory_s", 2}, {"shared", true}}));
   EXPECT_TRUE(perfect.beliefs.empty());
-  EXPECT_EQ(trajectory_json(s, Variant::kFull, 3, plain).dump(), trajectory_json(s, Variant::kFull, 3, perfect).dump());
-  EXPECT_FALSE(trajectory_json(s, Variant::kFull, 3, plain)["uavs"][1].contains("believed_obstacles"));
+  EXPECT_EQ(trajectory_json(s, parse_builtin_variant("full"), 3, plain).dump(), trajectory_json(s, parse_builtin_variant("full"), 3, perfect).dump());
+  EXPECT_FALSE(trajectory_json(s, parse_builtin_variant("full"), 3, plain)["uavs"][1].contains("believed_obstacles"));
   for (const AuxMetrics& a : plain.metrics.aux) {
     EXPECT_EQ(a.believed_clear_occluded_percent, 0.0);
     EXPECT_EQ(a.missed_obstacle_steps, 0);
@@ -50,14 +50,14 @@ TEST(SensedObstacles, NoisySensingIsTheSameForOneAndTwoThreads) {
   const ControllerConfig c = with_perception(
       {{"position_sd_m", 0.5}, {"position_sd_per_m", 0.05}, {"detection_probability", 0.8}, {"miss_burst_s", 0.5},
        {"radius_sd_m", 0.1}, {"track_memory_s", 0.3}, {"inflation_sd", 1}});
-  const RunResult a = simulate(s, Variant::kFull, 7, 1, c);
-  const RunResult b = simulate(s, Variant::kFull, 7, 2, c);
+  const RunResult a = simulate(s, parse_builtin_variant("full"), 7, 1, c);
+  const RunResult b = simulate(s, parse_builtin_variant("full"), 7, 2, c);
   ASSERT_FALSE(a.beliefs.empty());
-  const json ja = trajectory_json(s, Variant::kFull, 7, a);
-  EXPECT_EQ(ja.dump(), trajectory_json(s, Variant::kFull, 7, b).dump());
+  const json ja = trajectory_json(s, parse_builtin_variant("full"), 7, a);
+  EXPECT_EQ(ja.dump(), trajectory_json(s, parse_builtin_variant("full"), 7, b).dump());
   ASSERT_TRUE(ja["uavs"][1].contains("believed_obstacles"));
   EXPECT_EQ(ja["uavs"][1]["believed_obstacles"].size(), static_cast<std::size_t>(s.steps + 1));
-  EXPECT_EQ(metrics_json(s, Variant::kFull, 7, a)["uavs"].dump(), metrics_json(s, Variant::kFull, 7, b)["uavs"].dump());
+  EXPECT_EQ(metrics_json(s, parse_builtin_variant("full"), 7, a)["uavs"].dump(), metrics_json(s, parse_builtin_variant("full"), 7, b)["uavs"].dump());
 }
 
 // Common random numbers: every variant of a seed starts from the same states and so senses
@@ -65,9 +65,9 @@ TEST(SensedObstacles, NoisySensingIsTheSameForOneAndTwoThreads) {
 TEST(SensedObstacles, VariantsOfOneSeedShareTheSensingNoise) {
   const Scenario s = shortened("s1_trees", 30);
   const ControllerConfig c = with_perception({{"position_sd_m", 0.5}, {"detection_probability", 0.8}});
-  const RunResult full = simulate(s, Variant::kFull, 4, 2, c);
-  const RunResult no_los = simulate(s, Variant::kNoLos, 4, 2, c);
-  const RunResult other_seed = simulate(s, Variant::kFull, 5, 2, c);
+  const RunResult full = simulate(s, parse_builtin_variant("full"), 4, 2, c);
+  const RunResult no_los = simulate(s, parse_builtin_variant("no_los"), 4, 2, c);
+  const RunResult other_seed = simulate(s, parse_builtin_variant("full"), 5, 2, c);
   for (std::size_t a = 0; a < full.beliefs.size(); ++a) {
     const Belief& x = full.beliefs[a][0];
     const Belief& y = no_los.beliefs[a][0];
@@ -81,8 +81,8 @@ TEST(SensedObstacles, VariantsOfOneSeedShareTheSensingNoise) {
 // clear, and the true-obstacle metrics show what that costs.
 TEST(SensedObstacles, ARangeShorterThanEveryObstacleBlindsTheController) {
   const Scenario s = shortened("s1_trees", 250);
-  const RunResult seeing = simulate(s, Variant::kFull, 1, 2, test::small_config(256, 20));
-  const RunResult blind = simulate(s, Variant::kFull, 1, 2, with_perception({{"range_m", 0.01}}));
+  const RunResult seeing = simulate(s, parse_builtin_variant("full"), 1, 2, test::small_config(256, 20));
+  const RunResult blind = simulate(s, parse_builtin_variant("full"), 1, 2, with_perception({{"range_m", 0.01}}));
   const Trajectory& tr = blind.trajectory;
   double blind_occluded = 0, seeing_occluded = 0;
   for (std::size_t a = 0; a < blind.beliefs.size(); ++a) {
@@ -109,7 +109,7 @@ TEST(SensedObstacles, ARangeShorterThanEveryObstacleBlindsTheController) {
 
 TEST(SensedObstacles, MissedObstaclesAreCountedAgainstTheTruth) {
   const Scenario s = shortened("s1_trees", 100);
-  const RunResult r = simulate(s, Variant::kFull, 2, 2, with_perception({{"detection_probability", 0.5}}));
+  const RunResult r = simulate(s, parse_builtin_variant("full"), 2, 2, with_perception({{"detection_probability", 0.5}}));
   const Trajectory& tr = r.trajectory;
   for (std::size_t a = 0; a < r.beliefs.size(); ++a) {
     int missed = 0;
@@ -134,7 +134,7 @@ TEST(SensedObstacles, AShapeSeenThroughNoiseIsOneTask1Row) {
   const ControllerConfig noisy = with_perception({{"position_sd_m", 0.05}});
   for (const ControllerConfig* c : {&perfect, &noisy}) {
     DiagnosticsCollector diagnostics(0, s.dt);
-    const RunResult r = simulate(s, Variant::kFull, 1, 2, *c, &diagnostics);
+    const RunResult r = simulate(s, parse_builtin_variant("full"), 1, 2, *c, &diagnostics);
     EXPECT_EQ(r.beliefs.empty(), c != &noisy);
     // One row at most for the wall, the other two UAVs and the six walls of the world.
     std::size_t most = 0;
@@ -152,7 +152,7 @@ TEST(SensedObstacles, ABurstTheScenarioStepCannotRealiseIsRefusedBeforeTheRun) {
   const Scenario s = shortened("s1_trees", 10);
   const ControllerConfig c = with_perception({{"detection_probability", 0.8}, {"miss_burst_s", 0.05}});
   EXPECT_THROW(check_flyable(c, s), InputError);
-  EXPECT_THROW(simulate(s, Variant::kFull, 1, 1, c), InputError);
+  EXPECT_THROW(simulate(s, parse_builtin_variant("full"), 1, 1, c), InputError);
 }
 
 }  // namespace

@@ -31,18 +31,18 @@ TEST(TaskStack, ThePapersOrderIsTheDefaultAndAnotherOrderFliesDifferently) {
   const Scenario s = load_scenario("s1_trees");
   const ControllerConfig defaults = test::small_config(64, 15);
   EXPECT_EQ(defaults.thc.task_order, thc::paper_task_order());
-  const RunResult base = simulate(s, Variant::kFull, 3, 1, defaults);
+  const RunResult base = simulate(s, parse_builtin_variant("full"), 3, 1, defaults);
   const ControllerConfig paper = with_order({"collision", "distance", "los", "reach"});
-  EXPECT_TRUE(same_flight(simulate(s, Variant::kFull, 3, 1, paper), base));
+  EXPECT_TRUE(same_flight(simulate(s, parse_builtin_variant("full"), 3, 1, paper), base));
   // LoS above distance: the aux UAVs fly otherwise; the main UAV (collision and reach only) not.
   const ControllerConfig los_first = with_order({"collision", "los", "distance", "reach"});
   EXPECT_EQ(los_first.thc.task_order,
             (thc::TaskStack{TaskId::kCollision, TaskId::kLos, TaskId::kDistance, TaskId::kReach}));
-  const RunResult reordered = simulate(s, Variant::kFull, 3, 1, los_first);
+  const RunResult reordered = simulate(s, parse_builtin_variant("full"), 3, 1, los_first);
   EXPECT_FALSE(same_flight(reordered, base));
   EXPECT_EQ(reordered.trajectory.p[0], base.trajectory.p[0]);
   // A variant drops its task from the configured order: no_los under either order flies alike.
-  EXPECT_TRUE(same_flight(simulate(s, Variant::kNoLos, 3, 1, los_first), simulate(s, Variant::kNoLos, 3, 1, defaults)));
+  EXPECT_TRUE(same_flight(simulate(s, parse_builtin_variant("no_los"), 3, 1, los_first), simulate(s, parse_builtin_variant("no_los"), 3, 1, defaults)));
 }
 
 TEST(TaskStack, ReachAboveATaskLeavesItNothing) {

@@ -44,8 +44,8 @@ class Replay : public ::testing::Test {
     c.pic.samples = 64;
     c.pic.horizon = 10;
     DiagnosticsCollector d(2, s.dt);
-    const RunResult r = simulate(s, Variant::kNoLos, 1, 1, c, &d);
-    trajectory_ = trajectory_json(s, Variant::kNoLos, 1, r);
+    const RunResult r = simulate(s, parse_builtin_variant("no_los"), 1, 1, c, &d);
+    trajectory_ = trajectory_json(s, parse_builtin_variant("no_los"), 1, r);
     write(run() / "trajectory.json", trajectory_.dump());
     write(run() / "diagnostics.jsonl", d.jsonl());
   }

@@ -61,7 +61,7 @@ TEST(Sweep, TablesAgreeWithTheRuns) {
   const SweepSpec spec = tiny_spec(dir);
   run_sweep(spec);
   const auto records = read_run_records(spec.out / "runs.jsonl", false);
-  ASSERT_EQ(records.size(), 2u * all_variants().size() * 2u);
+  ASSERT_EQ(records.size(), 2u * builtin_variants().size() * 2u);
   const json los = json::parse(read_file(spec.out / "table_los.json"));
   const json pic = json::parse(read_file(spec.out / "table_pic.json"));
   int checked = 0;
@@ -104,7 +104,7 @@ TEST(Sweep, EveryAuxUavHasItsRowsInEveryPerUavTable) {
   }
   SweepSpec spec = tiny_spec(dir);
   spec.scenarios = {(dir / "s1_trees_three_aux.json").string()};
-  spec.variants = {Variant::kFull, Variant::kNoDistance, Variant::kPid};
+  spec.variants = {parse_builtin_variant("full"), parse_builtin_variant("no_distance"), parse_builtin_variant("pid")};
   run_sweep(spec);
   const auto uav_metrics = [](const json& table) {
     std::set<std::pair<std::string, std::string>> out;
@@ -187,7 +187,7 @@ TEST(Sweep, ResumedSweepGivesIdenticalTables) {
   spec.threads = 1;  // a different schedule must not matter either
   run_sweep(spec);
   const auto records = read_run_records(runs, false);
-  EXPECT_EQ(records.size(), 4u * all_variants().size());  // nothing lost, nothing twice
+  EXPECT_EQ(records.size(), 4u * builtin_variants().size());  // nothing lost, nothing twice
   const std::string again = read_file(spec.out / "table_los.json") + read_file(spec.out / "table_distance.json") +
                             read_file(spec.out / "table_pic.json") + read_file(spec.out / "report.md");
   EXPECT_EQ(tables, again);
@@ -297,7 +297,7 @@ void expect_refused(const std::function<void()>& call, const fs::path& runs, con
 SweepSpec one_cell_spec(const fs::path& dir) {
   SweepSpec spec = tiny_spec(dir);
   spec.scenarios.resize(1);
-  spec.variants = {Variant::kFull, Variant::kPaperLos};
+  spec.variants = {parse_builtin_variant("full"), parse_builtin_variant("paper_los")};
   spec.seeds = 1;
   return spec;
 }
