@@ -57,7 +57,9 @@ def read(path):
 
 
 def metrics(record):
-    return {k: v for k, v in record.items() if k not in UNCOMPARED and k not in KEY and isinstance(v, (int, float))}
+    """The record's numbers: its metrics (a mark such as random_family is a boolean, not one)."""
+    return {k: v for k, v in record.items()
+            if k not in UNCOMPARED and k not in KEY and isinstance(v, (int, float)) and not isinstance(v, bool)}
 
 
 def compare(before, after):

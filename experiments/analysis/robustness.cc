@@ -57,7 +57,7 @@ json build_robustness_table(const std::vector<RunRecord>& records, const Study& 
   std::vector<RunRecord> family_runs;
   std::set<std::string> families;
   for (const auto& r : records)
-    if (r.instance_redraws) {
+    if (r.random_family) {
       family_runs.push_back(r);
       families.insert(r.scenario);
     }
@@ -115,7 +115,7 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   std::map<std::string, std::pair<int, int>> redraws;  // family -> (sum, max) over its runs' instances
   std::map<std::string, std::set<std::uint64_t>> seeds;
   for (const auto& r : records)
-    if (r.instance_redraws && seeds[r.scenario].insert(r.seed).second) {
+    if (r.random_family && r.instance_redraws && seeds[r.scenario].insert(r.seed).second) {
       auto& [sum, max] = redraws[r.scenario];
       sum += *r.instance_redraws;
       max = std::max(max, *r.instance_redraws);
@@ -129,7 +129,7 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   std::map<std::string, std::map<std::string, std::pair<int, int>>> collided;  // family -> variant -> (steps, runs)
   for (const auto& r : records) {
     const int states = static_cast<int>(r.metric("", "collisions").value_or(0));
-    if (r.instance_redraws && states > 0) {
+    if (r.random_family && states > 0) {
       auto& [steps, runs] = collided[r.scenario][r.variant];
       steps += states;
       ++runs;
@@ -147,7 +147,7 @@ std::string render_robustness(const json& robustness, const std::vector<RunRecor
   std::map<std::string, std::map<std::string, std::pair<double, int>>> disagree;  // family -> variant -> (sum, runs)
   std::set<std::string> with_shapes;
   for (const auto& r : records) {
-    if (!r.instance_redraws) continue;
+    if (!r.random_family) continue;
     double steps = 0;
     for (std::size_t i = 1; i < r.uavs.size(); ++i) steps += r.metric(uav_name(static_cast<int>(i)), "sphere_set_disagreement_steps").value_or(0);
     auto& [sum, runs] = disagree[r.scenario][r.variant];

@@ -21,7 +21,7 @@ using Groups = std::map<std::pair<std::string, std::string>, std::vector<const R
 Groups group_records(const std::vector<RunRecord>& records) {
   Groups groups;
   for (const auto& r : records)
-    if (!r.instance_redraws) groups[{r.scenario, r.variant}].push_back(&r);
+    if (!r.random_family) groups[{r.scenario, r.variant}].push_back(&r);
   for (auto& [key, rs] : groups)
     std::sort(rs.begin(), rs.end(), [](const RunRecord* a, const RunRecord* b) { return a->seed < b->seed; });
   return groups;

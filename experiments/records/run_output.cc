@@ -128,6 +128,7 @@ nlohmann::json metrics_json(const Scenario& scenario, const VariantSpec& variant
   };
   for (const MetricRow& row : metric_table())
     if (row.scope == MetricScope::kRun) put(j, row, row.of(m, 0));
+  j["random_family"] = scenario.family != nullptr;
   if (run.instance_redraws) j["instance_redraws"] = *run.instance_redraws;
   nlohmann::json uavs = nlohmann::json::array();
   for (std::size_t i = 0; i < m.path_length_m.size(); ++i) {

@@ -51,6 +51,7 @@ json RunRecord::to_json() const {
   RunRecord copy = *this;
   for (const char* h : kHashes)
     if (std::string(h) != "study_hash" || !study_hash.empty()) r[h] = *hash_field(copy, h);
+  r["random_family"] = random_family;
   if (instance_redraws) r["instance_redraws"] = *instance_redraws;
   // A metric a record built in code leaves unset is 0, as a value-initialised field would be.
   const auto at = [](const std::map<std::string, double>& values, const char* name) {
@@ -115,6 +116,11 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
     return r.integer(r.require(doc, "", key), std::string("/") + key, 0, std::numeric_limits<int>::max());
   };
   if (doc.contains("instance_redraws")) out.instance_redraws = count("instance_redraws");
+  out.random_family = out.instance_redraws.has_value();
+  if (const json* family = r.find(doc, "random_family")) {
+    if (!family->is_boolean()) r.fail("/random_family", "expected true or false", *family);
+    out.random_family = family->get<bool>();
+  }
   const auto value = [&](const MetricRow& row, const std::string& key) -> double {
     if (row.added_later && !doc.contains(key)) return 0;
     return row.integer ? count(key.c_str()) : number(key);
@@ -147,6 +153,7 @@ RunRecord make_run_record(const Scenario& scenario, const std::string& variant, 
   r.base_config_hash = config_hash(base);
   r.config_hash = config_hash(run.config);
   r.scenario_hash = scenario_hash(scenario);
+  r.random_family = scenario.family != nullptr;
   r.instance_redraws = run.instance_redraws;
   r.uavs.resize(m.path_length_m.size());
   for (const MetricRow& row : metric_table()) {

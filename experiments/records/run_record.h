@@ -25,6 +25,9 @@ struct RunRecord {
   std::string config_hash;       ///< the effective configuration
   std::string scenario_hash;
   std::string study_hash;        ///< the study the run belongs to ("" for a sweep without one)
+  /// A random family's run (its instance drawn by seed), written as `random_family`; records
+  /// written before the field existed are a family's when they hold instance_redraws.
+  bool random_family = false;
   /// A random family's run: the draws rejected before its instance; empty for a fixed scenario.
   std::optional<int> instance_redraws;
   /// The run's metrics of the metric table (experiments/records/metric_table.h) by name: the

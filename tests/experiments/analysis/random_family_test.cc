@@ -130,6 +130,12 @@ TEST_F(RandomFamily, ShardsGiveTheRecordsOfTheWholeSweep) {
       ASSERT_TRUE(whole.count(key)) << key;
       EXPECT_EQ(strip(r), whole.at(key)) << key;
       EXPECT_TRUE(r.contains("instance_redraws"));
+      EXPECT_EQ(r.at("random_family"), true);  // the mark, not instance_redraws' presence
+      json older = r;
+      older.erase("random_family");
+      EXPECT_TRUE(RunRecord::from_json(older, "older").random_family);  // written before the mark: its redraws say
+      older["random_family"] = false;
+      EXPECT_FALSE(RunRecord::from_json(older, "marked").random_family);
       ++seen;
     }
   }
@@ -231,6 +237,7 @@ TEST(RobustnessReport, SphereSetDisagreementsForFamiliesOfShapesOnly) {
         r.scenario = family;
         r.variant = variant;
         r.seed = seed;
+        r.random_family = true;
         r.instance_redraws = 0;
         r.run["occluded_percent"] = std::string(variant) == "full" ? 0.0 : 2.0 * seed;
         r.uavs.resize(3);
