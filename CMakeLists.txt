@@ -244,6 +244,9 @@ if(SIGHTLINE_BUILD_TESTS)
   add_test(NAME docs COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs.py
            ${PROJECT_SOURCE_DIR} --cli $<TARGET_FILE:sightline>)
   add_test(NAME docs_checker COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/docs/check_docs_test.py)
+  # The rooms hold: no source loose in experiments/, the analysis reaches no controller header.
+  add_test(NAME layout COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/layout/check_layout.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME layout_checker COMMAND ${SIGHTLINE_PYTHON} ${PROJECT_SOURCE_DIR}/tests/layout/check_layout_test.py)
   # Every example of README.md and docs/ run as written, in a scratch clone of this build
   # (tests/docs/run_examples.py): it replays runs in the viewer and installs, so it waits for the
   # viewer bundle the install test moves aside.

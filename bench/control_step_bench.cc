@@ -9,7 +9,7 @@ namespace {
 
 void control_steps(benchmark::State& state, sightline::pic::Precision precision) {
   const sightline::Scenario scenario = sightline::load_scenario("s1_trees");
-  sightline::ControllerConfig config;
+  sightline::RunConfig config;
   config.pic.precision = precision;
   config.pic.samples = static_cast<int>(state.range(0));
   config.pic.horizon = static_cast<int>(state.range(1));

@@ -43,18 +43,18 @@ nlohmann::json to_json(const py::handle& value, const std::string& path) {
 
 }  // namespace
 
-ControllerConfig controller_config(const py::object& config) {
+RunConfig controller_config(const py::object& config) {
   if (config.is_none()) return {};
   SIGHTLINE_CHECK(py::isinstance<py::dict>(config), kConfigSource, ": expected a dict or None (got ",
                   shown(config), ")");
-  const ControllerConfig defaults;
+  const RunConfig defaults;
   return apply_controller_config(to_json(config, ""), kConfigSource, defaults, false);
 }
 
 pic::PicConfig with_sampler_keys(const py::object& keys, const pic::PicConfig& base, const std::string& source) {
   if (keys.is_none()) return base;
   SIGHTLINE_CHECK(py::isinstance<py::dict>(keys), source, ": expected a dict or None (got ", shown(keys), ")");
-  ControllerConfig c;
+  RunConfig c;
   c.pic = base;
   const nlohmann::json section = {{"sampler", to_json(keys, "/sampler")}};
   return apply_controller_config(section, source, c, false).pic;

@@ -12,7 +12,7 @@ namespace sightline::python {
 /// `config` of simulate and ClosedLoop: None (the defaults every table uses) or a dict in the
 /// `sightline.controller/1` schema ("schema" optional); a partial dict changes only what it
 /// names. Unknown keys and bad values throw InputError "config: <JSON path>: ...".
-ControllerConfig controller_config(const py::object& config);
+RunConfig controller_config(const py::object& config);
 /// `base` with the keys of the dict `keys` (None: none) read as a `sightline.controller/1` file's
 /// `sampler` section; errors name `source` and the JSON path.
 pic::PicConfig with_sampler_keys(const py::object& keys, const pic::PicConfig& base, const std::string& source);

@@ -126,7 +126,7 @@ class PyClosedLoop {
   const Scenario scenario_;
   const VariantSpec variant_;
   const std::uint64_t seed_;
-  const ControllerConfig config_;
+  const RunConfig config_;
   std::unique_ptr<ClosedLoop> loop_;
   std::mutex mutex_;
   double step_ms_sum_ = 0, step_ms_max_ = 0;
@@ -165,7 +165,7 @@ void bind_simulation(py::module_& m) {
         const VariantSpec& v = variant_arg(variant);
         const std::uint64_t sd = seed_arg(seed);
         const int n = threads_arg(threads);
-        const ControllerConfig c = controller_config(config);
+        const RunConfig c = controller_config(config);
         RunResult result;
         {
           py::gil_scoped_release released;

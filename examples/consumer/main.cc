@@ -20,7 +20,7 @@ int main() {
               << ", first control " << sampler->first_control().transpose() << "\n";
 
     const Scenario scenario = load_scenario(std::string(CONSUMER_SCENARIO_DIR) + "/s1_trees.json");
-    ControllerConfig config;
+    RunConfig config;
     config.pic.samples = 256;
     ClosedLoop loop(scenario, parse_builtin_variant("full"), 1, 2, config);
     constexpr int kSteps = 20;

@@ -10,7 +10,7 @@
 #include "core/error.h"
 #include "core/json_reader.h"
 #include "experiments/analysis/tables.h"
-#include "experiments/records/run_output.h"
+#include "experiments/records/run_record.h"
 
 namespace sightline {
 namespace {
@@ -60,7 +60,7 @@ std::vector<std::string> baseline_candidates(const PooledBlock& b, const Study& 
   json wanted = b.baseline;
   for (const std::string& f : b.match) wanted[f] = level.at(f);
   std::vector<std::string> out;
-  for (const VariantSpec& v : study.variants)
+  for (const StudyVariant& v : study.variants)
     if (has_values(levels.at(v.name), wanted)) out.push_back(v.name);
   return out;
 }
@@ -206,10 +206,10 @@ void render_findings(std::ostringstream& md, const json& pooled, const json& row
 
 }  // namespace
 
-json factor_levels(const Study& study, const std::function<json(const VariantSpec&)>& config_of) {
+json factor_levels(const Study& study, const std::function<json(const StudyVariant&)>& config_of) {
   json out = json::object();
   std::map<std::string, bool> resolved;
-  for (const VariantSpec& v : study.variants) {
+  for (const StudyVariant& v : study.variants) {
     json values = json::object();
     const json config = config_of(v);
     for (const StudyFactor& f : study.factors) {
@@ -222,7 +222,7 @@ json factor_levels(const Study& study, const std::function<json(const VariantSpe
           break;
         }
         case StudyFactor::Source::kBuiltIn:
-          values[f.name] = v.from.empty() ? v.name : v.from;
+          values[f.name] = v.built_in;
           break;
         case StudyFactor::Source::kGiven: {
           const json* given = study.given_factors.contains(v.name) && study.given_factors.at(v.name).contains(f.name)
@@ -245,7 +245,7 @@ json factor_levels(const Study& study, const std::function<json(const VariantSpe
 
 std::vector<std::string> block_levels(const PooledBlock& block, const Study& study, const json& levels) {
   std::vector<std::string> out;
-  for (const VariantSpec& v : study.variants) {
+  for (const StudyVariant& v : study.variants) {
     const json& mine = levels.at(v.name);
     bool in = true;
     if (!block.only.is_null())
@@ -271,7 +271,7 @@ void check_pooled(const Study& study, const json& levels) {
     if (mine.empty()) r.fail(b.path + "/only", "selects no variant of the study", b.only);
     if (!b.baseline.is_null()) {
       if (std::none_of(study.variants.begin(), study.variants.end(),
-                       [&](const VariantSpec& v) { return has_values(levels.at(v.name), b.baseline); }))
+                       [&](const StudyVariant& v) { return has_values(levels.at(v.name), b.baseline); }))
         r.fail(b.path + "/baseline", "no variant of the study has this level", b.baseline);
       for (const std::string& name : mine) {
         const std::vector<std::string> found = baseline_candidates(b, study, levels, levels.at(name));

@@ -22,7 +22,7 @@ inline constexpr const char* kPooledSchema = "sightline.pooled/1";
 /// Each variant's factor values, {variant: {factor: value}}, `config_of(v)` giving the variant's
 /// effective configuration (a sightline.controller/1 document). A pointer that resolves in no
 /// variant is an InputError naming the study file and /factors/<name>.
-nlohmann::json factor_levels(const Study& study, const std::function<nlohmann::json(const VariantSpec&)>& config_of);
+nlohmann::json factor_levels(const Study& study, const std::function<nlohmann::json(const StudyVariant&)>& config_of);
 
 /// Throws an InputError naming the study file and the block's JSON path where a block selects no
 /// variant (`only`), its baseline level is no variant's, a level's baseline is ambiguous (two

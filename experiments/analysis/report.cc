@@ -192,7 +192,7 @@ std::string render_report(const Tables& tables, const std::vector<RunRecord>& re
         "no coordinates, so obstacle and waypoint positions are ours (see "
         "`experiments/scenarios/*.json`); compare directions of effects, not absolute values.\n\n"
      << "Collision states (states at which some UAV is in contact, counted once however many are), per variant:";
-  for (const VariantSpec& v : study.variants)
+  for (const StudyVariant& v : study.variants)
     if (collisions.count(v.name))
       md << " " << v.name << " " << collisions[v.name].first << " over " << collisions[v.name].second << " runs;";
   md << " steps with a UAV outside the world box (shrunk by the UAV radius), every variant: " << outside_world

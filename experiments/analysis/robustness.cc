@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "experiments/analysis/tables.h"
-#include "experiments/records/run_output.h"
+#include "experiments/records/run_record.h"
 
 namespace sightline {
 namespace {

@@ -1,6 +1,8 @@
 // A study as data (`sightline.study/1`, docs/experiments.md, "Studies"): the scenarios, the
-// variants (built-in or derived from one), the seeds and the comparisons that make its tables
-// and report, in one file. `sightline sweep --study FILE` runs it.
+// variants (built-in or derived from one), the seeds, the comparisons that make its tables and
+// report, and its pooled blocks, in one file. This is what the analysis reads of it, with no
+// controller in sight: the file's reader, which checks each variant against the controllers,
+// is experiments/config/study_file.h, and `sightline sweep --study FILE` runs it.
 #pragma once
 
 #include <optional>
@@ -8,9 +10,6 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-
-#include "experiments/config/controller_config.h"
-#include "experiments/loop/variant.h"
 
 namespace sightline {
 
@@ -102,13 +101,23 @@ struct StudyTable {
   nlohmann::json paper = nlohmann::json::object();
 };
 
+/// A variant of the study as the analysis sees it: its name, the built-in it is or derives
+/// from, what it changes, and its spelled-out form (a built-in's name, or the derived variant
+/// with every change from its built-in: experiments/loop/variant.h, VariantSpec::to_json).
+struct StudyVariant {
+  std::string name;
+  std::string built_in;
+  std::string what;
+  nlohmann::json spec;
+};
+
 struct Study {
   std::string name;
   std::string source;  ///< the file it was read from, as messages show it
   std::string description;
   int seeds = 1;
   std::vector<StudyScenario> scenarios;
-  std::vector<VariantSpec> variants;    ///< every one resolved (built-in or derived)
+  std::vector<StudyVariant> variants;   ///< every one resolved (built-in or derived)
   std::vector<Comparison> comparisons;
   std::vector<StudyTable> tables;       ///< every table a comparison names, in first-use order
   std::vector<StudyFactor> factors;
@@ -121,7 +130,7 @@ struct Study {
   nlohmann::json levels = nlohmann::json::object();
   nlohmann::json config = nlohmann::json::object();  ///< study-wide sightline.controller/1 keys
 
-  const VariantSpec* variant(const std::string& name) const;
+  const StudyVariant* variant(const std::string& name) const;
   const StudyTable* table(const std::string& name) const;
   /// The paper's value of a row, if the study carries one.
   std::optional<double> paper_value(const std::string& table, const std::string& scenario, const std::string& uav,
@@ -134,17 +143,6 @@ struct Study {
   /// record of a sweep of this study, so that a study's analysis can change over its runs.
   std::string hash() const;
 };
-
-/// Reads a study from a file, or a built-in one by name (`paper`: experiments/studies/paper.json).
-/// Unknown keys (with a did-you-mean), wrong types, empty lists, unknown or duplicate
-/// variants, unknown tasks, metrics or reach laws, bad `config` overrides and a wrong schema
-/// throw a one-line InputError naming the file, the full JSON path and the value.
-Study load_study(const std::string& name_or_path);
-/// The same from a parsed document; `source` names it in errors.
-Study parse_study(const nlohmann::json& doc, const std::string& source);
-
-/// The folder of the built-in studies (beside the built-in scenarios), and their names.
-std::string builtin_study_dir();
 
 /// Throws InputError (naming `source` and /comparisons/i/uavs/j) when a comparison names a UAV
 /// that no scenario of the study has; `aux_counts` holds each scenario's number of aux UAVs.

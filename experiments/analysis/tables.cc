@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "experiments/records/run_output.h"
+#include "experiments/records/run_record.h"
 
 namespace sightline {
 namespace {
@@ -87,7 +87,7 @@ json table_rows(const std::string& name, const Groups& groups, const Study& stud
         named.insert(c.ablated);
       }
     std::vector<std::string> variants;
-    for (const VariantSpec& v : study.variants)
+    for (const StudyVariant& v : study.variants)
       if (named.count(v.name)) variants.push_back(v.name);
     add_rows(table, name, groups, uavs, {metrics.begin(), metrics.end()}, variants, study);
   }

@@ -25,7 +25,7 @@
 #include "experiments/replay/replay.h"
 #include "experiments/records/run_output.h"
 #include "experiments/loop/simulation.h"
-#include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "experiments/sweep/sweep.h"
 #include "experiments/sweep/tune.h"
 
@@ -55,7 +55,7 @@ struct Options {
   std::map<std::string, std::string> tune_axes;  // flag -> text
   std::vector<std::string> tune_sets;            // --set key=v1,v2 (repeatable)
   int tune_seeds = 5;
-  // PIC overrides for run and sweep (unset: ControllerConfig defaults).
+  // PIC overrides for run and sweep (unset: RunConfig defaults).
   std::optional<int> pic_samples, pic_horizon;
   std::optional<double> pic_lambda, pic_sigma, pic_ess_target, pic_smoothing;
   std::optional<std::string> pic_precision;
@@ -157,8 +157,8 @@ void add_pic_options(CLI::App* app) {
                   "Arithmetic of the PIC rollouts: double (default, the paper's tables) or float (twice the lanes)");
 }
 
-ControllerConfig controller_config() {
-  ControllerConfig c;
+RunConfig controller_config() {
+  RunConfig c;
   if (!opts.config_file.empty()) c = load_controller_config(opts.config_file);
   const SamplerOverrides flags{.samples = opts.pic_samples,
                                .horizon = opts.pic_horizon,
@@ -198,14 +198,9 @@ int cmd_run() {
   std::optional<Study> study;
   if (!opts.study_file.empty()) study = load_study(opts.study_file);
   VariantSpec variant;
-  ControllerConfig config = controller_config();
+  RunConfig config = controller_config();
   if (study) {
-    const VariantSpec* v = study->variant(opts.variant);
-    std::string names;
-    for (const VariantSpec& x : study->variants) names += (names.empty() ? "" : ", ") + x.name;
-    SIGHTLINE_CHECK(v != nullptr, "--variant: not a variant of study ", study->name, " (got '", opts.variant,
-                    "'; expected one of ", names, ")");
-    variant = *v;
+    variant = variant_spec(*study, opts.variant);
     config = study_sweep(*study, config, std::nullopt).config;
   } else {
     variant = parse_builtin_variant(opts.variant);
@@ -220,7 +215,7 @@ int cmd_run() {
                     "--rollouts: the ", variant.name, " variant's aux UAVs sample no rollouts (got ", rollouts, ")");
     diagnostics.emplace(rollouts, s.dt);
   }
-  const ControllerConfig flown = effective_config(config, variant);
+  const RunConfig flown = effective_config(config, variant);
   check_flyable(flown, s);
   if (s.family) check_flyable(flown, draw_instance(s, opts.seed));  // the instance this run flies
   prepare_output_dir(opts.out);

@@ -15,7 +15,7 @@
 
 #include "core/error.h"
 #include "experiments/records/run_output.h"
-#include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "experiments/records/run_record.h"
 #include "experiments/sweep/sweep.h"
 #include "experiments/analysis/tables.h"

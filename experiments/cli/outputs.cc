@@ -8,7 +8,7 @@
 
 #include "core/scenario.h"
 #include "experiments/analysis/pooled.h"
-#include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "experiments/cli/export_sqlite.h"
 #include "experiments/config/controller_config.h"
 #include "experiments/loop/diagnostics.h"
@@ -48,7 +48,7 @@ Example example_run() {
   doc["main"]["task_schedule"] = json::array({{{"step", 0}, {"task", "reachability"}}});
   doc["shapes"] = json::array({{{"type", "box"}, {"center", {20, 2, 2}}, {"half_extents_m", {0.5, 0.5, 0.5}}}});
   const Scenario s = parse_scenario(doc.dump(), "outputs example");
-  ControllerConfig config;
+  RunConfig config;
   config.pic.samples = 16;
   config.pic.horizon = 4;
   config.perception.position_sd_m = 0.1;

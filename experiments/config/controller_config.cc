@@ -143,7 +143,7 @@ constexpr int kIntKeys = 3;
 
 // Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
 // docs' table follow. K and H are integers stored as int: they are bound through `ints`.
-std::vector<BoundKey> bound_keys(ControllerConfig& c, double (&ints)[kIntKeys]) {
+std::vector<BoundKey> bound_keys(RunConfig& c, double (&ints)[kIntKeys]) {
   pic::PicConfig& p = c.pic;
   thc::ThcParams& t = c.thc;
   std::vector<BoundKey> out;
@@ -338,7 +338,7 @@ std::string ConfigKey::unit() const {
 }
 
 std::vector<ConfigKey> controller_config_keys() {
-  ControllerConfig c;
+  RunConfig c;
   double ints[kIntKeys];
   std::vector<ConfigKey> out;
   for (const BoundKey& b : bound_keys(c, ints)) {
@@ -359,7 +359,7 @@ std::vector<ConfigKey> controller_config_keys() {
 }
 
 std::string controller_config_keys_markdown() {
-  const ControllerConfig default_config;
+  const RunConfig default_config;
   const json defaults = controller_config_json(default_config);
   std::ostringstream md;
   md << "| key | unit | default | range | meaning |\n|---|---|---|---|---|\n";
@@ -374,8 +374,8 @@ std::string controller_config_keys_markdown() {
   return md.str();
 }
 
-json controller_config_json(const ControllerConfig& config) {
-  ControllerConfig c = config;
+json controller_config_json(const RunConfig& config) {
+  RunConfig c = config;
   double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
                            static_cast<double>(c.pic.support_points)};
   json doc = {{"schema", kControllerSchema}};
@@ -397,10 +397,10 @@ json controller_config_json(const ControllerConfig& config) {
   return doc;
 }
 
-ControllerConfig apply_controller_config(const json& doc, const std::string& source, ControllerConfig base,
+RunConfig apply_controller_config(const json& doc, const std::string& source, RunConfig base,
                                          bool require_schema, const std::string& path_prefix) {
   const Reader r(source, path_prefix);
-  ControllerConfig c = base;
+  RunConfig c = base;
   double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
                            static_cast<double>(c.pic.support_points)};
   const std::vector<BoundKey> keys = bound_keys(c, ints);
@@ -511,18 +511,18 @@ void apply_sampler_overrides(const SamplerOverrides& o, pic::PicConfig& pic,
   // Each value alone first, on a base with K = H = 1, so that its error names it; then all of
   // them at once, so that K * H is judged on the final pair and a lambda with an ess_target keeps
   // the adaptive temperature, as in a file.
-  ControllerConfig probe;
+  RunConfig probe;
   probe.pic = pic;
   probe.pic.samples = probe.pic.horizon = 1;
   for (const auto& [key, value] : sampler.items())
     apply_controller_config({{"sampler", {{key, value}}}}, source(key), probe, false);
-  ControllerConfig c;
+  RunConfig c;
   c.pic = pic;
   const std::string product = o.samples ? "samples" : "horizon";  // names K * H's failure
   pic = apply_controller_config({{"sampler", sampler}}, source(product), c, false).pic;
 }
 
-ControllerConfig load_controller_config(const std::string& path) {
+RunConfig load_controller_config(const std::string& path) {
   const std::string shown = jsonio::one_line(path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
@@ -534,13 +534,13 @@ ControllerConfig load_controller_config(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
-  const ControllerConfig defaults;
+  const RunConfig defaults;
   return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, defaults, true);
 }
 
-ControllerConfig effective_config(const ControllerConfig& config, const VariantSpec& variant) {
+RunConfig effective_config(const RunConfig& config, const VariantSpec& variant) {
   // A study checked the overrides when it was loaded; a variant built in code is checked here.
-  ControllerConfig c = variant.config.empty() ? config
+  RunConfig c = variant.config.empty() ? config
                        : variant.source.empty()
                            ? apply_controller_config(variant.config, concat("variant ", variant.name, ": config"), config, false)
                            : apply_controller_config(variant.config, variant.source, config, false, variant.path + "/config");

@@ -57,7 +57,7 @@ std::vector<ConfigKey> controller_config_keys();
 std::string controller_config_keys_markdown();
 
 /// The complete configuration as a `sightline.controller/1` document.
-nlohmann::json controller_config_json(const ControllerConfig& config);
+nlohmann::json controller_config_json(const RunConfig& config);
 
 /// Applies the keys `doc` names on top of `base`; `source` names the file (or "config") in
 /// errors. Unknown keys (with a did-you-mean), wrong types, NaN, infinity, values out of range
@@ -65,8 +65,8 @@ nlohmann::json controller_config_json(const ControllerConfig& config);
 /// The schema is required when `require_schema` (files), optional otherwise (Python dicts).
 /// Naming `lambda` without `ess_target` fixes the temperature, as `--lambda` does. `path_prefix`
 /// is where `doc` sits in a larger file (a study's "/variants/5/config"): errors name the full path.
-ControllerConfig apply_controller_config(const nlohmann::json& doc, const std::string& source,
-                                         ControllerConfig base, bool require_schema,
+RunConfig apply_controller_config(const nlohmann::json& doc, const std::string& source,
+                                         RunConfig base, bool require_schema,
                                          const std::string& path_prefix = "");
 
 /// Sampler settings given one by one (the CLI's sampler flags, the Python Sampler's keywords);
@@ -87,10 +87,10 @@ void apply_sampler_overrides(const SamplerOverrides& overrides, pic::PicConfig& 
                              const std::function<std::string(const std::string& key)>& source);
 
 /// Reads a `sightline.controller/1` file on top of the defaults.
-ControllerConfig load_controller_config(const std::string& path);
+RunConfig load_controller_config(const std::string& path);
 
 /// The configuration a run of `variant` actually uses: its `config` keys, then its own factors
 /// (e.g. `paper_los` sets the Task 3 margin mode to the paper's), on top of `config`.
-ControllerConfig effective_config(const ControllerConfig& config, const VariantSpec& variant);
+RunConfig effective_config(const RunConfig& config, const VariantSpec& variant);
 
 }  // namespace sightline

@@ -37,7 +37,7 @@ double quantile_sorted(const std::vector<double>& sorted, double q) {
 
 }  // namespace
 
-pic::PicConfig ControllerConfig::default_pic_config() {
+pic::PicConfig RunConfig::default_pic_config() {
   pic::PicConfig c;
   c.samples = 1024;
   c.dt = 0.1;
@@ -48,12 +48,12 @@ pic::PicConfig ControllerConfig::default_pic_config() {
   return c;
 }
 
-std::string ControllerConfig::where(const std::string& path) const {
+std::string RunConfig::where(const std::string& path) const {
   const auto it = key_sources.find(path);
   return it != key_sources.end() ? it->second : concat("configuration: ", path);
 }
 
-void check_flyable(const ControllerConfig& config, const Scenario& scenario) {
+void check_flyable(const RunConfig& config, const Scenario& scenario) {
   check_starts_clear(scenario, config.uav_radius_m);
   config.perception.check_step(scenario.dt, scenario.name, config.where("/perception/miss_burst_s"));
   for (const auto& [key, c] : {std::pair{"plant/drag_per_m", config.plant.drag_per_m},
@@ -68,7 +68,7 @@ void check_flyable(const ControllerConfig& config, const Scenario& scenario) {
   }
 }
 
-pic::UavModelParams ControllerConfig::default_uav_model() {
+pic::UavModelParams RunConfig::default_uav_model() {
   pic::UavModelParams m;
   m.obstacle_margin_m = 0.5;
   // Aux UAVs track a moving viewpoint: matching its velocity matters as much as reaching it,
@@ -79,7 +79,7 @@ pic::UavModelParams ControllerConfig::default_uav_model() {
   return m;
 }
 
-thc::PidGains ControllerConfig::default_pid_gains() { return thc::PidGains{}; }
+thc::PidGains RunConfig::default_pid_gains() { return thc::PidGains{}; }
 
 namespace {
 
@@ -103,7 +103,7 @@ struct ClosedLoop::Impl {
   const Scenario& scenario = drawn.scenario;
   const VariantSpec spec;
   const std::uint64_t seed;
-  const ControllerConfig config;
+  const RunConfig config;
   int k = 0;
   std::vector<UavState> uavs;                     // [0] main, then aux
   std::vector<std::unique_ptr<pic::Sampler>> pic;  // per UAV (null where Task 4 is PID)
@@ -120,7 +120,7 @@ struct ClosedLoop::Impl {
   std::optional<Perception> perception;          // none with perfect sensing
   std::vector<std::vector<Belief>> beliefs;      // [aux][k]
 
-  Impl(const Scenario& family, const VariantSpec& v, std::uint64_t sd, int threads, const ControllerConfig& c)
+  Impl(const Scenario& family, const VariantSpec& v, std::uint64_t sd, int threads, const RunConfig& c)
       : drawn(instantiate(family, sd)), spec(v), seed(sd), config(effective_config(c, v)) {
     const Scenario& s = scenario;
     SIGHTLINE_CHECK(threads >= 1, "threads: must be at least 1 (got ", threads, ")");
@@ -371,14 +371,14 @@ struct ClosedLoop::Impl {
 };
 
 ClosedLoop::ClosedLoop(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
-                       const ControllerConfig& config)
+                       const RunConfig& config)
     : impl_(std::make_unique<Impl>(scenario, variant, seed, threads, config)) {}
 ClosedLoop::~ClosedLoop() = default;
 void ClosedLoop::step() { impl_->step(); }
 int ClosedLoop::current_step() const { return impl_->k; }
 const Trajectory& ClosedLoop::trajectory() const { return impl_->traj; }
 SamplerSummary ClosedLoop::sampler_summary() const { return impl_->summary(); }
-const ControllerConfig& ClosedLoop::config() const { return impl_->config; }
+const RunConfig& ClosedLoop::config() const { return impl_->config; }
 const Scenario& ClosedLoop::instance() const { return impl_->scenario; }
 std::optional<int> ClosedLoop::instance_redraws() const { return impl_->drawn.redraws; }
 const std::vector<std::vector<Belief>>& ClosedLoop::beliefs() const { return impl_->beliefs; }
@@ -389,7 +389,7 @@ RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario, bool shap
   result.config = loop.config();
   result.instance_redraws = loop.instance_redraws();
   result.trajectory = loop.trajectory();
-  const ControllerConfig& flown = result.config;
+  const RunConfig& flown = result.config;
   result.metrics = compute_metrics(result.trajectory, scenario.fov_half_angle_rad(), scenario.viewpoint_distance_m,
                                    flown.uav_radius_m, shape_volumes);
   result.metrics.steps_outside_world =
@@ -402,7 +402,7 @@ RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario, bool shap
 }
 
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config, DiagnosticsCollector* diagnostics, Progress* progress,
+                   const RunConfig& config, DiagnosticsCollector* diagnostics, Progress* progress,
                    bool shape_volumes) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();

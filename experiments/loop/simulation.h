@@ -31,9 +31,11 @@ struct PlantParams {
   double drag_per_m = 0.0;  ///< quadratic drag c: v' = u - c |v| v (core/dynamics.h); 0 is the paper's
 };
 
-/// Everything about the controllers that is not part of the scenario, and the plant's airframe.
-/// Defaults are the configuration every table is produced with; the same for every scenario.
-struct ControllerConfig {
+/// A run's configuration, everything but the scenario: the controllers (samplers, THC, PID,
+/// viewpoints), the plant's airframe and what the aux UAVs sense (a `sightline.controller/1`
+/// document, experiments/config/controller_config.h). Defaults are the configuration every table
+/// is produced with; the same for every scenario.
+struct RunConfig {
   pic::PicConfig pic = default_pic_config();  ///< every UAV's sampler
   /// The model every UAV's sampler plans with (weights: the aux UAVs'; max_speed is the plant's,
   /// set per UAV from the scenario).
@@ -80,7 +82,7 @@ struct SamplerSummary {
 };
 
 struct RunResult {
-  ControllerConfig config;  ///< what the run used: the configuration after the variant's override
+  RunConfig config;  ///< what the run used: the configuration after the variant's override
   /// A random family's run: the draws rejected before its instance (core/randomize.h).
   std::optional<int> instance_redraws;
   Trajectory trajectory;
@@ -98,7 +100,7 @@ struct RunResult {
 /// `plant/drag_per_m`, or the samplers', `sampler/drag_per_m`) that is negative, not finite, or
 /// so large that c v_max dt >= 1 for a UAV's speed limit v_max (explicit Euler would reverse
 /// the velocity within a step). The sweep and the run check it before writing anything.
-void check_flyable(const ControllerConfig& config, const Scenario& scenario);
+void check_flyable(const RunConfig& config, const Scenario& scenario);
 
 /// Runs one closed-loop simulation. Bitwise reproducible: a pure function of
 /// (scenario, variant, seed, config); `threads` changes only the speed. A random family flies
@@ -107,7 +109,7 @@ void check_flyable(const ControllerConfig& config, const Scenario& scenario);
 /// `progress`, when given, counts the control steps. `shape_volumes` false skips the shapes'
 /// per-step intersection volumes (compute_metrics), which only a written trajectory holds.
 RunResult simulate(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
-                   const ControllerConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
+                   const RunConfig& config = {}, DiagnosticsCollector* diagnostics = nullptr,
                    Progress* progress = nullptr, bool shape_volumes = true);
 
 class ClosedLoop;
@@ -122,7 +124,7 @@ RunResult run_so_far(const ClosedLoop& loop, const Scenario& scenario, bool shap
 class ClosedLoop {
  public:
   ClosedLoop(const Scenario& scenario, const VariantSpec& variant, std::uint64_t seed, int threads,
-             const ControllerConfig& config);
+             const RunConfig& config);
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
@@ -133,7 +135,7 @@ class ClosedLoop {
   const Trajectory& trajectory() const;
   SamplerSummary sampler_summary() const;
   /// The configuration this loop runs: the given one after the variant's override.
-  const ControllerConfig& config() const;
+  const RunConfig& config() const;
   /// The scenario flown: a random family's instance for the seed, else the scenario given.
   const Scenario& instance() const;
   /// Draws rejected before the instance (empty for a fixed scenario).

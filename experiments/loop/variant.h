@@ -1,5 +1,5 @@
 // What a run of the closed loop changes from the full controller: the paper's ablations as
-// built-in rows, and variants of a study (experiments/analysis/study.h) derived from them as data.
+// built-in rows, and variants of a study (experiments/config/study_file.h) derived from them as data.
 #pragma once
 
 #include <optional>

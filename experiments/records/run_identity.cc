@@ -28,7 +28,7 @@ std::string content_hash(const nlohmann::json& doc) {
   return out;
 }
 
-std::string config_hash(const ControllerConfig& config) { return content_hash(controller_config_json(config)); }
+std::string config_hash(const RunConfig& config) { return content_hash(controller_config_json(config)); }
 
 nlohmann::json scenario_content_json(const Scenario& s) {
   nlohmann::json j = {{"dt", s.dt},

@@ -9,15 +9,12 @@
 
 #include "core/scenario.h"
 #include "experiments/loop/simulation.h"
+#include "experiments/records/content_hash.h"
 
 namespace sightline {
 
-/// 16 hex digits of the 64-bit FNV-1a hash of the document's canonical text (keys sorted,
-/// no spaces, doubles in shortest round-trip form).
-std::string content_hash(const nlohmann::json& doc);
-
 /// The hash of the configuration's `sightline.controller/1` document.
-std::string config_hash(const ControllerConfig& config);
+std::string config_hash(const RunConfig& config);
 
 /// Everything of the scenario a run depends on, in canonical JSON: not its name, description or
 /// file, so a renamed copy matches and an edited one does not.

@@ -38,7 +38,6 @@ nlohmann::json run_header(const char* schema, const Scenario& scenario, const Va
 
 }  // namespace
 
-std::string uav_name(int index) { return index == 0 ? "main" : "aux" + std::to_string(index); }
 
 std::string git_revision() { return SIGHTLINE_GIT_REVISION; }
 

@@ -9,6 +9,9 @@
 #include "experiments/records/run_output.h"
 
 namespace sightline {
+
+std::string uav_name(int index) { return index == 0 ? "main" : "aux" + std::to_string(index); }
+
 namespace {
 
 using nlohmann::json;
@@ -143,7 +146,7 @@ RunRecord RunRecord::from_json(const json& doc, const std::string& where) {
 }
 
 RunRecord make_run_record(const Scenario& scenario, const std::string& variant, std::uint64_t seed,
-                          const ControllerConfig& base, const RunResult& run) {
+                          const RunConfig& base, const RunResult& run) {
   const RunMetrics& m = run.metrics;
   RunRecord r;
   r.scenario = scenario.name;

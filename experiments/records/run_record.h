@@ -11,8 +11,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include "experiments/loop/simulation.h"
-#include "experiments/loop/variant.h"
 
 namespace sightline {
 
@@ -55,8 +53,7 @@ struct RunRecord {
   static RunRecord from_json(const nlohmann::json& doc, const std::string& where);
 };
 
-/// The record of a finished run of `scenario` under the sweep's configuration `base`.
-RunRecord make_run_record(const Scenario& scenario, const std::string& variant, std::uint64_t seed,
-                          const ControllerConfig& base, const RunResult& run);
+/// A UAV's name in records and files: "main" for index 0, "aux1", "aux2", ... after it.
+std::string uav_name(int index);
 
 }  // namespace sightline

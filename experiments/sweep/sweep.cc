@@ -110,10 +110,10 @@ std::vector<RunKey> plan_runs(const SweepSpec& spec) {
   return mine;
 }
 
-SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::optional<int> seeds_override) {
+SweepSpec study_sweep(const Study& study, const RunConfig& base, std::optional<int> seeds_override) {
   SweepSpec spec;
   spec.study = study;
-  spec.variants = study.variants;
+  spec.variants = variant_specs(study);
   spec.seeds = seeds_override ? *seeds_override : study.seeds;
   for (const StudyScenario& s : study.scenarios) {
     spec.scenarios.push_back(s.path);
@@ -244,7 +244,7 @@ void write_tables(const std::vector<json>& lines, const std::filesystem::path& o
   // The pooled blocks' factors as the runs flew them (configs.json, by each run's
   // configuration hash), the study's own values for a variant without runs.
   const json configs = read_configs(out);
-  const json levels = factor_levels(study, [&](const VariantSpec& v) {
+  const json levels = factor_levels(study, [&](const StudyVariant& v) {
     for (const RunRecord& r : records)
       if (r.variant == v.name && configs.contains(r.config_hash)) return configs.at(r.config_hash);
     json config = json::object();
@@ -288,7 +288,7 @@ void run_sweep(const SweepSpec& spec) {
   // and every random instance: each drawn first (a few microseconds each), so a family that
   // cannot give one for some seed, or gives a start within a variant's UAV radius of a body,
   // fails before anything is written.
-  std::vector<std::pair<const VariantSpec*, ControllerConfig>> flown{{nullptr, spec.config}};
+  std::vector<std::pair<const VariantSpec*, RunConfig>> flown{{nullptr, spec.config}};
   for (const VariantSpec& v : spec.variants)
     if (!v.config.empty()) flown.emplace_back(&v, effective_config(spec.config, v));
   const auto check_all = [&](const Scenario& s) {
@@ -312,7 +312,9 @@ void run_sweep(const SweepSpec& spec) {
   // The blocks' levels as this sweep's flags make them: a flag that removes a baseline level is
   // refused before any run.
   if (spec.study)
-    check_pooled(study, factor_levels(study, [&](const VariantSpec& v) { return controller_config_json(effective_config(spec.config, v)); }));
+    check_pooled(study, factor_levels(study, [&](const StudyVariant& v) {
+      return controller_config_json(effective_config(spec.config, *variants.at(v.name)));
+    }));
   const std::vector<RunKey> plan = plan_runs(spec);
   for (const RunKey& k : plan)
     if (k.variant == spec.variants.front().name && scenarios.at(k.scenario).family)
@@ -338,7 +340,7 @@ void run_sweep(const SweepSpec& spec) {
   // Every configuration this sweep's runs name, by hash (sightline export's `configs` table).
   json configs = {{config_hash(spec.config), controller_config_json(spec.config)}};
   for (const VariantSpec& v : spec.variants) {
-    const ControllerConfig c = effective_config(spec.config, v);
+    const RunConfig c = effective_config(spec.config, v);
     configs[config_hash(c)] = controller_config_json(c);
   }
   write_configs(spec.out, configs);

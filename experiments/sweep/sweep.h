@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/loop/simulation.h"
-#include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "experiments/loop/variant.h"
 
 namespace sightline {
@@ -36,7 +36,7 @@ struct SweepSpec {
   int shard = 0;                        ///< this shard's index in [0, num_shards)
   int num_shards = 1;
   std::filesystem::path out;
-  ControllerConfig config;
+  RunConfig config;
   bool progress = true;                 ///< progress on stderr
   bool allow_mixed_revisions = false;   ///< resume into runs of another build revision
 };
@@ -78,7 +78,7 @@ std::vector<nlohmann::json> collect_run_records(const std::vector<std::filesyste
 
 /// The sweep of a study: its scenarios, variants and seeds (every scenario `seeds_override`
 /// seeds when given), its study-wide `config` on top of `base`.
-SweepSpec study_sweep(const Study& study, const ControllerConfig& base, std::optional<int> seeds_override);
+SweepSpec study_sweep(const Study& study, const RunConfig& base, std::optional<int> seeds_override);
 
 /// DIR/configs.json: every configuration the sweep's runs name (the base one and each variant's
 /// effective one), as `sightline.controller/1` documents keyed by their hash; {} when missing.

@@ -52,7 +52,7 @@ std::vector<json> grid_points(const std::vector<TuneAxis>& axes) {
 
 struct Cell {
   json values;  // the axes' values, flat {key: value}; empty for an added reference cell
-  ControllerConfig config;
+  RunConfig config;
   std::string hash;
   bool reference = false;
   std::map<std::string, std::vector<double>> per_seed;  // metric -> one value per seed
@@ -164,12 +164,12 @@ TuneAxis parse_set_axis(const std::string& text) {
   const std::string key = text.substr(0, eq);
   TuneAxis axis = parse_tune_axis("--set " + jsonio::one_line(key), key, text.substr(eq + 1));
   // The key must name a number of sightline.controller/1: the reader says which keys exist.
-  const ControllerConfig defaults;
+  const RunConfig defaults;
   tune_cell_config(defaults, json{{key, number_json(axis.values.front())}}, axis.flag);
   return axis;
 }
 
-ControllerConfig tune_cell_config(const ControllerConfig& base, const json& values, const std::string& source) {
+RunConfig tune_cell_config(const RunConfig& base, const json& values, const std::string& source) {
   json doc = json::object();
   for (const auto& [key, value] : values.items()) {
     // "sampler/samples" -> {"sampler": {"samples": ...}}; a key with "~" is unknown anyway.
@@ -226,7 +226,7 @@ nlohmann::json run_tune(const TuneSpec& spec) {
           {"cells", out_cells}};
 }
 
-ControllerConfig best_tune_config(const nlohmann::json& tune, const ControllerConfig& base) {
+RunConfig best_tune_config(const nlohmann::json& tune, const RunConfig& base) {
   const nlohmann::json* best = nullptr;
   const auto key = [](const nlohmann::json& cell) {
     return std::pair{cell.at("occluded_percent").at("mean").get<double>(),
@@ -236,7 +236,7 @@ ControllerConfig best_tune_config(const nlohmann::json& tune, const ControllerCo
     if (best == nullptr || key(cell) < key(*best)) best = &cell;
   SIGHTLINE_ASSERT(best != nullptr, "a tune grid has at least one cell");
   // Axis by axis in grid order, as the cell was built.
-  ControllerConfig config = base;
+  RunConfig config = base;
   for (const auto& axis : tune.at("axes")) {
     const std::string k = axis.at("key").get<std::string>();
     if (const auto& values = best->at("values"); values.contains(k))  // absent: an added reference cell

@@ -34,14 +34,14 @@ struct TuneSpec {
   std::vector<TuneAxis> axes;  ///< at most one of sampler/lambda and sampler/ess_target
   int seeds = 5;
   int threads = 1;  ///< sampler threads; cells run one at a time so step times are comparable
-  ControllerConfig config;     ///< the base configuration: the reference cell and every axis' default
+  RunConfig config;     ///< the base configuration: the reference cell and every axis' default
   bool progress = true;
 };
 
 /// The configuration of one cell: `base` with the keys of `values` (JSON paths to numbers)
 /// applied through the configuration reader, so an out-of-range value fails as it would in a
 /// file, under `source`.
-ControllerConfig tune_cell_config(const ControllerConfig& base, const nlohmann::json& values,
+RunConfig tune_cell_config(const RunConfig& base, const nlohmann::json& values,
                                   const std::string& source);
 
 /// Checks the spec as check_tune_spec does, then runs every cell over seeds 1..seeds and
@@ -55,6 +55,6 @@ void check_tune_spec(const TuneSpec& spec);
 
 /// The best cell of a tune.json document (lowest mean % occluded, then shortest mean aux path;
 /// the first in grid order on a tie) as a configuration on top of `base`.
-ControllerConfig best_tune_config(const nlohmann::json& tune, const ControllerConfig& base);
+RunConfig best_tune_config(const nlohmann::json& tune, const RunConfig& base);
 
 }  // namespace sightline

@@ -94,8 +94,8 @@ json random_scenario(int index) {
   return doc;
 }
 
-ControllerConfig small_config() {
-  ControllerConfig c;
+RunConfig small_config() {
+  RunConfig c;
   c.pic.samples = 32;
   c.pic.horizon = 8;
   return c;
@@ -155,7 +155,7 @@ void expect_sane_run(const Scenario& s, const VariantSpec& variant, const RunRes
 }
 
 TEST(Property, RandomValidScenariosRunWithFiniteMetrics) {
-  const ControllerConfig config = small_config();
+  const RunConfig config = small_config();
   const std::vector<VariantSpec> variants = builtin_variants();
   int obstacles = 0, moving = 0, switches = 0;
   for (int i = 0; i < kScenarios; ++i) {

@@ -54,8 +54,8 @@ inline Scenario shortened(const std::string& name, int steps) {
 }
 
 /// The default configuration with K samples and an H-step horizon.
-inline ControllerConfig small_config(int samples, int horizon) {
-  ControllerConfig c;
+inline RunConfig small_config(int samples, int horizon) {
+  RunConfig c;
   c.pic.samples = samples;
   c.pic.horizon = horizon;
   return c;

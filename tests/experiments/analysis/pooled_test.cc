@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "experiments/analysis/pooled.h"
 #include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "tests/experiments/support.h"
 
 namespace sightline {

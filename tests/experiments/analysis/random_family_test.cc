@@ -21,6 +21,7 @@
 #include "experiments/loop/simulation.h"
 #include "experiments/sweep/sweep.h"
 #include "experiments/analysis/study.h"
+#include "experiments/config/study_file.h"
 #include "experiments/analysis/tables.h"
 #include "tests/experiments/support.h"
 
@@ -63,7 +64,7 @@ class RandomFamily : public ::testing::Test {
   fs::path dir_;
 };
 
-ControllerConfig small_config() { return test::small_config(64, 12); }
+RunConfig small_config() { return test::small_config(64, 12); }
 
 TEST_F(RandomFamily, EveryVariantOfASeedFliesTheSameInstanceAtEveryStep) {
   const Scenario family = load_scenario(short_family("s2_flying_obstacles_random", 60).string());

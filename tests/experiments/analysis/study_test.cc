@@ -19,6 +19,8 @@
 #include "core/scenario.h"
 #include "experiments/records/run_identity.h"
 #include "experiments/analysis/study.h"
+#include "experiments/config/controller_config.h"
+#include "experiments/config/study_file.h"
 #include "experiments/sweep/sweep.h"
 #include "tests/experiments/support.h"
 
@@ -77,7 +79,7 @@ TEST(Study, AStudyFromAnotherTakesItsKeysAndReplacesWhatItNames) {
   EXPECT_EQ(fl.variants.size(), paper.variants.size());
   EXPECT_EQ(fl.to_json()["comparisons"], paper.to_json()["comparisons"]);
   EXPECT_EQ(fl.to_json()["tables"], paper.to_json()["tables"]);
-  EXPECT_EQ(study_sweep(fl, ControllerConfig{}, std::nullopt).config.pic.precision, pic::Precision::kFloat);
+  EXPECT_EQ(study_sweep(fl, RunConfig{}, std::nullopt).config.pic.precision, pic::Precision::kFloat);
   EXPECT_EQ(parse_study(fl.to_json(), "study.json").hash(), fl.hash());  // study.json needs no parent
   // A study file beside its parent names it by a relative path.
   const fs::path dir = fresh_dir("study_from");
@@ -101,16 +103,16 @@ TEST(Study, AStudyFromAnotherTakesItsKeysAndReplacesWhatItNames) {
 
 TEST(Study, DerivedVariantsSpellOutTheirChangesAndReadBack) {
   const Study s = parse_study(user_study("s1_trees"), "my.json");
-  const VariantSpec& mixed = *s.variant("pic_main_pid_aux");
+  const VariantSpec mixed = variant_spec(s, "pic_main_pid_aux");
   EXPECT_EQ(mixed.reach_main, ReachLaw::kPic);
   EXPECT_EQ(mixed.reach_aux, ReachLaw::kPid);
-  const VariantSpec& pid_nd = *s.variant("pid_no_distance");
+  const VariantSpec pid_nd = variant_spec(s, "pid_no_distance");
   EXPECT_EQ(pid_nd.from, "pid");
   EXPECT_EQ(pid_nd.aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kDistance});
   EXPECT_EQ(pid_nd.reach_aux, ReachLaw::kPid);
-  const ControllerConfig base;
-  EXPECT_EQ(effective_config(base, *s.variant("k256")).pic.samples, 256);
-  EXPECT_EQ(effective_config(base, *s.variant("los_first")).thc.task_order,
+  const RunConfig base;
+  EXPECT_EQ(effective_config(base, variant_spec(s, "k256")).pic.samples, 256);
+  EXPECT_EQ(effective_config(base, variant_spec(s, "los_first")).thc.task_order,
             (thc::TaskStack{thc::TaskId::kCollision, thc::TaskId::kLos, thc::TaskId::kDistance, thc::TaskId::kReach}));
   EXPECT_EQ(parse_study(s.to_json(), "study.json").to_json(), s.to_json());
   // Another comparison is another study: its hash differs.
@@ -137,7 +139,7 @@ fs::path three_aux_scenario(const fs::path& dir) {
 TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
   const fs::path dir = fresh_dir("study_three_aux");
   const Study study = parse_study(user_study(three_aux_scenario(dir).string()), "my.json");
-  SweepSpec spec = study_sweep(study, ControllerConfig{}, std::nullopt);
+  SweepSpec spec = study_sweep(study, RunConfig{}, std::nullopt);
   spec.threads = 2;
   spec.progress = false;
   spec.out = dir / "out";
@@ -157,7 +159,7 @@ TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
                                              "pic_main_pid_aux", "k256"}));
   // k256 runs K = 256 (the study's K is 64): its configuration, and so its hash, is its own.
   EXPECT_NE(config_of.at("k256"), config_of.at("full"));
-  ControllerConfig k256 = spec.config;
+  RunConfig k256 = spec.config;
   k256.pic.samples = 256;
   EXPECT_EQ(config_of.at("k256"), config_hash(k256));
   EXPECT_NE(config_of.at("los_first"), config_of.at("full"));
@@ -191,7 +193,7 @@ TEST(Study, AUsersStudyOverThreeAuxUavsRunsEveryVariantAndRowsEveryUav) {
   const std::string before = read_file(spec.out / "runs.jsonl");
   json other_doc = user_study(three_aux_scenario(dir).string());
   other_doc["comparisons"].erase(2);
-  SweepSpec other = study_sweep(parse_study(other_doc, "other.json"), ControllerConfig{}, std::nullopt);
+  SweepSpec other = study_sweep(parse_study(other_doc, "other.json"), RunConfig{}, std::nullopt);
   other.out = spec.out;
   other.progress = false;
   try {
@@ -219,7 +221,7 @@ TEST(Study, ShardsOfAStudyMergeIntoTheUnshardedTables) {
   doc["variants"] = json::array({"full", "no_distance", doc["variants"][3]});
   doc["comparisons"].erase(2);
   const Study study = parse_study(doc, "my.json");
-  SweepSpec whole = study_sweep(study, ControllerConfig{}, std::nullopt);
+  SweepSpec whole = study_sweep(study, RunConfig{}, std::nullopt);
   whole.threads = 2;
   whole.progress = false;
   whole.out = dir / "whole";
@@ -244,7 +246,7 @@ TEST(Study, AComparisonOfAUavNoScenarioHasIsRefusedBeforeAnyRun) {
   const fs::path dir = fresh_dir("study_absent_uav");
   json doc = user_study("s1_trees");
   doc["comparisons"][0]["uavs"] = json::array({"aux1", "aux3"});
-  SweepSpec spec = study_sweep(parse_study(doc, "my.json"), ControllerConfig{}, std::nullopt);
+  SweepSpec spec = study_sweep(parse_study(doc, "my.json"), RunConfig{}, std::nullopt);
   spec.out = dir / "out";
   spec.progress = false;
   try {

@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const ControllerConfig kDefaults;  // named: GCC 12 misreads temporaries holding a vector
+const RunConfig kDefaults;  // named: GCC 12 misreads temporaries holding a vector
 
 fs::path write_file(const std::string& name, const std::string& text) {
   const fs::path dir = fs::temp_directory_path() / ("sightline_config_test_" + std::to_string(::getpid()));
@@ -37,18 +37,18 @@ std::string with_schema(const std::string& body) {
   return std::string(R"({"schema": "sightline.controller/1")") + (body.empty() ? "" : ", " + body) + "}";
 }
 
-TEST(ControllerConfig, DefaultsRoundTripThroughTheFile) {
+TEST(RunConfig, DefaultsRoundTripThroughTheFile) {
   const json doc = controller_config_json(kDefaults);
   EXPECT_EQ(doc["schema"], kControllerSchema);
   const fs::path p = write_file("defaults.json", doc.dump(2));
-  const ControllerConfig back = load_controller_config(p.string());
+  const RunConfig back = load_controller_config(p.string());
   EXPECT_EQ(controller_config_json(back).dump(), doc.dump());
   EXPECT_EQ(config_hash(back), config_hash(kDefaults));
 }
 
 // The key list is the file: every key it names is printed, every printed key is in it, and the
 // docs' table has one row per key with its default as printed.
-TEST(ControllerConfig, KeyListIsEveryKeyOfTheFile) {
+TEST(RunConfig, KeyListIsEveryKeyOfTheFile) {
   const json doc = controller_config_json(kDefaults);
   std::set<std::string> printed;
   for (const auto& [section, value] : doc.items()) {
@@ -88,9 +88,9 @@ TEST(ControllerConfig, KeyListIsEveryKeyOfTheFile) {
   EXPECT_EQ(key("/thc/los_margin").range(), "cone_safe, paper");
 }
 
-TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {
+TEST(RunConfig, PartialFileChangesOnlyWhatItNames) {
   const fs::path p = write_file("partial.json", with_schema(R"("sampler": {"samples": 256}, "thc": {"los_margin": "paper"})"));
-  const ControllerConfig c = load_controller_config(p.string());
+  const RunConfig c = load_controller_config(p.string());
   json expected = controller_config_json(kDefaults);
   expected["sampler"]["samples"] = 256;
   expected["thc"]["los_margin"] = "paper";
@@ -100,12 +100,12 @@ TEST(ControllerConfig, PartialFileChangesOnlyWhatItNames) {
 
 // The unlimited range is null in the file, printed and read back as null; every perception key
 // round-trips and changes the hash.
-TEST(ControllerConfig, PerceptionIsReadWrittenAndHashed) {
+TEST(RunConfig, PerceptionIsReadWrittenAndHashed) {
   json expected = controller_config_json(kDefaults);
   EXPECT_TRUE(expected["perception"]["range_m"].is_null());
   EXPECT_FALSE(expected["perception"]["shared"].get<bool>());
   EXPECT_TRUE(kDefaults.perception.perfect());
-  const ControllerConfig c = load_controller_config(
+  const RunConfig c = load_controller_config(
       write_file("perception.json",
                  with_schema(R"("perception": {"range_m": 8, "detection_probability": 0.8, "miss_burst_s": 1,
                    "position_sd_m": 0.5, "position_sd_per_m": 0.02, "radius_sd_m": 0.1, "track_memory_s": 0.5,
@@ -120,13 +120,13 @@ TEST(ControllerConfig, PerceptionIsReadWrittenAndHashed) {
   EXPECT_EQ(controller_config_json(c), expected);
   EXPECT_NE(config_hash(c), config_hash(kDefaults));
   // null sets the range back to unlimited.
-  const ControllerConfig back = apply_controller_config(json::parse(R"({"perception": {"range_m": null}})"), "t", c, false);
+  const RunConfig back = apply_controller_config(json::parse(R"({"perception": {"range_m": null}})"), "t", c, false);
   EXPECT_TRUE(std::isinf(back.perception.range_m));
   EXPECT_TRUE(controller_config_json(back)["perception"]["range_m"].is_null());
 }
 
-TEST(ControllerConfig, PrecisionIsReadWrittenAndHashed) {
-  const ControllerConfig c =
+TEST(RunConfig, PrecisionIsReadWrittenAndHashed) {
+  const RunConfig c =
       load_controller_config(write_file("float.json", with_schema(R"("sampler": {"precision": "float"})")).string());
   EXPECT_EQ(c.pic.precision, pic::Precision::kFloat);
   json expected = controller_config_json(kDefaults);
@@ -136,17 +136,17 @@ TEST(ControllerConfig, PrecisionIsReadWrittenAndHashed) {
   EXPECT_NE(config_hash(c), config_hash(kDefaults));
 }
 
-TEST(ControllerConfig, LambdaAloneFixesTheTemperature) {
-  const ControllerConfig fixed = load_controller_config(write_file("l.json", with_schema(R"("sampler": {"lambda": 2})")).string());
+TEST(RunConfig, LambdaAloneFixesTheTemperature) {
+  const RunConfig fixed = load_controller_config(write_file("l.json", with_schema(R"("sampler": {"lambda": 2})")).string());
   EXPECT_EQ(fixed.pic.lambda, 2.0);
   EXPECT_EQ(fixed.pic.adaptive_ess_fraction, 0.0);
-  const ControllerConfig both =
+  const RunConfig both =
       load_controller_config(write_file("le.json", with_schema(R"("sampler": {"lambda": 2, "ess_target": 0.2})")).string());
   EXPECT_EQ(both.pic.adaptive_ess_fraction, 0.2);
 }
 
 // The CLI's sampler flags and Python's Sampler keywords: one function, the file's checks and rules.
-TEST(ControllerConfig, SamplerOverridesFollowTheFilesRules) {
+TEST(RunConfig, SamplerOverridesFollowTheFilesRules) {
   std::vector<std::string> asked;
   const auto source = [&](const std::string& key) {
     asked.push_back(key);
@@ -187,8 +187,8 @@ TEST(ControllerConfig, SamplerOverridesFollowTheFilesRules) {
   EXPECT_EQ(error({.smoothing = 1.0}), "X(smoothing): /sampler/smoothing: must be in [0, 1) (got 1)");
 }
 
-TEST(ControllerConfig, VariantOverrideIsWhatARunRecords) {
-  const ControllerConfig base;
+TEST(RunConfig, VariantOverrideIsWhatARunRecords) {
+  const RunConfig base;
   EXPECT_EQ(effective_config(base, parse_builtin_variant("paper_los")).thc.los_margin, thc::LosMargin::kPaper);
   EXPECT_EQ(config_hash(effective_config(base, parse_builtin_variant("full"))), config_hash(base));
   EXPECT_EQ(config_hash(effective_config(base, parse_builtin_variant("no_los"))), config_hash(base));  // tasks are the variant's

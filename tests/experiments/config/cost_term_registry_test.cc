@@ -68,7 +68,7 @@ TEST(CostTermRegistry, TheUavTableNamesTheWeightKeysAndTheDiagnostics) {
   names.push_back(kImportanceTerm);
   EXPECT_EQ(cost_term_names(pic::UavCostTerms::kTable), names);
   // The defaults: the main UAV's are the table's, the aux UAVs' the closed loop's own.
-  const ControllerConfig c;
+  const RunConfig c;
   for (int t = 0; t < pic::UavCostTerms::kCount; ++t)
     EXPECT_EQ(c.main_weights[t], pic::UavCostTerms::kTable[t].default_weight) << names[t];
 }

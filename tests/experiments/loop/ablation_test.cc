@@ -12,7 +12,7 @@
 namespace sightline {
 namespace {
 
-ControllerConfig small_config() { return test::small_config(64, 15); }
+RunConfig small_config() { return test::small_config(64, 15); }
 
 TEST(Variants, EachDiffersFromFullInOneFactor) {
   const VariantSpec& full = parse_builtin_variant("full");
@@ -27,9 +27,9 @@ TEST(Variants, EachDiffersFromFullInOneFactor) {
   EXPECT_EQ(parse_builtin_variant("no_distance").aux_tasks_off, std::vector<thc::TaskId>{thc::TaskId::kDistance});
   EXPECT_TRUE(parse_builtin_variant("predictive_los").los_predictive);
   // Its one factor reaches the controller, with the configuration's horizon.
-  ControllerConfig c;
+  RunConfig c;
   c.thc.los_prediction_s = 0.25;
-  const ControllerConfig e = effective_config(c, parse_builtin_variant("predictive_los"));
+  const RunConfig e = effective_config(c, parse_builtin_variant("predictive_los"));
   EXPECT_TRUE(e.thc.los_predictive);
   EXPECT_EQ(e.thc.los_prediction_s, 0.25);
   for (const VariantSpec& v : builtin_variants()) {
@@ -55,7 +55,7 @@ TEST(Variants, MainUavFliesTheSameRouteWhateverTheAuxUavsRun) {
 }
 
 TEST(World, NoUavLeavesTheWorldBoxInAnyScenarioOrVariant) {
-  const ControllerConfig config = small_config();
+  const RunConfig config = small_config();
   for (const std::string& name : paper_scenario_names()) {
     const Scenario s = load_scenario(name);
     for (const VariantSpec& v : builtin_variants())

@@ -21,7 +21,7 @@ using nlohmann::json;
 using test::builtin_doc;
 using test::shortened;
 
-ControllerConfig small_config() { return test::small_config(256, 20); }
+RunConfig small_config() { return test::small_config(256, 20); }
 
 TEST(ClosedLoop, SameSeedGivesByteIdenticalTrajectoryForOneAndTwoThreads) {
   const Scenario s = shortened("s2_flying_obstacles", 60);

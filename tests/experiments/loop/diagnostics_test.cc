@@ -141,7 +141,7 @@ Scenario short_s1(int steps) {
   return s;
 }
 
-ControllerConfig small_config() { return test::small_config(128, 16); }
+RunConfig small_config() { return test::small_config(128, 16); }
 
 TEST(Diagnostics, ClosedLoopLinesAreTheSameForAnyThreadCountAndChangeNothing) {
   const Scenario s = short_s1(25);

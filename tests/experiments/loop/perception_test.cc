@@ -24,7 +24,7 @@ using nlohmann::json;
 
 using test::shortened;
 
-ControllerConfig with_perception(const json& section) {
+RunConfig with_perception(const json& section) {
   return apply_controller_config({{"perception", section}}, "test", test::small_config(256, 20), false);
 }
 
@@ -47,7 +47,7 @@ TEST(SensedObstacles, PerfectSensingIsTheLoopWithoutPerception) {
 
 TEST(SensedObstacles, NoisySensingIsTheSameForOneAndTwoThreads) {
   const Scenario s = shortened("s2_flying_obstacles", 60);
-  const ControllerConfig c = with_perception(
+  const RunConfig c = with_perception(
       {{"position_sd_m", 0.5}, {"position_sd_per_m", 0.05}, {"detection_probability", 0.8}, {"miss_burst_s", 0.5},
        {"radius_sd_m", 0.1}, {"track_memory_s", 0.3}, {"inflation_sd", 1}});
   const RunResult a = simulate(s, parse_builtin_variant("full"), 7, 1, c);
@@ -64,7 +64,7 @@ TEST(SensedObstacles, NoisySensingIsTheSameForOneAndTwoThreads) {
 // the same first belief; the noise is drawn from the seed alone.
 TEST(SensedObstacles, VariantsOfOneSeedShareTheSensingNoise) {
   const Scenario s = shortened("s1_trees", 30);
-  const ControllerConfig c = with_perception({{"position_sd_m", 0.5}, {"detection_probability", 0.8}});
+  const RunConfig c = with_perception({{"position_sd_m", 0.5}, {"detection_probability", 0.8}});
   const RunResult full = simulate(s, parse_builtin_variant("full"), 4, 2, c);
   const RunResult no_los = simulate(s, parse_builtin_variant("no_los"), 4, 2, c);
   const RunResult other_seed = simulate(s, parse_builtin_variant("full"), 5, 2, c);
@@ -130,9 +130,9 @@ TEST(SensedObstacles, AShapeSeenThroughNoiseIsOneTask1Row) {
   doc["shapes"] = json::parse(R"([{"type": "box", "center": [8.7, 8.2, 6.7], "half_extents_m": [2, 0.2, 2]}])");
   const Scenario s = parse_scenario(doc.dump(), "wall");
   ASSERT_GT(s.shape_spheres.size(), 30u);
-  const ControllerConfig perfect = test::small_config(256, 20);
-  const ControllerConfig noisy = with_perception({{"position_sd_m", 0.05}});
-  for (const ControllerConfig* c : {&perfect, &noisy}) {
+  const RunConfig perfect = test::small_config(256, 20);
+  const RunConfig noisy = with_perception({{"position_sd_m", 0.05}});
+  for (const RunConfig* c : {&perfect, &noisy}) {
     DiagnosticsCollector diagnostics(0, s.dt);
     const RunResult r = simulate(s, parse_builtin_variant("full"), 1, 2, *c, &diagnostics);
     EXPECT_EQ(r.beliefs.empty(), c != &noisy);
@@ -150,7 +150,7 @@ TEST(SensedObstacles, AShapeSeenThroughNoiseIsOneTask1Row) {
 
 TEST(SensedObstacles, ABurstTheScenarioStepCannotRealiseIsRefusedBeforeTheRun) {
   const Scenario s = shortened("s1_trees", 10);
-  const ControllerConfig c = with_perception({{"detection_probability", 0.8}, {"miss_burst_s", 0.05}});
+  const RunConfig c = with_perception({{"detection_probability", 0.8}, {"miss_burst_s", 0.05}});
   EXPECT_THROW(check_flyable(c, s), InputError);
   EXPECT_THROW(simulate(s, parse_builtin_variant("full"), 1, 1, c), InputError);
 }

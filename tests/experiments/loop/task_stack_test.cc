@@ -19,7 +19,7 @@ namespace {
 using nlohmann::json;
 using thc::TaskId;
 
-ControllerConfig with_order(const json& order) {
+RunConfig with_order(const json& order) {
   return apply_controller_config({{"thc", {{"task_order", order}}}}, "config", test::small_config(64, 15), false);
 }
 
@@ -29,13 +29,13 @@ bool same_flight(const RunResult& a, const RunResult& b) {
 
 TEST(TaskStack, ThePapersOrderIsTheDefaultAndAnotherOrderFliesDifferently) {
   const Scenario s = load_scenario("s1_trees");
-  const ControllerConfig defaults = test::small_config(64, 15);
+  const RunConfig defaults = test::small_config(64, 15);
   EXPECT_EQ(defaults.thc.task_order, thc::paper_task_order());
   const RunResult base = simulate(s, parse_builtin_variant("full"), 3, 1, defaults);
-  const ControllerConfig paper = with_order({"collision", "distance", "los", "reach"});
+  const RunConfig paper = with_order({"collision", "distance", "los", "reach"});
   EXPECT_TRUE(same_flight(simulate(s, parse_builtin_variant("full"), 3, 1, paper), base));
   // LoS above distance: the aux UAVs fly otherwise; the main UAV (collision and reach only) not.
-  const ControllerConfig los_first = with_order({"collision", "los", "distance", "reach"});
+  const RunConfig los_first = with_order({"collision", "los", "distance", "reach"});
   EXPECT_EQ(los_first.thc.task_order,
             (thc::TaskStack{TaskId::kCollision, TaskId::kLos, TaskId::kDistance, TaskId::kReach}));
   const RunResult reordered = simulate(s, parse_builtin_variant("full"), 3, 1, los_first);
@@ -91,10 +91,10 @@ TEST(TaskStack, UnknownOrRepeatedTaskNamesAreInputErrors) {
 }
 
 TEST(TaskStack, TheOrderIsPrintedAndReadBack) {
-  const ControllerConfig c = with_order({"los", "collision", "reach", "distance"});
+  const RunConfig c = with_order({"los", "collision", "reach", "distance"});
   const json doc = controller_config_json(c);
   EXPECT_EQ(doc["thc"]["task_order"], json({"los", "collision", "reach", "distance"}));
-  const ControllerConfig defaults;
+  const RunConfig defaults;
   EXPECT_EQ(apply_controller_config(doc, "config", defaults, true).thc.task_order, c.thc.task_order);
 }
 

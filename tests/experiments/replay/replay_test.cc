@@ -40,7 +40,7 @@ class Replay : public ::testing::Test {
     fs::create_directories(dir_ / "run");
     Scenario s = load_scenario("s1_trees");
     s.steps = 12;
-    ControllerConfig c;
+    RunConfig c;
     c.pic.samples = 64;
     c.pic.horizon = 10;
     DiagnosticsCollector d(2, s.dt);
