@@ -24,13 +24,6 @@ using jsonio::Reader;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHalfPi = std::numbers::pi / 2;
 constexpr long long kMaxConfigFileBytes = 1 << 20;
-const char* const kSections[] = {"sampler", "aux_weights", "main_weights", "plant", "thc", "damping", "pid", "viewpoints", "perception"};
-
-// A key bound to the field it sets in one configuration.
-struct BoundKey {
-  ConfigKey key;
-  double* value;
-};
 
 using Kind = ConfigKey::Kind;
 
@@ -70,177 +63,218 @@ ConfigKey choice(const char* section, const char* key, std::vector<std::string> 
   return k;
 }
 
-// The keys that are not one number (read and written by name below), each placed after the
-// numeric key it follows in the file.
+// The keys that are not one number are described here and read and written by their rows below.
 ConfigKey with_kind(ConfigKey k, Kind kind) {
   k.kind = kind;
   return k;
 }
-const ConfigKey& sigma_key() {
-  static const ConfigKey k =
-      with_kind(positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)"), Kind::kVector3);
-  return k;
-}
-const ConfigKey& precision_key() {
-  static const ConfigKey k = choice("sampler", "precision",
-                                    {pic::to_string(pic::Precision::kDouble), pic::to_string(pic::Precision::kFloat)},
-                                    "arithmetic of the samplers' rollouts: double, or float32 (float)");
-  return k;
-}
-const ConfigKey& strategy_key() {
-  static const ConfigKey k = [] {
-    std::vector<std::string> names;
-    for (pic::SamplingStrategy s : pic::kSamplingStrategies) names.push_back(pic::to_string(s));
-    return choice("sampler", "strategy", std::move(names),
-                  "how the noise is drawn over the horizon: white, smooth (on the rate), kernel (interpolated), colored "
-                  "(low-passed)");
-  }();
-  return k;
-}
-const ConfigKey& model_key() {
-  static const ConfigKey k = [] {
-    std::vector<std::string> names;
-    for (pic::UavModel m : pic::kUavModels) names.push_back(pic::to_string(m));
-    return choice("sampler", "model", std::move(names),
-                  "the rollout model every UAV's sampler plans with: the paper's double integrator, or the same "
-                  "with quadratic drag drag_per_m");
-  }();
-  return k;
-}
-const ConfigKey& task_order_key() {
-  static const ConfigKey k = with_kind(choice("thc", "task_order", thc::task_name_list(),
-                                              "the tasks' priority order, highest first, each once; a variant drops its task"),
-                                       Kind::kChoiceList);
-  return k;
-}
-const ConfigKey& los_margin_key() {
-  static const ConfigKey k = choice("thc", "los_margin",
-                                    {thc::to_string(thc::LosMargin::kConeSafe), thc::to_string(thc::LosMargin::kPaper)},
-                                    "Task 3's margin: the whole cone's (cone_safe, ours) or p2's alone (paper)");
-  return k;
+
+void read_key(const Reader& r, const json& v, const ConfigKey& k, double& out);
+thc::LosMargin parse_margin(const Reader& r, const json& v, const std::string& path);
+thc::TaskStack parse_task_order(const Reader& r, const json& v, const std::string& path);
+
+// One key of the file: its description, and how it is written from and read into a
+// configuration. The reader, the writer, the known-key lists and the docs' table all follow
+// the one list of rows (key_rows), in file order.
+struct KeyRow {
+  ConfigKey key;
+  std::function<json(const RunConfig&)> get;
+  std::function<void(const Reader&, const json&, RunConfig&)> set;
+};
+
+// A numeric key bound to its field (a double, or an int for an integer key): `field` gives it.
+template <class Field>
+KeyRow numeric(ConfigKey k, Field field) {
+  return {k,
+          [k, field](const RunConfig& c) -> json {
+            const auto x = field(const_cast<RunConfig&>(c));
+            if (k.kind == Kind::kInteger) return static_cast<long long>(x);
+            if (k.kind == Kind::kNumberOrNull && std::isinf(static_cast<double>(x))) return nullptr;
+            return static_cast<double>(x);
+          },
+          [k, field](const Reader& r, const json& v, RunConfig& c) {
+            double x = 0;
+            read_key(r, v, k, x);
+            auto& to = field(c);
+            to = static_cast<std::remove_reference_t<decltype(to)>>(x);
+          }};
 }
 
-const ConfigKey& shared_key() {
-  static const ConfigKey k = [] {
-    ConfigKey b;
-    b.section = "perception";
-    b.key = "shared";
-    b.kind = Kind::kBoolean;
-    b.what = "the aux UAVs pool their detections into one team map (inverse-variance fusion)";
-    return b;
-  }();
-  return k;
+// A key of named values: `name` writes the field's, `parse` reads one (nullopt: not a name).
+template <class T>
+KeyRow named(ConfigKey k, std::function<T&(RunConfig&)> field, std::function<const char*(T)> name,
+             std::function<std::optional<T>(const std::string&)> parse, std::string unknown) {
+  return {k, [field, name](const RunConfig& c) -> json { return name(field(const_cast<RunConfig&>(c))); },
+          [k, field, parse, unknown](const Reader& r, const json& v, RunConfig& c) {
+            const std::optional<T> x = parse(r.string(v, k.path()));
+            if (!x) r.fail(k.path(), unknown, v);
+            field(c) = *x;
+          }};
+}
+
+// A key whose values are the names of `all` (each to_string'ed); "unknown <noun> (expected one of ...)" otherwise.
+template <class T, class List>
+KeyRow one_of(const char* section, const char* key, const List& all, const char* noun, const char* what,
+              std::function<T&(RunConfig&)> field, std::function<std::optional<T>(const std::string&)> parse) {
+  std::vector<std::string> names;
+  for (T x : all) names.push_back(pic::to_string(x));
+  const ConfigKey k = choice(section, key, names, what);
+  return named<T>(k, field, [](T x) { return pic::to_string(x); }, parse, concat("unknown ", noun, " (expected one of ", k.range(), ")"));
 }
 
 // A weight key per term of the UAV model's table (pic/cost_terms.h), bound to its weight.
-void add_weights(std::vector<BoundKey>& out, const char* section, pic::CostWeights& w) {
+void add_weights(std::vector<KeyRow>& out, const char* section, pic::CostWeights& (*weights)(RunConfig&)) {
   const std::vector<ConfigKey> keys = cost_weight_keys(section, pic::UavCostTerms::kTable);
-  for (std::size_t t = 0; t < keys.size(); ++t) out.push_back({keys[t], &w[static_cast<int>(t)]});
+  for (std::size_t t = 0; t < keys.size(); ++t)
+    out.push_back(numeric(keys[t], [weights, t](RunConfig& c) -> double& { return weights(c)[static_cast<int>(t)]; }));
 }
 
-// The integer keys stored as int (K, H, support points): bound through an array of doubles.
-constexpr int kIntKeys = 3;
-
-// Every numeric key of `c`, bound to its field: the one list the reader, the writer and the
-// docs' table follow. K and H are integers stored as int: they are bound through `ints`.
-std::vector<BoundKey> bound_keys(RunConfig& c, double (&ints)[kIntKeys]) {
-  pic::PicConfig& p = c.pic;
-  thc::ThcParams& t = c.thc;
-  std::vector<BoundKey> out;
-  out.push_back({integer("sampler", "samples", 1, pic::PicConfig::kMaxSamples, "K, sampled sequences"), &ints[0]});
-  out.push_back({integer("sampler", "horizon", 1, pic::PicConfig::kMaxHorizon, "H, steps planned"), &ints[1]});
-  out.push_back({positive("sampler", "lambda", "fixed softmax temperature (used when ess_target is 0)"), &p.lambda});
-  out.push_back({number("sampler", "ess_target", 0, 1, false, false,
-                        "> 0: adapt the temperature to hold ESS at this fraction of K; 0: fixed lambda"),
-                 &p.adaptive_ess_fraction});
-  out.push_back({non_negative("sampler", "importance_sampling_scale", "gamma of the importance-sampling term"),
-                 &p.importance_sampling_scale});
-  out.push_back({number("sampler", "smoothing", 0, 1, false, true, "exponential smoothing of the nominal update"),
-                 &p.smoothing});
-  out.push_back({positive("sampler", "rate_dt_s", "smooth: the sampled action is a + rate_dt_s (rate + noise)"),
-                 &p.rate_dt_s});
-  out.push_back({non_negative("sampler", "smoothness_weight", "smooth: w of w sum_t |a_{t+1} - a_t|^2 in every sample's cost"),
-                 &p.smoothness_weight});
-  out.push_back({integer("sampler", "support_points", 2, pic::PicConfig::kMaxSupportPoints,
-                         "kernel: M noise draws spread over the horizon and interpolated (at most H)"),
-                 &ints[2]});
-  out.push_back({number("sampler", "kernel_width_steps", pic::PicConfig::kMinKernelWidthSteps,
-                        pic::PicConfig::kMaxKernelWidthSteps, false, false, "kernel: the RBF interpolation's sigma"),
-                 &p.kernel_width_steps});
-  out.push_back({positive("sampler", "cutoff_hz", "colored: cutoff of the first-order low-pass over the horizon"),
-                 &p.cutoff_hz});
-  out.push_back({non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"),
-                 &c.uav_model.obstacle_margin_m});
-  out.push_back({non_negative("sampler", "drag_per_m",
-                              "quadratic drag c of double_integrator_drag's rollouts, v' = u - c |v| v (0 for "
-                              "double_integrator)"),
-                 &c.uav_model.drag_per_m});
-  add_weights(out, "aux_weights", c.uav_model.weights);
-  add_weights(out, "main_weights", c.main_weights);
-  out.push_back({non_negative("plant", "drag_per_m",
-                              "quadratic drag c of every simulated UAV, the main one included: v' = u - c |v| v"),
-                 &c.plant.drag_per_m});
-  out.push_back({non_negative("thc", "collision_kp_per_s2", "Task 1 spring"), &t.collision_kp});
-  out.push_back({non_negative("thc", "collision_kd_per_s", "Task 1 damping"), &t.collision_kd});
-  out.push_back({positive("thc", "collision_buffer_m", "Task 1 activation zone"), &t.collision_buffer_m});
-  out.push_back({non_negative("thc", "uav_separation_m", "Task 1 between UAVs: centers this far apart"),
-                 &t.uav_separation_m});
-  out.push_back({non_negative("thc", "distance_kp_per_s2", "Task 2 spring"), &t.distance_kp});
-  out.push_back({non_negative("thc", "distance_kd_per_s", "Task 2 damping"), &t.distance_kd});
-  out.push_back({non_negative("thc", "los_kp_per_s2", "Task 3 spring"), &t.los_kp});
-  out.push_back({non_negative("thc", "los_kd_per_s", "Task 3 damping"), &t.los_kd});
-  out.push_back({non_negative("thc", "los_ki_per_s3", "Task 3 integral term (the paper's u_3)"), &t.los_ki});
-  out.push_back({non_negative("thc", "los_integral_limit_m_s", "Task 3 anti-windup clamp"), &t.los_integral_limit});
-  out.push_back({non_negative("thc", "los_prediction_s", "predictive_los: Task 3 looks this far ahead"),
-                 &t.los_prediction_s});
-  out.push_back({positive("thc", "los_buffer_m", "Task 3 activation zone (cone_safe)"), &t.los_buffer_m});
-  out.push_back({positive("damping", "damping", "lambda^2 floor of the damped pseudo-inverses"), &t.damping.damping});
-  out.push_back({non_negative("damping", "singular_threshold", "variable damping starts below this singular value"),
-                 &t.damping.singular_threshold});
-  out.push_back({non_negative("damping", "max_damping", "added lambda^2 at a singularity"), &t.damping.max_damping});
-  out.push_back({non_negative("damping", "projector_regularization", "mu^2 of the null-space projector"),
-                 &t.damping.projector_regularization});
-  out.push_back({non_negative("pid", "kp_per_s2", "PID baseline: proportional gain"), &c.pid.kp});
-  out.push_back({non_negative("pid", "ki_per_s3", "integral gain"), &c.pid.ki});
-  out.push_back({non_negative("pid", "kd_per_s", "derivative gain"), &c.pid.kd});
-  out.push_back({non_negative("pid", "integral_limit_m_s", "anti-windup clamp per axis"), &c.pid.integral_limit});
-  out.push_back({non_negative("pid", "integral_zone_m", "integrate an axis only inside this error"),
-                 &c.pid.integral_zone_m});
-  for (auto [key, field] : {std::pair{"front_elevation_rad", &c.viewpoints.front_elevation_rad},
-                            std::pair{"right_elevation_rad", &c.viewpoints.right_elevation_rad},
-                            std::pair{"top_elevation_rad", &c.viewpoints.top_elevation_rad}})
-    out.push_back({number("viewpoints", key, -kHalfPi, kHalfPi, false, false, "elevation of the view"), field});
-  PerceptionParams& s = c.perception;
-  out.push_back({with_kind(positive("perception", "range_m",
-                                    "an aux UAV sees an obstacle whose surface is this close (null: unlimited)"),
-                           Kind::kNumberOrNull),
-                 &s.range_m});
-  out.push_back({number("perception", "detection_probability", 0, 1, false, false,
-                        "each obstacle in range is detected with this probability each step"),
-                 &s.detection_probability});
-  out.push_back({bounded("perception", "miss_burst_s",
-                              "mean length of a miss burst (a two-state Markov miss process); 0: independent misses"),
-                 &s.miss_burst_s});
-  out.push_back({bounded("perception", "position_sd_m", "sd a of a detected center's error per axis, a + b distance"),
-                 &s.position_sd_m});
-  ConfigKey growth = bounded("perception", "position_sd_per_m", "its growth b with the distance to the surface");
-  growth.unit_text = "m/m";  // b multiplies a distance: no unit, whatever the suffix says
-  out.push_back({growth, &s.position_sd_per_m});
-  out.push_back({bounded("perception", "radius_sd_m", "sd of a detected radius's error"), &s.radius_sd_m});
-  out.push_back({bounded("perception", "track_memory_s",
-                              "a track not re-detected is kept this long, predicted at its estimated velocity"),
-                 &s.track_memory_s});
-  out.push_back({bounded("perception", "inflation_sd",
-                              "the aux UAVs' tasks and samplers inflate a believed radius by this many posterior sds"),
-                 &s.inflation_sd});
-  out.push_back({bounded("perception", "accel_sd_mps2",
-                              "the tracks' constant-velocity Kalman filter: white acceleration sd (process noise)"),
-                 &s.accel_sd_mps2});
-  out.push_back({positive("", "uav_radius_m",
-                          "a UAV is a ball of this radius: it collides where a body's surface is closer than this "
-                          "(another UAV's, closer than twice this), may not start so, and walls are this far in"),
-                 &c.uav_radius_m});
-  return out;
+// Every key, in file order: the one list the reader, the writer and the docs' table follow.
+const std::vector<KeyRow>& key_rows() {
+  static const std::vector<KeyRow> rows = [] {
+    std::vector<KeyRow> out;
+    const auto add = [&](ConfigKey k, auto field) { out.push_back(numeric(std::move(k), field)); };
+    using C = RunConfig;
+    add(integer("sampler", "samples", 1, pic::PicConfig::kMaxSamples, "K, sampled sequences"), [](C& c) -> int& { return c.pic.samples; });
+    add(integer("sampler", "horizon", 1, pic::PicConfig::kMaxHorizon, "H, steps planned"), [](C& c) -> int& { return c.pic.horizon; });
+    add(positive("sampler", "lambda", "fixed softmax temperature (used when ess_target is 0)"), [](C& c) -> double& { return c.pic.lambda; });
+    add(number("sampler", "ess_target", 0, 1, false, false, "> 0: adapt the temperature to hold ESS at this fraction of K; 0: fixed lambda"),
+        [](C& c) -> double& { return c.pic.adaptive_ess_fraction; });
+    add(non_negative("sampler", "importance_sampling_scale", "gamma of the importance-sampling term"),
+        [](C& c) -> double& { return c.pic.importance_sampling_scale; });
+    add(number("sampler", "smoothing", 0, 1, false, true, "exponential smoothing of the nominal update"),
+        [](C& c) -> double& { return c.pic.smoothing; });
+    out.push_back(one_of<pic::SamplingStrategy>(
+        "sampler", "strategy", pic::kSamplingStrategies, "strategy",
+        "how the noise is drawn over the horizon: white, smooth (on the rate), kernel (interpolated), colored (low-passed)",
+        [](C& c) -> pic::SamplingStrategy& { return c.pic.strategy; }, pic::parse_sampling_strategy));
+    add(positive("sampler", "rate_dt_s", "smooth: the sampled action is a + rate_dt_s (rate + noise)"), [](C& c) -> double& { return c.pic.rate_dt_s; });
+    add(non_negative("sampler", "smoothness_weight", "smooth: w of w sum_t |a_{t+1} - a_t|^2 in every sample's cost"),
+        [](C& c) -> double& { return c.pic.smoothness_weight; });
+    add(integer("sampler", "support_points", 2, pic::PicConfig::kMaxSupportPoints, "kernel: M noise draws spread over the horizon and interpolated (at most H)"),
+        [](C& c) -> int& { return c.pic.support_points; });
+    add(number("sampler", "kernel_width_steps", pic::PicConfig::kMinKernelWidthSteps, pic::PicConfig::kMaxKernelWidthSteps, false, false,
+               "kernel: the RBF interpolation's sigma"),
+        [](C& c) -> double& { return c.pic.kernel_width_steps; });
+    add(positive("sampler", "cutoff_hz", "colored: cutoff of the first-order low-pass over the horizon"), [](C& c) -> double& { return c.pic.cutoff_hz; });
+    add(non_negative("sampler", "obstacle_margin_m", "inflation of every obstacle in the cost"), [](C& c) -> double& { return c.uav_model.obstacle_margin_m; });
+    {
+      const ConfigKey k = with_kind(positive("sampler", "sigma_mps2", "noise std per axis (one number sets all three)"), Kind::kVector3);
+      out.push_back({k, [](const C& c) -> json { return c.pic.sigma; },
+                     [k](const Reader& r, const json& v, C& c) {
+                       if (v.is_number()) {
+                         c.pic.sigma.assign(3, r.positive(v, k.path()));
+                         return;
+                       }
+                       const Vec3 axes = r.vec3(v, k.path());
+                       c.pic.sigma = {axes.x(), axes.y(), axes.z()};
+                       for (int i = 0; i < 3; ++i)
+                         if (!(c.pic.sigma[i] > 0)) r.fail(concat(k.path(), "/", i), "must be > 0", v[i]);
+                     }});
+    }
+    out.push_back(named<pic::Precision>(
+        choice("sampler", "precision", {pic::to_string(pic::Precision::kDouble), pic::to_string(pic::Precision::kFloat)},
+               "arithmetic of the samplers' rollouts: double, or float32 (float)"),
+        [](C& c) -> pic::Precision& { return c.pic.precision; }, [](pic::Precision x) { return pic::to_string(x); }, pic::parse_precision,
+        "unknown precision (expected \"double\" or \"float\")"));
+    out.push_back(one_of<pic::UavModel>(
+        "sampler", "model", pic::kUavModels, "model",
+        "the rollout model every UAV's sampler plans with: the paper's double integrator, or the same with quadratic drag "
+        "drag_per_m",
+        [](C& c) -> pic::UavModel& { return c.uav_model.model; }, pic::parse_uav_model));
+    add(non_negative("sampler", "drag_per_m",
+                     "quadratic drag c of double_integrator_drag's rollouts, v' = u - c |v| v (0 for double_integrator)"),
+        [](C& c) -> double& { return c.uav_model.drag_per_m; });
+    add_weights(out, "aux_weights", [](C& c) -> pic::CostWeights& { return c.uav_model.weights; });
+    add_weights(out, "main_weights", [](C& c) -> pic::CostWeights& { return c.main_weights; });
+    add(non_negative("plant", "drag_per_m", "quadratic drag c of every simulated UAV, the main one included: v' = u - c |v| v"),
+        [](C& c) -> double& { return c.plant.drag_per_m; });
+    add(non_negative("thc", "collision_kp_per_s2", "Task 1 spring"), [](C& c) -> double& { return c.thc.collision_kp; });
+    add(non_negative("thc", "collision_kd_per_s", "Task 1 damping"), [](C& c) -> double& { return c.thc.collision_kd; });
+    add(positive("thc", "collision_buffer_m", "Task 1 activation zone"), [](C& c) -> double& { return c.thc.collision_buffer_m; });
+    add(non_negative("thc", "uav_separation_m", "Task 1 between UAVs: centers this far apart"), [](C& c) -> double& { return c.thc.uav_separation_m; });
+    add(non_negative("thc", "distance_kp_per_s2", "Task 2 spring"), [](C& c) -> double& { return c.thc.distance_kp; });
+    add(non_negative("thc", "distance_kd_per_s", "Task 2 damping"), [](C& c) -> double& { return c.thc.distance_kd; });
+    add(non_negative("thc", "los_kp_per_s2", "Task 3 spring"), [](C& c) -> double& { return c.thc.los_kp; });
+    add(non_negative("thc", "los_kd_per_s", "Task 3 damping"), [](C& c) -> double& { return c.thc.los_kd; });
+    add(non_negative("thc", "los_ki_per_s3", "Task 3 integral term (the paper's u_3)"), [](C& c) -> double& { return c.thc.los_ki; });
+    add(non_negative("thc", "los_integral_limit_m_s", "Task 3 anti-windup clamp"), [](C& c) -> double& { return c.thc.los_integral_limit; });
+    add(non_negative("thc", "los_prediction_s", "predictive_los: Task 3 looks this far ahead"), [](C& c) -> double& { return c.thc.los_prediction_s; });
+    add(positive("thc", "los_buffer_m", "Task 3 activation zone (cone_safe)"), [](C& c) -> double& { return c.thc.los_buffer_m; });
+    {
+      const ConfigKey k = choice("thc", "los_margin", {thc::to_string(thc::LosMargin::kConeSafe), thc::to_string(thc::LosMargin::kPaper)},
+                                 "Task 3's margin: the whole cone's (cone_safe, ours) or p2's alone (paper)");
+      out.push_back({k, [](const C& c) -> json { return thc::to_string(c.thc.los_margin); },
+                     [k](const Reader& r, const json& v, C& c) { c.thc.los_margin = parse_margin(r, v, k.path()); }});
+    }
+    {
+      const ConfigKey k = with_kind(choice("thc", "task_order", thc::task_name_list(),
+                                           "the tasks' priority order, highest first, each once; a variant drops its task"),
+                                    Kind::kChoiceList);
+      out.push_back({k,
+                     [](const C& c) -> json {
+                       json order = json::array();
+                       for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
+                       return order;
+                     },
+                     [k](const Reader& r, const json& v, C& c) { c.thc.task_order = parse_task_order(r, v, k.path()); }});
+    }
+    add(positive("damping", "damping", "lambda^2 floor of the damped pseudo-inverses"), [](C& c) -> double& { return c.thc.damping.damping; });
+    add(non_negative("damping", "singular_threshold", "variable damping starts below this singular value"),
+        [](C& c) -> double& { return c.thc.damping.singular_threshold; });
+    add(non_negative("damping", "max_damping", "added lambda^2 at a singularity"), [](C& c) -> double& { return c.thc.damping.max_damping; });
+    add(non_negative("damping", "projector_regularization", "mu^2 of the null-space projector"),
+        [](C& c) -> double& { return c.thc.damping.projector_regularization; });
+    add(non_negative("pid", "kp_per_s2", "PID baseline: proportional gain"), [](C& c) -> double& { return c.pid.kp; });
+    add(non_negative("pid", "ki_per_s3", "integral gain"), [](C& c) -> double& { return c.pid.ki; });
+    add(non_negative("pid", "kd_per_s", "derivative gain"), [](C& c) -> double& { return c.pid.kd; });
+    add(non_negative("pid", "integral_limit_m_s", "anti-windup clamp per axis"), [](C& c) -> double& { return c.pid.integral_limit; });
+    add(non_negative("pid", "integral_zone_m", "integrate an axis only inside this error"), [](C& c) -> double& { return c.pid.integral_zone_m; });
+    for (auto [key, field] : {std::pair{"front_elevation_rad", &thc::ViewpointParams::front_elevation_rad},
+                              std::pair{"right_elevation_rad", &thc::ViewpointParams::right_elevation_rad},
+                              std::pair{"top_elevation_rad", &thc::ViewpointParams::top_elevation_rad}})
+      add(number("viewpoints", key, -kHalfPi, kHalfPi, false, false, "elevation of the view"),
+          [field](C& c) -> double& { return c.viewpoints.*field; });
+    add(with_kind(positive("perception", "range_m", "an aux UAV sees an obstacle whose surface is this close (null: unlimited)"),
+                  Kind::kNumberOrNull),
+        [](C& c) -> double& { return c.perception.range_m; });
+    add(number("perception", "detection_probability", 0, 1, false, false, "each obstacle in range is detected with this probability each step"),
+        [](C& c) -> double& { return c.perception.detection_probability; });
+    add(bounded("perception", "miss_burst_s", "mean length of a miss burst (a two-state Markov miss process); 0: independent misses"),
+        [](C& c) -> double& { return c.perception.miss_burst_s; });
+    add(bounded("perception", "position_sd_m", "sd a of a detected center's error per axis, a + b distance"),
+        [](C& c) -> double& { return c.perception.position_sd_m; });
+    {
+      ConfigKey growth = bounded("perception", "position_sd_per_m", "its growth b with the distance to the surface");
+      growth.unit_text = "m/m";  // b multiplies a distance: no unit, whatever the suffix says
+      add(growth, [](C& c) -> double& { return c.perception.position_sd_per_m; });
+    }
+    add(bounded("perception", "radius_sd_m", "sd of a detected radius's error"), [](C& c) -> double& { return c.perception.radius_sd_m; });
+    add(bounded("perception", "track_memory_s", "a track not re-detected is kept this long, predicted at its estimated velocity"),
+        [](C& c) -> double& { return c.perception.track_memory_s; });
+    add(bounded("perception", "inflation_sd", "the aux UAVs' tasks and samplers inflate a believed radius by this many posterior sds"),
+        [](C& c) -> double& { return c.perception.inflation_sd; });
+    add(bounded("perception", "accel_sd_mps2", "the tracks' constant-velocity Kalman filter: white acceleration sd (process noise)"),
+        [](C& c) -> double& { return c.perception.accel_sd_mps2; });
+    {
+      ConfigKey k;
+      k.section = "perception";
+      k.key = "shared";
+      k.kind = Kind::kBoolean;
+      k.what = "the aux UAVs pool their detections into one team map (inverse-variance fusion)";
+      out.push_back({k, [](const C& c) -> json { return c.perception.shared; },
+                     [k](const Reader& r, const json& v, C& c) {
+                       if (!v.is_boolean()) r.fail(k.path(), "expected true or false", v);
+                       c.perception.shared = v.get<bool>();
+                     }});
+    }
+    add(positive("", "uav_radius_m",
+                 "a UAV is a ball of this radius: it collides where a body's surface is closer than this "
+                 "(another UAV's, closer than twice this), may not start so, and walls are this far in"),
+        [](C& c) -> double& { return c.uav_radius_m; });
+    return out;
+  }();
+  return rows;
 }
 
 thc::LosMargin parse_margin(const Reader& r, const json& v, const std::string& path) {
@@ -253,8 +287,7 @@ thc::LosMargin parse_margin(const Reader& r, const json& v, const std::string& p
 }
 
 // thc/task_order: task names, each once.
-thc::TaskStack parse_task_order(const Reader& r, const json& v) {
-  const std::string path = task_order_key().path();
+thc::TaskStack parse_task_order(const Reader& r, const json& v, const std::string& path) {
   if (!v.is_array()) r.fail(path, "expected a list of task names", v);
   thc::TaskStack stack;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -338,23 +371,8 @@ std::string ConfigKey::unit() const {
 }
 
 std::vector<ConfigKey> controller_config_keys() {
-  RunConfig c;
-  double ints[kIntKeys];
   std::vector<ConfigKey> out;
-  for (const BoundKey& b : bound_keys(c, ints)) {
-    out.push_back(b.key);
-    if (b.key.path() == "/sampler/smoothing") out.push_back(strategy_key());
-    if (b.key.path() == "/sampler/obstacle_margin_m") {
-      out.push_back(sigma_key());
-      out.push_back(precision_key());
-      out.push_back(model_key());
-    }
-    if (b.key.path() == "/perception/accel_sd_mps2") out.push_back(shared_key());
-    if (b.key.path() == "/thc/los_buffer_m") {
-      out.push_back(los_margin_key());
-      out.push_back(task_order_key());
-    }
-  }
+  for (const KeyRow& row : key_rows()) out.push_back(row.key);
   return out;
 }
 
@@ -375,25 +393,8 @@ std::string controller_config_keys_markdown() {
 }
 
 json controller_config_json(const RunConfig& config) {
-  RunConfig c = config;
-  double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
-                           static_cast<double>(c.pic.support_points)};
   json doc = {{"schema", kControllerSchema}};
-  for (const BoundKey& b : bound_keys(c, ints)) {
-    json& at = b.key.section.empty() ? doc : doc[b.key.section];
-    if (b.key.kind == Kind::kInteger) at[b.key.key] = static_cast<long long>(*b.value);
-    else if (b.key.kind == Kind::kNumberOrNull && std::isinf(*b.value)) at[b.key.key] = nullptr;
-    else at[b.key.key] = *b.value;
-  }
-  doc[sigma_key().section][sigma_key().key] = c.pic.sigma;
-  doc[precision_key().section][precision_key().key] = pic::to_string(c.pic.precision);
-  doc[model_key().section][model_key().key] = pic::to_string(c.uav_model.model);
-  doc[strategy_key().section][strategy_key().key] = pic::to_string(c.pic.strategy);
-  doc[los_margin_key().section][los_margin_key().key] = thc::to_string(c.thc.los_margin);
-  json order = json::array();
-  for (thc::TaskId t : c.thc.task_order) order.push_back(thc::to_string(t));
-  doc[task_order_key().section][task_order_key().key] = std::move(order);
-  doc[shared_key().section][shared_key().key] = c.perception.shared;
+  for (const KeyRow& row : key_rows()) (row.key.section.empty() ? doc : doc[row.key.section])[row.key.key] = row.get(config);
   return doc;
 }
 
@@ -401,14 +402,16 @@ RunConfig apply_controller_config(const json& doc, const std::string& source, Ru
                                          bool require_schema, const std::string& path_prefix) {
   const Reader r(source, path_prefix);
   RunConfig c = base;
-  double ints[kIntKeys] = {static_cast<double>(c.pic.samples), static_cast<double>(c.pic.horizon),
-                           static_cast<double>(c.pic.support_points)};
-  const std::vector<BoundKey> keys = bound_keys(c, ints);
-  // The known keys of each object, for the unknown-key check with its did-you-mean.
+  // The known keys of each object (its sections at the top), for the unknown-key check with its did-you-mean.
   std::map<std::string, std::vector<std::string>> known;
+  std::vector<std::string> sections;
   known[""] = {"schema"};
-  for (const char* s : kSections) known[""].push_back(s);
-  for (const ConfigKey& k : controller_config_keys()) known[k.section].push_back(k.key);
+  for (const KeyRow& row : key_rows())
+    if (!row.key.section.empty() && std::find(sections.begin(), sections.end(), row.key.section) == sections.end()) {
+      sections.push_back(row.key.section);
+      known[""].push_back(row.key.section);
+    }
+  for (const KeyRow& row : key_rows()) known[row.key.section].push_back(row.key.key);
   const auto check_object = [&](const json& v, const std::string& section) {
     r.object(v, section.empty() ? "" : "/" + section, known[section]);
   };
@@ -419,68 +422,25 @@ RunConfig apply_controller_config(const json& doc, const std::string& source, Ru
   } else if (require_schema) {
     r.require(doc, "", "schema");
   }
-  for (const char* s : kSections)
-    if (const json* v = r.find(doc, s)) check_object(*v, s);
-  for (const BoundKey& b : keys) {
-    const json* section = b.key.section.empty() ? &doc : r.find(doc, b.key.section.c_str());
+  for (const std::string& s : sections)
+    if (const json* v = r.find(doc, s.c_str())) check_object(*v, s);
+  for (const KeyRow& row : key_rows()) {
+    const json* section = row.key.section.empty() ? &doc : r.find(doc, row.key.section.c_str());
     if (section == nullptr) continue;
-    if (const json* v = r.find(*section, b.key.key.c_str())) {
-      read_key(r, *v, b.key, *b.value);
-      c.key_sources[b.key.path()] = concat(source, ": ", path_prefix, b.key.path());
+    if (const json* v = r.find(*section, row.key.key.c_str())) {
+      row.set(r, *v, c);
+      c.key_sources[row.key.path()] = concat(source, ": ", path_prefix, row.key.path());
     }
   }
-  c.pic.samples = static_cast<int>(ints[0]);
-  c.pic.horizon = static_cast<int>(ints[1]);
-  c.pic.support_points = static_cast<int>(ints[2]);
   if (const json* s = r.find(doc, "sampler")) {
     // A temperature given alone is used as given, as --lambda does.
     if (r.find(*s, "lambda") != nullptr && r.find(*s, "ess_target") == nullptr) c.pic.adaptive_ess_fraction = 0.0;
-    const ConfigKey& sigma = sigma_key();
-    if (const json* v = r.find(*s, sigma.key.c_str())) {
-      if (v->is_number()) {
-        c.pic.sigma.assign(3, r.positive(*v, sigma.path()));
-      } else {
-        const Vec3 axes = r.vec3(*v, sigma.path());
-        c.pic.sigma = {axes.x(), axes.y(), axes.z()};
-        for (int i = 0; i < 3; ++i)
-          if (!(c.pic.sigma[i] > 0)) r.fail(concat(sigma.path(), "/", i), "must be > 0", (*v)[i]);
-      }
-    }
-    const ConfigKey& precision = precision_key();
-    if (const json* v = r.find(*s, precision.key.c_str())) {
-      const std::optional<pic::Precision> p = pic::parse_precision(r.string(*v, precision.path()));
-      if (!p) r.fail(precision.path(), "unknown precision (expected \"double\" or \"float\")", *v);
-      c.pic.precision = *p;
-    }
-    const ConfigKey& strategy = strategy_key();
-    if (const json* v = r.find(*s, strategy.key.c_str())) {
-      const std::optional<pic::SamplingStrategy> st = pic::parse_sampling_strategy(r.string(*v, strategy.path()));
-      if (!st) r.fail(strategy.path(), concat("unknown strategy (expected one of ", strategy.range(), ")"), *v);
-      c.pic.strategy = *st;
-    }
-    const ConfigKey& model = model_key();
-    if (const json* v = r.find(*s, model.key.c_str())) {
-      const std::optional<pic::UavModel> m = pic::parse_uav_model(r.string(*v, model.path()));
-      if (!m) r.fail(model.path(), concat("unknown model (expected one of ", model.range(), ")"), *v);
-      c.uav_model.model = *m;
-    }
     // A drag given to the model without drag is refused, not ignored.
     if (c.uav_model.model != pic::UavModel::kDoubleIntegratorDrag && c.uav_model.drag_per_m != 0.0)
       r.fail("/sampler/drag_per_m",
              concat("is the drag of ", pic::to_string(pic::UavModel::kDoubleIntegratorDrag), ", but sampler/model is ",
                     pic::to_string(c.uav_model.model)),
              json(c.uav_model.drag_per_m));
-  }
-  if (const json* t = r.find(doc, "thc")) {
-    if (const json* v = r.find(*t, los_margin_key().key.c_str()))
-      c.thc.los_margin = parse_margin(r, *v, los_margin_key().path());
-    if (const json* v = r.find(*t, task_order_key().key.c_str())) c.thc.task_order = parse_task_order(r, *v);
-  }
-  if (const json* p = r.find(doc, "perception")) {
-    if (const json* v = r.find(*p, shared_key().key.c_str())) {
-      if (!v->is_boolean()) r.fail(shared_key().path(), "expected true or false", *v);
-      c.perception.shared = v->get<bool>();
-    }
   }
   // Combinations the single keys cannot catch (K * H too large), under the section's path.
   for (const auto& [section, prefix, validate] :
@@ -505,9 +465,9 @@ void apply_sampler_overrides(const SamplerOverrides& o, pic::PicConfig& pic,
   if (o.horizon) sampler["horizon"] = *o.horizon;
   if (o.lambda) sampler["lambda"] = *o.lambda;
   if (o.ess_target) sampler["ess_target"] = *o.ess_target;
-  if (o.sigma) sampler[sigma_key().key] = *o.sigma;
+  if (o.sigma) sampler["sigma_mps2"] = *o.sigma;
   if (o.smoothing) sampler["smoothing"] = *o.smoothing;
-  if (o.precision) sampler[precision_key().key] = *o.precision;
+  if (o.precision) sampler["precision"] = *o.precision;
   // Each value alone first, on a base with K = H = 1, so that its error names it; then all of
   // them at once, so that K * H is judged on the final pair and a lambda with an ess_target keeps
   // the adaptive temperature, as in a file.
