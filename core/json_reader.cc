@@ -1,5 +1,8 @@
 #include "core/json_reader.h"
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <vector>
 
 #include "core/scenario.h"  // kMaxJsonDepth
@@ -136,6 +139,21 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+
+std::string read_text_file(const std::string& path, std::uintmax_t max_bytes) {
+  const std::string shown = one_line(path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(concat(shown, ": cannot read file"));
+  if (size > max_bytes) throw InputError(concat(shown, ": file larger than ", max_bytes, " bytes (got ", size, ")"));
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) throw InputError(concat(shown, ": cannot read file"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(concat(shown, ": cannot read file"));
+  return text.str();
+}
 
 json parse_json(const std::string& text, const std::string& source) {
   PathTracker tracker(source);

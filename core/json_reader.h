@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <initializer_list>
 #include <limits>
@@ -28,6 +29,11 @@ std::string show(const Vec3& p);
 /// RFC 6901 escaping of one reference token.
 std::string pointer_token(const std::string& key);
 std::size_t edit_distance(const std::string& a, const std::string& b);
+
+/// The text of the file at `path`, at most `max_bytes` long. A missing or unreadable file is an
+/// InputError "<path>: cannot read file", a longer one "<path>: file larger than N bytes (got M)":
+/// every file a user gives (scenarios, studies, configurations, runs to replay) is read by it.
+std::string read_text_file(const std::string& path, std::uintmax_t max_bytes);
 
 /// Parses `text`; syntax errors, duplicate keys, too deep nesting and numbers beyond the
 /// double range are InputErrors naming `source` (and the JSON pointer where known).

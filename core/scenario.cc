@@ -481,18 +481,7 @@ std::string read_scenario_text(const std::string& name_or_path, std::string& pat
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
     throw InputError(concat(shown, ": cannot read file (no such file, and not a built-in scenario: ", list, ")"));
   }
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(concat(shown, ": cannot read file"));
-  if (size > static_cast<std::uintmax_t>(kMaxScenarioFileBytes)) {
-    throw InputError(concat(shown, ": file larger than ", kMaxScenarioFileBytes, " bytes (got ", size, ")"));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in.is_open()) throw InputError(concat(shown, ": cannot read file"));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in || in.bad()) throw InputError(concat(shown, ": cannot read file"));
-  return text.str();
+  return read_text_file(path, static_cast<std::uintmax_t>(kMaxScenarioFileBytes));
 }
 
 }  // namespace

@@ -484,18 +484,8 @@ void apply_sampler_overrides(const SamplerOverrides& o, pic::PicConfig& pic,
 
 RunConfig load_controller_config(const std::string& path) {
   const std::string shown = jsonio::one_line(path);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(concat(shown, ": cannot read file"));
-  if (size > static_cast<std::uintmax_t>(kMaxConfigFileBytes))
-    throw InputError(concat(shown, ": file larger than ", kMaxConfigFileBytes, " bytes (got ", size, ")"));
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
   const RunConfig defaults;
-  return apply_controller_config(jsonio::parse_json(text.str(), shown), shown, defaults, true);
+  return apply_controller_config(jsonio::parse_json(jsonio::read_text_file(path, kMaxConfigFileBytes), shown), shown, defaults, true);
 }
 
 RunConfig effective_config(const RunConfig& config, const VariantSpec& variant) {

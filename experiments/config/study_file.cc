@@ -225,20 +225,7 @@ void check_paper(const Reader& r, const json& paper, const std::string& path, co
   }
 }
 
-std::string read_text(const std::string& path) {
-  const std::string shown = jsonio::one_line(path);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(concat(shown, ": cannot read file"));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(concat(shown, ": cannot read file"));
-  if (size > kMaxStudyFileBytes)
-    throw InputError(concat(shown, ": file larger than ", kMaxStudyFileBytes, " bytes (got ", size, ")"));
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.is_open() || in.bad()) throw InputError(concat(shown, ": cannot read file"));
-  return text.str();
-}
+std::string read_text(const std::string& path) { return jsonio::read_text_file(path, kMaxStudyFileBytes); }
 
 bool builtin_name(const std::string& name) {
   return name.find('/') == std::string::npos && std::filesystem::path(name).extension() != ".json";

@@ -12,6 +12,7 @@
 
 #include "core/data_dir.h"
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/scenario.h"
 #include "experiments/loop/diagnostics.h"
 #include "experiments/records/run_output.h"
@@ -115,13 +116,10 @@ class Reader {
   std::string file_;
 };
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(concat(path.string(), ": cannot read file"));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// A run's files are the largest a user gives: a bound still, far above any run's.
+constexpr std::uintmax_t kMaxRunFileBytes = std::uintmax_t{1} << 31;
+
+std::string read_text(const fs::path& path) { return jsonio::read_text_file(path.string(), kMaxRunFileBytes); }
 
 json parse(const std::string& text, const std::string& where) {
   try {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 
 namespace sightline {
 namespace {
@@ -455,6 +456,34 @@ TEST(Scenario, LongPathsAreKeptAndReadBack) {
   EXPECT_NE(error.find(": /schema: expected a string"), std::string::npos) << error;
   EXPECT_EQ(error.find(bad.string()), std::string::npos) << "the message cuts the path: " << error;
   EXPECT_EQ(error.find('\n'), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sightline
+
+namespace sightline {
+namespace {
+
+// Every file a user gives is read by one bounded reader: a missing file, a folder and a file
+// over the bound are one line naming the file; a file within it is read whole.
+TEST(ReadTextFile, MissingFoldersAndFilesOverTheBoundAreOneLine) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("sightline_read_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string file = (dir / "f.json").string();
+  std::ofstream(file) << "0123456789";
+  EXPECT_EQ(jsonio::read_text_file(file, 10), "0123456789");
+  const auto error_of = [](const std::string& path, std::uintmax_t bound) {
+    try {
+      (void)jsonio::read_text_file(path, bound);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error_of(file, 9), file + ": file larger than 9 bytes (got 10)");
+  EXPECT_EQ(error_of((dir / "none.json").string(), 100), (dir / "none.json").string() + ": cannot read file");
+  EXPECT_EQ(error_of(dir.string(), 100), dir.string() + ": cannot read file");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
