@@ -12,7 +12,9 @@
 #include "core/scenario.h"
 #include "experiments/config/controller_config.h"
 #include "experiments/records/run_identity.h"
+#include "experiments/analysis/pooled.h"
 #include "experiments/analysis/tables.h"
+#include "experiments/records/run_output.h"
 
 namespace sightline {
 namespace {
@@ -101,17 +103,19 @@ std::vector<Cell> build_cells(const TuneSpec& spec) {
 void run_cell(const Scenario& scenario, const TuneSpec& spec, Cell& cell) {
   for (int seed = 1; seed <= spec.seeds; ++seed) {
     const RunResult r = simulate(scenario, parse_builtin_variant("full"), seed, spec.threads, cell.config, nullptr, nullptr, /*shape_volumes=*/false);
-    const std::size_t uavs = r.metrics.path_length_m.size();
-    double aux_path = 0;
-    for (std::size_t i = 1; i < uavs; ++i) aux_path += r.metrics.path_length_m[i];
-    cell.per_seed["path_length_m"].push_back(aux_path / static_cast<double>(uavs - 1));
+    // The aux UAVs' mean path, reduced as a pooled block reduces it.
+    PooledMetric aux_path;
+    aux_path.metric = "path_length_m";
+    aux_path.uavs = "aux";
+    aux_path.reduce = "mean";
+    cell.per_seed["path_length_m"].push_back(*pooled_value(make_run_record(scenario, "full", static_cast<std::uint64_t>(seed), cell.config, r), aux_path));
     cell.per_seed["occluded_percent"].push_back(r.metrics.occluded_percent);
     cell.per_seed["mean_ess"].push_back(r.sampler.ess_mean);
     cell.per_seed["temperature"].push_back(r.sampler.temperature_mean);
     cell.per_seed["control_step_ms"].push_back(r.timings.control_step_ms_mean);
     // Every UAV (the main one too) plans with the sampler in the full variant.
     cell.sample_steps = static_cast<long long>(cell.config.pic.samples) * cell.config.pic.horizon *
-                        static_cast<long long>(uavs);
+                        static_cast<long long>(r.metrics.path_length_m.size());
   }
 }
 
