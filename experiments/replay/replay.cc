@@ -63,71 +63,41 @@ json f32(const std::vector<double>& values) {
   return base64(f.data(), f.size() * sizeof(float));
 }
 
-// Reads one file's JSON; every error names the file, the JSON path and the value.
-class Reader {
+// Reads a run's files with the project's JSON reader (core/json_reader.h): every error is one
+// line naming the file, the JSON pointer and the value. On top: members of objects, arrays of one
+// entry per state, and arrays of points.
+class Reader : public jsonio::Reader {
  public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& path, const std::string& what, const json& got) const {
-    std::string value = got.dump();
-    if (value.size() > 60) value = value.substr(0, 57) + "...";
-    fail(path, concat(what, " (got ", value, ")"));
-  }
-  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    throw InputError(concat(file_, ": ", path, ": ", what));
-  }
+  using jsonio::Reader::Reader;
+  using jsonio::Reader::array;
   const json& member(const json& object, const std::string& path, const char* key) const {
-    if (!object.is_object()) fail(path, "must be an object", object);
-    const auto it = object.find(key);
-    if (it == object.end()) fail(path + "." + key, "missing");
-    return *it;
+    if (!object.is_object()) fail(path, "expected an object", object);
+    return require(object, path, key);
   }
-  double number(const json& v, const std::string& path) const {
-    if (!v.is_number() || !std::isfinite(v.get<double>())) fail(path, "must be a finite number", v);
-    return v.get<double>();
+  const json& array(const json& v, const std::string& path) const {
+    if (!v.is_array()) fail(path, "expected an array", v);
+    return v;
   }
-  double positive(const json& v, const std::string& path) const {
-    const double x = number(v, path);
-    if (!(x > 0)) fail(path, "must be positive", v);
-    return x;
-  }
-  std::string string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, "must be a string", v);
-    return v.get<std::string>();
-  }
-  const json& array(const json& v, const std::string& path, std::size_t size = 0) const {
-    if (!v.is_array()) fail(path, "must be an array", v);
-    if (size && v.size() != size)
-      fail(path, concat("must have ", size, " entries (one per state)"), v.size());
+  const json& array(const json& v, const std::string& path, std::size_t size) const {
+    array(v, path);
+    if (v.size() != size) fail(path, concat("must have ", size, " entries (one per state)"), json(v.size()));
     return v;
   }
   // An array of points; appends x, y, z to `out`.
-  void points(const json& v, const std::string& path, std::size_t size,
-              std::vector<double>& out) const {
+  void points(const json& v, const std::string& path, std::size_t size, std::vector<double>& out) const {
     array(v, path, size);
     for (std::size_t k = 0; k < v.size(); ++k) {
-      const std::string pk = concat(path, "[", k, "]");
+      const std::string pk = concat(path, "/", k);
       if (!v[k].is_array() || v[k].size() != 3) fail(pk, "must be [x, y, z]", v[k]);
-      for (int i = 0; i < 3; ++i) out.push_back(number(v[k][i], concat(pk, "[", i, "]")));
+      for (int i = 0; i < 3; ++i) out.push_back(number(v[k][i], concat(pk, "/", i)));
     }
   }
-
- private:
-  std::string file_;
 };
 
 // A run's files are the largest a user gives: a bound still, far above any run's.
 constexpr std::uintmax_t kMaxRunFileBytes = std::uintmax_t{1} << 31;
 
 std::string read_text(const fs::path& path) { return jsonio::read_text_file(path.string(), kMaxRunFileBytes); }
-
-json parse(const std::string& text, const std::string& where) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(concat(where, ": not valid JSON (truncated?) (got ", e.what(), ")"));
-  }
-}
 
 // The world box of a built-in scenario; for any other, the data's bounding box.
 json world_box(const std::string& scenario, const std::vector<double>& points) {
@@ -150,13 +120,13 @@ json world_box(const std::string& scenario, const std::vector<double>& points) {
 std::vector<double> point(const Reader& r, const json& v, const std::string& path) {
   if (!v.is_array() || v.size() != 3) r.fail(path, "must be [x, y, z]", v);
   std::vector<double> p;
-  for (int i = 0; i < 3; ++i) p.push_back(r.number(v[i], concat(path, "[", i, "]")));
+  for (int i = 0; i < 3; ++i) p.push_back(r.number(v[i], concat(path, "/", i)));
   return p;
 }
 
 std::vector<double> positive_point(const Reader& r, const json& v, const std::string& path) {
   std::vector<double> p = point(r, v, path);
-  for (int i = 0; i < 3; ++i) r.positive(v[i], concat(path, "[", i, "]"));
+  for (int i = 0; i < 3; ++i) r.positive(v[i], concat(path, "/", i));
   return p;
 }
 
@@ -174,9 +144,9 @@ struct Bounds {
 
 // A capsule's "a", "b" and "radius_m" at `path`, into the page's object and the bounds.
 void capsule(const Reader& r, const json& v, const std::string& path, json& out, Bounds& bounds) {
-  const std::vector<double> a = point(r, r.member(v, path, "a"), path + ".a");
-  const std::vector<double> b = point(r, r.member(v, path, "b"), path + ".b");
-  const double radius = r.positive(r.member(v, path, "radius_m"), path + ".radius_m");
+  const std::vector<double> a = point(r, r.member(v, path, "a"), path + "/a");
+  const std::vector<double> b = point(r, r.member(v, path, "b"), path + "/b");
+  const double radius = r.positive(r.member(v, path, "radius_m"), path + "/radius_m");
   out["a"] = a;
   out["b"] = b;
   out["radius_m"] = radius;
@@ -191,25 +161,25 @@ json shapes_data(const Reader& r, const json& j, const std::vector<double>& time
                  std::vector<double>& all_points) {
   const auto it = j.find("shapes");
   if (it == j.end()) return nullptr;
-  const json& shapes = r.array(*it, "$.shapes");
-  const json& spheres = r.array(r.member(j, "$", "shape_spheres"), "$.shape_spheres");
+  const json& shapes = r.array(*it, "/shapes");
+  const json& spheres = r.array(r.member(j, "", "shape_spheres"), "/shape_spheres");
   if (spheres.size() != shapes.size())
-    r.fail("$.shape_spheres", concat("must have ", shapes.size(), " entries (one per shape)"),
+    r.fail("/shape_spheres", concat("must have ", shapes.size(), " entries (one per shape)"),
            spheres.size());
   json out = json::array();
   for (std::size_t s = 0; s < shapes.size(); ++s) {
-    const std::string path = concat("$.shapes[", s, "]");
+    const std::string path = concat("/shapes/", s);
     const json& v = shapes[s];
-    const std::string type = r.string(r.member(v, path, "type"), path + ".type");
+    const std::string type = r.string(r.member(v, path, "type"), path + "/type");
     json shape = {{"type", type}};
     Bounds bounds;
     if (type == "capsule") {
       capsule(r, v, path, shape, bounds);
     } else if (type == "box") {
-      const std::vector<double> c = point(r, r.member(v, path, "center"), path + ".center");
+      const std::vector<double> c = point(r, r.member(v, path, "center"), path + "/center");
       const std::vector<double> h =
-          positive_point(r, r.member(v, path, "half_extents_m"), path + ".half_extents_m");
-      const double yaw = r.number(r.member(v, path, "yaw_deg"), path + ".yaw_deg");
+          positive_point(r, r.member(v, path, "half_extents_m"), path + "/half_extents_m");
+      const double yaw = r.number(r.member(v, path, "yaw_deg"), path + "/yaw_deg");
       const double cy = std::abs(std::cos(yaw * M_PI / 180)), sy = std::abs(std::sin(yaw * M_PI / 180));
       bounds.add(c, {cy * h[0] + sy * h[1], sy * h[0] + cy * h[1], h[2]});
       shape["center"] = c;
@@ -217,33 +187,33 @@ json shapes_data(const Reader& r, const json& j, const std::vector<double>& time
       shape["yaw_deg"] = yaw;
     } else if (type == "tree") {
       json trunk;
-      capsule(r, r.member(v, path, "trunk"), path + ".trunk", trunk, bounds);
-      const std::string cp = path + ".canopy";
+      capsule(r, r.member(v, path, "trunk"), path + "/trunk", trunk, bounds);
+      const std::string cp = path + "/canopy";
       const json& canopy = r.member(v, path, "canopy");
-      const std::vector<double> c = point(r, r.member(canopy, cp, "center"), cp + ".center");
+      const std::vector<double> c = point(r, r.member(canopy, cp, "center"), cp + "/center");
       const std::vector<double> axes =
-          positive_point(r, r.member(canopy, cp, "semi_axes_m"), cp + ".semi_axes_m");
+          positive_point(r, r.member(canopy, cp, "semi_axes_m"), cp + "/semi_axes_m");
       bounds.add(c, axes);
       shape["trunk"] = trunk;
       shape["canopy"] = {{"center", c}, {"semi_axes_m", axes}};
     } else {
-      r.fail(path + ".type", "must be capsule, box or tree", type);
+      r.fail(path + "/type", "must be capsule, box or tree", type);
     }
-    const std::vector<double> velocity = point(r, r.member(v, path, "velocity"), path + ".velocity");
+    const std::vector<double> velocity = point(r, r.member(v, path, "velocity"), path + "/velocity");
     shape["velocity"] = velocity;
     for (const double t : {times.front(), times.back()})
       for (const std::vector<double>* corner : {&bounds.lo, &bounds.hi})
         for (int i = 0; i < 3; ++i) all_points.push_back((*corner)[i] + velocity[i] * t);
 
     // Its covering spheres at t = 0: x, y, z, radius each.
-    const std::string sp = concat("$.shape_spheres[", s, "]");
+    const std::string sp = concat("/shape_spheres/", s);
     const json& set = r.array(spheres[s], sp);
     std::vector<double> xyzr;
     for (std::size_t k = 0; k < set.size(); ++k) {
-      const std::string pk = concat(sp, "[", k, "]");
+      const std::string pk = concat(sp, "/", k);
       if (!set[k].is_array() || set[k].size() != 4) r.fail(pk, "must be [x, y, z, r]", set[k]);
-      for (int i = 0; i < 3; ++i) xyzr.push_back(r.number(set[k][i], concat(pk, "[", i, "]")));
-      xyzr.push_back(r.positive(set[k][3], pk + "[3]"));
+      for (int i = 0; i < 3; ++i) xyzr.push_back(r.number(set[k][i], concat(pk, "/", i)));
+      xyzr.push_back(r.positive(set[k][3], pk + "/3"));
     }
     shape["spheres"] = f32(xyzr);
     out.push_back(std::move(shape));
@@ -254,57 +224,57 @@ json shapes_data(const Reader& r, const json& j, const std::vector<double>& time
 json trajectory_data(const fs::path& file) {
   const std::string name = file.string();
   const Reader r(name);
-  const json j = parse(read_text(file), name);
-  if (!j.is_object()) r.fail("$", "must be an object", j);
-  const std::string schema = r.string(r.member(j, "$", "schema"), "$.schema");
+  const json j = jsonio::parse_json(read_text(file), name);
+  if (!j.is_object()) r.fail("", "must be an object", j);
+  const std::string schema = r.string(r.member(j, "", "schema"), "/schema");
   if (schema != kTrajectorySchema)
-    r.fail("$.schema", concat("must be ", kTrajectorySchema), schema);
+    r.fail("/schema", concat("must be ", kTrajectorySchema), schema);
   json run;
-  run["scenario"] = r.string(r.member(j, "$", "scenario"), "$.scenario");
-  run["variant"] = r.string(r.member(j, "$", "variant"), "$.variant");
-  run["seed"] = r.number(r.member(j, "$", "seed"), "$.seed");
-  run["dt"] = r.positive(r.member(j, "$", "dt"), "$.dt");
-  const double fov = r.positive(r.member(j, "$", "fov_half_angle_rad"), "$.fov_half_angle_rad");
-  if (!(fov < M_PI / 2)) r.fail("$.fov_half_angle_rad", "must be below pi/2", fov);
+  run["scenario"] = r.string(r.member(j, "", "scenario"), "/scenario");
+  run["variant"] = r.string(r.member(j, "", "variant"), "/variant");
+  run["seed"] = r.number(r.member(j, "", "seed"), "/seed");
+  run["dt"] = r.positive(r.member(j, "", "dt"), "/dt");
+  const double fov = r.positive(r.member(j, "", "fov_half_angle_rad"), "/fov_half_angle_rad");
+  if (!(fov < M_PI / 2)) r.fail("/fov_half_angle_rad", "must be below pi/2", fov);
   run["fov_half_angle_rad"] = fov;
-  const double alpha = r.number(r.member(j, "$", "viewpoint_distance_m"), "$.viewpoint_distance_m");
-  if (alpha < 0) r.fail("$.viewpoint_distance_m", "must be >= 0", alpha);
+  const double alpha = r.number(r.member(j, "", "viewpoint_distance_m"), "/viewpoint_distance_m");
+  if (alpha < 0) r.fail("/viewpoint_distance_m", "must be >= 0", alpha);
   run["viewpoint_distance_m"] = alpha;
-  const json& t = r.array(r.member(j, "$", "t"), "$.t");
-  if (t.empty()) r.fail("$.t", "must hold at least one state", t);
+  const json& t = r.array(r.member(j, "", "t"), "/t");
+  if (t.empty()) r.fail("/t", "must hold at least one state", t);
   const std::size_t n = t.size();
   std::vector<double> times;
-  for (std::size_t k = 0; k < n; ++k) times.push_back(r.number(t[k], concat("$.t[", k, "]")));
+  for (std::size_t k = 0; k < n; ++k) times.push_back(r.number(t[k], concat("/t/", k)));
   run["states"] = n;
   run["t"] = f32(times);
 
   std::vector<double> all_points;
-  const json& uavs = r.array(r.member(j, "$", "uavs"), "$.uavs");
+  const json& uavs = r.array(r.member(j, "", "uavs"), "/uavs");
   if (uavs.size() < 2)
-    r.fail("$.uavs", "must hold the main UAV and at least one aux UAV", uavs.size());
+    r.fail("/uavs", "must hold the main UAV and at least one aux UAV", uavs.size());
   run["uavs"] = json::array();
   for (std::size_t i = 0; i < uavs.size(); ++i) {
-    const std::string path = concat("$.uavs[", i, "]");
+    const std::string path = concat("/uavs/", i);
     json u;
-    u["name"] = r.string(r.member(uavs[i], path, "name"), path + ".name");
-    const std::string role = r.string(r.member(uavs[i], path, "role"), path + ".role");
+    u["name"] = r.string(r.member(uavs[i], path, "name"), path + "/name");
+    const std::string role = r.string(r.member(uavs[i], path, "role"), path + "/role");
     if (role != (i == 0 ? "main" : "aux"))
-      r.fail(path + ".role", i == 0 ? "must be main" : "must be aux", role);
+      r.fail(path + "/role", i == 0 ? "must be main" : "must be aux", role);
     u["role"] = role;
     std::vector<double> p;
-    r.points(r.member(uavs[i], path, "p"), path + ".p", n, p);
+    r.points(r.member(uavs[i], path, "p"), path + "/p", n, p);
     all_points.insert(all_points.end(), p.begin(), p.end());
     u["p"] = f32(p);
     if (i > 0) {
-      const json& occ = r.array(r.member(uavs[i], path, "occluded"), path + ".occluded", n);
+      const json& occ = r.array(r.member(uavs[i], path, "occluded"), path + "/occluded", n);
       const json& vol = r.array(r.member(uavs[i], path, "intersection_volume_m3"),
-                                path + ".intersection_volume_m3", n);
+                                path + "/intersection_volume_m3", n);
       std::vector<double> occluded, volume;
       for (std::size_t k = 0; k < n; ++k) {
         if (!occ[k].is_boolean())
-          r.fail(concat(path, ".occluded[", k, "]"), "must be true or false", occ[k]);
+          r.fail(concat(path, "/occluded/", k), "must be true or false", occ[k]);
         occluded.push_back(occ[k].get<bool>() ? 1.0 : 0.0);
-        volume.push_back(r.number(vol[k], concat(path, ".intersection_volume_m3[", k, "]")));
+        volume.push_back(r.number(vol[k], concat(path, "/intersection_volume_m3/", k)));
       }
       u["occluded"] = f32(occluded);
       u["volume_m3"] = f32(volume);
@@ -312,18 +282,18 @@ json trajectory_data(const fs::path& file) {
       // of each believed obstacle, state after state.
       if (const auto it = uavs[i].find("believed_obstacles"); it != uavs[i].end()) {
         const json* believed = &*it;
-        const std::string bp = path + ".believed_obstacles";
+        const std::string bp = path + "/believed_obstacles";
         r.array(*believed, bp, n);
         std::vector<double> counts, entries;
         for (std::size_t k = 0; k < n; ++k) {
-          const std::string pk = concat(bp, "[", k, "]");
+          const std::string pk = concat(bp, "/", k);
           const json& seen = r.array((*believed)[k], pk);
           counts.push_back(static_cast<double>(seen.size()));
           for (std::size_t t = 0; t < seen.size(); ++t) {
-            const std::string pt = concat(pk, "[", t, "]");
-            entries.push_back(r.number(r.member(seen[t], pt, "id"), pt + ".id"));
-            r.points(json::array({r.member(seen[t], pt, "c")}), pt + ".c", 1, entries);
-            entries.push_back(r.positive(r.member(seen[t], pt, "radius"), pt + ".radius"));
+            const std::string pt = concat(pk, "/", t);
+            entries.push_back(r.number(r.member(seen[t], pt, "id"), pt + "/id"));
+            r.points(json::array({r.member(seen[t], pt, "c")}), pt + "/c", 1, entries);
+            entries.push_back(r.positive(r.member(seen[t], pt, "radius"), pt + "/radius"));
           }
         }
         u["believed_counts"] = f32(counts);
@@ -332,22 +302,22 @@ json trajectory_data(const fs::path& file) {
     }
     run["uavs"].push_back(std::move(u));
   }
-  const json& obstacles = r.array(r.member(j, "$", "obstacles"), "$.obstacles");
+  const json& obstacles = r.array(r.member(j, "", "obstacles"), "/obstacles");
   run["obstacles"] = json::array();
   for (std::size_t o = 0; o < obstacles.size(); ++o) {
-    const std::string path = concat("$.obstacles[", o, "]");
+    const std::string path = concat("/obstacles/", o);
     std::vector<double> c;
-    r.points(r.member(obstacles[o], path, "c"), path + ".c", n, c);
+    r.points(r.member(obstacles[o], path, "c"), path + "/c", n, c);
     all_points.insert(all_points.end(), c.begin(), c.end());
     run["obstacles"].push_back(
-        {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + ".radius")},
+        {{"radius", r.positive(r.member(obstacles[o], path, "radius"), path + "/radius")},
          {"c", f32(c)}});
   }
   if (const json shapes = shapes_data(r, j, times, all_points); !shapes.is_null()) {
     run["shapes"] = shapes;
-    run["sphere_tolerance_m"] = r.positive(r.member(j, "$", "sphere_tolerance_m"), "$.sphere_tolerance_m");
+    run["sphere_tolerance_m"] = r.positive(r.member(j, "", "sphere_tolerance_m"), "/sphere_tolerance_m");
   } else if (j.contains("sphere_tolerance_m") || j.contains("shape_spheres")) {
-    r.fail("$.shapes", "missing (sphere_tolerance_m and shape_spheres come with it)");
+    r.fail("/shapes", "missing (sphere_tolerance_m and shape_spheres come with it)");
   }
   run["world"] = world_box(run["scenario"].get<std::string>(), all_points);
   return run;
@@ -367,81 +337,81 @@ struct UavDiagnostics {
 void read_diagnostics_line(const Reader& r, const json& j, const std::string& where, int steps,
                            std::map<std::string, UavDiagnostics>& uavs) {
   if (!j.is_object()) r.fail(where, "must be an object", j);
-  const std::string schema = r.string(r.member(j, where, "schema"), where + ".schema");
+  const std::string schema = r.string(r.member(j, where, "schema"), where + "/schema");
   if (schema != kDiagnosticsSchema)
-    r.fail(where + ".schema", concat("must be ", kDiagnosticsSchema), schema);
+    r.fail(where + "/schema", concat("must be ", kDiagnosticsSchema), schema);
   const json& step_json = r.member(j, where, "step");
   if (!step_json.is_number_integer() || step_json.get<long long>() < 0 ||
       step_json.get<long long>() >= steps)
-    r.fail(where + ".step", concat("must be a step in [0, ", steps, ")"), step_json);
+    r.fail(where + "/step", concat("must be a step in [0, ", steps, ")"), step_json);
   const int k = step_json.get<int>();
-  const std::string name = r.string(r.member(j, where, "uav"), where + ".uav");
+  const std::string name = r.string(r.member(j, where, "uav"), where + "/uav");
   const auto it = uavs.find(name);
-  if (it == uavs.end()) r.fail(where + ".uav", "must name a UAV of trajectory.json", name);
+  if (it == uavs.end()) r.fail(where + "/uav", "must name a UAV of trajectory.json", name);
   UavDiagnostics& d = it->second;
   if (d.seen[k]) r.fail(where, concat("a second line for step ", k, " of ", name));
   d.seen[k] = true;
 
   std::vector<double> goal;
-  r.points(json::array({r.member(j, where, "goal")}), where + ".goal", 1, goal);
+  r.points(json::array({r.member(j, where, "goal")}), where + "/goal", 1, goal);
   std::copy(goal.begin(), goal.end(), d.goal.begin() + 3 * k);
   const json& sampler = r.member(j, where, "sampler");
   if (!sampler.is_null()) {
-    const std::string sp = where + ".sampler";
-    d.ess[k] = r.number(r.member(sampler, sp, "ess"), sp + ".ess");
-    d.lambda[k] = r.number(r.member(sampler, sp, "lambda"), sp + ".lambda");
-    d.min_cost[k] = r.number(r.member(sampler, sp, "min_cost"), sp + ".min_cost");
-    d.weighted_cost[k] = r.number(r.member(sampler, sp, "weighted_cost"), sp + ".weighted_cost");
-    d.clamped[k] = r.number(r.member(sampler, sp, "clamped_fraction"), sp + ".clamped_fraction");
+    const std::string sp = where + "/sampler";
+    d.ess[k] = r.number(r.member(sampler, sp, "ess"), sp + "/ess");
+    d.lambda[k] = r.number(r.member(sampler, sp, "lambda"), sp + "/lambda");
+    d.min_cost[k] = r.number(r.member(sampler, sp, "min_cost"), sp + "/min_cost");
+    d.weighted_cost[k] = r.number(r.member(sampler, sp, "weighted_cost"), sp + "/weighted_cost");
+    d.clamped[k] = r.number(r.member(sampler, sp, "clamped_fraction"), sp + "/clamped_fraction");
     const json& terms = r.member(sampler, sp, "weighted_terms");
     const std::vector<std::string>& names = cost_term_names();
     for (std::size_t i = 0; i < names.size(); ++i)
       d.terms[names.size() * k + i] =
-          r.number(r.member(terms, sp + ".weighted_terms", names[i].c_str()), sp + ".weighted_terms." + names[i]);
+          r.number(r.member(terms, sp + "/weighted_terms", names[i].c_str()), sp + "/weighted_terms/" + names[i]);
   }
-  const std::string tp = where + ".thc";
+  const std::string tp = where + "/thc";
   const json& thc = r.member(j, where, "thc");
   // Per task of the table (thc/task_stack.h): its largest row's activation and its residual.
   const json& act = r.member(thc, tp, "activation");
   const json& res = r.member(thc, tp, "residual");
   for (const thc::TaskInfo& t : thc::kTaskTable) {
-    const std::string ap = concat(tp, ".activation.", t.name);
-    const json& a = r.member(act, tp + ".activation", t.name);
+    const std::string ap = concat(tp, "/activation/", t.name);
+    const json& a = r.member(act, tp + "/activation", t.name);
     double h = 0;
     if (a.is_array()) {
-      for (std::size_t i = 0; i < a.size(); ++i) h = std::max(h, r.number(a[i], concat(ap, "[", i, "]")));
+      for (std::size_t i = 0; i < a.size(); ++i) h = std::max(h, r.number(a[i], concat(ap, "/", i)));
     } else {
       h = r.number(a, ap);
     }
     d.activation[thc::kTaskCount * k + thc::index(t.id)] = h;
     d.residual[thc::kTaskCount * k + thc::index(t.id)] =
-        r.number(r.member(res, tp + ".residual", t.name), concat(tp, ".residual.", t.name));
+        r.number(r.member(res, tp + "/residual", t.name), concat(tp, "/residual/", t.name));
   }
   // The stack's order, the same on every line of a UAV.
   json stack = json::array();
-  const json& tasks = r.array(r.member(thc, tp, "tasks"), tp + ".tasks");
+  const json& tasks = r.array(r.member(thc, tp, "tasks"), tp + "/tasks");
   for (std::size_t i = 0; i < tasks.size(); ++i) {
-    const std::string name = r.string(tasks[i], concat(tp, ".tasks[", i, "]"));
-    if (!thc::parse_task(name)) r.fail(concat(tp, ".tasks[", i, "]"), concat("unknown task (expected one of ", thc::task_names(), ")"), tasks[i]);
+    const std::string name = r.string(tasks[i], concat(tp, "/tasks/", i));
+    if (!thc::parse_task(name)) r.fail(concat(tp, "/tasks/", i), concat("unknown task (expected one of ", thc::task_names(), ")"), tasks[i]);
     stack.push_back(name);
   }
   if (d.stack.is_null()) d.stack = stack;
-  if (stack != d.stack) r.fail(tp + ".tasks", "must be the stack of the UAV's earlier lines", tasks);
+  if (stack != d.stack) r.fail(tp + "/tasks", "must be the stack of the UAV's earlier lines", tasks);
 
-  const json& rollouts = r.array(r.member(j, where, "rollouts"), where + ".rollouts");
+  const json& rollouts = r.array(r.member(j, where, "rollouts"), where + "/rollouts");
   if (d.rollouts < 0) d.rollouts = static_cast<int>(rollouts.size());
   if (static_cast<int>(rollouts.size()) != d.rollouts)
-    r.fail(where + ".rollouts",
+    r.fail(where + "/rollouts",
            concat("must hold ", d.rollouts, " rollouts like the earlier lines"), rollouts.size());
   for (std::size_t i = 0; i < rollouts.size(); ++i) {
-    const std::string rp = concat(where, ".rollouts[", i, "]");
-    const json& p = r.array(r.member(rollouts[i], rp, "p"), rp + ".p");
+    const std::string rp = concat(where, "/rollouts/", i);
+    const json& p = r.array(r.member(rollouts[i], rp, "p"), rp + "/p");
     if (d.points < 0) d.points = static_cast<int>(p.size());
     if (d.points < 1 || static_cast<int>(p.size()) != d.points)
-      r.fail(rp + ".p", concat("must hold ", d.points, " points like the earlier rollouts"),
+      r.fail(rp + "/p", concat("must hold ", d.points, " points like the earlier rollouts"),
              p.size());
     std::vector<double> xyz;
-    r.points(p, rp + ".p", p.size(), xyz);
+    r.points(p, rp + "/p", p.size(), xyz);
     if (d.rollout_p.empty()) {
       d.rollout_p.assign(static_cast<std::size_t>(steps) * d.rollouts * d.points * 3, kNaN);
       d.rollout_w.assign(static_cast<std::size_t>(steps) * d.rollouts, kNaN);
@@ -450,7 +420,7 @@ void read_diagnostics_line(const Reader& r, const json& j, const std::string& wh
         xyz.begin(), xyz.end(),
         d.rollout_p.begin() + ((static_cast<std::size_t>(k) * d.rollouts + i) * d.points * 3));
     d.rollout_w[static_cast<std::size_t>(k) * d.rollouts + i] =
-        r.number(r.member(rollouts[i], rp, "weight"), rp + ".weight");
+        r.number(r.member(rollouts[i], rp, "weight"), rp + "/weight");
   }
 }
 
@@ -473,8 +443,9 @@ json diagnostics_data(const fs::path& file, const json& run) {
   std::istringstream in(read_text(file));
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
-    const std::string where = concat("line ", number);
-    read_diagnostics_line(r, parse(line, name + ": " + where), where, steps, uavs);
+    // A line is a document of its own: its errors name the file and the line, as runs.jsonl's do.
+    const std::string at = concat(name, ":", number);
+    read_diagnostics_line(Reader(at), jsonio::parse_json(line, at), "", steps, uavs);
   }
   json out = json::array();
   for (const json& u : run["uavs"]) {
@@ -482,7 +453,7 @@ json diagnostics_data(const fs::path& file, const json& run) {
     UavDiagnostics& d = uavs[uav];
     const auto missing = std::find(d.seen.begin(), d.seen.end(), false);
     if (missing != d.seen.end())
-      r.fail("$",
+      r.fail("",
              concat("no line for step ", missing - d.seen.begin(), " of ", uav, " (truncated?)"));
     json j = {{"goal", f32(d.goal)},
               {"ess", f32(d.ess)},

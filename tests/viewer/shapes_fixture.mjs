@@ -21,13 +21,13 @@ if (covered < 0) throw new Error(`shapes_fixture: ${runPath} has no shape covere
 
 // Each bad copy and the JSON path its error must name.
 const bad = {
-  bad_half_extent: [`$.shapes[${box}].half_extents_m[1]`, (d) => { d.shapes[box].half_extents_m[1] = -0.4; }],
-  bad_type: [`$.shapes[${tree}].type`, (d) => { d.shapes[tree].type = 'cone'; }],
-  bad_canopy: [`$.shapes[${tree}].canopy.semi_axes_m[2]`, (d) => { d.shapes[tree].canopy.semi_axes_m[2] = 0; }],
-  bad_velocity: [`$.shapes[${capsule}].velocity`, (d) => { d.shapes[capsule].velocity = [1, 2]; }],
-  bad_sphere_radius: [`$.shape_spheres[${covered}][1][3]`, (d) => { d.shape_spheres[covered][1][3] = -1; }],
-  bad_sphere_count: ['$.shape_spheres', (d) => { d.shape_spheres.pop(); }],
-  bad_tolerance: ['$.sphere_tolerance_m', (d) => { delete d.sphere_tolerance_m; }],
+  bad_half_extent: [`/shapes/${box}/half_extents_m/1`, (d) => { d.shapes[box].half_extents_m[1] = -0.4; }],
+  bad_type: [`/shapes/${tree}/type`, (d) => { d.shapes[tree].type = 'cone'; }],
+  bad_canopy: [`/shapes/${tree}/canopy/semi_axes_m/2`, (d) => { d.shapes[tree].canopy.semi_axes_m[2] = 0; }],
+  bad_velocity: [`/shapes/${capsule}/velocity`, (d) => { d.shapes[capsule].velocity = [1, 2]; }],
+  bad_sphere_radius: [`/shape_spheres/${covered}/1/3`, (d) => { d.shape_spheres[covered][1][3] = -1; }],
+  bad_sphere_count: ['/shape_spheres', (d) => { d.shape_spheres.pop(); }],
+  bad_tolerance: ['/', (d) => { delete d.sphere_tolerance_m; }],
 };
 for (const [dir, [, edit]] of Object.entries(bad)) {
   const doc = structuredClone(run);

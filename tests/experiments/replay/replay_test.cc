@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -94,22 +95,22 @@ TEST_F(Replay, BadTrajectoryNamesTheFileAndTheField) {
   json j = trajectory_;
   j["schema"] = "sightline.trajectory/2";
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.schema: must be sightline.trajectory/1"), std::string::npos)
+  EXPECT_NE(error_of().find(file + ": /schema: must be sightline.trajectory/1"), std::string::npos)
       << error_of();
 
   write(file, trajectory_.dump().substr(0, 900));
-  EXPECT_NE(error_of().find(file + ": not valid JSON"), std::string::npos) << error_of();
+  EXPECT_NE(error_of().find(file + ": invalid JSON"), std::string::npos) << error_of();
 
   j = trajectory_;
   j["uavs"][2]["p"].erase(3);
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.uavs[2].p: must have 13 entries"), std::string::npos)
+  EXPECT_NE(error_of().find(file + ": /uavs/2/p: must have 13 entries"), std::string::npos)
       << error_of();
 
   j = trajectory_;
   j["obstacles"][0]["c"][4][1] = "x";
   write(file, j.dump());
-  EXPECT_NE(error_of().find(file + ": $.obstacles[0].c[4][1]: must be a finite number"),
+  EXPECT_NE(error_of().find(file + ": /obstacles/0/c/4/1: expected a number"),
             std::string::npos)
       << error_of();
 }
@@ -118,14 +119,17 @@ TEST_F(Replay, BadDiagnosticsNameTheFileAndTheLine) {
   const fs::path file = run() / "diagnostics.jsonl";
   const std::string lines = read(file);
   write(file, lines.substr(0, lines.size() / 2));  // cut inside a line
-  EXPECT_NE(error_of().find(file.string() + ": line "), std::string::npos) << error_of();
+  EXPECT_NE(error_of().find(file.string() + ":" + std::to_string(std::count(lines.begin(), lines.begin() + lines.size() / 2, '\n') + 1) +
+                            ": invalid JSON"),
+            std::string::npos)
+      << error_of();  // the file and the line, as runs.jsonl's errors name them
 
   write(file, lines.substr(0, lines.rfind('\n', lines.size() - 2) + 1));  // the last line dropped
-  EXPECT_NE(error_of().find(file.string() + ": $: no line for step 11 of aux2"), std::string::npos)
+  EXPECT_NE(error_of().find(file.string() + ": /: no line for step 11 of aux2"), std::string::npos)
       << error_of();
 
   write(file, lines + lines.substr(0, lines.find('\n') + 1));  // the first line again
-  EXPECT_NE(error_of().find(file.string() + ": line 37: a second line for step 0 of main"),
+  EXPECT_NE(error_of().find(file.string() + ":37: /: a second line for step 0 of main"),
             std::string::npos)
       << error_of();
 }
