@@ -19,6 +19,7 @@ void bind_scenarios(py::module_& m);
 void bind_simulation(py::module_& m);
 void bind_sampler(py::module_& m);
 void bind_rollout(py::module_& m);
+void bind_analysis(py::module_& m);
 
 /// A scenario argument: a sightline.Scenario, or a built-in name or path (str or os.PathLike)
 /// read with load_scenario.

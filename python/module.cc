@@ -11,4 +11,5 @@ PYBIND11_MODULE(sightline, m) {
   sightline::python::bind_simulation(m);
   sightline::python::bind_sampler(m);
   sightline::python::bind_rollout(m);
+  sightline::python::bind_analysis(m);
 }

@@ -4,11 +4,11 @@ from the metrics.json it writes. Results come back in the order asked, whatever 
 so a search is the same for any number of jobs."""
 import concurrent.futures
 import json
-import math
 import os
 import pathlib
 import shutil
 import subprocess
+import sys
 import tempfile
 
 
@@ -24,9 +24,23 @@ class RunError(Exception):
     """A run that failed mid-search (exit 1); the study resumes from its last batch."""
 
 
-def sightline_binary():
+def build_dir():
     root = pathlib.Path(__file__).resolve().parents[1]
-    return pathlib.Path(os.environ.get("SIGHTLINE_BUILD_DIR") or root / "build") / "bin" / "sightline"
+    return pathlib.Path(os.environ.get("SIGHTLINE_BUILD_DIR") or root / "build")
+
+
+def sightline_binary():
+    return build_dir() / "bin" / "sightline"
+
+
+def engine():
+    """The built Python module: its summarize and reduce_uavs are the harness's statistics
+    (experiments/analysis/pooled.h), which no script computes a second way."""
+    path = str(build_dir() / "python")
+    if path not in sys.path:
+        sys.path.insert(0, path)
+    import sightline  # noqa: E402  (the build's module)
+    return sightline
 
 
 def cli(binary, *args):
@@ -88,8 +102,8 @@ def write_atomic(path, text):
 
 def run_metrics(metrics):
     """What a search reads from one run's metrics.json."""
-    aux = [u["path_length_m"] for u in metrics["uavs"] if u["role"] == "aux"]
-    return {"path_length_m": sum(aux) / len(aux), "occluded_percent": metrics["occluded_percent"],
+    return {"path_length_m": engine().reduce_uavs(metrics["uavs"], "path_length_m", "aux", "mean"),
+            "occluded_percent": metrics["occluded_percent"],
             "control_step_ms": metrics["control_step_ms"]["mean"], "wall_s": metrics["wall_s"],
             "git_revision": metrics["git_revision"]}
 
@@ -116,12 +130,5 @@ def run_all(binary, jobs, runs):
 
 def summary(xs):
     """Mean and 95% Student-t interval over `xs`, as the project's tables report them (no
-    interval below two values)."""
-    from scipy import stats  # imported here: bad input is refused without it
-    n = len(xs)
-    mean = sum(xs) / n
-    if n < 2:
-        return {"mean": mean, "ci95_low": None, "ci95_high": None, "n": n}
-    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (n - 1))
-    half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)
-    return {"mean": mean, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}
+    interval below two values): the engine's."""
+    return engine().summarize(list(xs))

@@ -10,7 +10,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from scipy import stats  # noqa: E402
+import sys  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from autotune_runs import summary  # noqa: E402  (the engine's mean and 95% t interval)
 
 COLORS = ["tab:red", "tab:green", "tab:orange", "tab:blue", "tab:purple", "tab:brown", "tab:pink", "tab:gray"]
 NAME = re.compile(r"^(?P<family>[^\[]+)\[density=(?P<density>[^\],]+)\]$")
@@ -36,10 +39,9 @@ def runs_by_density(sweep_dir):
 
 
 def mean_ci(xs):
-    xs = np.asarray(xs, dtype=float)
-    if len(xs) < 2:
-        return xs.mean(), 0.0
-    return xs.mean(), stats.t.ppf(0.975, len(xs) - 1) * xs.std(ddof=1) / np.sqrt(len(xs))
+    """The mean and the half-width of its 95% interval, as the tables compute them (0 below two)."""
+    s = summary(xs)
+    return s["mean"], 0.0 if s["ci95_low"] is None else s["mean"] - s["ci95_low"]
 
 
 def density_figure(sweep_dir, out_png):
