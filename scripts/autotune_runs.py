@@ -24,6 +24,12 @@ class RunError(Exception):
     """A run that failed mid-search (exit 1); the study resumes from its last batch."""
 
 
+def fail(prog, message):
+    """Bad input: one line naming the program, exit 2 (every script's refusal)."""
+    print(f"{prog}: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def build_dir():
     root = pathlib.Path(__file__).resolve().parents[1]
     return pathlib.Path(os.environ.get("SIGHTLINE_BUILD_DIR") or root / "build")

@@ -16,7 +16,7 @@ import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from autotune_runs import summary  # noqa: E402  (the project's mean and 95% t interval)
+from autotune_runs import fail as autotune_runs_fail, summary  # noqa: E402  (the project's mean and 95% t interval)
 
 STUDIES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "experiments", "studies")
 
@@ -48,8 +48,7 @@ def aux_uavs(runs, scenario):
 
 
 def fail(message):
-    print(f"compare_precision.py: {message}", file=sys.stderr)
-    sys.exit(2)
+    autotune_runs_fail("compare_precision.py", message)
 
 
 def load_runs(sweep_dir):

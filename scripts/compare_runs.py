@@ -14,7 +14,7 @@ import pathlib
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from autotune_runs import write_atomic  # noqa: E402
+from autotune_runs import fail, write_atomic  # noqa: E402
 
 PROG = "compare_runs.py"
 BEGIN, END = "<!-- compare_runs: begin -->", "<!-- compare_runs: end -->"
@@ -23,12 +23,6 @@ UNCOMPARED = {"wall_s", "control_step_ms_mean", "control_step_ms_max", "git_revi
               "base_config_hash", "scenario_hash", "study_hash", "sampler"}
 KEY = ("scenario", "variant", "seed")
 COUNTS = ("collisions", "steps_outside_world")
-
-
-def fail(prog, message):
-    """Bad input: one line naming the program, exit 2."""
-    print(f"{prog}: {message}", file=sys.stderr)
-    sys.exit(2)
 
 
 def put_section(report_path, begin, end, section):

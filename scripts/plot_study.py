@@ -13,11 +13,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import autotune_runs  # noqa: E402
+
 
 def fail(message):
-    """Bad input: one line naming the program, exit 2."""
-    print(f"plot.py study: {message}", file=sys.stderr)
-    sys.exit(2)
+    autotune_runs.fail("plot.py study", message)
 
 
 def read(path):
